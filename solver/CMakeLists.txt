@@ -1,0 +1,25 @@
+# One library per module so that a reader (and the linker) sees which module depends on which:
+# core <- lbm, ib, dem <- coupling.
+add_library(ibdem_core INTERFACE)
+target_include_directories(ibdem_core INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(ibdem_core INTERFACE Eigen3::Eigen OpenMP::OpenMP_CXX)
+
+function(ibdem_module name)
+  file(GLOB _src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cpp)
+  if(_src)
+    add_library(ibdem_${name} STATIC ${_src})
+  else()
+    add_library(ibdem_${name} INTERFACE)
+  endif()
+  get_target_property(_type ibdem_${name} TYPE)
+  if(_type STREQUAL "INTERFACE_LIBRARY")
+    target_link_libraries(ibdem_${name} INTERFACE ibdem_core ${ARGN})
+  else()
+    target_link_libraries(ibdem_${name} PUBLIC ibdem_core ${ARGN})
+  endif()
+endfunction()
+
+ibdem_module(lbm)
+ibdem_module(ib)
+ibdem_module(dem)
+ibdem_module(coupling ibdem_lbm ibdem_ib ibdem_dem)

@@ -1,0 +1,49 @@
+include(GoogleTest)
+
+# One GoogleTest binary per module, mirroring solver/ and verification/ (label `unit`).
+function(ibdem_unit_tests module)
+  file(GLOB _src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cpp)
+  if(NOT _src)
+    return()
+  endif()
+  add_executable(ibdem_test_${module} ${_src})
+  target_link_libraries(ibdem_test_${module} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(ibdem_test_${module} PRIVATE
+    IBDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" IBDEM_EXECUTABLE="$<TARGET_FILE:ibdem>")
+  gtest_discover_tests(ibdem_test_${module}
+    TEST_PREFIX "${module}."
+    PROPERTIES LABELS unit
+    DISCOVERY_MODE PRE_TEST)
+endfunction()
+
+ibdem_unit_tests(core ibdem_core)
+ibdem_unit_tests(lbm ibdem_lbm)
+ibdem_unit_tests(ib ibdem_ib)
+ibdem_unit_tests(dem ibdem_dem)
+ibdem_unit_tests(coupling ibdem_coupling)
+ibdem_unit_tests(verification ibdem_harness)
+
+# Every benchmark of the suite becomes one ctest test per label it declares.
+file(GLOB _benchmarks CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/verification/benchmarks/*.json)
+foreach(_file ${_benchmarks})
+  file(READ ${_file} _json)
+  string(JSON _name GET ${_json} name)
+  string(JSON _variants GET ${_json} variants)
+  string(JSON _n LENGTH ${_variants})
+  math(EXPR _last "${_n} - 1")
+  foreach(_i RANGE ${_last})
+    string(JSON _label MEMBER ${_variants} ${_i})
+    add_test(NAME benchmark.${_name}.${_label}
+      COMMAND ibdem verify --only ${_name} --label ${_label} --quiet
+              --out ${CMAKE_BINARY_DIR}/verify/${_name}-${_label})
+    set_tests_properties(benchmark.${_name}.${_label} PROPERTIES LABELS ${_label})
+  endforeach()
+endforeach()
+
+if(IBDEM_BUILD_PERF)
+  file(GLOB _perf CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/perf/*.cpp)
+  if(_perf)
+    add_executable(ibdem_perf ${_perf})
+    target_link_libraries(ibdem_perf PRIVATE ibdem_lbm benchmark::benchmark)
+  endif()
+endif()

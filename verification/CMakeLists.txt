@@ -1,0 +1,21 @@
+file(GLOB _harness_src CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/analytic/*.cpp)
+list(REMOVE_ITEM _harness_src ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
+add_library(ibdem_harness STATIC ${_harness_src})
+target_include_directories(ibdem_harness PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(ibdem_harness PUBLIC ibdem_coupling nlohmann_json::nlohmann_json GSL::gsl)
+
+execute_process(COMMAND git -C ${PROJECT_SOURCE_DIR} rev-parse --short HEAD
+  OUTPUT_VARIABLE _commit OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+get_directory_property(_opts COMPILE_OPTIONS)
+string(JOIN " " _flags ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${CMAKE_BUILD_TYPE}} ${_opts})
+target_compile_definitions(ibdem_harness PRIVATE
+  IBDEM_VERSION="${PROJECT_VERSION}"
+  IBDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  IBDEM_PYTHON="${IBDEM_PYTHON}"
+  IBDEM_COMPILER="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}"
+  IBDEM_BUILD_TYPE="${CMAKE_BUILD_TYPE}"
+  IBDEM_FLAGS="${_flags}")
+
+add_executable(ibdem main.cpp)
+target_link_libraries(ibdem PRIVATE ibdem_harness)

@@ -1,0 +1,4 @@
+#pragma once
+namespace ibdem::cli {
+int main(int argc, char** argv);
+}
