@@ -1,8 +1,8 @@
 include(GoogleTest)
 
 # One GoogleTest binary per module, mirroring solver/ and verification/ (label `unit`).
-function(ibdem_unit_tests module)
-  file(GLOB _src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cpp)
+function(ibdem_unit_tests module dir)
+  file(GLOB _src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*_test.cpp)
   if(NOT _src)
     return()
   endif()
@@ -16,12 +16,13 @@ function(ibdem_unit_tests module)
     DISCOVERY_MODE PRE_TEST)
 endfunction()
 
-ibdem_unit_tests(core ibdem_core)
-ibdem_unit_tests(lbm ibdem_lbm)
-ibdem_unit_tests(ib ibdem_ib)
-ibdem_unit_tests(dem ibdem_dem)
-ibdem_unit_tests(coupling ibdem_coupling)
-ibdem_unit_tests(verification ibdem_harness)
+ibdem_unit_tests(core core ibdem_core)
+ibdem_unit_tests(lbm lbm ibdem_lbm)
+ibdem_unit_tests(ib ib ibdem_ib)
+ibdem_unit_tests(dem dem ibdem_dem)
+ibdem_unit_tests(coupling coupling ibdem_coupling)
+ibdem_unit_tests(analytic verification/analytic ibdem_analytic)
+ibdem_unit_tests(verification verification ibdem_harness)
 
 # Every benchmark of the suite becomes one ctest test per label it declares.
 file(GLOB _benchmarks CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/verification/benchmarks/*.json)

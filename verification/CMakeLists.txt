@@ -1,9 +1,22 @@
-file(GLOB _harness_src CONFIGURE_DEPENDS
-  ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/analytic/*.cpp)
+# Analytical reference solutions: pure functions, their own library so that they are tested alone.
+file(GLOB _analytic_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/analytic/*.cpp)
+if(_analytic_src)
+  add_library(ibdem_analytic STATIC ${_analytic_src})
+  target_link_libraries(ibdem_analytic PUBLIC GSL::gsl Eigen3::Eigen)
+else()
+  add_library(ibdem_analytic INTERFACE)
+  target_link_libraries(ibdem_analytic INTERFACE GSL::gsl Eigen3::Eigen)
+endif()
+target_include_directories(ibdem_analytic INTERFACE ${PROJECT_SOURCE_DIR})
+if(_analytic_src)
+  target_include_directories(ibdem_analytic PUBLIC ${PROJECT_SOURCE_DIR})
+endif()
+
+file(GLOB _harness_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(REMOVE_ITEM _harness_src ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 add_library(ibdem_harness STATIC ${_harness_src})
 target_include_directories(ibdem_harness PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(ibdem_harness PUBLIC ibdem_coupling nlohmann_json::nlohmann_json GSL::gsl)
+target_link_libraries(ibdem_harness PUBLIC ibdem_coupling ibdem_analytic nlohmann_json::nlohmann_json GSL::gsl)
 
 execute_process(COMMAND git -C ${PROJECT_SOURCE_DIR} rev-parse --short HEAD
   OUTPUT_VARIABLE _commit OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
