@@ -1,0 +1,77 @@
+#pragma once
+// Direct-forcing immersed boundary (METHOD.md §2, Eqs. 12-14), optionally iterated
+// (multi-direct forcing, Wang, Fan & Luo 2008).
+//
+// One call of DirectForcing::apply, given rho(x) and the velocity u^nof(x) that the lattice
+// would have without the IB force:
+//   1. rho_b = I rho, and u_b = I u, with u = u^nof                                 (Eq. 13)
+//   2. dF_b = 2 rho_b (U_b - u_b) / dt,  F_b += dF_b                                 (Eq. 12)
+//   3. f_ib(x) += S dF  = sum_b dF_b D(x - X_b) ds_b                                (Eq. 14)
+//   4. corrected velocity u = u^nof + f_ib dt / (2 rho): the velocity the split forcing of
+//      METHOD.md §1 (stage 1) will give; repeat 1-3 `iterations` times in all.
+// Then f_ib is added to the caller's force-density arrays. The factor 2 and the 1/(2 rho) are
+// the same half-step: only half the force enters the velocity moment (Eq. 5-6).
+//
+// u^nof must be the velocity the fluid has before the IB force, including the half-step of any
+// other body force the caller adds (u^nof = (sum_i e_i f_i + f_other / 2) / rho), so that the
+// targets are met by the total velocity.
+
+#include <cstddef>
+#include <span>
+#include <vector>
+
+#include "solver/core/grid.hpp"
+#include "solver/core/vec2.hpp"
+#include "solver/ib/markers.hpp"
+#include "solver/ib/transfer.hpp"
+
+namespace ibdem::ib {
+
+struct ForcingOptions {
+  TransferOptions transfer;
+  int iterations = 1;  // 1: the paper's single pass; > 1: multi-direct forcing
+};
+
+struct ForcingResult {
+  // Per owner (index = owner): the force and torque (about X_p) the markers exert on the fluid,
+  // sum_b F_b ds_b and sum_b (X_b - X_p) x F_b ds_b. The body feels minus these (METHOD.md §3).
+  std::vector<Vec2> force_on_fluid;
+  std::vector<double> torque_on_fluid;
+  // Marker force per unit length F_b, accumulated over the iterations; 0 for inactive markers.
+  std::vector<double> marker_fx, marker_fy;
+  // |U_b - u_b| after forcing, with u the corrected velocity u^nof + f_ib / (2 rho); over the
+  // active markers.
+  double max_slip = 0.0;
+  double rms_slip = 0.0;
+  std::size_t active_markers = 0;
+};
+
+// Holds the options and the scratch buffers so that a forcing pass allocates nothing on the grid.
+class DirectForcing {
+ public:
+  DirectForcing(const Grid& grid, const ForcingOptions& options);
+
+  // rho, ux_nof, uy_nof: grid fields (size grid.cells(), index Grid::index).
+  // fx, fy: force-density arrays the IB force is added to.
+  ForcingResult apply(const Markers& markers, std::span<const double> rho,
+                      std::span<const double> ux_nof, std::span<const double> uy_nof,
+                      std::span<double> fx, std::span<double> fy);
+
+  const Grid& grid() const { return grid_; }
+  const ForcingOptions& options() const { return options_; }
+  // Interpolation stencils of the last apply(), e.g. for output of the marker velocities.
+  const Stencils& stencils() const { return stencils_; }
+
+ private:
+  // Interpolates u^nof + f_ib / (2 rho) to the active markers.
+  void corrected_velocity(const Markers& m, std::span<const double> rho,
+                          std::span<const double> ux, std::span<const double> uy);
+
+  Grid grid_;
+  ForcingOptions options_;
+  Stencils stencils_;
+  std::vector<double> ib_fx_, ib_fy_;  // f_ib of this pass; zero between calls
+  std::vector<double> rho_b_, u_b_, v_b_, dfx_, dfy_, ds_active_;
+};
+
+}  // namespace ibdem::ib

@@ -1,0 +1,62 @@
+#pragma once
+// Lagrangian markers of the immersed boundary, structure of arrays (STYLE.md "Data layout").
+// Positions are lattice coordinates (node (i, j) of the grid sits at (i + 1/2, j + 1/2)).
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "solver/core/grid.hpp"
+#include "solver/core/vec2.hpp"
+
+namespace ibdem::ib {
+
+// Rigid-body state that the markers of one owner follow. The ib module keeps its own small
+// struct so that it does not depend on the DEM's particle type.
+struct RigidMotion {
+  Vec2 position = Vec2::Zero();  // X_p
+  double angle = 0.0;            // rotation of the body frame, counter-clockwise
+  Vec2 velocity = Vec2::Zero();  // U_p
+  double angular_velocity = 0.0; // omega_p
+};
+
+struct Disk {
+  Vec2 centre = Vec2::Zero();
+  double radius = 0.0;
+};
+
+struct Markers {
+  std::vector<double> x, y;                // X_b
+  std::vector<double> ds;                  // arc element Delta s_b (METHOD.md §2)
+  std::vector<int> owner;                  // index of the body the marker belongs to
+  std::vector<double> u_target, v_target;  // U_b = U_p + omega_p x (X_b - X_p)
+  std::vector<double> arm_x, arm_y;        // X_b - X_p in the current orientation
+  std::vector<double> body_x, body_y;      // X_b - X_p at angle 0 (body frame)
+  std::vector<std::uint8_t> active;        // 0: left out of the forcing (paper §2.5 step 1)
+
+  std::size_t size() const { return x.size(); }
+  // One more than the largest owner index, so per-owner results can be indexed by owner.
+  int owners() const;
+  void clear();
+};
+
+// Appends `count` markers evenly spaced on the perimeter of a disk of radius R about
+// body.position, the first at polar angle body.angle, each with Delta s = pi D / count, and
+// target velocities from the body's rigid motion. Returns the index of the first new marker.
+std::size_t add_disk_markers(Markers& m, int owner, double radius, int count,
+                             const RigidMotion& body);
+
+// Moves every marker of `owner` rigidly with the body: X_b = X_p + Rot(angle) body_b, and sets
+// its target velocity U_b = U_p + omega_p x (X_b - X_p). Markers keep their body-frame offsets,
+// so repeated moves accumulate no drift.
+void move_markers(Markers& m, int owner, const RigidMotion& body);
+// The same for all owners at once; bodies[k] is the motion of owner k.
+void move_markers(Markers& m, std::span<const RigidMotion> bodies);
+
+// Leaves out markers that lie strictly inside a disk other than their own (the overlap zone of
+// two particles in contact, paper §2.5 step 1); every other marker is made active. disks[k] is
+// the disk of owner k. Distances use the minimum image along periodic axes of `grid`.
+void mask_markers_inside_disks(Markers& m, std::span<const Disk> disks, const Grid& grid);
+
+}  // namespace ibdem::ib

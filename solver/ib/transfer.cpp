@@ -1,0 +1,145 @@
+#include "solver/ib/transfer.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace ibdem::ib {
+
+namespace {
+
+void require_size(std::size_t got, std::size_t want, const char* what) {
+  if (got != want)
+    throw std::invalid_argument(std::string(what) + ": size " + std::to_string(got) +
+                                ", expected " + std::to_string(want));
+}
+
+// One axis of the tensor-product stencil. Node j sits at j + 1/2, so with s = X - 1/2 the node
+// distances are s - j, and the nodes with |s - j| < n/2 are j0 .. j0 + n - 1.
+int axis_stencil(const TransferOptions& o, double X, int n_axis, bool periodic,
+                 std::array<int, max_stencil_size>& idx, std::array<double, max_stencil_size>& w) {
+  const int n = stencil_size(o.kernel);
+  const double s = X - 0.5;
+  const int j0 = static_cast<int>(std::floor(s - 0.5 * n)) + 1;
+  double in_domain = 0.0;
+  bool dropped = false;
+  for (int i = 0; i < n; ++i) {
+    const int j = j0 + i;
+    double wi = delta_1d(o.kernel, s - j);
+    if (periodic) {
+      idx[i] = ((j % n_axis) + n_axis) % n_axis;
+    } else if (j < 0 || j >= n_axis) {
+      dropped = dropped || wi != 0.0;
+      wi = 0.0;
+      idx[i] = j < 0 ? 0 : n_axis - 1;  // any in-domain node: its weight is 0
+    } else {
+      idx[i] = j;
+    }
+    w[i] = wi;
+    in_domain += wi;
+  }
+  if (dropped && o.walls == WallTreatment::Renormalise && in_domain > 0.0)
+    for (int i = 0; i < n; ++i) w[i] /= in_domain;
+  return n;
+}
+
+}  // namespace
+
+void build_stencils(const Grid& grid, const TransferOptions& options, std::span<const double> x,
+                    std::span<const double> y, Stencils& out) {
+  require_size(y.size(), x.size(), "build_stencils: y");
+  const int n = stencil_size(options.kernel);
+  const int nn = n * n;
+  out.nodes_per_marker = nn;
+  out.node.resize(x.size() * nn);
+  out.weight.resize(x.size() * nn);
+  std::array<int, max_stencil_size> ix{}, iy{};
+  std::array<double, max_stencil_size> wx{}, wy{};
+  for (std::size_t b = 0; b < x.size(); ++b) {
+    axis_stencil(options, x[b], grid.nx, grid.periodic_x, ix, wx);
+    axis_stencil(options, y[b], grid.ny, grid.periodic_y, iy, wy);
+    std::uint32_t* node = out.node.data() + b * nn;
+    double* weight = out.weight.data() + b * nn;
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        node[j * n + i] = static_cast<std::uint32_t>(grid.index(ix[i], iy[j]));
+        weight[j * n + i] = wx[i] * wy[j];
+      }
+  }
+}
+
+void interpolate(const Stencils& s, std::span<const double> field, std::span<double> at_markers) {
+  require_size(at_markers.size(), s.markers(), "interpolate: marker values");
+  const int nn = s.nodes_per_marker;
+  for (std::size_t b = 0; b < at_markers.size(); ++b) {
+    const std::uint32_t* node = s.node.data() + b * nn;
+    const double* weight = s.weight.data() + b * nn;
+    double acc = 0.0;
+    for (int k = 0; k < nn; ++k) acc += weight[k] * field[node[k]];
+    at_markers[b] = acc;
+  }
+}
+
+void spread(const Stencils& s, std::span<const double> value, std::span<const double> ds,
+            std::span<double> field) {
+  require_size(value.size(), s.markers(), "spread: marker values");
+  require_size(ds.size(), s.markers(), "spread: ds");
+  const int nn = s.nodes_per_marker;
+  for (std::size_t b = 0; b < value.size(); ++b) {
+    const double a = value[b] * ds[b];
+    if (a == 0.0) continue;
+    const std::uint32_t* node = s.node.data() + b * nn;
+    const double* weight = s.weight.data() + b * nn;
+    for (int k = 0; k < nn; ++k) field[node[k]] += a * weight[k];
+  }
+}
+
+namespace {
+
+// Kernel weights of every node along one axis, by brute force.
+std::vector<double> axis_weights_reference(const TransferOptions& o, double X, int n_axis,
+                                           bool periodic) {
+  std::vector<double> w(n_axis);
+  double in_domain = 0.0, full = 0.0;
+  for (int j = 0; j < n_axis; ++j) {
+    double r = X - (j + 0.5);
+    if (periodic) r -= n_axis * std::round(r / n_axis);
+    w[j] = delta_1d(o.kernel, r);
+    in_domain += w[j];
+  }
+  if (!periodic) {
+    // Weight that the kernel would put on the nodes beyond either wall.
+    const int reach = stencil_size(o.kernel);
+    for (int j = -reach; j < 0; ++j) full += delta_1d(o.kernel, X - (j + 0.5));
+    for (int j = n_axis; j < n_axis + reach; ++j) full += delta_1d(o.kernel, X - (j + 0.5));
+    if (full > 0.0 && o.walls == WallTreatment::Renormalise && in_domain > 0.0)
+      for (double& v : w) v /= in_domain;
+  }
+  return w;
+}
+
+}  // namespace
+
+double interpolate_reference(const Grid& grid, const TransferOptions& options,
+                             std::span<const double> field, double x, double y) {
+  require_size(field.size(), grid.cells(), "interpolate_reference: field");
+  const auto wx = axis_weights_reference(options, x, grid.nx, grid.periodic_x);
+  const auto wy = axis_weights_reference(options, y, grid.ny, grid.periodic_y);
+  double acc = 0.0;
+  for (int j = 0; j < grid.ny; ++j)
+    for (int i = 0; i < grid.nx; ++i) acc += wx[i] * wy[j] * field[grid.index(i, j)];
+  return acc;
+}
+
+void spread_reference(const Grid& grid, const TransferOptions& options, double value_times_ds,
+                      double x, double y, std::span<double> field) {
+  require_size(field.size(), grid.cells(), "spread_reference: field");
+  const auto wx = axis_weights_reference(options, x, grid.nx, grid.periodic_x);
+  const auto wy = axis_weights_reference(options, y, grid.ny, grid.periodic_y);
+  for (int j = 0; j < grid.ny; ++j)
+    for (int i = 0; i < grid.nx; ++i) field[grid.index(i, j)] += value_times_ds * wx[i] * wy[j];
+}
+
+}  // namespace ibdem::ib

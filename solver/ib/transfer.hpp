@@ -1,0 +1,72 @@
+#pragma once
+// Interpolation (METHOD.md Eq. 13) and spreading (Eq. 14) between grid fields and markers.
+//
+// Both go through one precomputed Stencils table: for each marker, the stencil_size(kernel)^2
+// nodes it touches and the weights D(x - X_b). Sharing the table makes spreading the exact
+// transpose of interpolation, so <I u, F ds>_markers = <u, S F>_grid holds to round-off
+// everywhere, including at walls and periodic seams.
+//
+// Periodic axes: node indices wrap.
+// Non-periodic axes (walls on the domain boundary at 0 and n): kernel nodes outside the domain
+// do not exist and are skipped (weight 0). What happens to the weight they would have carried
+// is the WallTreatment:
+//   Renormalise (default): each 1D factor is divided by the sum of its in-domain weights, so a
+//     marker's weights still sum to 1. Then the total spread force equals the total marker force
+//     exactly, sum_x f(x) = sum_b F_b ds_b, so the force the fluid receives is exactly the
+//     reaction the particle feels (no momentum leaks into the wall through the IB), and a
+//     constant field is interpolated exactly. The first moment is lost over the truncated
+//     stencil: the spread force's centroid moves by less than one cell away from the wall, so
+//     torque about a marker is not exactly conserved there.
+//   Truncate: out-of-domain weights are dropped. Adjointness still holds; the total spread force
+//     is short by the dropped weight sum_b F_b ds_b (1 - sum_x D(x - X_b)), which the wall
+//     absorbs; interpolation reads zero beyond the wall.
+// Away from walls (more than half_width(kernel) from the boundary) the two are identical.
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "solver/core/grid.hpp"
+#include "solver/ib/delta_kernel.hpp"
+
+namespace ibdem::ib {
+
+enum class WallTreatment { Renormalise, Truncate };
+
+struct TransferOptions {
+  Kernel kernel = Kernel::Peskin4;
+  WallTreatment walls = WallTreatment::Renormalise;
+};
+
+struct Stencils {
+  int nodes_per_marker = 0;          // stencil_size(kernel)^2
+  std::vector<std::uint32_t> node;   // [b * nodes_per_marker + k]: grid index, see Grid::index
+  std::vector<double> weight;        // D(x_node - X_b), 0 for skipped nodes
+  std::size_t markers() const {
+    return nodes_per_marker ? node.size() / static_cast<std::size_t>(nodes_per_marker) : 0;
+  }
+};
+
+// Fills `out` for markers at lattice coordinates (x[b], y[b]); reuses its storage.
+void build_stencils(const Grid& grid, const TransferOptions& options, std::span<const double> x,
+                    std::span<const double> y, Stencils& out);
+
+// Eq. 13: at_markers[b] = sum_x field(x) D(x - X_b)   (dx^2 = 1).
+void interpolate(const Stencils& s, std::span<const double> field, std::span<double> at_markers);
+
+// Eq. 14: field(x) += sum_b value[b] D(x - X_b) ds[b]. Markers whose ds is 0 add nothing.
+// Deliberately serial: markers of one disk share nodes, and at ~100 markers x 16 nodes the whole
+// spread costs a few microseconds, less than an OpenMP fork/join.
+void spread(const Stencils& s, std::span<const double> value, std::span<const double> ds,
+            std::span<double> field);
+
+// Reference twins (STYLE.md "Fast path, reference path"): evaluate the kernel at every grid node
+// with minimum-image distances on periodic axes and the same wall treatment, O(nx ny) per marker.
+// They exist only to test the stencil path against.
+double interpolate_reference(const Grid& grid, const TransferOptions& options,
+                             std::span<const double> field, double x, double y);
+void spread_reference(const Grid& grid, const TransferOptions& options, double value_times_ds,
+                      double x, double y, std::span<double> field);
+
+}  // namespace ibdem::ib
