@@ -4,7 +4,7 @@
 //    6   2   5        i : 0 rest, 1 +x, 2 +y, 3 -x, 4 -y, 5 (+x,+y), 6 (-x,+y), 7 (-x,-y), 8 (+x,-y)
 //      \ | /
 //    3 - 0 - 1        opposite(i) reverses e_i: 1<->3, 2<->4, 5<->7, 6<->8.
-//      / | \
+//      / | \        x to the right, y up
 //    7   4   8
 
 #include <array>

@@ -1,0 +1,416 @@
+#include "solver/lbm/lattice.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <new>
+#include <stdexcept>
+#include <utility>
+
+namespace ibdem::lbm {
+
+using d2q9::ex;
+using d2q9::ey;
+using d2q9::opposite;
+using d2q9::Q;
+using d2q9::w;
+
+BoundarySpec BoundarySpec::from_grid(const Grid& g) {
+  BoundarySpec s;
+  const BoundaryKind kx = g.periodic_x ? BoundaryKind::periodic : BoundaryKind::wall;
+  const BoundaryKind ky = g.periodic_y ? BoundaryKind::periodic : BoundaryKind::wall;
+  s.left = s.right = kx;
+  s.bottom = s.top = ky;
+  return s;
+}
+
+BoundaryKind BoundarySpec::of(Side s) const {
+  switch (s) {
+    case Side::left: return left;
+    case Side::right: return right;
+    case Side::bottom: return bottom;
+    case Side::top: return top;
+  }
+  return BoundaryKind::wall;
+}
+
+namespace {
+
+const char* side_name(Side s) {
+  switch (s) {
+    case Side::left: return "left";
+    case Side::right: return "right";
+    case Side::bottom: return "bottom";
+    case Side::top: return "top";
+  }
+  return "?";
+}
+
+// Which side decides a population leaving through a corner (see lattice.hpp).
+int corner_rank(BoundaryKind k) {
+  switch (k) {
+    case BoundaryKind::wall: return 0;
+    case BoundaryKind::velocity_inlet: return 1;
+    case BoundaryKind::pressure_outlet: return 2;
+    case BoundaryKind::periodic: return 3;
+  }
+  return 3;
+}
+
+}  // namespace
+
+void Lattice::FreeDeleter::operator()(double* p) const { std::free(p); }
+
+Lattice::Buffer Lattice::allocate(std::size_t n) {
+  // 64-byte alignment: the start of every direction's array on a cache line when cells is a
+  // multiple of 8, and never a split line at the base.
+  const std::size_t bytes = ((n * sizeof(double) + 63) / 64) * 64;
+  void* p = std::aligned_alloc(64, bytes == 0 ? 64 : bytes);
+  if (p == nullptr) throw std::bad_alloc();
+  return Buffer(static_cast<double*>(p));
+}
+
+Lattice::Lattice(const Grid& grid, double tau, const BoundarySpec& sides)
+    : grid_(grid), tau_(tau), omega_(1.0 / tau), sides_(sides), cells_(grid.cells()) {
+  if (grid.nx < 1 || grid.ny < 1) throw std::invalid_argument("lattice: grid must be at least 1 x 1");
+  if (!(tau > 0.5)) throw std::invalid_argument("lattice: tau must be > 1/2 (Eq. 7)");
+  const auto check_axis = [](BoundaryKind a, BoundaryKind b, bool periodic, const char* axis) {
+    const bool pa = a == BoundaryKind::periodic;
+    const bool pb = b == BoundaryKind::periodic;
+    if (pa != periodic || pb != periodic)
+      throw std::invalid_argument(std::string("lattice: both ") + axis +
+                                  " sides must be periodic exactly when the grid is periodic in " +
+                                  axis);
+  };
+  check_axis(sides.left, sides.right, grid.periodic_x, "x");
+  check_axis(sides.bottom, sides.top, grid.periodic_y, "y");
+
+  cur_ = allocate(Q * cells_);
+  next_ = allocate(Q * cells_);
+  fx_.assign(cells_, 0.0);
+  fy_.assign(cells_, 0.0);
+  forced_lo_.assign(grid.ny, grid.nx);
+  forced_hi_.assign(grid.ny, -1);
+  for (int s = 0; s < 4; ++s) {
+    const std::size_t n = s < 2 ? grid.ny : grid.nx;
+    inlet_ux_[s].assign(n, 0.0);
+    inlet_uy_[s].assign(n, 0.0);
+  }
+  initialise_uniform(1.0, 0.0, 0.0);
+  std::fill(next_.get(), next_.get() + Q * cells_, 0.0);
+}
+
+void Lattice::initialise_equilibrium(const std::function<double(int, int)>& rho,
+                                     const std::function<Vec2(int, int)>& u) {
+  for (int y = 0; y < grid_.ny; ++y)
+    for (int x = 0; x < grid_.nx; ++x) {
+      const double r = rho(x, y);
+      const Vec2 v = u(x, y);
+      const double usq = v.squaredNorm();
+      const std::size_t c = grid_.index(x, y);
+      for (int q = 0; q < Q; ++q) {
+        const double eu = ex[q] * v.x() + ey[q] * v.y();
+        cur_[pop_index(q, c)] = w[q] * r * (1.0 + 3.0 * eu + 4.5 * eu * eu - 1.5 * usq);  // Eq. 3
+      }
+    }
+}
+
+void Lattice::initialise_equilibrium(const std::vector<double>& rho, const std::vector<double>& ux,
+                                     const std::vector<double>& uy) {
+  if (rho.size() != cells_ || ux.size() != cells_ || uy.size() != cells_)
+    throw std::invalid_argument("lattice: initial fields must have grid().cells() entries");
+  initialise_equilibrium([&](int x, int y) { return rho[grid_.index(x, y)]; },
+                         [&](int x, int y) {
+                           const std::size_t c = grid_.index(x, y);
+                           return Vec2(ux[c], uy[c]);
+                         });
+}
+
+void Lattice::initialise_uniform(double rho, double ux, double uy) {
+  initialise_equilibrium([rho](int, int) { return rho; }, [ux, uy](int, int) { return Vec2(ux, uy); });
+}
+
+void Lattice::set_inlet_velocity(Side side, const std::vector<double>& ux,
+                                 const std::vector<double>& uy) {
+  const int s = static_cast<int>(side);
+  if (sides_.of(side) != BoundaryKind::velocity_inlet)
+    throw std::invalid_argument(std::string("lattice: side ") + side_name(side) +
+                                " is not a velocity inlet");
+  if (ux.size() != inlet_ux_[s].size() || uy.size() != inlet_uy_[s].size())
+    throw std::invalid_argument(std::string("lattice: inlet profile on ") + side_name(side) +
+                                " needs " + std::to_string(inlet_ux_[s].size()) + " values");
+  inlet_ux_[s] = ux;
+  inlet_uy_[s] = uy;
+}
+
+void Lattice::set_inlet_velocity(Side side, const std::function<Vec2(double)>& u_of_s) {
+  const std::size_t n = inlet_ux_[static_cast<int>(side)].size();
+  std::vector<double> ux(n), uy(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec2 u = u_of_s(Grid::node_position(static_cast<int>(i)));
+    ux[i] = u.x();
+    uy[i] = u.y();
+  }
+  set_inlet_velocity(side, ux, uy);
+}
+
+void Lattice::set_outlet_density(Side side, double rho) {
+  if (sides_.of(side) != BoundaryKind::pressure_outlet)
+    throw std::invalid_argument(std::string("lattice: side ") + side_name(side) +
+                                " is not a pressure outlet");
+  if (!(rho > 0.0)) throw std::invalid_argument("lattice: outlet density must be > 0");
+  outlet_rho_[static_cast<int>(side)] = rho;
+}
+
+void Lattice::clear_force_density() {
+  for (int y = 0; y < grid_.ny; ++y) {
+    if (forced_lo_[y] > forced_hi_[y]) continue;
+    const std::size_t a = grid_.index(forced_lo_[y], y);
+    const std::size_t b = grid_.index(forced_hi_[y], y) + 1;
+    std::fill(fx_.begin() + a, fx_.begin() + b, 0.0);
+    std::fill(fy_.begin() + a, fy_.begin() + b, 0.0);
+    forced_lo_[y] = grid_.nx;
+    forced_hi_[y] = -1;
+  }
+}
+
+void Lattice::mark_forced(int x, int y) {
+  forced_lo_[y] = std::min(forced_lo_[y], x);
+  forced_hi_[y] = std::max(forced_hi_[y], x);
+}
+
+void Lattice::add_force_density(int x, int y, double fx, double fy) {
+  const std::size_t c = grid_.index(x, y);
+  fx_[c] += fx;
+  fy_[c] += fy;
+  mark_forced(x, y);
+}
+
+void Lattice::set_body_force_density(double fx, double fy) {
+  body_x_ = fx;
+  body_y_ = fy;
+}
+
+void Lattice::step() {
+  if (kernel_ == StepKernel::fused)
+    step_fused();
+  else
+    step_reference();
+}
+
+Lattice::Moments Lattice::moments_at(const double* f, std::size_t cell) const {
+  double rho = 0.0, jx = 0.0, jy = 0.0;
+  for (int q = 0; q < Q; ++q) {
+    const double v = f[pop_index(q, cell)];
+    rho += v;
+    jx += ex[q] * v;
+    jy += ey[q] * v;
+  }
+  // Eq. 6: rho u = sum e_i f_i + (dt/2) f
+  return {rho, (jx + 0.5 * total_fx(cell)) / rho, (jy + 0.5 * total_fy(cell)) / rho};
+}
+
+void Lattice::collide_node(const double* fin, double fx, double fy, double* fout,
+                           Moments& m) const {
+  double rho = 0.0, jx = 0.0, jy = 0.0;
+  for (int q = 0; q < Q; ++q) {
+    rho += fin[q];
+    jx += ex[q] * fin[q];
+    jy += ey[q] * fin[q];
+  }
+  const double ux = (jx + 0.5 * fx) / rho;  // stage 1, Eq. 8
+  const double uy = (jy + 0.5 * fy) / rho;
+  const double usq = ux * ux + uy * uy;
+  const double guo = 1.0 - 0.5 * omega_;
+  for (int q = 0; q < Q; ++q) {
+    const double eu = ex[q] * ux + ey[q] * uy;
+    const double feq = w[q] * rho * (1.0 + 3.0 * eu + 4.5 * eu * eu - 1.5 * usq);  // Eq. 3
+    const double ef = ex[q] * fx + ey[q] * fy;
+    const double force =
+        guo * w[q] * (3.0 * ((ex[q] - ux) * fx + (ey[q] - uy) * fy) + 9.0 * eu * ef);  // Eq. 4
+    fout[q] = fin[q] - omega_ * (fin[q] - feq) + force;  // stages 2-3, Eqs. 9-10
+  }
+  m = {rho, ux, uy};
+}
+
+void Lattice::reflect(const double* in, double* out, int q, double post, int x, int y,
+                      const Moments& m) const {
+  const int tx = x + ex[q];
+  const int ty = y + ey[q];
+  const bool out_x = !grid_.periodic_x && (tx < 0 || tx >= grid_.nx);
+  const bool out_y = !grid_.periodic_y && (ty < 0 || ty >= grid_.ny);
+  const Side sx = tx < 0 ? Side::left : Side::right;
+  const Side sy = ty < 0 ? Side::bottom : Side::top;
+  Side side = out_x ? sx : sy;
+  if (out_x && out_y && corner_rank(sides_.of(sy)) < corner_rank(sides_.of(sx))) side = sy;
+
+  const std::size_t c = grid_.index(x, y);
+  double& target = out[pop_index(opposite[q], c)];
+  const int s = static_cast<int>(side);
+  switch (sides_.of(side)) {
+    case BoundaryKind::wall:
+      target = post;
+      return;
+    case BoundaryKind::velocity_inlet: {
+      const int along = s < 2 ? y : x;
+      const double eu = ex[q] * inlet_ux_[s][along] + ey[q] * inlet_uy_[s][along];
+      // Moving-wall bounce-back: -2 w_i rho (e_i . u_w) / c_s^2
+      target = post - 6.0 * w[q] * m.rho * eu;
+      return;
+    }
+    case BoundaryKind::pressure_outlet: {
+      double uwx = m.ux, uwy = m.uy;
+      const int ix = side == Side::left ? x + 1 : (side == Side::right ? x - 1 : x);
+      const int iy = side == Side::bottom ? y + 1 : (side == Side::top ? y - 1 : y);
+      if (ix >= 0 && ix < grid_.nx && iy >= 0 && iy < grid_.ny) {
+        // Linear extrapolation half a spacing beyond the boundary node, onto the edge.
+        const Moments inner = moments_at(in, grid_.index(ix, iy));
+        uwx = 1.5 * m.ux - 0.5 * inner.ux;
+        uwy = 1.5 * m.uy - 0.5 * inner.uy;
+      }
+      const double eu = ex[q] * uwx + ey[q] * uwy;
+      const double usq = uwx * uwx + uwy * uwy;
+      // Anti-bounce-back: twice the even part of f^eq(rho_w, u_w) (Eq. 3) minus the leaving value.
+      target = -post + 2.0 * w[q] * outlet_rho_[s] * (1.0 + 4.5 * eu * eu - 1.5 * usq);
+      return;
+    }
+    case BoundaryKind::periodic:
+      return;
+  }
+}
+
+void Lattice::collide_stream_node(const double* in, double* out, int x, int y) const {
+  const std::size_t c = grid_.index(x, y);
+  double fin[Q], post[Q];
+  for (int q = 0; q < Q; ++q) fin[q] = in[pop_index(q, c)];
+  Moments m;
+  collide_node(fin, total_fx(c), total_fy(c), post, m);
+  for (int q = 0; q < Q; ++q) {
+    int tx = x + ex[q], ty = y + ey[q];
+    if (grid_.periodic_x) tx = grid_.wrap_x(tx);
+    if (grid_.periodic_y) ty = grid_.wrap_y(ty);
+    if (tx >= 0 && tx < grid_.nx && ty >= 0 && ty < grid_.ny)
+      out[pop_index(q, grid_.index(tx, ty))] = post[q];  // stage 4, Eq. 11
+    else
+      reflect(in, out, q, post[q], x, y, m);
+  }
+}
+
+void Lattice::step_reference() {
+  const double* in = cur_.get();
+  double* out = next_.get();
+  std::vector<double> post(Q * cells_);
+  std::vector<Moments> mom(cells_);
+
+  for (std::size_t c = 0; c < cells_; ++c) {
+    double fin[Q], fout[Q];
+    for (int q = 0; q < Q; ++q) fin[q] = in[pop_index(q, c)];
+    collide_node(fin, total_fx(c), total_fy(c), fout, mom[c]);
+    for (int q = 0; q < Q; ++q) post[pop_index(q, c)] = fout[q];
+  }
+
+  for (int y = 0; y < grid_.ny; ++y)
+    for (int x = 0; x < grid_.nx; ++x)
+      for (int q = 0; q < Q; ++q) {
+        int tx = x + ex[q], ty = y + ey[q];
+        if (grid_.periodic_x) tx = grid_.wrap_x(tx);
+        if (grid_.periodic_y) ty = grid_.wrap_y(ty);
+        if (tx >= 0 && tx < grid_.nx && ty >= 0 && ty < grid_.ny)
+          out[pop_index(q, grid_.index(tx, ty))] = post[pop_index(q, grid_.index(x, y))];
+      }
+
+  for (int y = 0; y < grid_.ny; ++y)
+    for (int x = 0; x < grid_.nx; ++x) {
+      const bool edge = x == 0 || y == 0 || x == grid_.nx - 1 || y == grid_.ny - 1;
+      if (!edge) continue;
+      const std::size_t c = grid_.index(x, y);
+      for (int q = 0; q < Q; ++q) {
+        const int tx = x + ex[q], ty = y + ey[q];
+        const bool leaves = (!grid_.periodic_x && (tx < 0 || tx >= grid_.nx)) ||
+                            (!grid_.periodic_y && (ty < 0 || ty >= grid_.ny));
+        if (leaves) reflect(in, out, q, post[pop_index(q, c)], x, y, mom[c]);
+      }
+    }
+
+  std::swap(cur_, next_);
+}
+
+double Lattice::density(int x, int y) const {
+  return moments_at(cur_.get(), grid_.index(x, y)).rho;
+}
+
+Vec2 Lattice::velocity(int x, int y) const {
+  const Moments m = moments_at(cur_.get(), grid_.index(x, y));
+  return Vec2(m.ux, m.uy);
+}
+
+Vec2 Lattice::unforced_velocity(int x, int y) const {
+  const std::size_t c = grid_.index(x, y);
+  double rho = 0.0, jx = 0.0, jy = 0.0;
+  for (int q = 0; q < Q; ++q) {
+    const double v = cur_[pop_index(q, c)];
+    rho += v;
+    jx += ex[q] * v;
+    jy += ey[q] * v;
+  }
+  return Vec2(jx / rho, jy / rho);
+}
+
+void Lattice::density_field(std::vector<double>& rho) const {
+  rho.resize(cells_);
+  for (std::size_t c = 0; c < cells_; ++c) rho[c] = moments_at(cur_.get(), c).rho;
+}
+
+void Lattice::velocity_field(std::vector<double>& ux, std::vector<double>& uy) const {
+  ux.resize(cells_);
+  uy.resize(cells_);
+  for (std::size_t c = 0; c < cells_; ++c) {
+    const Moments m = moments_at(cur_.get(), c);
+    ux[c] = m.ux;
+    uy[c] = m.uy;
+  }
+}
+
+double Lattice::total_mass() const {
+  double s = 0.0;
+  for (std::size_t i = 0; i < Q * cells_; ++i) s += cur_[i];
+  return s;
+}
+
+Vec2 Lattice::total_momentum() const {
+  Vec2 p = total_unforced_momentum();
+  double fx = 0.0, fy = 0.0;
+  for (std::size_t c = 0; c < cells_; ++c) {
+    fx += total_fx(c);
+    fy += total_fy(c);
+  }
+  return p + 0.5 * Vec2(fx, fy);
+}
+
+Vec2 Lattice::total_unforced_momentum() const {
+  double jx = 0.0, jy = 0.0;
+  for (int q = 0; q < Q; ++q) {
+    if (ex[q] == 0 && ey[q] == 0) continue;
+    double s = 0.0;
+    for (std::size_t c = 0; c < cells_; ++c) s += cur_[pop_index(q, c)];
+    jx += ex[q] * s;
+    jy += ey[q] * s;
+  }
+  return Vec2(jx, jy);
+}
+
+std::optional<HealthIssue> Lattice::check_health(double rho_min, double rho_max) const {
+  for (int y = 0; y < grid_.ny; ++y)
+    for (int x = 0; x < grid_.nx; ++x) {
+      const std::size_t c = grid_.index(x, y);
+      double rho = 0.0;
+      for (int q = 0; q < Q; ++q) rho += cur_[pop_index(q, c)];
+      // A NaN population makes the sum NaN, so one comparison catches both failures.
+      if (std::isnan(rho)) return HealthIssue{x, y, rho, "NaN"};
+      if (!(rho >= rho_min && rho <= rho_max))
+        return HealthIssue{x, y, rho, "density out of range"};
+    }
+  return std::nullopt;
+}
+
+}  // namespace ibdem::lbm

@@ -1,0 +1,193 @@
+#pragma once
+// D2Q9 BGK lattice with Guo forcing in the paper's split form (METHOD.md §1, Eqs. 2-11).
+//
+// State between steps: the pre-collision populations f_i(x, t), so that the moments the immersed
+// boundary needs (rho, u^nof, METHOD.md §5 step 1) are read straight from the current buffer.
+// A step collides every node and pushes the post-collision values to the neighbours in the
+// second buffer, then swaps the buffers.
+//
+// Boundaries are link-wise, so that every condition sits on the domain edge, half a spacing
+// beyond the last node (nodes are at cell centres, solver/core/grid.hpp):
+//   wall            halfway bounce-back (METHOD.md §1).
+//   velocity_inlet  bounce-back with the moving-wall momentum term (Ladd 1994; Bouzidi et al.
+//                   2001 at q = 1/2): f_ib = f*_i - 2 w_i rho_b (e_i . u_w) / c_s^2.  Zou-He
+//                   was not used because it prescribes the velocity at a node, which here lies
+//                   half a spacing inside the domain: the inflow plane would move by dx/2 and
+//                   the channel length with it.  This scheme needs no unknown-population
+//                   algebra, so corners with walls need no special case either.
+//   pressure_outlet anti-bounce-back (Ginzburg 2008; Izquierdo & Fueyo 2008): f_ib = -f*_i +
+//                   2 w_i rho_w [1 + 9/2 (e_i . u_w)^2 - 3/2 u_w^2], with u_w extrapolated to
+//                   the edge from the boundary node and its inward neighbour: it imposes the
+//                   density rho_w (pressure c_s^2 rho_w) on the edge itself.
+// A population leaving through a corner crosses two sides; the side whose kind ranks first in
+// wall > velocity_inlet > pressure_outlet decides (x-side on a tie), so that no-slip walls stay
+// closed at their ends.
+
+#include <cstddef>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "solver/core/grid.hpp"
+#include "solver/core/vec2.hpp"
+#include "solver/lbm/d2q9.hpp"
+
+namespace ibdem::lbm {
+
+enum class Side { left = 0, right = 1, bottom = 2, top = 3 };
+enum class BoundaryKind { periodic, wall, velocity_inlet, pressure_outlet };
+
+struct BoundarySpec {
+  BoundaryKind left = BoundaryKind::wall;
+  BoundaryKind right = BoundaryKind::wall;
+  BoundaryKind bottom = BoundaryKind::wall;
+  BoundaryKind top = BoundaryKind::wall;
+
+  // Periodic where the grid wraps, no-slip walls elsewhere.
+  static BoundarySpec from_grid(const Grid& g);
+  BoundaryKind of(Side s) const;
+};
+
+enum class StepKernel {
+  fused,     // hand-unrolled collide-and-stream sweep, OpenMP over rows
+  reference  // generic q-loop: moments, collide, stream, boundaries as separate passes
+};
+
+// First node that failed the health check, in row-major order.
+struct HealthIssue {
+  int x = 0;
+  int y = 0;
+  double value = 0.0;  // the density found there (NaN if any population was NaN)
+  std::string what;    // "NaN" or "density out of range"
+};
+
+class Lattice {
+ public:
+  // Throws std::invalid_argument if tau <= 1/2, the grid is empty, or the periodic sides do not
+  // match the grid's periodic flags on both sides of an axis.
+  Lattice(const Grid& grid, double tau, const BoundarySpec& sides);
+
+  const Grid& grid() const { return grid_; }
+  double tau() const { return tau_; }
+  std::size_t cells() const { return cells_; }
+  const BoundarySpec& sides() const { return sides_; }
+
+  // The one indexing function of the population arrays: structure of arrays, f[q * cells + cell].
+  std::size_t pop_index(int q, std::size_t cell) const {
+    return static_cast<std::size_t>(q) * cells_ + cell;
+  }
+  double population(int q, int x, int y) const { return cur_[pop_index(q, grid_.index(x, y))]; }
+  void set_population(int q, int x, int y, double v) { cur_[pop_index(q, grid_.index(x, y))] = v; }
+
+  // Equilibrium (Eq. 3) everywhere from rho(x, y) and u(x, y), evaluated at node (x, y).
+  // No half-force shift is applied: the state is exactly f^eq(rho, u).
+  void initialise_equilibrium(const std::function<double(int, int)>& rho,
+                              const std::function<Vec2(int, int)>& u);
+  // Same from row-major arrays of grid().cells() entries.
+  void initialise_equilibrium(const std::vector<double>& rho, const std::vector<double>& ux,
+                              const std::vector<double>& uy);
+  void initialise_uniform(double rho, double ux, double uy);
+
+  // Velocity prescribed on a velocity_inlet side, one value per boundary node along the side
+  // (ny values on left/right, indexed by y; nx on bottom/top, indexed by x), in lattice units.
+  // Defaults to zero, which makes the side a wall.
+  void set_inlet_velocity(Side side, const std::vector<double>& ux, const std::vector<double>& uy);
+  // Same from a function of the node's lattice coordinate along the side (y + 1/2 or x + 1/2).
+  void set_inlet_velocity(Side side, const std::function<Vec2(double)>& u_of_s);
+  // Density prescribed on a pressure_outlet side (default 1).
+  void set_outlet_density(Side side, double rho);
+
+  // Eulerian force density (lattice units), the f of METHOD.md §1, Eqs. 4-6.
+  //
+  // The field is zero after construction and after clear_force_density().  Callers (the immersed
+  // boundary) add into it each step with add_force_density() and clear it after the step.  The
+  // lattice tracks, per row, the x-range that has been written, so the step applies the forcing
+  // terms only there and clearing costs only the touched ranges.  The uniform body force density
+  // is added on top of the field at every node; while it is non-zero the whole lattice is forced.
+  //
+  // What a step does with the total force density f at a node (METHOD.md §1 stages 1-4):
+  //   u = (sum_i e_i f_i + f/2) / rho; f_i+ = f_i - (f_i - f_i^eq(rho, u)) / tau;
+  //   f_i++ = f_i+ + (1 - 1/(2 tau)) w_i [3 (e_i - u) + 9 (e_i . u) e_i] . f; stream f_i++.
+  // The momentum sum_i e_i f_i therefore grows by exactly f per step (one delta_t).
+  void clear_force_density();
+  void add_force_density(int x, int y, double fx, double fy);
+  double force_density_x(int x, int y) const { return fx_[grid_.index(x, y)]; }
+  double force_density_y(int x, int y) const { return fy_[grid_.index(x, y)]; }
+  void set_body_force_density(double fx, double fy);
+  Vec2 body_force_density() const { return Vec2(body_x_, body_y_); }
+
+  void set_kernel(StepKernel k) { kernel_ = k; }
+  StepKernel kernel() const { return kernel_; }
+  // One time step with the selected kernel.  Threads: the caller's omp_set_num_threads().
+  void step();
+  void step_fused();
+  void step_reference();
+
+  // Moments of the current (pre-collision) state.
+  double density(int x, int y) const;
+  // Physical velocity u = (sum_i e_i f_i + f/2) / rho (Eq. 6), f = field + body force density.
+  Vec2 velocity(int x, int y) const;
+  // Unforced velocity u^nof = sum_i e_i f_i / rho (METHOD.md §2 step 1).
+  Vec2 unforced_velocity(int x, int y) const;
+  // Row-major fields of grid().cells() entries; velocity is the physical one.
+  void density_field(std::vector<double>& rho) const;
+  void velocity_field(std::vector<double>& ux, std::vector<double>& uy) const;
+  double total_mass() const;
+  // Sum over nodes of rho u with the half-force shift (physical momentum).
+  Vec2 total_momentum() const;
+  // Sum over nodes of sum_i e_i f_i (no force term).
+  Vec2 total_unforced_momentum() const;
+
+  // First node, row-major, whose density is NaN or outside [rho_min, rho_max]; nullopt if none.
+  std::optional<HealthIssue> check_health(double rho_min, double rho_max) const;
+
+ private:
+  struct FreeDeleter {
+    void operator()(double* p) const;
+  };
+  using Buffer = std::unique_ptr<double[], FreeDeleter>;
+
+  struct Moments {
+    double rho, ux, uy;
+  };
+
+  static Buffer allocate(std::size_t n);
+  Moments moments_at(const double* f, std::size_t cell) const;
+  void collide_node(const double* fin, double fx, double fy, double* fout, Moments& m) const;
+  double total_fx(std::size_t cell) const { return fx_[cell] + body_x_; }
+  double total_fy(std::size_t cell) const { return fy_[cell] + body_y_; }
+  void mark_forced(int x, int y);
+  // Post-collision value `post` of direction q at boundary node (x, y) leaves the domain: write
+  // what comes back into the node's opposite direction in `out` (the link rules in the header).
+  void reflect(const double* in, double* out, int q, double post, int x, int y,
+               const Moments& m) const;
+  void collide_stream_node(const double* in, double* out, int x, int y) const;
+  void fused_row(const double* in, double* out, int y) const;
+
+  Grid grid_;
+  double tau_;
+  double omega_;
+  BoundarySpec sides_;
+  std::size_t cells_;
+  StepKernel kernel_ = StepKernel::fused;
+
+  Buffer cur_;
+  Buffer next_;
+
+  std::vector<double> fx_;
+  std::vector<double> fy_;
+  // Per-row x-range [lo, hi] that add_force_density() has touched; lo > hi when none.
+  std::vector<int> forced_lo_;
+  std::vector<int> forced_hi_;
+  double body_x_ = 0.0;
+  double body_y_ = 0.0;
+
+  // Inlet velocity per side and boundary node; outlet density per side.
+  std::vector<double> inlet_ux_[4];
+  std::vector<double> inlet_uy_[4];
+  double outlet_rho_[4] = {1.0, 1.0, 1.0, 1.0};
+};
+
+}  // namespace ibdem::lbm

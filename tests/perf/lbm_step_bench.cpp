@@ -1,0 +1,54 @@
+// Throughput of the fused collide-and-stream step in million lattice updates per second.
+// Set-up of the paper's sedimentation runs: walls on all four sides, no body force, and one
+// disk-sized patch (~25 x 25 nodes, D = 25 dx) carrying an immersed-boundary force density.
+
+#include <benchmark/benchmark.h>
+#include <omp.h>
+
+#include <cmath>
+
+#include "solver/lbm/lattice.hpp"
+
+namespace {
+
+using ibdem::Grid;
+using ibdem::lbm::BoundarySpec;
+using ibdem::lbm::Lattice;
+
+void fill_patch(Lattice& lat) {
+  const int cx = lat.grid().nx / 2, cy = lat.grid().ny / 2;
+  for (int y = cy - 12; y <= cy + 12; ++y)
+    for (int x = cx - 12; x <= cx + 12; ++x) lat.add_force_density(x, y, 1e-6, -2e-6);
+}
+
+void BM_FusedStep(benchmark::State& state) {
+  const int nx = static_cast<int>(state.range(0));
+  const int ny = static_cast<int>(state.range(1));
+  const int threads = static_cast<int>(state.range(2));
+  omp_set_num_threads(threads);
+  Grid g{nx, ny, false, false};
+  Lattice lat(g, 0.65, BoundarySpec::from_grid(g));
+  lat.initialise_uniform(1.0, 0.0, 0.0);
+  fill_patch(lat);
+  for (int i = 0; i < 3; ++i) lat.step_fused();
+  for (auto _ : state) {
+    lat.step_fused();
+    benchmark::ClobberMemory();
+  }
+  state.counters["MLUPS"] = benchmark::Counter(static_cast<double>(g.cells()) * 1e-6,
+                                               benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["threads"] = threads;
+}
+
+}  // namespace
+
+BENCHMARK(BM_FusedStep)
+    ->ArgNames({"nx", "ny", "threads"})
+    ->Args({201, 801, 1})
+    ->Args({201, 801, 2})
+    ->Args({1000, 1000, 1})
+    ->Args({1000, 1000, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+BENCHMARK_MAIN();
