@@ -1,0 +1,257 @@
+#include "solver/ib/transfer.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <set>
+#include <vector>
+
+namespace ibdem::ib {
+namespace {
+
+constexpr Kernel kKernels[] = {Kernel::Peskin4, Kernel::Roma3, Kernel::Hat2};
+constexpr WallTreatment kWalls[] = {WallTreatment::Renormalise, WallTreatment::Truncate};
+
+// Sums of a few hundred O(1) products: a relative round-off bound well above 1e-16 * terms.
+constexpr double kRoundOff = 1e-12;
+
+enum class Place { Interior, NearWall, AcrossSeam };
+
+struct MarkerLayout {
+  Grid grid;
+  std::vector<double> x, y;
+};
+
+// Markers placed where each property is tested: in the interior (more than two cells from any
+// boundary), within two cells of the walls (some beyond the last node, between it and the wall),
+// or straddling the periodic seam at x = 0 = nx.
+MarkerLayout make_setup(Place place, int count, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  MarkerLayout s;
+  s.grid = Grid{40, 30, place == Place::AcrossSeam, false};
+  for (int b = 0; b < count; ++b) {
+    double x = 0.0, y = 0.0;
+    switch (place) {
+      case Place::Interior:
+        x = 5.0 + 30.0 * u01(rng);
+        y = 5.0 + 20.0 * u01(rng);
+        break;
+      case Place::NearWall:
+        // Alternate between the left, right, bottom and top walls, and the corners.
+        x = b % 4 == 0 ? 2.5 * u01(rng) : (b % 4 == 1 ? 40.0 - 2.5 * u01(rng) : 5.0 + 30.0 * u01(rng));
+        y = b % 4 == 2 ? 2.5 * u01(rng) : (b % 4 == 3 ? 30.0 - 2.5 * u01(rng) : 5.0 + 20.0 * u01(rng));
+        if (b % 7 == 0) {
+          x = 2.0 * u01(rng);
+          y = 30.0 - 2.0 * u01(rng);
+        }
+        break;
+      case Place::AcrossSeam:
+        // x in [-2, 2): some wrapped below 0 (a disk crossing the seam keeps unwrapped markers).
+        x = -2.0 + 4.0 * u01(rng);
+        if (b % 3 == 0) x += 40.0;
+        y = 5.0 + 20.0 * u01(rng);
+        break;
+    }
+    s.x.push_back(x);
+    s.y.push_back(y);
+  }
+  return s;
+}
+
+std::vector<double> random_field(std::size_t n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<double> f(n);
+  for (double& v : f) v = u(rng);
+  return f;
+}
+
+double dot(const std::vector<double>& a, const std::vector<double>& b) {
+  double s = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) s += a[i] * b[i];
+  return s;
+}
+
+double sum(const std::vector<double>& a) {
+  double s = 0.0;
+  for (double v : a) s += v;
+  return s;
+}
+
+class TransferTest : public ::testing::TestWithParam<Place> {};
+
+TEST_P(TransferTest, StencilPathMatchesReferencePath) {
+  const MarkerLayout s = make_setup(GetParam(), 24, 7);
+  const auto field = random_field(s.grid.cells(), 11);
+  const auto value = random_field(s.x.size(), 12);
+  const std::vector<double> ds(s.x.size(), 0.9);
+  for (Kernel k : kKernels)
+    for (WallTreatment w : kWalls) {
+      const TransferOptions o{k, w};
+      Stencils st;
+      build_stencils(s.grid, o, s.x, s.y, st);
+      std::vector<double> at(s.x.size());
+      interpolate(st, field, at);
+      std::vector<double> spread_fast(s.grid.cells(), 0.0), spread_ref(s.grid.cells(), 0.0);
+      spread(st, value, ds, spread_fast);
+      for (std::size_t b = 0; b < s.x.size(); ++b) {
+        EXPECT_NEAR(at[b], interpolate_reference(s.grid, o, field, s.x[b], s.y[b]), kRoundOff)
+            << kernel_name(k) << " marker " << b;
+        spread_reference(s.grid, o, value[b] * ds[b], s.x[b], s.y[b], spread_ref);
+      }
+      for (std::size_t n = 0; n < spread_ref.size(); ++n)
+        ASSERT_NEAR(spread_fast[n], spread_ref[n], kRoundOff) << kernel_name(k) << " node " << n;
+    }
+}
+
+TEST_P(TransferTest, InterpolationAndSpreadingAreAdjoint) {
+  // <I u, F ds>_markers = <u, S F>_grid (dx^2 = 1).
+  const MarkerLayout s = make_setup(GetParam(), 40, 21);
+  const auto u = random_field(s.grid.cells(), 22);
+  const auto F = random_field(s.x.size(), 23);
+  std::vector<double> ds(s.x.size());
+  for (std::size_t b = 0; b < ds.size(); ++b) ds[b] = 0.5 + 0.01 * b;
+  for (Kernel k : kKernels)
+    for (WallTreatment w : kWalls) {
+      Stencils st;
+      build_stencils(s.grid, {k, w}, s.x, s.y, st);
+      std::vector<double> Iu(s.x.size()), SF(s.grid.cells(), 0.0);
+      interpolate(st, u, Iu);
+      spread(st, F, ds, SF);
+      double lhs = 0.0;
+      for (std::size_t b = 0; b < F.size(); ++b) lhs += Iu[b] * F[b] * ds[b];
+      const double rhs = dot(u, SF);
+      EXPECT_NEAR(lhs, rhs, kRoundOff * (std::abs(lhs) + 1.0)) << kernel_name(k);
+    }
+}
+
+TEST_P(TransferTest, TotalSpreadForceEqualsTotalMarkerForce) {
+  const MarkerLayout s = make_setup(GetParam(), 40, 31);
+  const auto F = random_field(s.x.size(), 32);
+  const std::vector<double> ds(s.x.size(), 1.3);
+  double marker_total = 0.0;
+  for (std::size_t b = 0; b < F.size(); ++b) marker_total += F[b] * ds[b];
+  for (Kernel k : kKernels) {
+    Stencils st;
+    build_stencils(s.grid, {k, WallTreatment::Renormalise}, s.x, s.y, st);
+    std::vector<double> f(s.grid.cells(), 0.0);
+    spread(st, F, ds, f);
+    // Renormalised weights sum to 1 for every marker, at walls too.
+    EXPECT_NEAR(sum(f), marker_total, kRoundOff) << kernel_name(k);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Places, TransferTest,
+                         ::testing::Values(Place::Interior, Place::NearWall, Place::AcrossSeam),
+                         [](const auto& info) {
+                           switch (info.param) {
+                             case Place::Interior: return "Interior";
+                             case Place::NearWall: return "NearWall";
+                             case Place::AcrossSeam: return "AcrossSeam";
+                           }
+                           return "Unknown";
+                         });
+
+TEST(Transfer, TruncatedWallsLoseExactlyTheWeightBeyondTheWall) {
+  // What holds at a wall without renormalisation: the spread total is short by F ds times the
+  // kernel weight that fell beyond the wall, and that loss is really there (> 0).
+  const MarkerLayout s = make_setup(Place::NearWall, 40, 41);
+  const std::vector<double> F(s.x.size(), 1.0), ds(s.x.size(), 1.0);
+  for (Kernel k : kKernels) {
+    Stencils st;
+    build_stencils(s.grid, {k, WallTreatment::Truncate}, s.x, s.y, st);
+    std::vector<double> f(s.grid.cells(), 0.0);
+    spread(st, F, ds, f);
+    double kept = 0.0;
+    for (std::size_t b = 0; b < s.x.size(); ++b) {
+      // Full-plane weights of in-domain nodes, computed independently of the stencil code.
+      double wx = 0.0, wy = 0.0;
+      for (int i = 0; i < s.grid.nx; ++i) wx += delta_1d(k, s.x[b] - (i + 0.5));
+      for (int j = 0; j < s.grid.ny; ++j) wy += delta_1d(k, s.y[b] - (j + 0.5));
+      kept += wx * wy;
+    }
+    EXPECT_NEAR(sum(f), kept, kRoundOff) << kernel_name(k);
+    EXPECT_LT(sum(f), sum(F) - 1.0) << kernel_name(k);
+  }
+}
+
+TEST(Transfer, InteriorSpreadingConservesFirstMoment) {
+  // sum_x x f(x) = sum_b X_b F_b ds_b in the interior (torque about any point is carried over).
+  const MarkerLayout s = make_setup(Place::Interior, 30, 51);
+  const auto F = random_field(s.x.size(), 52);
+  const std::vector<double> ds(s.x.size(), 1.0);
+  for (Kernel k : kKernels) {
+    Stencils st;
+    build_stencils(s.grid, {k, WallTreatment::Renormalise}, s.x, s.y, st);
+    std::vector<double> f(s.grid.cells(), 0.0);
+    spread(st, F, ds, f);
+    double mx = 0.0, my = 0.0, ex = 0.0, ey = 0.0;
+    for (int j = 0; j < s.grid.ny; ++j)
+      for (int i = 0; i < s.grid.nx; ++i) {
+        mx += (i + 0.5) * f[s.grid.index(i, j)];
+        my += (j + 0.5) * f[s.grid.index(i, j)];
+      }
+    for (std::size_t b = 0; b < F.size(); ++b) {
+      ex += s.x[b] * F[b] * ds[b];
+      ey += s.y[b] * F[b] * ds[b];
+    }
+    EXPECT_NEAR(mx, ex, 1e-10) << kernel_name(k);
+    EXPECT_NEAR(my, ey, 1e-10) << kernel_name(k);
+  }
+}
+
+TEST(Transfer, InterpolatesLinearFieldsExactlyInTheInteriorAndConstantsAtWalls) {
+  const Grid g{40, 30, false, false};
+  std::vector<double> linear(g.cells()), one(g.cells(), 1.0);
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) linear[g.index(i, j)] = 0.3 + 0.2 * (i + 0.5) - 0.7 * (j + 0.5);
+  const MarkerLayout in = make_setup(Place::Interior, 30, 61);
+  const MarkerLayout wall = make_setup(Place::NearWall, 30, 62);
+  for (Kernel k : kKernels) {
+    Stencils st;
+    build_stencils(g, {k, WallTreatment::Renormalise}, in.x, in.y, st);
+    std::vector<double> at(in.x.size());
+    interpolate(st, linear, at);
+    for (std::size_t b = 0; b < at.size(); ++b)
+      EXPECT_NEAR(at[b], 0.3 + 0.2 * in.x[b] - 0.7 * in.y[b], 1e-12) << kernel_name(k);
+    build_stencils(g, {k, WallTreatment::Renormalise}, wall.x, wall.y, st);
+    at.resize(wall.x.size());
+    interpolate(st, one, at);
+    for (double v : at) EXPECT_NEAR(v, 1.0, 1e-14) << kernel_name(k);
+  }
+}
+
+TEST(Transfer, PeriodicStencilWrapsAcrossTheSeam) {
+  const Grid g{50, 20, true, true};
+  const std::vector<double> x = {0.3, 50.3}, y = {19.9, -0.1};  // the same point, twice
+  Stencils st;
+  build_stencils(g, {Kernel::Peskin4, WallTreatment::Renormalise}, x, y, st);
+  ASSERT_EQ(st.nodes_per_marker, 16);
+  std::set<int> xs, ys;
+  for (int k = 0; k < 16; ++k) {
+    xs.insert(static_cast<int>(st.node[k] % 50));
+    ys.insert(static_cast<int>(st.node[k] / 50));
+    EXPECT_EQ(st.node[k], st.node[16 + k]);
+    EXPECT_NEAR(st.weight[k], st.weight[16 + k], 1e-12);
+  }
+  EXPECT_EQ(xs, (std::set<int>{48, 49, 0, 1}));
+  EXPECT_EQ(ys, (std::set<int>{18, 19, 0, 1}));
+}
+
+TEST(Transfer, SpreadingFailsConservationWhenWeightsArePerturbed) {
+  // The conservation check is shown to fire: scaling one stencil weight breaks sum f = sum F ds.
+  const MarkerLayout s = make_setup(Place::Interior, 10, 71);
+  const std::vector<double> F(s.x.size(), 1.0), ds(s.x.size(), 1.0);
+  Stencils st;
+  build_stencils(s.grid, {}, s.x, s.y, st);
+  st.weight[5] *= 1.001;
+  std::vector<double> f(s.grid.cells(), 0.0);
+  spread(st, F, ds, f);
+  EXPECT_GT(std::abs(sum(f) - sum(F)), 100 * kRoundOff);
+}
+
+}  // namespace
+}  // namespace ibdem::ib
