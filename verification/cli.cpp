@@ -1,4 +1,163 @@
 #include "verification/cli.hpp"
+
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "verification/case.hpp"
+#include "verification/errors.hpp"
+#include "verification/runner.hpp"
+#include "verification/suite.hpp"
+
 namespace ibdem::cli {
-int main(int, char**) { return 0; }
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const char* kUsage =
+    "usage:\n"
+    "  ibdem run CASE.json [--out DIR] [--set KEY=VALUE]... [--threads N] [--quiet]\n"
+    "  ibdem verify [--label LABEL] [--only NAME]... [--out DIR] [--threads N] [--quiet]\n"
+    "  ibdem tune CASE.json --param KEY --values V1,V2,... [--metric NAME]... [--out DIR]\n"
+    "  ibdem --help | --version\n"
+    "\n"
+    "run     simulate one case; writes DIR/summary.json and DIR/timeseries.csv\n"
+    "        (default DIR: results/<case name>)\n"
+    "verify  run the benchmark suite (label verification by default, or acceptance), compare every\n"
+    "        metric with its reference, write DIR/results.json and DIR/VALIDATION.md (default DIR:\n"
+    "        results/verify-LABEL); exit 0 only if every check passed\n"
+    "tune    run CASE once per value of KEY and report how the metrics move\n"
+    "\n"
+    "--set KEY=VALUE   override one value of the case; KEY is a dotted path (particles.0.density),\n"
+    "                  VALUE is JSON; an unknown KEY is an error\n"
+    "--threads N       OpenMP threads (default: all cores)\n"
+    "--quiet           no progress bar\n"
+    "\n"
+    "exit codes: 0 success, 1 a check failed, 2 bad input, 3 the run diverged, 4 interrupted\n"
+    "environment: IBDEM_SOURCE_DIR (cases, benchmarks, reference data; default: the source tree of\n"
+    "             this build), IBDEM_PYTHON (interpreter with matplotlib for report figures)\n";
+
+struct Args {
+  std::vector<std::string> positional;
+  std::vector<std::string> sets;
+  std::vector<std::string> only;
+  std::vector<std::string> metrics;
+  std::string out, label = "verification", param, values;
+  int threads = 0;
+  bool quiet = false;
+};
+
+int parse_threads(const std::string& v) {
+  char* end = nullptr;
+  const long n = std::strtol(v.c_str(), &end, 10);
+  if (v.empty() || *end != '\0' || n < 1 || n > 1024)
+    throw InputError("--threads", "is \"" + v + "\", allowed an integer in [1, 1024]");
+  return static_cast<int>(n);
 }
+
+Args parse_args(int argc, char** argv, int first) {
+  Args a;
+  for (int i = first; i < argc; ++i) {
+    const std::string s = argv[i];
+    auto value = [&](const char* flag) -> std::string {
+      if (i + 1 >= argc) throw InputError(flag, "needs a value");
+      return argv[++i];
+    };
+    if (s == "--out") a.out = value("--out");
+    else if (s == "--set") a.sets.push_back(value("--set"));
+    else if (s == "--threads") a.threads = parse_threads(value("--threads"));
+    else if (s == "--quiet") a.quiet = true;
+    else if (s == "--label") a.label = value("--label");
+    else if (s == "--only") a.only.push_back(value("--only"));
+    else if (s == "--param") a.param = value("--param");
+    else if (s == "--values") a.values = value("--values");
+    else if (s == "--metric") a.metrics.push_back(value("--metric"));
+    else if (s.rfind("--", 0) == 0) throw InputError(s, "unknown option (see ibdem --help)");
+    else a.positional.push_back(s);
+  }
+  return a;
+}
+
+fs::path source_dir() {
+  if (const char* env = std::getenv("IBDEM_SOURCE_DIR")) return env;
+  return IBDEM_SOURCE_DIR;
+}
+
+bool show_progress(bool quiet) { return !quiet && isatty(STDERR_FILENO); }
+
+int cmd_run(const Args& a) {
+  if (a.positional.size() != 1) throw InputError("run", "needs exactly one CASE.json");
+  std::vector<std::string> warnings;
+  const CaseSpec c = load_case(a.positional[0], a.sets, &warnings);
+  for (const auto& w : warnings) std::cerr << "ibdem: warning: " << w << "\n";
+  const fs::path out = a.out.empty() ? fs::path("results") / c.name : fs::path(a.out);
+  // A stale summary must not look like the result of this run if it fails.
+  std::error_code ec;
+  fs::remove(out / "summary.json", ec);
+  RunOptions opt{out, a.threads, show_progress(a.quiet)};
+  const json s = run_case(c, opt);
+  if (!a.quiet)
+    std::cerr << "ibdem: " << c.name << " done in " << s["performance"]["wall_seconds"].get<double>()
+              << " s; wrote " << (out / "summary.json").string() << "\n";
+  return exit_code::ok;
+}
+
+int cmd_verify(const Args& a) {
+  if (!a.positional.empty()) throw InputError(a.positional[0], "verify takes no positional argument");
+  if (a.label != "verification" && a.label != "acceptance")
+    throw InputError("--label", "is \"" + a.label + "\", allowed: verification, acceptance");
+  SuiteOptions opt;
+  opt.source_dir = source_dir();
+  opt.out_dir = a.out.empty() ? fs::path("results") / ("verify-" + a.label) : fs::path(a.out);
+  opt.label = a.label;
+  opt.only = a.only;
+  opt.threads = a.threads;
+  opt.progress = show_progress(a.quiet);
+  const json results = run_suite(opt);
+  int pass = 0, fail = 0;
+  for (const auto& b : results["benchmarks"])
+    for (const auto& c : b["checks"])
+      if (c["gating"].get<bool>()) (c["verdict"] == "PASS" ? pass : fail)++;
+  std::cerr << "ibdem verify: " << results["benchmarks"].size() << " benchmark(s), " << pass << " check(s) passed, "
+            << fail << " failed; report " << (opt.out_dir / "VALIDATION.md").string() << "\n";
+  return results["passed"].get<bool>() ? exit_code::ok : exit_code::check_failed;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    if (argc < 2) {
+      std::cerr << kUsage;
+      return exit_code::bad_input;
+    }
+    const std::string cmd = argv[1];
+    if (cmd == "--help" || cmd == "-h" || cmd == "help") {
+      std::cout << kUsage;
+      return exit_code::ok;
+    }
+    if (cmd == "--version") {
+      std::cout << "ibdem " << IBDEM_VERSION << "\n";
+      return exit_code::ok;
+    }
+    if (cmd == "run") return cmd_run(parse_args(argc, argv, 2));
+    if (cmd == "verify") return cmd_verify(parse_args(argc, argv, 2));
+    throw InputError(cmd, "unknown command (allowed: run, verify, tune, --help, --version)");
+  } catch (const InputError& e) {
+    std::cerr << "ibdem: error: " << e.what() << "\n";
+    return exit_code::bad_input;
+  } catch (const Divergence& e) {
+    std::cerr << "ibdem: " << e.what() << "\n";
+    return exit_code::diverged;
+  } catch (const std::exception& e) {
+    std::cerr << "ibdem: internal error: " << e.what() << "\n";
+    return 70;
+  }
+}
+
+}  // namespace ibdem::cli

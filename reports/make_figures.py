@@ -1,0 +1,81 @@
+#!/usr/bin/python3
+"""Draws the figures of a validation report from its results.json.
+
+Usage: make_figures.py RESULTS.json FIGURE_DIR
+
+Every figure is described completely in results.json (series of x and y values, labels, axis
+scales), so this script holds no physics: it only draws. It is run by `ibdem verify` without a
+shell, under the interpreter that has matplotlib (/usr/bin/python3 on Debian).
+"""
+import json
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+STYLES = {
+    "points": dict(marker="o", linestyle="none"),
+    "line": dict(linestyle="-"),
+    "dashed": dict(linestyle="--"),
+    "dotted": dict(linestyle=":"),
+    "linepoints": dict(marker="o", linestyle="-"),
+}
+
+
+def draw(fig_spec, out_dir):
+    fig, ax = plt.subplots(figsize=(6.0, 4.0), dpi=90)
+    for s in fig_spec.get("series", []):
+        xs = [x for x in s.get("x", [])]
+        ys = [y for y in s.get("y", [])]
+        if not xs:
+            continue
+        style = STYLES.get(s.get("style", "line"), STYLES["line"])
+        ax.plot(xs, ys, label=s.get("label", ""), markersize=4, linewidth=1.2, **style)
+    if fig_spec.get("xscale") == "log":
+        ax.set_xscale("log")
+    if fig_spec.get("yscale") == "log":
+        ax.set_yscale("log")
+    # Reference slopes through the first point of the first series (convergence plots).
+    slopes = fig_spec.get("slopes", [])
+    first = next((s for s in fig_spec.get("series", []) if s.get("x")), None)
+    if slopes and first:
+        x0, y0 = first["x"][0], first["y"][0]
+        xs = sorted(first["x"])
+        for p in slopes:
+            ys = [y0 * (x / x0) ** p for x in xs]
+            ax.plot(xs, ys, color="grey", linestyle=":", linewidth=1.0, label=f"slope {p}")
+    ax.set_title(fig_spec.get("title", ""), fontsize=10)
+    ax.set_xlabel(fig_spec.get("xlabel", ""))
+    ax.set_ylabel(fig_spec.get("ylabel", ""))
+    ax.grid(True, which="both", alpha=0.3)
+    handles, labels = ax.get_legend_handles_labels()
+    if any(labels):
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    path = os.path.join(out_dir, fig_spec["file"])
+    tmp = path + ".tmp.png"
+    fig.savefig(tmp)
+    plt.close(fig)
+    os.replace(tmp, path)
+
+
+def main():
+    if len(sys.argv) != 3:
+        sys.stderr.write(__doc__)
+        return 2
+    with open(sys.argv[1]) as f:
+        results = json.load(f)
+    out_dir = sys.argv[2]
+    os.makedirs(out_dir, exist_ok=True)
+    for bench in results.get("benchmarks", []):
+        for spec in bench.get("figures", []):
+            draw(spec, out_dir)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,84 @@
+#pragma once
+// A case (INTERFACE.md "Case file"): the validated, typed view of the JSON a user writes.
+// Everything here is in the case's own physical units; conversion to lattice units happens in
+// the runners through LatticeUnits.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "solver/core/vec2.hpp"
+#include "verification/json_io.hpp"
+
+namespace ibdem {
+
+struct DomainSpec {
+  double width = 0.0;
+  double height = 0.0;
+  int cells_across_width = 0;
+  bool periodic_x = false;
+  bool periodic_y = false;
+};
+
+struct FluidSpec {
+  double density = 1.0;
+  double kinematic_viscosity = 0.0;
+  double tau = 0.0;
+  Vec2 body_force{0.0, 0.0};  // acceleration driving the fluid (not the particles)
+  std::string initial = "rest";  // "rest" or "taylor_green"
+  double initial_amplitude = 0.0;  // velocity scale of the initial field
+  std::string collision = "fused";  // "fused" or "reference" kernel path
+};
+
+struct ParticleSpec {
+  double diameter = 0.0;
+  std::optional<double> density;
+  std::optional<double> mass;
+  Vec2 position{0.0, 0.0};
+  Vec2 velocity{0.0, 0.0};
+  double angular_velocity = 0.0;
+  int markers = 0;  // 0: choose from the diameter
+  bool fixed = false;
+};
+
+struct ContactSpec {
+  double delta_max_over_radius = 0.003;
+  double restitution = 1.0;
+  double friction = 0.0;
+  std::optional<double> impact_velocity;  // nullopt: "auto"
+  double tangential_stiffness_ratio = 1.0;
+  double tangential_damping = 0.0;
+};
+
+struct RunSpec {
+  double end_time = 0.0;
+  double output_interval = 0.0;  // 0: every step (dry) or end only
+  int steps_per_contact = 100;
+  std::optional<double> dt;  // dry cases: explicit DEM step
+  double mach_limit = 0.3;   // lattice Mach u/c_s above which a run is refused or stopped
+};
+
+struct CaseSpec {
+  std::string name;
+  std::string description;
+  DomainSpec domain;
+  std::optional<FluidSpec> fluid;
+  Vec2 gravity{0.0, 0.0};
+  std::vector<ParticleSpec> particles;
+  ContactSpec contact;
+  RunSpec run;
+  std::string analysis;  // which case-specific metrics the run extracts ("" none)
+  json raw;              // the case after overrides, as written into results
+
+  bool dry() const { return !fluid.has_value(); }
+};
+
+// Validates a case document (after any --set overrides). Throws InputError naming the first bad
+// key and its allowed range; collects non-fatal remarks in `warnings`.
+CaseSpec parse_case(const json& doc, std::vector<std::string>* warnings = nullptr);
+
+// Reads CASE.json, applies overrides "KEY=VALUE" in order, validates.
+CaseSpec load_case(const std::string& path, const std::vector<std::string>& overrides,
+                   std::vector<std::string>* warnings = nullptr);
+
+}  // namespace ibdem

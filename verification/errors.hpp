@@ -1,0 +1,46 @@
+#pragma once
+// The two ways a run ends early, each with its exit code (INTERFACE.md):
+// InputError -> 2 (the case or the command line is wrong), Divergence -> 3 (the run left the
+// model's validity). Both carry a one-line message for stderr.
+
+#include <stdexcept>
+#include <string>
+
+namespace ibdem {
+
+class InputError : public std::runtime_error {
+ public:
+  InputError(std::string key, std::string reason)
+      : std::runtime_error(key.empty() ? reason : key + ": " + reason),
+        key_(std::move(key)), reason_(std::move(reason)) {}
+  const std::string& key() const { return key_; }
+  const std::string& reason() const { return reason_; }
+
+ private:
+  std::string key_;
+  std::string reason_;
+};
+
+class Divergence : public std::runtime_error {
+ public:
+  Divergence(long step, double time, const std::string& what)
+      : std::runtime_error("diverged at step " + std::to_string(step) + " (t = " +
+                           std::to_string(time) + "): " + what),
+        step_(step), time_(time) {}
+  long step() const { return step_; }
+  double time() const { return time_; }
+
+ private:
+  long step_;
+  double time_;
+};
+
+namespace exit_code {
+inline constexpr int ok = 0;
+inline constexpr int check_failed = 1;
+inline constexpr int bad_input = 2;
+inline constexpr int diverged = 3;
+inline constexpr int interrupted = 4;
+}  // namespace exit_code
+
+}  // namespace ibdem

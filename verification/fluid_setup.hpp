@@ -1,0 +1,33 @@
+#pragma once
+// What every fluid run derives from its case before it starts: units, grid, step counts, and the
+// checks of the lattice's health shared by the fluid-only and the coupled runners.
+
+#include "solver/core/grid.hpp"
+#include "solver/core/units.hpp"
+#include "verification/case.hpp"
+#include "verification/json_io.hpp"
+#include "verification/runner.hpp"
+
+namespace ibdem {
+
+namespace lbm {
+class Lattice;
+}
+
+struct FluidSetup {
+  LatticeUnits units;
+  Grid grid;
+  long steps = 0;
+  long output_every = 1;
+};
+
+FluidSetup make_fluid_setup(const CaseSpec& c);
+// Refuses (exit 2) a case whose expected velocity scale exceeds the lattice Mach limit.
+void check_mach(const CaseSpec& c, const LatticeUnits& u, double velocity_scale, const char* what);
+// Throws Divergence (exit 3) on NaN, density outside (0.5, 1.5) or Mach above the limit.
+void check_lattice_health(const lbm::Lattice& lat, const LatticeUnits& u, long step, double mach_limit);
+json lattice_summary(const FluidSetup& s, long steps);
+
+RunOutput run_coupled(const CaseSpec& c, class Progress& progress);
+
+}  // namespace ibdem

@@ -1,0 +1,504 @@
+#include "verification/suite.hpp"
+
+#include <omp.h>
+#include <sys/utsname.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include <Eigen/Dense>
+
+#include "verification/case.hpp"
+#include "verification/errors.hpp"
+#include "verification/process.hpp"
+#include "verification/references.hpp"
+#include "verification/runner.hpp"
+
+namespace ibdem {
+
+namespace fs = std::filesystem;
+
+double observed_order(const std::vector<double>& h, const std::vector<double>& error) {
+  // Fit log e = p log h + c by least squares (Eigen's QR); p is the observed order.
+  const int n = static_cast<int>(h.size());
+  if (n < 2) return NAN;
+  Eigen::MatrixXd a(n, 2);
+  Eigen::VectorXd b(n);
+  for (int i = 0; i < n; ++i) {
+    a(i, 0) = std::log(h[i]);
+    a(i, 1) = 1.0;
+    b(i) = std::log(error[i]);
+  }
+  return a.colPivHouseholderQr().solve(b)(0);
+}
+
+std::vector<json> load_benchmarks(const fs::path& source_dir) {
+  std::vector<json> out;
+  const fs::path dir = source_dir / "verification" / "benchmarks";
+  for (const auto& entry : fs::directory_iterator(dir))
+    if (entry.path().extension() == ".json") out.push_back(read_json_file(entry.path()));
+  std::sort(out.begin(), out.end(), [](const json& a, const json& b) {
+    return std::make_pair(a.value("order", 999), a.value("name", "")) <
+           std::make_pair(b.value("order", 999), b.value("name", ""));
+  });
+  return out;
+}
+
+namespace {
+
+std::string fmt(double v, int prec = 6) {
+  if (std::isnan(v)) return "n/a";
+  std::ostringstream ss;
+  ss.precision(prec);
+  ss << v;
+  return ss.str();
+}
+
+std::string safe_label(const std::string& label) {
+  std::string s;
+  for (char c : label) s += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '.') ? c : '_';
+  return s;
+}
+
+struct Run {
+  std::string label;
+  json set;       // the overrides of this run
+  json case_doc;  // the case after every override
+  json summary;   // null if the run failed
+  std::string error;
+  fs::path dir;
+};
+
+// Applies {"a.b": v, ...} overrides in document order.
+void apply_set(json& doc, const json& set) {
+  if (set.is_null()) return;
+  for (const auto& [key, value] : set.items()) set_path(doc, key, value);
+}
+
+std::vector<std::pair<std::string, json>> expand_runs(const json& variant) {
+  std::vector<std::pair<std::string, json>> runs;
+  if (variant.contains("runs")) {
+    for (const auto& r : variant["runs"]) runs.emplace_back(r.at("label").get<std::string>(), r.value("set", json::object()));
+  } else if (variant.contains("sweep")) {
+    const auto& sw = variant["sweep"];
+    const auto key = sw.at("key").get<std::string>();
+    const auto name = sw.value("name", key.substr(key.rfind('.') + 1));
+    for (const auto& v : sw.at("values")) {
+      json set = json::object();
+      set[key] = v;
+      if (sw.contains("also"))  // further keys set to the same value (e.g. impact velocity)
+        for (const auto& k : sw["also"]) set[k.get<std::string>()] = v;
+      runs.emplace_back(name + "=" + (v.is_string() ? v.get<std::string>() : v.dump()), set);
+    }
+  } else {
+    runs.emplace_back("base", json::object());
+  }
+  return runs;
+}
+
+double metric_of(const Run& r, const std::string& path) {
+  if (r.summary.is_null()) return NAN;
+  const json* v = find_path(r.summary, path);
+  if (!v || !v->is_number()) return NAN;
+  return v->get<double>();
+}
+
+double parameter_of(const Run& r, const std::string& path) {
+  const json* v = find_path(r.case_doc, path);
+  if (!v || !v->is_number()) return NAN;
+  return v->get<double>();
+}
+
+std::vector<const Run*> select_runs(const std::vector<Run>& runs, const json& check) {
+  std::vector<const Run*> out;
+  if (!check.contains("runs") || check["runs"] == "each") {
+    for (const auto& r : runs) out.push_back(&r);
+    return out;
+  }
+  for (const auto& want : check["runs"])
+    for (const auto& r : runs)
+      if (r.label == want.get<std::string>()) out.push_back(&r);
+  return out;
+}
+
+std::string tolerance_text(const json& tol) {
+  if (tol.contains("abs")) return "abs <= " + fmt(tol["abs"].get<double>(), 3);
+  if (tol.contains("rel")) return "rel <= " + fmt(tol["rel"].get<double>(), 3);
+  return "";
+}
+
+bool within(double value, double ref, const json& tol) {
+  if (std::isnan(value) || std::isnan(ref)) return false;
+  if (tol.contains("abs")) return std::abs(value - ref) <= tol["abs"].get<double>();
+  if (tol.contains("rel")) return std::abs(value - ref) <= tol["rel"].get<double>() * std::abs(ref);
+  return false;
+}
+
+json base_record(const json& check, const std::string& run_label) {
+  json rec;
+  rec["id"] = check.at("id");
+  rec["type"] = check.value("type", "scalar");
+  rec["description"] = check.value("description", "");
+  rec["reason"] = check.value("reason", "");
+  rec["run"] = run_label;
+  rec["gating"] = !check.value("informative", false);
+  return rec;
+}
+
+void add_paper(json& rec, const json& check, ReferenceStore& refs, const Run& run) {
+  if (!check.contains("paper")) return;
+  try {
+    const auto p = refs.resolve(check["paper"], run.case_doc, run.label);
+    rec["paper"] = p.value;
+    rec["paper_source"] = p.source;
+    if (check.contains("reference") || check.value("type", "scalar") == "scalar") {
+      const double ref = rec.value("reference", NAN);
+      if (!std::isnan(ref) && ref != 0.0) {
+        const double ours = std::abs(rec.value("value", NAN) - ref);
+        const double theirs = std::abs(p.value - ref);
+        rec["paper_error"] = theirs;
+        rec["error_ratio"] = theirs > 0 ? ours / theirs : NAN;
+      }
+    }
+  } catch (const InputError& e) {
+    rec["paper_error_message"] = e.what();
+  }
+}
+
+std::vector<json> evaluate_check(const json& check, const std::vector<Run>& runs, ReferenceStore& refs) {
+  std::vector<json> records;
+  const std::string type = check.value("type", "scalar");
+  const std::string metric = check.value("metric", "");
+  const auto selected = select_runs(runs, check);
+
+  if (type == "scalar" || type == "bound") {
+    for (const Run* r : selected) {
+      json rec = base_record(check, r->label);
+      const double v = metric_of(*r, metric);
+      rec["metric"] = metric;
+      rec["value"] = v;
+      bool pass = false;
+      if (type == "scalar") {
+        const auto ref = refs.resolve(check.at("reference"), r->case_doc, r->label);
+        rec["reference"] = ref.value;
+        rec["reference_source"] = ref.source;
+        rec["tag"] = ref.tag;
+        const json& tol = check.at("tolerance");
+        rec["tolerance"] = tolerance_text(tol);
+        rec["error"] = std::abs(v - ref.value);
+        if (ref.value != 0.0) rec["relative_error"] = std::abs(v - ref.value) / std::abs(ref.value);
+        pass = within(v, ref.value, tol);
+      } else {
+        std::string text;
+        pass = !std::isnan(v);
+        if (check.contains("max")) {
+          pass = pass && v <= check["max"].get<double>();
+          text = "<= " + fmt(check["max"].get<double>(), 4);
+        }
+        if (check.contains("min")) {
+          pass = pass && v >= check["min"].get<double>();
+          text += (text.empty() ? ">= " : ", >= ") + fmt(check["min"].get<double>(), 4);
+        }
+        rec["tolerance"] = text;
+      }
+      if (!r->error.empty()) rec["note"] = r->error;
+      add_paper(rec, check, refs, *r);
+      rec["verdict"] = pass ? "PASS" : "FAIL";
+      records.push_back(rec);
+    }
+    return records;
+  }
+
+  json rec = base_record(check, "sweep");
+  rec["metric"] = metric;
+  if (type == "order") {
+    const std::string param = check.at("parameter");
+    const bool inverse = check.value("spacing", "inverse") == "inverse";
+    std::vector<double> h, e;
+    json table = json::array();
+    bool complete = true;
+    for (const Run* r : selected) {
+      double v = metric_of(*r, metric);
+      if (check.contains("reference")) v = std::abs(v - refs.resolve(check["reference"], r->case_doc, r->label).value);
+      const double p = parameter_of(*r, param);
+      const double hh = inverse ? 1.0 / p : p;
+      if (!(v > 0) || !(hh > 0)) complete = false;
+      table.push_back({{"run", r->label}, {"parameter", p}, {"h", hh}, {"error", v}});
+      h.push_back(hh);
+      e.push_back(v);
+    }
+    for (std::size_t i = 1; i < table.size(); ++i)
+      table[i]["local_order"] = std::log(e[i - 1] / e[i]) / std::log(h[i - 1] / h[i]);
+    const double order = complete ? observed_order(h, e) : NAN;
+    rec["value"] = order;
+    rec["table"] = table;
+    rec["parameter"] = param;
+    rec["tolerance"] = ">= " + fmt(check.at("min").get<double>(), 3);
+    rec["reference"] = check["min"];
+    rec["reference_source"] = "required observed order";
+    rec["verdict"] = (complete && order >= check["min"].get<double>()) ? "PASS" : "FAIL";
+  } else if (type == "relation") {
+    const std::string rel = check.at("relation");
+    std::vector<double> v;
+    json table = json::array();
+    for (const Run* r : selected) {
+      v.push_back(metric_of(*r, metric));
+      table.push_back({{"run", r->label}, {"value", v.back()}});
+    }
+    bool pass = !v.empty() && std::none_of(v.begin(), v.end(), [](double x) { return std::isnan(x); });
+    const double tol = check.contains("tolerance") ? check["tolerance"].value("rel", 0.0) : 0.0;
+    for (std::size_t i = 1; pass && i < v.size(); ++i) {
+      if (rel == "increasing") pass = v[i] > v[i - 1];
+      else if (rel == "non_decreasing") pass = v[i] >= v[i - 1] * (1 - tol);
+      else if (rel == "decreasing") pass = v[i] < v[i - 1];
+      else if (rel == "non_increasing") pass = v[i] <= v[i - 1] * (1 + tol);
+      else if (rel == "constant") pass = std::abs(v[i] - v[0]) <= tol * std::abs(v[0]);
+      else throw InputError("checks." + check["id"].get<std::string>() + ".relation",
+                            "is \"" + rel + "\", allowed: increasing, non_decreasing, decreasing, non_increasing, constant");
+    }
+    double spread = 0.0;
+    for (double x : v) spread = std::max(spread, v.empty() || v[0] == 0 ? 0.0 : std::abs(x - v[0]) / std::abs(v[0]));
+    rec["value"] = spread;
+    rec["table"] = table;
+    rec["relation"] = rel;
+    rec["tolerance"] = rel + (tol > 0 ? " (rel " + fmt(tol, 3) + ")" : "");
+    rec["verdict"] = pass ? "PASS" : "FAIL";
+    rec["claim"] = check.value("claim", "");
+  } else {
+    throw InputError("checks." + check.value("id", "?") + ".type",
+                     "is \"" + type + "\", allowed: scalar, bound, order, relation");
+  }
+  return {rec};
+}
+
+std::vector<double> read_column(const fs::path& csv, const std::string& name) {
+  std::ifstream in(csv);
+  std::string line;
+  std::vector<double> out;
+  if (!std::getline(in, line)) return out;
+  int col = -1, k = 0;
+  std::stringstream hs(line);
+  for (std::string cell; std::getline(hs, cell, ','); ++k)
+    if (cell == name) col = k;
+  if (col < 0) return out;
+  while (std::getline(in, line)) {
+    std::stringstream ls(line);
+    std::string cell;
+    for (int i = 0; i <= col && std::getline(ls, cell, ','); ++i) {}
+    out.push_back(std::strtod(cell.c_str(), nullptr));
+  }
+  return out;
+}
+
+json figure_data(const json& spec, const std::string& bench, int index, const std::vector<Run>& runs,
+                 ReferenceStore& refs) {
+  json fig;
+  fig["file"] = bench + "_" + std::to_string(index) + ".png";
+  for (const char* k : {"title", "xlabel", "ylabel", "xscale", "yscale", "caption"})
+    if (spec.contains(k)) fig[k] = spec[k];
+  fig["series"] = json::array();
+  const std::string type = spec.at("type");
+  if (type == "convergence" || type == "metric_vs_parameter") {
+    const std::string param = spec.at("parameter");
+    const bool inverse = type == "convergence" && spec.value("spacing", "inverse") == "inverse";
+    for (const auto& s : spec.at("series")) {
+      json series = {{"label", s.value("label", "")}, {"style", s.value("style", "points")}};
+      json xs = json::array(), ys = json::array();
+      for (const auto& r : runs) {
+        double y = NAN;
+        try {
+          if (s.contains("metric")) {
+            y = metric_of(r, s["metric"]);
+            if (s.contains("minus")) y = std::abs(y - refs.resolve(s["minus"], r.case_doc, r.label).value);
+          } else if (s.contains("reference")) {
+            y = refs.resolve(s["reference"], r.case_doc, r.label).value;
+          }
+        } catch (const InputError&) {
+        }
+        const double p = parameter_of(r, param);
+        if (std::isnan(y) || std::isnan(p)) continue;
+        xs.push_back(inverse ? 1.0 / p : p);
+        ys.push_back(y);
+      }
+      series["x"] = xs;
+      series["y"] = ys;
+      fig["series"].push_back(series);
+    }
+    if (type == "convergence" && spec.contains("slopes")) fig["slopes"] = spec["slopes"];
+  } else if (type == "timeseries") {
+    for (const auto& r : runs) {
+      if (r.summary.is_null()) continue;
+      const fs::path csv = r.dir / "timeseries.csv";
+      for (const auto& col : spec.at("columns")) {
+        json series = {{"label", (runs.size() > 1 ? r.label + " " : "") + col.value("label", col.at("y").get<std::string>())},
+                       {"style", col.value("style", "line")}};
+        auto x = read_column(csv, col.value("x", "t"));
+        auto y = read_column(csv, col.at("y").get<std::string>());
+        const double scale = col.value("scale", 1.0);
+        for (auto& v : y) v *= scale;
+        series["x"] = x;
+        series["y"] = y;
+        fig["series"].push_back(series);
+      }
+    }
+  } else {
+    throw InputError("figures.type", "is \"" + type + "\", allowed: convergence, metric_vs_parameter, timeseries");
+  }
+  return fig;
+}
+
+json run_benchmark(const json& b, const SuiteOptions& opt, ReferenceStore& refs) {
+  const auto start = std::chrono::steady_clock::now();
+  const std::string name = b.at("name");
+  const json& variant = b.at("variants").at(opt.label);
+  json res;
+  for (const char* k : {"name", "id", "title", "requirement", "notes", "setup"})
+    if (b.contains(k)) res[k] = b[k];
+  res["label"] = opt.label;
+  res["case"] = b.at("case");
+
+  json base = read_json_file(opt.source_dir / "verification" / "cases" / b.at("case").get<std::string>());
+  apply_set(base, b.value("set", json::object()));
+  apply_set(base, variant.value("set", json::object()));
+
+  std::vector<Run> runs;
+  for (const auto& [label, set] : expand_runs(variant)) {
+    Run r;
+    r.label = label;
+    r.set = set;
+    r.case_doc = base;
+    r.dir = opt.out_dir / "runs" / name / safe_label(label);
+    try {
+      apply_set(r.case_doc, set);
+      const CaseSpec c = parse_case(r.case_doc);
+      if (opt.progress) std::cerr << name << " [" << label << "]\n";
+      RunOptions ro{r.dir, opt.threads, opt.progress};
+      r.summary = run_case(c, ro);
+    } catch (const InputError& e) {
+      r.error = std::string("bad input: ") + e.what();
+    } catch (const Divergence& e) {
+      r.error = e.what();
+    }
+    if (!r.error.empty()) std::cerr << "ibdem: " << name << " [" << label << "]: " << r.error << "\n";
+    runs.push_back(std::move(r));
+  }
+
+  json runs_json = json::array();
+  double mlups_sum = 0.0;
+  int mlups_n = 0;
+  for (const auto& r : runs) {
+    json rj = {{"label", r.label}, {"set", r.set}, {"dir", fs::relative(r.dir, opt.out_dir).string()}};
+    if (!r.summary.is_null()) {
+      rj["summary"] = r.summary;
+      const json& m = r.summary["performance"]["mlups"];
+      if (m.is_number()) {
+        mlups_sum += m.get<double>();
+        ++mlups_n;
+      }
+    }
+    if (!r.error.empty()) rj["error"] = r.error;
+    runs_json.push_back(rj);
+  }
+  res["runs"] = runs_json;
+
+  json checks = json::array();
+  bool passed = true;
+  for (const auto& check : b.value("checks", json::array())) {
+    if (check.contains("labels")) {
+      const auto& ls = check["labels"];
+      if (std::find(ls.begin(), ls.end(), opt.label) == ls.end()) continue;
+    }
+    for (auto& rec : evaluate_check(check, runs, refs)) {
+      if (rec["gating"].get<bool>() && rec["verdict"] != "PASS") passed = false;
+      checks.push_back(rec);
+    }
+  }
+  for (const auto& r : runs)
+    if (!r.error.empty()) passed = false;
+  res["checks"] = checks;
+
+  json figures = json::array();
+  int index = 0;
+  for (const auto& spec : b.value("figures", json::array())) figures.push_back(figure_data(spec, name, index++, runs, refs));
+  res["figures"] = figures;
+  res["passed"] = passed;
+  res["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  res["mean_mlups"] = mlups_n ? json(mlups_sum / mlups_n) : json(nullptr);
+  return res;
+}
+
+std::string trim(std::string s) {
+  while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
+  return s;
+}
+
+json run_metadata(const SuiteOptions& opt) {
+  json m;
+  m["version"] = IBDEM_VERSION;
+  const auto git = run_process({"git", "-C", opt.source_dir.string(), "rev-parse", "--short", "HEAD"}, true);
+  m["commit"] = git.exit_code == 0 ? trim(git.output) : "unknown";
+  const auto dirty = run_process({"git", "-C", opt.source_dir.string(), "status", "--porcelain", "--untracked-files=no"}, true);
+  m["working_tree_clean"] = dirty.exit_code == 0 && trim(dirty.output).empty();
+  m["compiler"] = IBDEM_COMPILER;
+  m["build_type"] = IBDEM_BUILD_TYPE;
+  m["flags"] = IBDEM_FLAGS;
+  m["threads"] = omp_get_max_threads();
+  struct utsname u {};
+  std::string machine = "unknown";
+  if (uname(&u) == 0) machine = std::string(u.sysname) + " " + u.release + " " + u.machine;
+  std::ifstream cpu("/proc/cpuinfo");
+  for (std::string line; std::getline(cpu, line);)
+    if (line.rfind("model name", 0) == 0) {
+      machine += ", " + trim(line.substr(line.find(':') + 2));
+      break;
+    }
+  m["machine"] = machine;
+  m["cores"] = omp_get_num_procs();
+  std::time_t now = std::time(nullptr);
+  char buf[64];
+  std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M:%S UTC", std::gmtime(&now));
+  m["date"] = buf;
+  m["label"] = opt.label;
+  return m;
+}
+
+}  // namespace
+
+json run_suite(const SuiteOptions& opt) {
+  if (opt.threads > 0) omp_set_num_threads(opt.threads);
+  const auto start = std::chrono::steady_clock::now();
+  ReferenceStore refs(opt.source_dir / "reference_data");
+  const auto all = load_benchmarks(opt.source_dir);
+  for (const auto& want : opt.only) {
+    const bool known = std::any_of(all.begin(), all.end(), [&](const json& b) { return b["name"] == want; });
+    if (!known) {
+      std::string list;
+      for (const auto& b : all) list += (list.empty() ? "" : ", ") + b["name"].get<std::string>();
+      throw InputError("--only", "no benchmark named \"" + want + "\" (known: " + list + ")");
+    }
+  }
+  json results;
+  results["meta"] = run_metadata(opt);
+  results["benchmarks"] = json::array();
+  bool passed = true;
+  for (const auto& b : all) {
+    const std::string name = b.at("name");
+    if (!opt.only.empty() && std::find(opt.only.begin(), opt.only.end(), name) == opt.only.end()) continue;
+    if (!b.at("variants").contains(opt.label)) continue;
+    json res = run_benchmark(b, opt, refs);
+    passed = passed && res["passed"].get<bool>();
+    results["benchmarks"].push_back(res);
+  }
+  results["passed"] = passed;
+  results["meta"]["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  write_file_atomic(opt.out_dir / "results.json", results.dump(1) + "\n");
+  write_report(results, opt.out_dir, opt.source_dir);
+  return results;
+}
+
+}  // namespace ibdem
