@@ -49,8 +49,8 @@ const char* side_name(Side s) {
 // Which side decides a population leaving through a corner (see lattice.hpp).
 int corner_rank(BoundaryKind k) {
   switch (k) {
-    case BoundaryKind::wall: return 0;
-    case BoundaryKind::velocity_inlet: return 1;
+    case BoundaryKind::velocity_inlet: return 0;
+    case BoundaryKind::wall: return 1;
     case BoundaryKind::pressure_outlet: return 2;
     case BoundaryKind::periodic: return 3;
   }
@@ -98,6 +98,38 @@ Lattice::Lattice(const Grid& grid, double tau, const BoundarySpec& sides)
   }
   initialise_uniform(1.0, 0.0, 0.0);
   std::fill(next_.get(), next_.get() + Q * cells_, 0.0);
+}
+
+Lattice::Lattice(const Lattice& o)
+    : grid_(o.grid_),
+      tau_(o.tau_),
+      omega_(o.omega_),
+      sides_(o.sides_),
+      cells_(o.cells_),
+      kernel_(o.kernel_),
+      cur_(allocate(Q * o.cells_)),
+      next_(allocate(Q * o.cells_)),
+      fx_(o.fx_),
+      fy_(o.fy_),
+      forced_lo_(o.forced_lo_),
+      forced_hi_(o.forced_hi_),
+      body_x_(o.body_x_),
+      body_y_(o.body_y_) {
+  std::copy(o.cur_.get(), o.cur_.get() + Q * cells_, cur_.get());
+  std::copy(o.next_.get(), o.next_.get() + Q * cells_, next_.get());
+  for (int s = 0; s < 4; ++s) {
+    inlet_ux_[s] = o.inlet_ux_[s];
+    inlet_uy_[s] = o.inlet_uy_[s];
+    outlet_rho_[s] = o.outlet_rho_[s];
+  }
+}
+
+Lattice& Lattice::operator=(const Lattice& o) {
+  if (this != &o) {
+    Lattice copy(o);
+    *this = std::move(copy);
+  }
+  return *this;
 }
 
 void Lattice::initialise_equilibrium(const std::function<double(int, int)>& rho,

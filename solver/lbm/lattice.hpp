@@ -20,8 +20,10 @@
 //                   the edge from the boundary node and its inward neighbour: it imposes the
 //                   density rho_w (pressure c_s^2 rho_w) on the edge itself.
 // A population leaving through a corner crosses two sides; the side whose kind ranks first in
-// wall > velocity_inlet > pressure_outlet decides (x-side on a tie), so that no-slip walls stay
-// closed at their ends.
+// velocity_inlet > wall > pressure_outlet decides (x-side on a tie).  The inlet ranks first so
+// that every node of a tangentially moving wall (a lid) has both diagonal links on it and their
+// momentum terms cancel: no mass enters through a wall moving along itself.  An inflow profile
+// that vanishes at the walls is unaffected; walls stay closed against outlets.
 
 #include <cstddef>
 #include <functional>
@@ -68,6 +70,11 @@ class Lattice {
   // Throws std::invalid_argument if tau <= 1/2, the grid is empty, or the periodic sides do not
   // match the grid's periodic flags on both sides of an axis.
   Lattice(const Grid& grid, double tau, const BoundarySpec& sides);
+  // Copies are deep (both population buffers, force field, boundary data).
+  Lattice(const Lattice& other);
+  Lattice& operator=(const Lattice& other);
+  Lattice(Lattice&&) noexcept = default;
+  Lattice& operator=(Lattice&&) noexcept = default;
 
   const Grid& grid() const { return grid_; }
   double tau() const { return tau_; }

@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Installs the Debian packages that ibdem builds, tests and draws its figures with, if missing.
+set -euo pipefail
+packages=(build-essential cmake git libgtest-dev libgmock-dev libeigen3-dev libgsl-dev
+          nlohmann-json3-dev libbenchmark-dev python3-matplotlib)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all packages present"
+  exit 0
+fi
+echo "install-deps: installing ${missing[*]}"
+sudo=""
+[ "$(id -u)" -eq 0 ] || sudo="sudo"
+$sudo apt-get update -qq
+DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${missing[@]}"

@@ -1,0 +1,169 @@
+// Collision and forcing properties (METHOD.md §1): BGK conserves mass and momentum, the
+// equilibrium is its fixed point, and the split Guo force adds exactly f dt of momentum per step.
+// Each property is checked for both kernels.  In a fully periodic box streaming only permutes
+// populations, so every global sum below isolates the collision.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "solver/lbm/lattice.hpp"
+#include "tests/lbm/random_state.hpp"
+
+namespace {
+
+using ibdem::Grid;
+using ibdem::Vec2;
+using ibdem::lbm::BoundarySpec;
+using ibdem::lbm::Lattice;
+using ibdem::lbm::StepKernel;
+
+constexpr double eps = std::numeric_limits<double>::epsilon();
+
+class Collision : public ::testing::TestWithParam<StepKernel> {};
+
+Lattice periodic_box(int nx, int ny, double tau, StepKernel k) {
+  const Grid g{nx, ny, true, true};
+  Lattice lat(g, tau, BoundarySpec::from_grid(g));
+  lat.set_kernel(k);
+  return lat;
+}
+
+TEST_P(Collision, ConservesMassAndMomentum) {
+  Lattice lat = periodic_box(17, 11, 0.6, GetParam());
+  ibdem::lbm::testing::randomise(lat, 1);
+  const double m0 = lat.total_mass();
+  const Vec2 p0 = lat.total_momentum();
+  for (int s = 0; s < 20; ++s) lat.step();
+  // Sums of ~1700 terms of order 0.1 per step: round-off of order cells * eps per step.
+  const double tol = 20 * lat.cells() * eps;
+  EXPECT_NEAR(lat.total_mass(), m0, tol * m0);
+  EXPECT_NEAR(lat.total_momentum().x(), p0.x(), tol);
+  EXPECT_NEAR(lat.total_momentum().y(), p0.y(), tol);
+}
+
+TEST_P(Collision, EquilibriumIsAFixedPoint) {
+  // A uniform equilibrium is unchanged by streaming, so the step must return it as it was.
+  Lattice lat = periodic_box(9, 5, 0.73, GetParam());
+  lat.initialise_uniform(1.013, 0.041, -0.027);
+  Lattice before = lat;
+  lat.step();
+  for (int y = 0; y < 5; ++y)
+    for (int x = 0; x < 9; ++x)
+      for (int q = 0; q < ibdem::d2q9::Q; ++q)
+        EXPECT_NEAR(lat.population(q, x, y), before.population(q, x, y), 4 * eps);
+}
+
+TEST_P(Collision, SingleNodeEquilibriumIsAFixedPoint) {
+  // A 1 x 1 periodic lattice streams every population back onto its node: the step is the
+  // collision alone, here at an equilibrium with a larger velocity.
+  Lattice lat = periodic_box(1, 1, 0.9, GetParam());
+  lat.initialise_uniform(0.97, -0.12, 0.08);
+  Lattice before = lat;
+  lat.step();
+  for (int q = 0; q < ibdem::d2q9::Q; ++q)
+    EXPECT_NEAR(lat.population(q, 0, 0), before.population(q, 0, 0), 4 * eps);
+}
+
+TEST_P(Collision, NonEquilibriumRelaxesByOneOverTau) {
+  // On one node, f+ - f^eq = (1 - 1/tau)(f - f^eq) (Eq. 9) when there is no force.
+  const double tau = 0.8;
+  Lattice lat = periodic_box(1, 1, tau, GetParam());
+  lat.initialise_uniform(1.0, 0.03, 0.01);
+  Lattice eq = lat;
+  lat.set_population(1, 0, 0, lat.population(1, 0, 0) + 1e-3);
+  lat.set_population(3, 0, 0, lat.population(3, 0, 0) + 1e-3);
+  lat.set_population(0, 0, 0, lat.population(0, 0, 0) - 2e-3);  // same rho and momentum
+  lat.step();
+  EXPECT_NEAR(lat.population(1, 0, 0) - eq.population(1, 0, 0), (1 - 1 / tau) * 1e-3, 1e-15);
+  EXPECT_NEAR(lat.population(0, 0, 0) - eq.population(0, 0, 0), -(1 - 1 / tau) * 2e-3, 1e-15);
+}
+
+TEST_P(Collision, GuoForceAddsExactlyFDtOfMomentumPerStep) {
+  Lattice lat = periodic_box(13, 8, 0.65, GetParam());
+  ibdem::lbm::testing::randomise(lat, 2);
+  const Vec2 body(2e-5, -3e-5);
+  lat.set_body_force_density(body.x(), body.y());
+  const double cells = static_cast<double>(lat.cells());
+  for (int s = 0; s < 10; ++s) {
+    lat.clear_force_density();
+    ibdem::lbm::testing::random_forces(lat, 100 + s, 30, 1e-4);
+    double fx = cells * body.x(), fy = cells * body.y();
+    for (int y = 0; y < 8; ++y)
+      for (int x = 0; x < 13; ++x) {
+        fx += lat.force_density_x(x, y);
+        fy += lat.force_density_y(x, y);
+      }
+    const Vec2 j0 = lat.total_unforced_momentum();
+    lat.step();
+    const Vec2 dj = lat.total_unforced_momentum() - j0;
+    // Momentum sums of order 1e-1 * cells: the change is exact up to their round-off.
+    EXPECT_NEAR(dj.x(), fx, 50 * cells * eps) << "step " << s;
+    EXPECT_NEAR(dj.y(), fy, 50 * cells * eps) << "step " << s;
+  }
+}
+
+TEST_P(Collision, ReportedVelocityCarriesTheHalfForceShift) {
+  // From rest under a uniform force density the box accelerates uniformly: after n steps
+  // sum e_i f_i = n f, so the physical velocity (Eq. 6) is (n + 1/2) f / rho at every node.
+  Lattice lat = periodic_box(6, 4, 0.7, GetParam());
+  lat.initialise_uniform(1.0, 0.0, 0.0);
+  const Vec2 f(1e-5, 4e-6);
+  lat.set_body_force_density(f.x(), f.y());
+  // The velocity is a sum of nine populations of order 1 divided by rho: each step adds a
+  // rounding of order eps, so the tolerance is a few eps per step, far below the shift f/2.
+  for (int n = 0; n <= 5; ++n) {
+    const double tol = 4 * (n + 1) * eps;
+    for (int y = 0; y < 4; ++y)
+      for (int x = 0; x < 6; ++x) {
+        const double rho = lat.density(x, y);
+        EXPECT_NEAR(rho, 1.0, 16 * eps);
+        EXPECT_NEAR(lat.velocity(x, y).x(), (n + 0.5) * f.x() / rho, tol);
+        EXPECT_NEAR(lat.velocity(x, y).y(), (n + 0.5) * f.y() / rho, tol);
+        EXPECT_NEAR(lat.unforced_velocity(x, y).x(), n * f.x() / rho, tol);
+      }
+    lat.step();
+  }
+}
+
+TEST_P(Collision, FieldForceMatchesEquivalentBodyForce) {
+  // The same uniform force density given through the field or as a body force gives one state.
+  Lattice a = periodic_box(7, 6, 0.65, GetParam());
+  ibdem::lbm::testing::randomise(a, 3);
+  Lattice b = a;
+  a.set_body_force_density(3e-5, 1e-5);
+  for (int s = 0; s < 3; ++s) {
+    b.clear_force_density();
+    for (int y = 0; y < 6; ++y)
+      for (int x = 0; x < 7; ++x) b.add_force_density(x, y, 3e-5, 1e-5);
+    a.step();
+    b.step();
+  }
+  for (int y = 0; y < 6; ++y)
+    for (int x = 0; x < 7; ++x)
+      for (int q = 0; q < ibdem::d2q9::Q; ++q)
+        EXPECT_NEAR(a.population(q, x, y), b.population(q, x, y), 8 * eps);
+}
+
+TEST(ForceField, ClearResetsEveryTouchedNode) {
+  const Grid g{20, 10, true, true};
+  Lattice lat(g, 0.7, BoundarySpec::from_grid(g));
+  ibdem::lbm::testing::random_forces(lat, 5, 50, 1.0);
+  lat.add_force_density(19, 9, 1.0, 1.0);
+  lat.add_force_density(0, 0, 1.0, 1.0);
+  lat.clear_force_density();
+  for (int y = 0; y < 10; ++y)
+    for (int x = 0; x < 20; ++x) {
+      EXPECT_EQ(lat.force_density_x(x, y), 0.0);
+      EXPECT_EQ(lat.force_density_y(x, y), 0.0);
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(Kernels, Collision,
+                         ::testing::Values(StepKernel::fused, StepKernel::reference),
+                         [](const auto& info) {
+                           return info.param == StepKernel::fused ? "fused" : "reference";
+                         });
+
+}  // namespace

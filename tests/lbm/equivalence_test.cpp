@@ -1,0 +1,108 @@
+// The fused sweep against the reference q-loop (STYLE.md "fast path, reference path"): both start
+// from one random near-equilibrium state, get the same random force density field each step and
+// must agree to a few ulps, on every boundary kind and at every corner combination used.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "solver/lbm/lattice.hpp"
+#include "tests/lbm/random_state.hpp"
+
+namespace {
+
+using ibdem::Grid;
+using ibdem::Vec2;
+using ibdem::lbm::BoundaryKind;
+using ibdem::lbm::BoundarySpec;
+using ibdem::lbm::Lattice;
+using ibdem::lbm::Side;
+using ibdem::lbm::StepKernel;
+
+constexpr BoundaryKind P = BoundaryKind::periodic;
+constexpr BoundaryKind W = BoundaryKind::wall;
+constexpr BoundaryKind I = BoundaryKind::velocity_inlet;
+constexpr BoundaryKind O = BoundaryKind::pressure_outlet;
+
+struct Config {
+  std::string name;
+  BoundarySpec sides;
+  bool body_force;
+};
+
+// Largest difference over all populations, in units of eps * w_q (the ulp of a population of
+// direction q near rho = 1).
+double max_ulps(const Lattice& a, const Lattice& b) {
+  double worst = 0.0;
+  const Grid& g = a.grid();
+  for (int y = 0; y < g.ny; ++y)
+    for (int x = 0; x < g.nx; ++x)
+      for (int q = 0; q < ibdem::d2q9::Q; ++q) {
+        const double d = std::abs(a.population(q, x, y) - b.population(q, x, y));
+        worst = std::max(worst, d / (std::numeric_limits<double>::epsilon() * ibdem::d2q9::w[q]));
+      }
+  return worst;
+}
+
+void set_boundary_data(Lattice& lat) {
+  for (Side s : {Side::left, Side::right, Side::bottom, Side::top}) {
+    if (lat.sides().of(s) == I)
+      lat.set_inlet_velocity(s, [s](double t) {
+        return Vec2(0.04 * std::sin(0.3 * t + static_cast<int>(s)), 0.02 * std::cos(0.7 * t));
+      });
+    if (lat.sides().of(s) == O) lat.set_outlet_density(s, 1.0 + 0.003 * (static_cast<int>(s) + 1));
+  }
+}
+
+class Equivalence : public ::testing::TestWithParam<Config> {};
+
+TEST_P(Equivalence, FusedMatchesReferenceToAFewUlps) {
+  const Config& c = GetParam();
+  const Grid g{23, 17, c.sides.left == P, c.sides.bottom == P};
+  Lattice fused(g, 0.62, c.sides);
+  ibdem::lbm::testing::randomise(fused, 7);
+  set_boundary_data(fused);
+  if (c.body_force) fused.set_body_force_density(2e-5, -1e-5);
+  Lattice ref = fused;
+  fused.set_kernel(StepKernel::fused);
+  ref.set_kernel(StepKernel::reference);
+
+  // The two kernels group the same sums differently (unrolled sums and keep * f + omega f^eq
+  // against f - omega (f - f^eq)), so one step may differ by a few roundings of terms of size w_q;
+  // the non-equilibrium part of a difference is damped by |1 - omega| < 1 each step, but the
+  // conserved moments (mass, momentum) are streamed undamped, so the roundings of successive
+  // steps add up: the bound grows linearly, 16 ulps per step (4.5 seen in one step).  An indexing or boundary mistake
+  // shows up as 1e10 ulps or more.
+  constexpr double ulps_per_step = 16.0;
+  for (int s = 0; s < 5; ++s) {
+    fused.clear_force_density();
+    ref.clear_force_density();
+    ibdem::lbm::testing::random_forces(fused, 40 + s, 60, 1e-3);
+    ibdem::lbm::testing::random_forces(ref, 40 + s, 60, 1e-3);
+    fused.step();
+    ref.step();
+    const double ulps = max_ulps(fused, ref);
+    EXPECT_LE(ulps, ulps_per_step * (s + 1)) << c.name << ", step " << s;
+    RecordProperty("max_ulps_step_" + std::to_string(s), std::to_string(ulps));
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Boundaries, Equivalence,
+    ::testing::Values(Config{"periodic", {P, P, P, P}, false},
+                      Config{"periodic_body_force", {P, P, P, P}, true},
+                      Config{"walls", {W, W, W, W}, false},
+                      Config{"walls_body_force", {W, W, W, W}, true},
+                      Config{"channel_x", {P, P, W, W}, true},
+                      Config{"channel_y", {W, W, P, P}, false},
+                      Config{"inlet_outlet_x", {I, O, W, W}, false},
+                      Config{"inlet_outlet_y", {W, W, I, O}, false},
+                      Config{"outlet_inlet_lid", {O, I, W, I}, false},
+                      Config{"inlet_outlet_periodic_y", {I, O, P, P}, true},
+                      Config{"outlets_all_round", {O, O, O, O}, false}),
+    [](const auto& info) { return info.param.name; });
+
+}  // namespace
