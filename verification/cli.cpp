@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
@@ -12,6 +13,7 @@
 #include "verification/errors.hpp"
 #include "verification/runner.hpp"
 #include "verification/suite.hpp"
+#include "verification/tune.hpp"
 
 namespace ibdem::cli {
 
@@ -23,7 +25,9 @@ const char* kUsage =
     "usage:\n"
     "  ibdem run CASE.json [--out DIR] [--set KEY=VALUE]... [--threads N] [--quiet]\n"
     "  ibdem verify [--label LABEL] [--only NAME]... [--out DIR] [--threads N] [--quiet]\n"
-    "  ibdem tune CASE.json --param KEY --values V1,V2,... [--metric NAME]... [--out DIR]\n"
+    "  ibdem tune CASE.json --param KEY --values V1,V2,... [--metric NAME[:TOL]]... [--out DIR]\n"
+    "             [--reference V] [--tolerance TOL] [--prefer largest|smallest] [--jobs N]\n"
+    "             [--set KEY=VALUE]... [--threads N] [--quiet]\n"
     "  ibdem --help | --version\n"
     "\n"
     "run     simulate one case; writes DIR/summary.json and DIR/timeseries.csv\n"
@@ -31,11 +35,17 @@ const char* kUsage =
     "verify  run the benchmark suite (label verification by default, or acceptance), compare every\n"
     "        metric with its reference, write DIR/results.json and DIR/VALIDATION.md (default DIR:\n"
     "        results/verify-LABEL); exit 0 only if every check passed\n"
-    "tune    run CASE once per value of KEY and report how the metrics move\n"
+    "tune    run CASE once per value of KEY and report how the metrics move away from the\n"
+    "        reference run (default: the first value); writes DIR/TUNE.md, DIR/tune.json and\n"
+    "        figures (default DIR: results/tune-<case name>); recommends the largest (or smallest)\n"
+    "        value within tolerance; exit 1 if no value other than the reference meets it.\n"
+    "        NAME is a dotted path into summary.json (particles.0.terminal_velocity) or\n"
+    "        series:COLUMN of timeseries.csv (series:x_1); TOL relative (default --tolerance 0.01)\n"
     "\n"
     "--set KEY=VALUE   override one value of the case; KEY is a dotted path (particles.0.density),\n"
     "                  VALUE is JSON; an unknown KEY is an error\n"
-    "--threads N       OpenMP threads (default: all cores)\n"
+    "--threads N       OpenMP threads in all (default: all cores)\n"
+    "--jobs N          runs at once (tune), sharing --threads between them (default 1)\n"
     "--quiet           no progress bar\n"
     "\n"
     "exit codes: 0 success, 1 a check failed, 2 bad input, 3 the run diverged, 4 interrupted\n"
@@ -47,8 +57,10 @@ struct Args {
   std::vector<std::string> sets;
   std::vector<std::string> only;
   std::vector<std::string> metrics;
-  std::string out, label = "verification", param, values;
+  std::string out, label = "verification", param, values, reference, prefer = "largest";
+  double tolerance = 0.01;
   int threads = 0;
+  int jobs = 1;
   bool quiet = false;
 };
 
@@ -57,6 +69,14 @@ int parse_threads(const std::string& v) {
   const long n = std::strtol(v.c_str(), &end, 10);
   if (v.empty() || *end != '\0' || n < 1 || n > 1024)
     throw InputError("--threads", "is \"" + v + "\", allowed an integer in [1, 1024]");
+  return static_cast<int>(n);
+}
+
+int parse_count(const char* flag, const std::string& v, long max) {
+  char* end = nullptr;
+  const long n = std::strtol(v.c_str(), &end, 10);
+  if (v.empty() || *end != '\0' || n < 1 || n > max)
+    throw InputError(flag, "is \"" + v + "\", allowed an integer in [1, " + std::to_string(max) + "]");
   return static_cast<int>(n);
 }
 
@@ -77,6 +97,16 @@ Args parse_args(int argc, char** argv, int first) {
     else if (s == "--param") a.param = value("--param");
     else if (s == "--values") a.values = value("--values");
     else if (s == "--metric") a.metrics.push_back(value("--metric"));
+    else if (s == "--reference") a.reference = value("--reference");
+    else if (s == "--prefer") a.prefer = value("--prefer");
+    else if (s == "--jobs") a.jobs = parse_count("--jobs", value("--jobs"), 64);
+    else if (s == "--tolerance") {
+      const std::string v = value("--tolerance");
+      char* end = nullptr;
+      a.tolerance = std::strtod(v.c_str(), &end);
+      if (v.empty() || *end != '\0' || !(a.tolerance > 0.0) || !std::isfinite(a.tolerance))
+        throw InputError("--tolerance", "is \"" + v + "\", allowed a number > 0");
+    }
     else if (s.rfind("--", 0) == 0) throw InputError(s, "unknown option (see ibdem --help)");
     else a.positional.push_back(s);
   }
@@ -128,6 +158,36 @@ int cmd_verify(const Args& a) {
   return results["passed"].get<bool>() ? exit_code::ok : exit_code::check_failed;
 }
 
+int cmd_tune(const Args& a) {
+  if (a.positional.size() != 1) throw InputError("tune", "needs exactly one CASE.json");
+  if (a.param.empty()) throw InputError("--param", "is required: the dotted key to sweep");
+  if (a.values.empty()) throw InputError("--values", "is required: a comma-separated list of numbers");
+  if (a.prefer != "largest" && a.prefer != "smallest")
+    throw InputError("--prefer", "is \"" + a.prefer + "\", allowed: largest, smallest");
+  TuneOptions opt;
+  opt.case_file = a.positional[0];
+  opt.overrides = a.sets;
+  opt.param = a.param;
+  opt.values = parse_value_list(a.values, "--values");
+  opt.reference_value = opt.values.front();
+  if (!a.reference.empty()) {
+    char* end = nullptr;
+    opt.reference_value = std::strtod(a.reference.c_str(), &end);
+    if (*end != '\0' || !std::isfinite(opt.reference_value))
+      throw InputError("--reference", "is \"" + a.reference + "\", allowed one of the --values");
+  }
+  opt.prefer_largest = a.prefer == "largest";
+  for (const auto& m : a.metrics) opt.metrics.push_back(parse_tune_metric(m, a.tolerance));
+  if (opt.metrics.empty()) throw InputError("--metric", "is required: at least one summary path or series:COLUMN");
+  const CaseSpec probe = load_case(opt.case_file.string(), a.sets);
+  opt.out_dir = a.out.empty() ? fs::path("results") / ("tune-" + probe.name) : fs::path(a.out);
+  opt.source_dir = source_dir();
+  opt.threads = a.threads;
+  opt.jobs = a.jobs;
+  opt.progress = show_progress(a.quiet);
+  return run_tune(opt);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -147,6 +207,7 @@ int main(int argc, char** argv) {
     }
     if (cmd == "run") return cmd_run(parse_args(argc, argv, 2));
     if (cmd == "verify") return cmd_verify(parse_args(argc, argv, 2));
+    if (cmd == "tune") return cmd_tune(parse_args(argc, argv, 2));
     throw InputError(cmd, "unknown command (allowed: run, verify, tune, --help, --version)");
   } catch (const InputError& e) {
     std::cerr << "ibdem: error: " << e.what() << "\n";
