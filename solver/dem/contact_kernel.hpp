@@ -1,0 +1,105 @@
+#pragma once
+// Contact arithmetic of METHOD.md §4 as small stateless functions: no allocation, no virtual
+// calls.  Everything is written in the contact frame (n, t): in 2D the tangent plane is the
+// line t = e_z × n, so the tangential displacement history ε (Eq. 23) is one scalar along t.
+// Keeping it as a scalar in the moving frame is exactly "ε kept in the tangent plane": it turns
+// with the pair and keeps its length.
+//
+// Sign convention: n points from body i towards body j (Eq. 19); forces are those of j on i,
+// as components along n and t; the force on j is their negative.
+
+#include <algorithm>
+#include <cmath>
+
+#include "solver/core/vec2.hpp"
+
+namespace ibdem::dem {
+
+struct ContactFrame {
+  Vec2 n = Vec2::Zero();  // unit normal, i → j
+  Vec2 t = Vec2::Zero();  // unit tangent e_z × n
+  double overlap = 0.0;   // δ = R_i + R_j − |r_j − r_i| (positive in contact)
+  double arm_i = 0.0;     // |r_c − r_i| = R_i − δ/2: r_c − r_i = arm_i n
+  double arm_j = 0.0;     // |r_c − r_j| = R_j − δ/2: r_c − r_j = −arm_j n (0 for a wall)
+};
+
+inline Vec2 tangent_of(const Vec2& n) { return Vec2(-n.y(), n.x()); }
+
+// Disk–disk frame from the centre separation d = r_j − r_i (minimum image on periodic axes).
+// The contact point is r_i + (R_i − δ/2) n (METHOD.md §4, the general form of Eq. 18), so
+// arm_i + arm_j = |d| and the torques balance the moment of the pair force exactly.
+inline ContactFrame disk_disk_frame(const Vec2& d, double r_i, double r_j) {
+  ContactFrame f;
+  const double dist = d.norm();
+  f.n = d / dist;
+  f.t = tangent_of(f.n);
+  f.overlap = r_i + r_j - dist;
+  f.arm_i = r_i - 0.5 * f.overlap;
+  f.arm_j = r_j - 0.5 * f.overlap;
+  return f;
+}
+
+// Disk–wall frame: `gap` is the distance from the centre to the wall plane, `n` the unit normal
+// from the disk into the wall.  The wall is a body of infinite mass at rest (METHOD.md §4).
+inline ContactFrame disk_wall_frame(const Vec2& n, double gap, double r_i) {
+  ContactFrame f;
+  f.n = n;
+  f.t = tangent_of(n);
+  f.overlap = r_i - gap;
+  f.arm_i = r_i - 0.5 * f.overlap;
+  f.arm_j = 0.0;
+  return f;
+}
+
+// Relative velocity of i with respect to j at the contact point, rotation included (Eq. 21):
+// U_ij = (U_i + ω_i × (r_c − r_i)) − (U_j + ω_j × (r_c − r_j)), with e_z × n = t.
+struct RelativeVelocity {
+  double normal = 0.0;      // U_ij · n, positive while approaching
+  double tangential = 0.0;  // U_ij · t
+};
+
+inline RelativeVelocity relative_velocity(const ContactFrame& f, const Vec2& du, double omega_i,
+                                          double omega_j) {
+  return {du.dot(f.n), du.dot(f.t) + omega_i * f.arm_i + omega_j * f.arm_j};
+}
+
+// Normal force on i along n (Eqs. 17, 20): −k_n δ − 2 γ_n m_ij U_n.
+inline double normal_elastic(double k_n, double overlap) { return k_n * overlap; }
+inline double normal_force(double k_n, double gamma_n, double m_eff, double overlap, double u_n) {
+  return -(k_n * overlap + 2.0 * gamma_n * m_eff * u_n);
+}
+
+struct TangentialForce {
+  double force = 0.0;    // F_t · t on i
+  double history = 0.0;  // ε after the Coulomb truncation
+  bool sliding = false;
+};
+
+// Tangential force on i along t (Eqs. 22–27).  Stick: F_st = −k_t ε − 2 γ_t m_ij U_t.  If
+// |F_st| exceeds μ |F_res,n| (the elastic normal force, Eq. 26) the contact slides: the force
+// is μ |F_res,n| along F_st and the spring is truncated so that the stick law reproduces the
+// slip force, k_t ε = −(F_t + 2 γ_t m_ij U_t), i.e. k_t |ε| = μ |F_n| when γ_t = 0.  Eq. 26
+// puts the slip force along −t_ij (the slip velocity); along F_st it is the same while the
+// contact slides (ε grows along U_t) and stays defined when U_t passes through zero.
+inline TangentialForce tangential_force(double k_t, double gamma_t, double m_eff, double mu,
+                                        double elastic_normal, double history, double u_t) {
+  TangentialForce r;
+  const double trial = -k_t * history - 2.0 * gamma_t * m_eff * u_t;
+  const double limit = mu * std::abs(elastic_normal);
+  if (std::abs(trial) <= limit) {
+    r.force = trial;
+    r.history = history;
+    return r;
+  }
+  r.sliding = true;
+  r.force = std::copysign(limit, trial);
+  r.history = k_t > 0.0 ? -(r.force + 2.0 * gamma_t * m_eff * u_t) / k_t : 0.0;
+  return r;
+}
+
+// Torques on i and j from the tangential force (Eq. 28): (r_c − r_i) × F_t with the arms along
+// ±n and n × t = 1; on j the force is −F_t at arm −arm_j n, which gives the same sign.
+inline double torque_on_i(const ContactFrame& f, double f_t) { return f.arm_i * f_t; }
+inline double torque_on_j(const ContactFrame& f, double f_t) { return f.arm_j * f_t; }
+
+}  // namespace ibdem::dem

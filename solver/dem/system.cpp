@@ -1,0 +1,393 @@
+#include "solver/dem/system.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "solver/dem/contact_kernel.hpp"
+
+namespace ibdem::dem {
+
+namespace {
+
+constexpr Wall all_walls[] = {Wall::left, Wall::right, Wall::bottom, Wall::top};
+
+Vec2 wall_normal(Wall w) {
+  switch (w) {
+    case Wall::left: return Vec2(-1.0, 0.0);
+    case Wall::right: return Vec2(1.0, 0.0);
+    case Wall::bottom: return Vec2(0.0, -1.0);
+    case Wall::top: return Vec2(0.0, 1.0);
+  }
+  return Vec2::Zero();
+}
+
+// Distance from a centre to the wall plane (negative beyond it).
+double wall_gap(const Box& box, Wall w, double x, double y) {
+  switch (w) {
+    case Wall::left: return x;
+    case Wall::right: return box.width - x;
+    case Wall::bottom: return y;
+    case Wall::top: return box.height - y;
+  }
+  return 0.0;
+}
+
+double wrap(double x, double length) { return x - length * std::floor(x / length); }
+
+}  // namespace
+
+System::System(ContactModel model, Box box) : model_(std::move(model)), box_(box) { box_.validate(); }
+
+int System::add_particle(const ParticleSpec& s) {
+  dirty_ = true;
+  return p_.add(s);
+}
+
+void System::set_external_load(int i, const Vec2& force, double torque) {
+  p_.fx_ext[i] = force.x();
+  p_.fy_ext[i] = force.y();
+  p_.torque_ext[i] = torque;
+}
+
+std::uint64_t System::key_of(int a, int b) {
+  // Walls (b = −1 … −4) sort before the particles of the same a.
+  return (static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b + 4);
+}
+
+double System::equivalent_radius(int a, int b) const {
+  return is_wall(b) ? ContactModel::wall_equivalent_radius(p_.radius[a])
+                    : ContactModel::equivalent_radius(p_.radius[a], p_.radius[b]);
+}
+
+double System::effective_mass(int a, int b) const {
+  const double m_b = is_wall(b) ? ContactModel::infinite_mass : p_.contact_mass(b);
+  return ContactModel::reduced_mass(p_.contact_mass(a), m_b);
+}
+
+PairCoefficients System::coefficients(int a, int b) const {
+  return model_.pair(equivalent_radius(a, b), effective_mass(a, b));
+}
+
+double System::shortest_contact_duration() const {
+  if (p_.size() == 0) throw std::logic_error("no particles");
+  const double r_min = *std::min_element(p_.radius.begin(), p_.radius.end());
+  return model_.contact_duration(r_min);
+}
+
+ContactFrame System::frame(int a, int b, const std::vector<double>& X,
+                           const std::vector<double>& Y) const {
+  if (is_wall(b)) {
+    const Wall w = wall_of(b);
+    return disk_wall_frame(wall_normal(w), wall_gap(box_, w, X[a], Y[a]), p_.radius[a]);
+  }
+  return disk_disk_frame(box_.separation(X[a], Y[a], X[b], Y[b]), p_.radius[a], p_.radius[b]);
+}
+
+// Geometry half-way through the step, for the tangential increment dt U_t(n+½).
+ContactFrame System::mid_frame(int a, int b) const {
+  if (is_wall(b)) {
+    const Wall w = wall_of(b);
+    const double gap = 0.5 * (wall_gap(box_, w, x0_[a], y0_[a]) + wall_gap(box_, w, p_.x[a], p_.y[a]));
+    return disk_wall_frame(wall_normal(w), gap, p_.radius[a]);
+  }
+  const Vec2 d0 = box_.separation(x0_[a], y0_[a], x0_[b], y0_[b]);
+  const Vec2 d1 = box_.separation(p_.x[a], p_.y[a], p_.x[b], p_.y[b]);
+  return disk_disk_frame(0.5 * (d0 + d1), p_.radius[a], p_.radius[b]);
+}
+
+Vec2 System::velocity_difference(int a, int b, const std::vector<double>& U,
+                                 const std::vector<double>& V) const {
+  const Vec2 ua(U[a], V[a]);
+  return is_wall(b) ? ua : Vec2(ua - Vec2(U[b], V[b]));
+}
+
+void System::candidates(std::vector<std::uint64_t>& keys) {
+  keys.clear();
+  if (search_ == SearchMethod::cell_list) {
+    cells_.build(p_, box_);
+    cells_.pairs(p_, box_, pairs_);
+  } else {
+    brute_force_pairs(p_, box_, pairs_);
+  }
+  for (const auto& [i, j] : pairs_) keys.push_back(key_of(i, j));
+  for (int i = 0; i < p_.size(); ++i) {
+    if (p_.prescribed[i]) continue;
+    for (Wall w : all_walls)
+      if (box_.has_wall(w) && p_.radius[i] > wall_gap(box_, w, p_.x[i], p_.y[i]))
+        keys.push_back(key_of(i, wall_body(w)));
+  }
+  std::sort(keys.begin(), keys.end());
+}
+
+void System::apply(int a, int b, const ContactFrame& f, double f_n, double f_t,
+                   std::vector<double>& fx, std::vector<double>& fy, std::vector<double>& tq) const {
+  const Vec2 force = f_n * f.n + f_t * f.t;
+  fx[a] += force.x();
+  fy[a] += force.y();
+  tq[a] += torque_on_i(f, f_t);
+  if (!is_wall(b)) {
+    fx[b] -= force.x();
+    fy[b] -= force.y();
+    tq[b] += torque_on_j(f, f_t);
+  }
+}
+
+// Force of the contact at the new positions, damping on the predicted velocities.
+void System::evaluate(ContactState& c, const ContactFrame& f1, double history) const {
+  const PairCoefficients k = coefficients(c.a, c.b);
+  const RelativeVelocity rv =
+      relative_velocity(f1, velocity_difference(c.a, c.b, up_, vp_), wp_[c.a], omega_of(c.b, wp_));
+  c.overlap = f1.overlap;
+  c.elastic = normal_elastic(k.k_n, f1.overlap);
+  c.f_n = normal_force(k.k_n, k.gamma_n, k.m_eff, f1.overlap, rv.normal);
+  const TangentialForce tf =
+      tangential_force(k.k_t, k.gamma_t, k.m_eff, k.mu, c.elastic, history, rv.tangential);
+  c.f_t = tf.force;
+  c.history = tf.history;
+  c.sliding = tf.sliding;
+}
+
+void System::refresh() {
+  up_ = p_.u;
+  vp_ = p_.v;
+  wp_ = p_.omega;
+  std::fill(p_.fx_contact.begin(), p_.fx_contact.end(), 0.0);
+  std::fill(p_.fy_contact.begin(), p_.fy_contact.end(), 0.0);
+  std::fill(p_.torque_contact.begin(), p_.torque_contact.end(), 0.0);
+  candidates(keys_);
+  next_.clear();
+  std::size_t is = 0, ik = 0;
+  while (is < states_.size() || ik < keys_.size()) {
+    const std::uint64_t ks = is < states_.size() ? states_[is].key : UINT64_MAX;
+    const std::uint64_t kc = ik < keys_.size() ? keys_[ik] : UINT64_MAX;
+    if (kc <= ks) {
+      ContactState c;
+      if (kc == ks) {
+        c = states_[is++];
+      } else {
+        c.key = kc;
+        c.a = static_cast<int>(kc >> 32);
+        c.b = static_cast<int>(kc & 0xffffffffu) - 4;
+        c.t_on = time_;
+      }
+      ++ik;
+      const ContactFrame f1 = frame(c.a, c.b, p_.x, p_.y);
+      const bool is_new = c.key != ks;
+      evaluate(c, f1, c.history);
+      if (is_new) log_onset(c, time_, velocity_difference(c.a, c.b, p_.u, p_.v).dot(f1.n));
+      apply(c.a, c.b, f1, c.f_n, c.f_t, p_.fx_contact, p_.fy_contact, p_.torque_contact);
+      log_overlap(c);
+      next_.push_back(c);
+    } else {
+      const ContactState& c = states_[is++];
+      const ContactFrame f1 = frame(c.a, c.b, p_.x, p_.y);
+      log_exit(c, time_, velocity_difference(c.a, c.b, p_.u, p_.v).dot(f1.n));
+    }
+  }
+  states_.swap(next_);
+  dirty_ = false;
+}
+
+void System::step(double dt) {
+  if (!(dt > 0.0)) throw std::invalid_argument("time step must be > 0");
+  if (dirty_) refresh();
+  const int n = p_.size();
+  x0_ = p_.x;
+  y0_ = p_.y;
+  u0_ = p_.u;
+  v0_ = p_.v;
+  w0_ = p_.omega;
+  up_.resize(n);
+  vp_.resize(n);
+  wp_.resize(n);
+
+  // First half-kick with the force at t_n, drift, and the velocity predicted for t_{n+1}.
+  for (int i = 0; i < n; ++i) {
+    if (!p_.prescribed[i]) {
+      const double ax = (p_.fx_contact[i] + p_.fx_ext[i]) / p_.mass[i];
+      const double ay = (p_.fy_contact[i] + p_.fy_ext[i]) / p_.mass[i];
+      const double aw = (p_.torque_contact[i] + p_.torque_ext[i]) / p_.inertia[i];
+      p_.u[i] += 0.5 * dt * ax;
+      p_.v[i] += 0.5 * dt * ay;
+      p_.omega[i] += 0.5 * dt * aw;
+      up_[i] = p_.u[i] + 0.5 * dt * ax;
+      vp_[i] = p_.v[i] + 0.5 * dt * ay;
+      wp_[i] = p_.omega[i] + 0.5 * dt * aw;
+    } else {
+      up_[i] = p_.u[i];
+      vp_[i] = p_.v[i];
+      wp_[i] = p_.omega[i];
+    }
+    p_.x[i] += dt * p_.u[i];
+    p_.y[i] += dt * p_.v[i];
+    p_.theta[i] += dt * p_.omega[i];
+    if (box_.periodic_x) p_.x[i] = wrap(p_.x[i], box_.width);
+    if (box_.periodic_y) p_.y[i] = wrap(p_.y[i], box_.height);
+  }
+
+  candidates(keys_);
+  std::fill(p_.fx_contact.begin(), p_.fx_contact.end(), 0.0);
+  std::fill(p_.fy_contact.begin(), p_.fy_contact.end(), 0.0);
+  std::fill(p_.torque_contact.begin(), p_.torque_contact.end(), 0.0);
+  kx_.assign(n, 0.0);
+  ky_.assign(n, 0.0);
+  kt_.assign(n, 0.0);
+  next_.clear();
+  transitions_.clear();
+
+  // Relative velocity at the zero crossing, interpolated between t_n and the prediction.
+  auto crossing_normal_velocity = [&](int a, int b, const Vec2& nrm, double s) {
+    const Vec2 du = (1.0 - s) * velocity_difference(a, b, u0_, v0_) + s * velocity_difference(a, b, up_, vp_);
+    return du.dot(nrm);
+  };
+  auto crossing_fraction = [](double d0, double d1) {
+    return d0 == d1 ? 0.0 : std::clamp(d0 / (d0 - d1), 0.0, 1.0);
+  };
+
+  std::size_t is = 0, ik = 0;
+  while (is < states_.size() || ik < keys_.size()) {
+    const std::uint64_t ks = is < states_.size() ? states_[is].key : UINT64_MAX;
+    const std::uint64_t kc = ik < keys_.size() ? keys_[ik] : UINT64_MAX;
+    if (ks == kc) {
+      ContactState c = states_[is++];
+      ++ik;
+      const ContactFrame f1 = frame(c.a, c.b, p_.x, p_.y);
+      const ContactFrame fm = mid_frame(c.a, c.b);
+      const double ut = relative_velocity(fm, velocity_difference(c.a, c.b, p_.u, p_.v), p_.omega[c.a],
+                                          omega_of(c.b, p_.omega)).tangential;
+      evaluate(c, f1, c.history + dt * ut);
+      apply(c.a, c.b, f1, c.f_n, c.f_t, p_.fx_contact, p_.fy_contact, p_.torque_contact);
+      apply(c.a, c.b, f1, c.f_n, c.f_t, kx_, ky_, kt_);
+      next_.push_back(c);
+    } else if (kc < ks) {
+      ContactState c;
+      c.key = kc;
+      c.a = static_cast<int>(kc >> 32);
+      c.b = static_cast<int>(kc & 0xffffffffu) - 4;
+      ++ik;
+      const ContactFrame f0 = frame(c.a, c.b, x0_, y0_);
+      const ContactFrame f1 = frame(c.a, c.b, p_.x, p_.y);
+      const double s = f0.overlap > 0.0 ? 0.0 : crossing_fraction(f0.overlap, f1.overlap);
+      const ContactFrame fm = mid_frame(c.a, c.b);
+      const double ut = relative_velocity(fm, velocity_difference(c.a, c.b, p_.u, p_.v), p_.omega[c.a],
+                                          omega_of(c.b, p_.omega)).tangential;
+      evaluate(c, f1, (1.0 - s) * dt * ut);
+      c.t_on = time_ + s * dt;
+      const PairCoefficients k = coefficients(c.a, c.b);
+      const double f_on = -2.0 * k.gamma_n * k.m_eff * crossing_normal_velocity(c.a, c.b, f1.n, s);
+      apply(c.a, c.b, f1, c.f_n, c.f_t, p_.fx_contact, p_.fy_contact, p_.torque_contact);
+      const double kn = (1.0 - s) * (f_on + c.f_n);
+      const double kt = (1.0 - s) * c.f_t;
+      apply(c.a, c.b, f1, kn, kt, kx_, ky_, kt_);
+      transitions_.push_back({c.a, c.b, true, s, 0.5 * dt * kn, f1.n, c.t_on});
+      next_.push_back(c);
+    } else {
+      const ContactState& c = states_[is++];
+      const ContactFrame f1 = frame(c.a, c.b, p_.x, p_.y);
+      const double s = crossing_fraction(c.overlap, f1.overlap);
+      const PairCoefficients k = coefficients(c.a, c.b);
+      const double f_off = -2.0 * k.gamma_n * k.m_eff * crossing_normal_velocity(c.a, c.b, f1.n, s);
+      const double kn = s * (c.f_n + f_off) - c.f_n;
+      const double kt = s * c.f_t - c.f_t;
+      apply(c.a, c.b, f1, kn, kt, kx_, ky_, kt_);
+      transitions_.push_back({c.a, c.b, false, s, 0.5 * dt * (c.f_n + kn), f1.n, c.t_on});
+    }
+  }
+
+  // Second half-kick; the external load is the same as in the first (held over the step).
+  for (int i = 0; i < n; ++i) {
+    if (p_.prescribed[i]) continue;
+    p_.u[i] += 0.5 * dt * (kx_[i] + p_.fx_ext[i]) / p_.mass[i];
+    p_.v[i] += 0.5 * dt * (ky_[i] + p_.fy_ext[i]) / p_.mass[i];
+    p_.omega[i] += 0.5 * dt * (kt_[i] + p_.torque_ext[i]) / p_.inertia[i];
+  }
+
+  // Normal velocities at the crossings for the log.  Over the step the relative normal
+  // velocity changed by the contact's own impulse (all of it before an exit, all after an
+  // onset) plus whatever else acted, taken as uniform over the step.
+  for (const Transition& tr : transitions_) {
+    const double u_start = velocity_difference(tr.a, tr.b, u0_, v0_).dot(tr.n);
+    const double u_end = velocity_difference(tr.a, tr.b, p_.u, p_.v).dot(tr.n);
+    const double own = tr.impulse_n / effective_mass(tr.a, tr.b);
+    const double other = u_end - u_start - own;
+    ContactState c;
+    c.key = key_of(tr.a, tr.b);
+    c.a = tr.a;
+    c.b = tr.b;
+    c.t_on = tr.t_on;
+    const double t_cross = time_ + tr.s * dt;
+    if (tr.onset) log_onset(c, t_cross, u_start + tr.s * other);
+    else log_exit(c, t_cross, u_start + tr.s * other + own);
+  }
+  time_ += dt;
+  states_.swap(next_);
+  for (const ContactState& c : states_) log_overlap(c);
+}
+
+void System::log_onset(const ContactState& c, double t_on, double u_n_before) {
+  auto [it, inserted] = log_.try_emplace(c.key);
+  ContactRecord& r = it->second;
+  if (inserted) {
+    r.body_a = c.a;
+    r.body_b = c.b;
+    r.first_time = t_on;
+    r.normal_velocity_before = u_n_before;
+  }
+  ++r.count;
+}
+
+void System::log_exit(const ContactState& c, double t_off, double u_n_after) {
+  ContactRecord& r = log_[c.key];
+  r.duration += t_off - c.t_on;
+  r.last_time = t_off;
+  if (std::isnan(r.normal_velocity_after)) {
+    r.normal_velocity_after = u_n_after;
+    r.restitution = -u_n_after / r.normal_velocity_before;
+  }
+}
+
+void System::log_overlap(const ContactState& c) {
+  ContactRecord& r = log_[c.key];
+  if (c.overlap > r.max_overlap) {
+    r.max_overlap = c.overlap;
+    r.max_overlap_over_radius = c.overlap / equivalent_radius(c.a, c.b);
+  }
+}
+
+std::vector<ContactRecord> System::contact_log() const {
+  std::map<std::uint64_t, ContactRecord> now = log_;
+  for (const ContactState& c : states_) {
+    ContactRecord& r = now[c.key];
+    r.duration += time_ - c.t_on;
+    r.last_time = time_;
+    r.ongoing = true;
+  }
+  std::vector<ContactRecord> out;
+  out.reserve(now.size());
+  for (const auto& [key, r] : now) out.push_back(r);
+  return out;
+}
+
+std::vector<PairOverlap> System::overlaps() const {
+  std::vector<PairOverlap> out;
+  out.reserve(states_.size());
+  for (const ContactState& c : states_) out.push_back({c.a, c.b, c.overlap});
+  return out;
+}
+
+double System::overlap(int a, int b) const {
+  if (!is_wall(b) && b < a) std::swap(a, b);
+  if (is_wall(a)) throw std::invalid_argument("overlap: at least one body must be a particle");
+  return std::max(0.0, frame(a, b, p_.x, p_.y).overlap);
+}
+
+std::vector<ContactSnapshot> System::contacts() const {
+  std::vector<ContactSnapshot> out;
+  out.reserve(states_.size());
+  for (const ContactState& c : states_)
+    out.push_back({c.a, c.b, c.overlap, c.f_n, c.f_t, c.elastic, c.history, c.sliding});
+  return out;
+}
+
+}  // namespace ibdem::dem

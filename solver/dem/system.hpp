@@ -1,0 +1,175 @@
+#pragma once
+// The DEM system: particles, box walls, the contact model and the per-pair contact histories,
+// advanced by a second-order step (METHOD.md §4).
+//
+// Integrator.  Velocity Verlet (kick–drift–kick) with the velocity-dependent damping evaluated
+// on the predicted velocity v_n + dt a_n, which keeps the scheme second order.  Velocity
+// Verlet alone is first order for a dashpot: the damping force jumps from 0 to −2 γ_n m U_n at
+// first touch (and the elastic force has a kink), and the trapezoidal impulse of a step that
+// contains the jump is wrong by O(F dt) (BENCHMARKS.md A2).  Here a step in which a contact
+// starts or ends locates the zero crossing of the overlap by linear interpolation,
+// s = δ_n/(δ_n − δ_{n+1}), and that contact's impulse over the step is the trapezoid over
+// the part of the step in which it was active:
+//   onset: (1 − s) dt (F_on + F_{n+1})/2,  F_on the force at δ = 0 (pure damping);
+//   exit:  s dt (F_n + F_off)/2,           F_off the force at δ = 0.
+// The second half-kick carries whatever the first half-kick did not.  Forces at δ = 0 have no
+// tangential part (the Coulomb bound μ k_n δ vanishes).  All parts of a contact's impulse are
+// applied in the frame at the new positions, so linear and angular momentum of the pair are
+// conserved to round-off.  A contact that starts and ends inside one step is missed; with
+// dt = T_c/100 it cannot occur for impacts near U_0.
+//
+// Tangential history (Eq. 23): ε_{n+1} = ε_n + dt U_t(n+½), with U_t from the half-step
+// velocities and the mid-step geometry, then the Coulomb truncation at the new positions.
+//
+// Bodies with prescribed motion move with their own velocity and act as infinite masses.
+// External loads (fx_ext, fy_ext, torque_ext) are held fixed over a step: the caller sets them
+// (gravity, the hydrodynamic load) before calling step().
+
+#include <cstdint>
+#include <limits>
+#include <map>
+#include <vector>
+
+#include "solver/dem/contact_kernel.hpp"
+#include "solver/dem/contact_model.hpp"
+#include "solver/dem/neighbor_search.hpp"
+#include "solver/dem/particles.hpp"
+
+namespace ibdem::dem {
+
+// Summary of one contact pair over the run (INTERFACE.md "contacts").  body_a is a particle,
+// body_b a particle with a larger index or a wall id (see body_name()).
+struct ContactRecord {
+  int body_a = 0;
+  int body_b = 0;
+  double first_time = std::numeric_limits<double>::quiet_NaN();  // start of the first episode
+  double last_time = std::numeric_limits<double>::quiet_NaN();   // end of the last (or now)
+  double duration = 0.0;   // total time in contact, zero crossings interpolated within a step
+  int count = 0;           // contact episodes
+  double max_overlap = 0.0;
+  double max_overlap_over_radius = 0.0;  // max_overlap / R_eq of the pair
+  // Relative normal velocity U_ij·n (positive while approaching) just before the first contact
+  // starts and just after it ends; restitution = −after/before.  NaN until known.
+  double normal_velocity_before = std::numeric_limits<double>::quiet_NaN();
+  double normal_velocity_after = std::numeric_limits<double>::quiet_NaN();
+  double restitution = std::numeric_limits<double>::quiet_NaN();
+  bool ongoing = false;  // in contact now; duration and last_time then run up to now
+};
+
+struct PairOverlap {
+  int body_a = 0;
+  int body_b = 0;
+  double overlap = 0.0;
+};
+
+// A contact as it stands at the current time (for tests and diagnostics).
+struct ContactSnapshot {
+  int body_a = 0;
+  int body_b = 0;
+  double overlap = 0.0;
+  double normal_force = 0.0;      // on body_a along n (a → b)
+  double tangential_force = 0.0;  // on body_a along t = e_z × n
+  double elastic_normal = 0.0;    // k_n δ
+  double history = 0.0;           // ε
+  bool sliding = false;
+};
+
+enum class SearchMethod { cell_list, brute_force };
+
+class System {
+ public:
+  System(ContactModel model, Box box);
+
+  int add_particle(const ParticleSpec& s);
+  Particles& particles() { return p_; }
+  const Particles& particles() const { return p_; }
+  const Box& box() const { return box_; }
+  const ContactModel& model() const { return model_; }
+
+  // External load of particle i, held fixed over the following steps until set again.
+  void set_external_load(int i, const Vec2& force, double torque);
+
+  // Recompute the contact forces at the current state.  Needed after editing positions or
+  // velocities by hand; adding a particle does it on the next step.  Contacts already
+  // overlapping start here (at the current time) with ε = 0.
+  void refresh();
+  void step(double dt);
+  double time() const { return time_; }
+  void set_time(double t) { time_ = t; }
+
+  void set_search(SearchMethod m) { search_ = m; }
+
+  // Pair coefficients and times of the calibration (a, b: particles or a wall id in b).
+  double equivalent_radius(int a, int b) const;
+  double effective_mass(int a, int b) const;
+  PairCoefficients coefficients(int a, int b) const;
+  double contact_duration(int a, int b) const { return model_.contact_duration(equivalent_radius(a, b)); }
+  double max_overlap_target(int a, int b) const { return model_.max_overlap(equivalent_radius(a, b)); }
+  // The shortest T_c any pair of the system can have: at the smallest R_eq, the smallest radius.
+  double shortest_contact_duration() const;
+  double time_step(int steps_per_contact = 100) const {
+    return dem::time_step(shortest_contact_duration(), steps_per_contact);
+  }
+
+  std::vector<ContactRecord> contact_log() const;
+  std::vector<PairOverlap> overlaps() const;      // contacts active now
+  double overlap(int a, int b) const;             // max(δ, 0) for any pair, active or not
+  std::vector<ContactSnapshot> contacts() const;  // contacts active now
+  int active_contacts() const { return static_cast<int>(states_.size()); }
+
+ private:
+  struct ContactState {
+    std::uint64_t key = 0;
+    int a = 0, b = 0;
+    double history = 0.0;  // ε
+    double f_n = 0.0;      // force on a at the current time, along n and t
+    double f_t = 0.0;
+    double elastic = 0.0;
+    double overlap = 0.0;
+    bool sliding = false;
+    double t_on = 0.0;     // start of the current episode
+  };
+  struct Transition {  // a contact that started or ended inside the last step
+    int a = 0, b = 0;
+    bool onset = false;
+    double s = 0.0;          // fraction of the step at the zero crossing
+    double impulse_n = 0.0;  // this contact's own normal impulse over the step (on a, along n)
+    Vec2 n = Vec2::Zero();
+    double t_on = 0.0;       // start of the episode
+  };
+
+  static std::uint64_t key_of(int a, int b);
+  ContactFrame frame(int a, int b, const std::vector<double>& X, const std::vector<double>& Y) const;
+  ContactFrame mid_frame(int a, int b) const;
+  Vec2 velocity_difference(int a, int b, const std::vector<double>& U, const std::vector<double>& V) const;
+  double omega_of(int b, const std::vector<double>& W) const { return is_wall(b) ? 0.0 : W[b]; }
+  void candidates(std::vector<std::uint64_t>& keys);
+  void apply(int a, int b, const ContactFrame& f, double f_n, double f_t, std::vector<double>& fx,
+             std::vector<double>& fy, std::vector<double>& tq) const;
+  void evaluate(ContactState& c, const ContactFrame& f1, double history) const;
+  void log_onset(const ContactState& c, double t_on, double u_n_before);
+  void log_exit(const ContactState& c, double t_off, double u_n_after);
+  void log_overlap(const ContactState& c);
+
+  ContactModel model_;
+  Box box_;
+  Particles p_;
+  double time_ = 0.0;
+  bool dirty_ = true;
+  SearchMethod search_ = SearchMethod::cell_list;
+  CellList cells_;
+
+  std::vector<ContactState> states_;  // active contacts, sorted by key
+  std::map<std::uint64_t, ContactRecord> log_;
+
+  // Work arrays of a step, kept to avoid reallocating.
+  std::vector<double> x0_, y0_, u0_, v0_, w0_;  // state at t_n
+  std::vector<double> up_, vp_, wp_;            // predicted velocities at t_{n+1}
+  std::vector<double> kx_, ky_, kt_;            // contact forces of the second half-kick
+  std::vector<ContactState> next_;
+  std::vector<std::uint64_t> keys_;
+  std::vector<Transition> transitions_;
+  PairList pairs_;
+};
+
+}  // namespace ibdem::dem
