@@ -31,6 +31,14 @@ void CellList::build(const Particles& p, const Box& box) {
   const double reach = std::max(2.0 * r_max, 1e-300);
   nx_ = std::max(1, static_cast<int>(std::floor(box.width / reach)));
   ny_ = std::max(1, static_cast<int>(std::floor(box.height / reach)));
+  // A sparse box (few disks in a large domain) would otherwise clear and scan far more cells
+  // than there are particles at every step.  Larger cells are still correct (every
+  // overlapping pair stays within neighbouring cells), so coarsen to about 4 cells per disk.
+  const long long max_cells = 4LL * p.size() + 64;
+  while (static_cast<long long>(nx_) * ny_ > max_cells) {
+    if (nx_ >= ny_) nx_ = std::max(1, nx_ / 2);
+    else ny_ = std::max(1, ny_ / 2);
+  }
   hx_ = box.width / nx_;
   hy_ = box.height / ny_;
   head_.assign(static_cast<std::size_t>(nx_) * ny_, -1);

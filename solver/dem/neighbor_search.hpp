@@ -19,8 +19,9 @@ void brute_force_pairs(const Particles& p, const Box& box, PairList& out);
 class CellList {
  public:
   // Bins the particles into square-ish cells no smaller than the largest diameter, so that
-  // every overlapping pair lies in the same or a neighbouring cell.  Positions outside the box
-  // (a disk pressed into a wall) go to the nearest edge cell.
+  // every overlapping pair lies in the same or a neighbouring cell, and no more than about
+  // four cells per particle (coarser in a sparse box).  Positions outside the box (a disk
+  // pressed into a wall) go to the nearest edge cell.
   void build(const Particles& p, const Box& box);
   void pairs(const Particles& p, const Box& box, PairList& out) const;
 

@@ -377,8 +377,9 @@ std::vector<PairOverlap> System::overlaps() const {
 }
 
 double System::overlap(int a, int b) const {
-  if (!is_wall(b) && b < a) std::swap(a, b);
+  if (is_wall(a)) std::swap(a, b);  // a wall id may be given first
   if (is_wall(a)) throw std::invalid_argument("overlap: at least one body must be a particle");
+  if (!is_wall(b) && b < a) std::swap(a, b);
   return std::max(0.0, frame(a, b, p_.x, p_.y).overlap);
 }
 

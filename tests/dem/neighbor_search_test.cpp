@@ -50,6 +50,8 @@ TEST(NeighborSearch, CellListFindsExactlyTheBruteForcePairs) {
       {20.0, 100.0, true, true, 120, 4.0, 4.5},    // two cells across x
       {9.5, 9.5, true, true, 10, 2.0, 2.3},        // one cell each way (9.5 / 4.6 = 2)
       {30.0, 30.0, true, true, 60, 7.0, 7.4},      // two cells, seam pairs through both sides
+      {400.0, 300.0, false, false, 40, 1.0, 6.0},  // sparse: coarsened cells
+      {400.0, 300.0, true, true, 40, 1.0, 6.0},    // sparse and periodic
   };
   int total_pairs = 0, seam_pairs = 0;
   for (const Case& c : cases) {
@@ -64,6 +66,7 @@ TEST(NeighborSearch, CellListFindsExactlyTheBruteForcePairs) {
       cells.build(p, box);
       cells.pairs(p, box, fast);
       EXPECT_EQ(fast, brute);
+      EXPECT_LE(cells.cells_x() * cells.cells_y(), 4 * c.n + 64);
       total_pairs += static_cast<int>(brute.size());
       for (const auto& [i, j] : brute) {
         EXPECT_LT(i, j);
