@@ -49,6 +49,7 @@ const char* kUsage =
     "--quiet           no progress bar\n"
     "\n"
     "exit codes: 0 success, 1 a check failed, 2 bad input, 3 the run diverged, 4 interrupted\n"
+    "            (SIGINT or SIGTERM; a second signal kills at once; no summary is written)\n"
     "environment: IBDEM_SOURCE_DIR (cases, benchmarks, reference data; default: the source tree of\n"
     "             this build), IBDEM_PYTHON (interpreter with matplotlib for report figures)\n";
 
@@ -188,9 +189,17 @@ int cmd_tune(const Args& a) {
   return run_tune(opt);
 }
 
+// Every message is one line on stderr (a key or value from the command line may hold a newline).
+std::string one_line(std::string s) {
+  for (auto& ch : s)
+    if (ch == '\n' || ch == '\r') ch = ' ';
+  return s;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  install_stop_handlers();
   try {
     if (argc < 2) {
       std::cerr << kUsage;
@@ -210,13 +219,16 @@ int main(int argc, char** argv) {
     if (cmd == "tune") return cmd_tune(parse_args(argc, argv, 2));
     throw InputError(cmd, "unknown command (allowed: run, verify, tune, --help, --version)");
   } catch (const InputError& e) {
-    std::cerr << "ibdem: error: " << e.what() << "\n";
+    std::cerr << "ibdem: error: " << one_line(e.what()) << "\n";
     return exit_code::bad_input;
   } catch (const Divergence& e) {
-    std::cerr << "ibdem: " << e.what() << "\n";
+    std::cerr << "ibdem: " << one_line(e.what()) << "\n";
     return exit_code::diverged;
+  } catch (const Interrupted& e) {
+    std::cerr << "ibdem: " << one_line(e.what()) << "\n";
+    return exit_code::interrupted;
   } catch (const std::exception& e) {
-    std::cerr << "ibdem: internal error: " << e.what() << "\n";
+    std::cerr << "ibdem: internal error: " << one_line(e.what()) << "\n";
     return 70;
   }
 }

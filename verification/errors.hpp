@@ -1,7 +1,8 @@
 #pragma once
-// The two ways a run ends early, each with its exit code (INTERFACE.md):
+// The ways a run ends early, each with its exit code (INTERFACE.md, tests/bad_inputs.md):
 // InputError -> 2 (the case or the command line is wrong), Divergence -> 3 (the run left the
-// model's validity). Both carry a one-line message for stderr.
+// model's validity), Interrupted -> 4 (SIGINT or SIGTERM asked the run to stop). Each carries a
+// one-line message for stderr.
 
 #include <stdexcept>
 #include <string>
@@ -33,6 +34,25 @@ class Divergence : public std::runtime_error {
  private:
   long step_;
   double time_;
+};
+
+class Interrupted : public std::runtime_error {
+ public:
+  Interrupted(int signal, long step, double time)
+      : std::runtime_error("interrupted by " + signal_name(signal) + " at step " + std::to_string(step) +
+                           " (t = " + std::to_string(time) + "); no summary written"),
+        signal_(signal), step_(step) {}
+  int signal() const { return signal_; }
+  long step() const { return step_; }
+
+ private:
+  static std::string signal_name(int s) {
+    if (s == 2) return "SIGINT";
+    if (s == 15) return "SIGTERM";
+    return "signal " + std::to_string(s);
+  }
+  int signal_;
+  long step_;
 };
 
 namespace exit_code {

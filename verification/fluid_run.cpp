@@ -47,7 +47,8 @@ FluidSetup make_fluid_setup(const CaseSpec& c) {
   if (s.steps > 2'000'000'000L)
     throw InputError("run.end_time", "needs " + std::to_string(s.steps) + " lattice steps, allowed at most 2e9");
   s.output_every = c.run.output_interval > 0
-                       ? std::max(1L, static_cast<long>(std::llround(c.run.output_interval / s.units.dt())))
+                       ? std::max(1L, static_cast<long>(std::llround(std::min(c.run.output_interval / s.units.dt(),
+                                                                   static_cast<double>(s.steps)))))
                        : s.steps;
   return s;
 }

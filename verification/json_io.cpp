@@ -1,6 +1,10 @@
 #include "verification/json_io.hpp"
 
+#include <fcntl.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 
 #include <fstream>
 #include <set>
@@ -14,33 +18,71 @@ namespace ibdem {
 namespace {
 
 // nlohmann::json keeps the last of duplicate keys silently; a case with two "tau" is a mistake
-// that must be named, so the parser callback tracks the keys of every open object.
+// that must be named, so the parser callback tracks the keys of every open object. It also
+// tracks where in the document the parser is, so that an error (a number too large for a
+// double, a syntax error) can name the key it occurred in.
 class DuplicateKeyGuard {
  public:
   bool operator()(int depth, json::parse_event_t event, json& parsed) {
+    (void)depth;
     switch (event) {
       case json::parse_event_t::object_start:
-        stack_.emplace_back();
+        frames_.push_back({false, 0, "", {}});
+        break;
+      case json::parse_event_t::array_start:
+        frames_.push_back({true, 0, "", {}});
         break;
       case json::parse_event_t::object_end:
-        if (!stack_.empty()) stack_.pop_back();
+      case json::parse_event_t::array_end:
+        if (!frames_.empty()) frames_.pop_back();
+        element_done();
         break;
       case json::parse_event_t::key: {
         const std::string key = parsed.get<std::string>();
-        if (!stack_.empty() && !stack_.back().insert(key).second) duplicate = key;
+        if (!frames_.empty()) {
+          frames_.back().key = key;
+          if (!frames_.back().seen.insert(key).second && duplicate.empty()) duplicate = path();
+        }
         break;
       }
-      default:
+      case json::parse_event_t::value:
+        element_done();
         break;
     }
-    (void)depth;
     return true;
   }
+
+  // Dotted path of the value being parsed ("fluid.tau", "particles.1.position.0").
+  std::string path() const {
+    std::string p;
+    for (const auto& f : frames_) {
+      const std::string part = f.array ? std::to_string(f.index) : f.key;
+      if (!f.array && part.empty()) break;
+      p += (p.empty() ? "" : ".") + part;
+    }
+    return p;
+  }
+
   std::string duplicate;
 
  private:
-  std::vector<std::set<std::string>> stack_;
+  void element_done() {
+    if (!frames_.empty() && frames_.back().array) ++frames_.back().index;
+  }
+  struct Frame {
+    bool array;
+    std::size_t index;
+    std::string key;
+    std::set<std::string> seen;
+  };
+  std::vector<Frame> frames_;
 };
+
+// nlohmann's messages start with "[json.exception.parse_error.101] "; the reader wants the rest.
+std::string strip_exception_id(const std::string& msg) {
+  const auto close = msg.find("] ");
+  return msg.rfind("[json.exception.", 0) == 0 && close != std::string::npos ? msg.substr(close + 2) : msg;
+}
 
 }  // namespace
 
@@ -50,9 +92,14 @@ json parse_json_strict(const std::string& text, const std::string& what) {
   try {
     j = json::parse(text, [&guard](int d, json::parse_event_t e, json& p) { return guard(d, e, p); });
   } catch (const json::parse_error& e) {
-    std::string msg = e.what();
-    const auto pos = msg.find("parse error");
-    throw InputError(what, "malformed JSON (" + (pos == std::string::npos ? msg : msg.substr(pos)) + ")");
+    const std::string at = guard.path();
+    throw InputError(what, "malformed JSON (" + strip_exception_id(e.what()) +
+                               (at.empty() ? "" : "; in \"" + at + "\"") + ")");
+  } catch (const json::exception& e) {
+    // out_of_range.406: a number such as 1e999 overflows a double; JSON has no NaN or infinity.
+    const std::string at = guard.path();
+    throw InputError(at.empty() ? what : what + ": " + at,
+                     "not a finite number (" + strip_exception_id(e.what()) + "); numbers must be finite");
   }
   if (!guard.duplicate.empty())
     throw InputError(what, "duplicate key \"" + guard.duplicate + "\" (each key may appear once)");
@@ -63,6 +110,12 @@ json read_json_file(const std::filesystem::path& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec))
     throw InputError(path.string(), "no such file");
+  // A case is a few kilobytes; a huge file is a mistake (a data file given as the case).
+  const auto size = std::filesystem::file_size(path, ec);
+  constexpr std::uintmax_t max_size = 64u << 20;
+  if (!ec && size > max_size)
+    throw InputError(path.string(), "is " + std::to_string(size) + " bytes, allowed at most " +
+                                        std::to_string(max_size) + " (64 MiB) for a case file");
   std::ifstream in(path);
   if (!in) throw InputError(path.string(), "cannot be read");
   std::stringstream ss;
@@ -148,7 +201,11 @@ void apply_override(json& j, const std::string& assignment) {
   try {
     value = parse_json_strict(text, key);
   } catch (const InputError&) {
-    value = text;  // a bare word such as run.kernel=peskin4 is a string
+    // A bare word such as run.kernel=peskin4 is a string; text that starts like a JSON number,
+    // array, object or string was meant as one and is an error (1e999, [0, 1, "abc).
+    const char c0 = text.empty() ? ' ' : text[0];
+    if (std::string("[{\"-+.0123456789").find(c0) != std::string::npos) throw;
+    value = text;
   }
   set_path(j, key, value);
 }
@@ -158,12 +215,29 @@ void write_file_atomic(const std::filesystem::path& path, const std::string& con
   const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
   fs::create_directories(dir);
   const fs::path tmp = dir / ("." + path.filename().string() + ".tmp-" + std::to_string(::getpid()));
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write " + tmp.string());
-    out << content;
-    out.flush();
-    if (!out) throw std::runtime_error("cannot write " + tmp.string());
+  // POSIX calls rather than a stream, so that the data can be flushed to disk (fsync) before the
+  // rename makes it visible: a reader, or the file system after a crash, sees the old file or the
+  // complete new one, never a prefix.
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw std::runtime_error("cannot write " + tmp.string() + ": " + std::strerror(errno));
+  const char* p = content.data();
+  std::size_t left = content.size();
+  while (left > 0) {
+    const ssize_t n = ::write(fd, p, left);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const std::string err = std::strerror(errno);
+      ::close(fd);
+      ::unlink(tmp.c_str());
+      throw std::runtime_error("cannot write " + tmp.string() + ": " + err);
+    }
+    p += n;
+    left -= static_cast<std::size_t>(n);
+  }
+  if (::fsync(fd) != 0 || ::close(fd) != 0) {
+    const std::string err = std::strerror(errno);
+    ::unlink(tmp.c_str());
+    throw std::runtime_error("cannot write " + tmp.string() + ": " + err);
   }
   fs::rename(tmp, path);
 }

@@ -1,10 +1,15 @@
 #pragma once
 // A progress bar on stderr: simulated time, steps per second and ETA. Drawn only when asked
 // (stderr is a terminal and --quiet was not given) and only once the run has lasted a second.
+// Every update also polls for a stop request (SIGINT, SIGTERM; runner.hpp), so that a runner
+// that reports its progress once a step stops cleanly: update() throws Interrupted. Call it
+// from the step loop, outside parallel regions.
 
 #include <chrono>
 #include <cstdio>
 #include <string>
+
+#include "verification/runner.hpp"
 
 namespace ibdem {
 
@@ -16,6 +21,7 @@ class Progress {
   ~Progress() { finish(); }
 
   void update(double t, long step) {
+    throw_if_stop_requested(step, t);
     if (!enabled_) return;
     const auto now = std::chrono::steady_clock::now();
     if (now - last_ < std::chrono::milliseconds(200)) return;

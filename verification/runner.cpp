@@ -1,14 +1,130 @@
 #include "verification/runner.hpp"
 
 #include <omp.h>
+#include <unistd.h>
 
+#include <atomic>
 #include <chrono>
+#include <climits>
+#include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <sstream>
 
+#include "solver/core/units.hpp"
+#include "verification/errors.hpp"
+
 #include "verification/progress.hpp"
+#include "verification/two_disk_metrics.hpp"
 
 namespace ibdem {
+
+namespace {
+
+// Lock-free, so that the signal handler may store to it (async-signal-safe).
+std::atomic<int> g_stop_signal{0};
+static_assert(std::atomic<int>::is_always_lock_free);
+
+extern "C" void on_stop_signal(int sig) {
+  if (g_stop_signal.load(std::memory_order_relaxed) != 0) {
+    // Second request: the user insists; die by the signal at once.
+    std::signal(sig, SIG_DFL);
+    std::raise(sig);
+    return;
+  }
+  g_stop_signal.store(sig, std::memory_order_relaxed);
+}
+
+std::string fmt_g(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
+
+double machine_memory_bytes() {
+  const long pages = ::sysconf(_SC_PHYS_PAGES);
+  const long page = ::sysconf(_SC_PAGESIZE);
+  if (pages <= 0 || page <= 0) return 16.0 * 1024 * 1024 * 1024;  // unknown: assume 16 GiB
+  return static_cast<double>(pages) * static_cast<double>(page);
+}
+
+}  // namespace
+
+void install_stop_handlers() {
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = 0;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+bool stop_requested() { return g_stop_signal.load(std::memory_order_relaxed) != 0; }
+int stop_signal() { return g_stop_signal.load(std::memory_order_relaxed); }
+void request_stop(int signal) { g_stop_signal.store(signal, std::memory_order_relaxed); }
+void clear_stop_request() { g_stop_signal.store(0, std::memory_order_relaxed); }
+
+void throw_if_stop_requested(long step, double time) {
+  if (const int sig = stop_signal()) throw Interrupted(sig, step, time);
+}
+
+void check_run_size(const CaseSpec& c) {
+  // Limits of what a run may ask for. Steps: the step counters are long, and 2e9 steps of even
+  // the smallest lattice take hours. Work: 1e14 node updates is weeks at the ~100 million node
+  // updates per second of a two-core machine. Rows: 1e7 rows of a time series are gigabytes of CSV.
+  constexpr double max_steps = 2e9;
+  constexpr double max_node_updates = 1e14;
+  constexpr double max_rows = 1e7;
+  if (c.dry()) {
+    if (c.run.dt) {
+      const double steps = c.run.end_time / *c.run.dt;
+      if (!(steps <= max_steps))
+        throw InputError("run.dt", "is " + fmt_g(*c.run.dt) + ", giving " + fmt_g(steps) +
+                                       " steps to run.end_time; allowed at most " + fmt_g(max_steps) +
+                                       " steps (dt >= " + fmt_g(c.run.end_time / max_steps) + ")");
+    }
+    return;
+  }
+  const FluidSpec& f = *c.fluid;
+  const LatticeUnits u = LatticeUnits::from_viscosity(
+      {c.domain.width, c.domain.cells_across_width, f.kinematic_viscosity, f.tau, f.density});
+  const double nx = c.domain.cells_across_width;
+  const double ny = std::round(c.domain.height / u.dx());
+  const double nodes = nx * ny;
+  // Two population buffers of 9 doubles, the force and moment fields: about 200 bytes a node
+  // (the estimate of make_fluid_setup).
+  constexpr double bytes_per_node = 200.0;
+  const double need = bytes_per_node * nodes;
+  const double have = machine_memory_bytes();
+  if (!(ny >= 1) || ny > INT_MAX || !(need <= have)) {
+    // An elongated domain is most likely a mistyped height; otherwise the resolution is too fine.
+    const std::string key = ny > 100 * nx ? "domain.height" : "domain.cells_across_width";
+    throw InputError(key, "the lattice " + fmt_g(nx) + " x " + fmt_g(ny) + " (" + fmt_g(nodes) +
+                              " nodes) needs about " + fmt_g(need / 1e9) + " GB of memory, more than the " +
+                              fmt_g(have / 1e9) + " GB of this machine (allowed: at most " +
+                              fmt_g(std::floor(have / bytes_per_node)) + " nodes)");
+  }
+  const double steps = std::round(c.run.end_time / u.dt());
+  if (!(steps <= max_steps))
+    throw InputError("run.end_time", "is " + fmt_g(c.run.end_time) + ", " + fmt_g(steps) +
+                                         " lattice steps of dt = " + fmt_g(u.dt()) + "; allowed at most " +
+                                         fmt_g(max_steps) + " steps (end_time <= " + fmt_g(max_steps * u.dt()) +
+                                         "; or raise fluid.tau or coarsen the grid for a longer dt)");
+  if (!(steps * nodes <= max_node_updates))
+    throw InputError("run.end_time", "is " + fmt_g(c.run.end_time) + ", " + fmt_g(steps) + " steps of " +
+                                         fmt_g(nodes) + " nodes = " + fmt_g(steps * nodes) +
+                                         " node updates; allowed at most " + fmt_g(max_node_updates) +
+                                         " (end_time <= " + fmt_g(max_node_updates / nodes * u.dt()) + ")");
+  if (c.run.output_interval > 0) {
+    const double every = std::max(1.0, std::round(c.run.output_interval / u.dt()));
+    const double rows = steps / every;
+    if (!(rows <= max_rows))
+      throw InputError("run.output_interval", "is " + fmt_g(c.run.output_interval) + ", giving " +
+                                                  fmt_g(rows) + " rows of output; allowed at most " +
+                                                  fmt_g(max_rows) + " (output_interval >= " +
+                                                  fmt_g(c.run.end_time / max_rows) + ", or 0 for the end only)");
+  }
+}
 
 std::string TimeSeries::to_csv() const {
   std::ostringstream out;
@@ -26,6 +142,7 @@ std::string TimeSeries::to_csv() const {
 }
 
 json run_case(const CaseSpec& c, const RunOptions& opt) {
+  check_run_size(c);
   if (opt.threads > 0) omp_set_num_threads(opt.threads);
   Progress progress(opt.progress, c.run.end_time, c.name);
   const auto start = std::chrono::steady_clock::now();

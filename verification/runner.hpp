@@ -31,6 +31,23 @@ struct RunOutput {
 RunOutput run_dry(const CaseSpec& c, class Progress& progress);
 RunOutput run_fluid(const CaseSpec& c, class Progress& progress);
 
+// Stopping a run on request (SIGINT, SIGTERM). install_stop_handlers() makes the first such
+// signal set a flag (a second one kills the process at once); runners poll stop_requested() in
+// their step loops, outside parallel regions, and throw Interrupted (exit code 4, nothing
+// written). Progress::update() does the polling for every runner that draws progress.
+void install_stop_handlers();
+bool stop_requested();
+int stop_signal();           // the signal that asked to stop, 0 if none
+void request_stop(int signal);  // what the handler does; also for tests
+void clear_stop_request();
+// Throws Interrupted(step, time) if a stop was requested.
+void throw_if_stop_requested(long step, double time);
+
+// Refuses (InputError, exit 2) before anything is allocated a case whose lattice would not fit
+// in this machine's memory, whose step count or work is absurd, or whose time series would have
+// absurdly many rows. Called by run_case; separate so that the loaders' tests can call it.
+void check_run_size(const CaseSpec& c);
+
 // Runs the case, adds the performance section, writes both files atomically and returns the
 // summary. Throws InputError or Divergence; on either, nothing is written.
 json run_case(const CaseSpec& c, const RunOptions& opt);
