@@ -142,7 +142,7 @@ FluidSpec parse_fluid(const json& f) {
 
 ParticleSpec parse_particle(const json& p, const std::string& where, bool dry) {
   require_known_keys(p, where, {"diameter", "density", "mass", "position", "velocity",
-                                "angular_velocity", "markers", "fixed"});
+                                "angular_velocity", "markers", "fixed", "prescribed"});
   ParticleSpec s;
   s.diameter = number_at(p, where, "diameter", positive());
   if (p.contains("density")) s.density = number(p["density"], where + ".density", positive());
@@ -159,6 +159,8 @@ ParticleSpec parse_particle(const json& p, const std::string& where, bool dry) {
   s.angular_velocity = number_or(p, where, "angular_velocity", any(), 0.0);
   if (p.contains("markers")) s.markers = integer(p["markers"], where + ".markers", 4, 100000);
   if (p.contains("fixed")) s.fixed = boolean(p["fixed"], where + ".fixed");
+  if (p.contains("prescribed")) s.prescribed = boolean(p["prescribed"], where + ".prescribed");
+  if (s.fixed && s.prescribed) throw InputError(where + ".prescribed", "a particle is fixed or prescribed, not both");
   return s;
 }
 
@@ -181,7 +183,7 @@ ContactSpec parse_contact(const json& c) {
 
 RunSpec parse_run(const json& r, bool dry) {
   require_known_keys(r, "run", {"end_time", "output_interval", "steps_per_contact", "dt", "mach_limit",
-                                "analysis"});
+                                "analysis", "field_output"});
   RunSpec s;
   s.end_time = number_at(r, "run", "end_time", positive());
   s.output_interval = number_or(r, "run", "output_interval", non_negative(), 0.0);
@@ -192,6 +194,21 @@ RunSpec parse_run(const json& r, bool dry) {
     s.dt = number(r["dt"], "run.dt", positive());
   }
   s.mach_limit = number_or(r, "run", "mach_limit", {0.0, 0.5, true, false}, s.mach_limit);
+  if (r.contains("field_output")) {
+    const auto& fo = r["field_output"];
+    if (!fo.is_array()) throw InputError("run.field_output", "must be an array of times in [0, run.end_time]");
+    for (std::size_t i = 0; i < fo.size(); ++i)
+      s.field_output.push_back(number(fo[i], "run.field_output." + std::to_string(i), {0.0, s.end_time, false, false}));
+  }
+  return s;
+}
+
+IbSpec parse_ib(const json& j) {
+  require_known_keys(j, "ib", {"kernel", "iterations", "walls"});
+  IbSpec s;
+  if (j.contains("kernel")) s.kernel = string_in(j["kernel"], "ib.kernel", {"peskin4", "roma3", "hat2"});
+  if (j.contains("iterations")) s.iterations = integer(j["iterations"], "ib.iterations", 1, 50);
+  if (j.contains("walls")) s.walls = string_in(j["walls"], "ib.walls", {"renormalise", "truncate"});
   return s;
 }
 
@@ -200,7 +217,7 @@ RunSpec parse_run(const json& r, bool dry) {
 CaseSpec parse_case(const json& doc, std::vector<std::string>* warnings) {
   if (!doc.is_object()) throw InputError("case", "must be a JSON object");
   require_known_keys(doc, "", {"name", "description", "domain", "fluid", "gravity", "particles",
-                               "contact", "run"});
+                               "contact", "run", "ib"});
   CaseSpec c;
   c.raw = doc;
   if (!doc.contains("name") || !doc["name"].is_string() || doc["name"].get<std::string>().empty())
@@ -226,6 +243,7 @@ CaseSpec parse_case(const json& doc, std::vector<std::string>* warnings) {
       c.particles.push_back(parse_particle(ps[i], "particles." + std::to_string(i), c.dry()));
   }
   if (doc.contains("contact")) c.contact = parse_contact(doc["contact"]);
+  if (doc.contains("ib")) c.ib = parse_ib(doc["ib"]);
   if (!doc.contains("run")) throw InputError("run", "is required (with end_time)");
   c.run = parse_run(doc["run"], c.dry());
   if (doc["run"].contains("analysis")) {

@@ -39,6 +39,7 @@ struct ParticleSpec {
   double angular_velocity = 0.0;
   int markers = 0;  // 0: choose from the diameter
   bool fixed = false;
+  bool prescribed = false;  // keeps its given velocity and angular velocity (coupled cases)
 };
 
 struct ContactSpec {
@@ -56,6 +57,14 @@ struct RunSpec {
   int steps_per_contact = 100;
   std::optional<double> dt;  // dry cases: explicit DEM step
   double mach_limit = 0.3;   // lattice Mach u/c_s above which a run is refused or stopped
+  std::vector<double> field_output;  // times at which fluid fields are written (VTK ImageData)
+};
+
+// Immersed-boundary options of coupled cases (METHOD.md §2).
+struct IbSpec {
+  std::string kernel = "peskin4";     // peskin4, roma3, hat2
+  int iterations = 1;                 // 1: the paper's single pass; > 1 multi-direct forcing
+  std::string walls = "renormalise";  // kernel weights beyond a wall: renormalise or truncate
 };
 
 struct CaseSpec {
@@ -67,6 +76,7 @@ struct CaseSpec {
   std::vector<ParticleSpec> particles;
   ContactSpec contact;
   RunSpec run;
+  IbSpec ib;
   std::string analysis;  // which case-specific metrics the run extracts ("" none)
   json raw;              // the case after overrides, as written into results
 

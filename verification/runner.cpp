@@ -164,6 +164,10 @@ json run_case(const CaseSpec& c, const RunOptions& opt) {
   }
   s["performance"] = perf;
 
+  for (const auto& [name, content] : out.files) {
+    std::filesystem::create_directories((opt.out_dir / name).parent_path());
+    write_file_atomic(opt.out_dir / name, content);
+  }
   write_file_atomic(opt.out_dir / "timeseries.csv", out.series.to_csv());
   write_file_atomic(opt.out_dir / "summary.json", s.dump(2) + "\n");
   return s;

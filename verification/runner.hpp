@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "verification/case.hpp"
@@ -25,6 +26,9 @@ struct TimeSeries {
 struct RunOutput {
   json summary;
   TimeSeries series;
+  // Further outputs (e.g. VTK fields), path relative to the output directory -> contents;
+  // written atomically with the others, so a failed run leaves none of them behind either.
+  std::vector<std::pair<std::string, std::string>> files;
 };
 
 // The simulation kinds; each fills summary (without "performance") and series.

@@ -1,0 +1,299 @@
+#include "solver/coupling/coupled_solver.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include "solver/coupling/internal_momentum.hpp"
+
+namespace ibdem::coupling {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// Reach of the patch beyond a disk's radius: the interpolation stencil of a marker on the
+// perimeter extends half_width(kernel) nodes, the covered cells one node; one more for safety.
+int patch_margin(ib::Kernel k) { return static_cast<int>(std::ceil(ib::half_width(k))) + 2; }
+
+}  // namespace
+
+CoupledSolver::CoupledSolver(lbm::Lattice lattice, dem::System dem, const CouplingOptions& options)
+    : lattice_(std::move(lattice)),
+      dem_(std::move(dem)),
+      options_(options),
+      forcing_(lattice_.grid(), options.forcing) {
+  if (options.steps_per_contact < 1)
+    throw std::invalid_argument("steps_per_contact must be >= 1");
+  if (dem_.particles().size() != 0)
+    throw std::invalid_argument("CoupledSolver: add the bodies through add_body()");
+  const std::size_t n = lattice_.grid().cells();
+  for (auto* v : {&rho_, &ux_, &uy_, &fx_, &fy_, &uxf_, &uyf_}) v->assign(n, 0.0);
+  in_patch_.assign(n, 0);
+}
+
+int CoupledSolver::add_body(const BodySpec& s) {
+  if (!(s.radius > 0.0)) throw std::invalid_argument("body radius must be > 0");
+  if (!(s.density > 0.0)) throw std::invalid_argument("body density must be > 0");
+  const int count = s.markers > 0
+                        ? s.markers
+                        : std::max(3, static_cast<int>(std::lround(2.0 * std::numbers::pi * s.radius)));
+  if (count < 3) throw std::invalid_argument("a body needs at least 3 markers");
+  dem::ParticleSpec p;
+  p.position = s.position;
+  p.velocity = s.motion == Motion::fixed ? Vec2::Zero() : s.velocity;
+  p.angular_velocity = s.motion == Motion::fixed ? 0.0 : s.angular_velocity;
+  p.angle = s.angle;
+  p.radius = s.radius;
+  p.mass = s.density * std::numbers::pi * s.radius * s.radius;  // per unit depth, rho_f = 1
+  p.prescribed = s.motion != Motion::free;
+  const int k = dem_.add_particle(p);
+  const int id = bodies();
+  if (k != id) throw std::logic_error("CoupledSolver: DEM and body indices disagree");
+  density_.push_back(s.density);
+  motion_.push_back(s.motion);
+  ib::add_disk_markers(markers_, id, s.radius, count, rigid_motion(id));
+  loads_.emplace_back();
+  momentum_.emplace_back(Vec2::Zero());
+  momentum_prev_.emplace_back(Vec2::Zero());
+  angular_.push_back(0.0);
+  angular_prev_.push_back(0.0);
+  first_step_ = true;
+  substeps_ = dem::substeps(1.0, dem_.shortest_contact_duration(), options_.steps_per_contact);
+  return id;
+}
+
+ib::RigidMotion CoupledSolver::rigid_motion(int i) const {
+  const dem::Particles& p = dem_.particles();
+  ib::RigidMotion m;
+  m.position = Vec2(p.x[i], p.y[i]);
+  m.angle = p.theta[i];
+  m.velocity = Vec2(p.u[i], p.v[i]);
+  m.angular_velocity = p.omega[i];
+  return m;
+}
+
+Vec2 CoupledSolver::buoyant_weight(int i) const {
+  const double r = dem_.particles().radius[i];
+  return (density_[i] - 1.0) * std::numbers::pi * r * r * options_.gravity;
+}
+
+void CoupledSolver::set_prescribed_motion(int i, const Vec2& velocity, double angular_velocity) {
+  if (motion_.at(i) == Motion::free)
+    throw std::invalid_argument("set_prescribed_motion: body " + std::to_string(i) + " moves freely");
+  motion_[i] = Motion::prescribed;
+  dem::Particles& p = dem_.particles();
+  p.u[i] = velocity.x();
+  p.v[i] = velocity.y();
+  p.omega[i] = angular_velocity;
+  dem_.refresh();
+  ib::move_markers(markers_, i, rigid_motion(i));
+}
+
+void CoupledSolver::build_patch() {
+  const Grid& g = lattice_.grid();
+  const dem::Particles& p = dem_.particles();
+  const int margin = patch_margin(options_.forcing.transfer.kernel);
+  patch_.clear();
+  for (int b = 0; b < p.size(); ++b) {
+    const int r = static_cast<int>(std::ceil(p.radius[b])) + margin;
+    const int cx = static_cast<int>(std::floor(p.x[b])), cy = static_cast<int>(std::floor(p.y[b]));
+    int y0 = cy - r, y1 = cy + r, x0 = cx - r, x1 = cx + r;
+    if (!g.periodic_y) y0 = std::max(y0, 0), y1 = std::min(y1, g.ny - 1);
+    if (!g.periodic_x) x0 = std::max(x0, 0), x1 = std::min(x1, g.nx - 1);
+    if (g.periodic_y) y1 = std::min(y1, y0 + g.ny - 1);
+    if (g.periodic_x) x1 = std::min(x1, x0 + g.nx - 1);
+    // Nodes within r of the centre: the stencils of the perimeter markers and the covered cells.
+    const double r2 = static_cast<double>(r) * r;
+    for (int y = y0; y <= y1; ++y) {
+      const int yw = ((y % g.ny) + g.ny) % g.ny;
+      const double dy = y + 0.5 - p.y[b];
+      for (int x = x0; x <= x1; ++x) {
+        const double dx = x + 0.5 - p.x[b];
+        if (dx * dx + dy * dy > r2) continue;
+        const int xw = ((x % g.nx) + g.nx) % g.nx;
+        const std::size_t n = g.index(xw, yw);
+        if (in_patch_[n]) continue;
+        in_patch_[n] = 1;
+        patch_.push_back(static_cast<std::uint32_t>(n));
+      }
+    }
+  }
+  for (std::uint32_t n : patch_) in_patch_[n] = 0;
+}
+
+void CoupledSolver::unforced_moments() {
+  const Grid& g = lattice_.grid();
+  const Vec2 body = lattice_.body_force_density();
+  // One pass over the populations of each node (Eqs. 5-6 without the IB force).
+  for (std::uint32_t n : patch_) {
+    const int x = static_cast<int>(n % static_cast<std::uint32_t>(g.nx));
+    const int y = static_cast<int>(n / static_cast<std::uint32_t>(g.nx));
+    double rho = 0.0, jx = 0.0, jy = 0.0;
+    for (int q = 0; q < d2q9::Q; ++q) {
+      const double fq = lattice_.population(q, x, y);
+      rho += fq;
+      jx += d2q9::ex[q] * fq;
+      jy += d2q9::ey[q] * fq;
+    }
+    rho_[n] = rho;
+    ux_[n] = (jx + 0.5 * body.x()) / rho;
+    uy_[n] = (jy + 0.5 * body.y()) / rho;
+  }
+}
+
+void CoupledSolver::mask_markers() {
+  const dem::Particles& p = dem_.particles();
+  std::vector<ib::Disk> disks(static_cast<std::size_t>(p.size()));
+  for (int b = 0; b < p.size(); ++b) disks[b] = {Vec2(p.x[b], p.y[b]), p.radius[b]};
+  ib::mask_markers_inside_disks(markers_, disks, lattice_.grid());
+  // A marker beyond a wall (a disk pressed into it during a contact) has no fluid to act on.
+  const Grid& g = lattice_.grid();
+  for (std::size_t b = 0; b < markers_.size(); ++b) {
+    const bool out_x = !g.periodic_x && (markers_.x[b] < 0.0 || markers_.x[b] > g.nx);
+    const bool out_y = !g.periodic_y && (markers_.y[b] < 0.0 || markers_.y[b] > g.ny);
+    if (out_x || out_y) markers_.active[b] = 0;
+  }
+}
+
+void CoupledSolver::internal_momentum(const std::vector<double>& ux, const std::vector<double>& uy,
+                                      std::vector<Vec2>& mom, std::vector<double>& ang) const {
+  const dem::Particles& p = dem_.particles();
+  for (int b = 0; b < p.size(); ++b) {
+    const auto m = fluid_moments_in_disk(lattice_.grid(), Vec2(p.x[b], p.y[b]), p.radius[b], rho_, ux, uy);
+    mom[b] = m.momentum;
+    ang[b] = m.angular_momentum;
+  }
+}
+
+void CoupledSolver::step() {
+  if (bodies() == 0) throw std::logic_error("CoupledSolver::step: no bodies");
+  const Grid& g = lattice_.grid();
+  auto t0 = Clock::now();
+
+  // 1. Moments near the bodies.
+  lattice_.clear_force_density();
+  build_patch();
+  unforced_moments();
+  if (first_step_) {
+    // P^{-1}: the fluid inside each body before it is forced.
+    internal_momentum(ux_, uy_, momentum_prev_, angular_prev_);
+    first_step_ = false;
+  }
+
+  // 2. Direct forcing.
+  mask_markers();
+  const ib::ForcingResult r = forcing_.apply(markers_, rho_, ux_, uy_, fx_, fy_);
+  diag_.max_slip = r.max_slip;
+  diag_.rms_slip = r.rms_slip;
+  diag_.active_markers = r.active_markers;
+
+  // Velocity with the IB force (what the split forcing will give), the force density handed to
+  // the lattice, and the scratch left zero for the next step.
+  Vec2 spread = Vec2::Zero();
+  for (std::uint32_t n : patch_) {
+    const double fx = fx_[n], fy = fy_[n];
+    const double half_over_rho = 0.5 / rho_[n];
+    uxf_[n] = ux_[n] + fx * half_over_rho;
+    uyf_[n] = uy_[n] + fy * half_over_rho;
+    if (fx != 0.0 || fy != 0.0) {
+      lattice_.add_force_density(static_cast<int>(n % static_cast<std::uint32_t>(g.nx)),
+                                 static_cast<int>(n / static_cast<std::uint32_t>(g.nx)), fx, fy);
+      spread += Vec2(fx, fy);
+      fx_[n] = 0.0;
+      fy_[n] = 0.0;
+    }
+  }
+  diag_.spread_force_total = spread;
+
+  // 3. Hydrodynamic load.
+  internal_momentum(uxf_, uyf_, momentum_, angular_);
+  diag_.marker_force_total = Vec2::Zero();
+  for (int b = 0; b < bodies(); ++b) {
+    HydroLoad& h = loads_[b];
+    const Vec2 on_fluid = b < static_cast<int>(r.force_on_fluid.size()) ? r.force_on_fluid[b] : Vec2::Zero();
+    const double t_on_fluid = b < static_cast<int>(r.torque_on_fluid.size()) ? r.torque_on_fluid[b] : 0.0;
+    diag_.marker_force_total += on_fluid;
+    h.marker_force = -on_fluid;
+    h.marker_torque = -t_on_fluid;
+    h.internal_rate = momentum_[b] - momentum_prev_[b];
+    h.internal_torque_rate = angular_[b] - angular_prev_[b];
+    h.force = h.marker_force + h.internal_rate;
+    h.torque = h.marker_torque + h.internal_torque_rate;
+  }
+  std::swap(momentum_, momentum_prev_);
+  std::swap(angular_, angular_prev_);
+  auto t1 = Clock::now();
+  timings_.ib += std::chrono::duration<double>(t1 - t0).count();
+
+  // 4. Fluid.
+  lattice_.step();
+  auto t2 = Clock::now();
+  timings_.lattice += std::chrono::duration<double>(t2 - t1).count();
+
+  // 5. Bodies, with the hydrodynamic load held over the fluid step.
+  for (int b = 0; b < bodies(); ++b)
+    dem_.set_external_load(b, loads_[b].force + buoyant_weight(b), loads_[b].torque);
+  const int n_sub = contact_possible() ? substeps_ : 1;
+  last_substeps_ = n_sub;
+  const double dt_sub = 1.0 / n_sub;
+  for (int k = 0; k < n_sub; ++k) dem_.step(dt_sub);
+
+  // 6. Markers follow.
+  std::vector<ib::RigidMotion> motion(static_cast<std::size_t>(bodies()));
+  for (int b = 0; b < bodies(); ++b) motion[b] = rigid_motion(b);
+  ib::move_markers(markers_, motion);
+  timings_.dem += seconds_since(t2);
+  ++timings_.steps;
+}
+
+bool CoupledSolver::contact_possible() const {
+  if (dem_.active_contacts() > 0) return true;
+  // Without a contact, the held load makes the motion over a step uniformly accelerated, which
+  // one velocity-Verlet step integrates exactly; sub-steps are needed only if two surfaces can
+  // meet within the step.  Reach of body b in one step: |U| + |a| (>= |U| dt + |a| dt^2 / 2),
+  // with a generous factor and a floor for the rotation-free contact arithmetic.
+  const dem::Particles& p = dem_.particles();
+  const dem::Box& box = dem_.box();
+  auto reach = [&](int b) {
+    if (p.prescribed[b]) return 2.0 * std::hypot(p.u[b], p.v[b]) + 1e-3;
+    const double ax = (p.fx_ext[b] + p.fx_contact[b]) / p.mass[b];
+    const double ay = (p.fy_ext[b] + p.fy_contact[b]) / p.mass[b];
+    return 2.0 * (std::hypot(p.u[b], p.v[b]) + std::hypot(ax, ay)) + 1e-3;
+  };
+  for (int a = 0; a < p.size(); ++a) {
+    const double ra = reach(a);
+    const double gaps[4] = {p.x[a] - p.radius[a], box.width - p.x[a] - p.radius[a], p.y[a] - p.radius[a],
+                            box.height - p.y[a] - p.radius[a]};
+    for (dem::Wall w : {dem::Wall::left, dem::Wall::right, dem::Wall::bottom, dem::Wall::top})
+      if (box.has_wall(w) && gaps[static_cast<int>(w)] < ra) return true;
+    for (int b = a + 1; b < p.size(); ++b) {
+      const double gap = box.separation(p.x[a], p.y[a], p.x[b], p.y[b]).norm() - p.radius[a] - p.radius[b];
+      if (gap < ra + reach(b)) return true;
+    }
+  }
+  return false;
+}
+
+std::optional<std::string> CoupledSolver::check_bodies() const {
+  const dem::Particles& p = dem_.particles();
+  const Grid& g = lattice_.grid();
+  for (int b = 0; b < p.size(); ++b) {
+    if (!std::isfinite(p.x[b]) || !std::isfinite(p.y[b]) || !std::isfinite(p.u[b]) ||
+        !std::isfinite(p.v[b]) || !std::isfinite(p.omega[b]))
+      return "particle " + std::to_string(b) + " has a non-finite position or velocity";
+    const bool out_x = !g.periodic_x && (p.x[b] < 0.0 || p.x[b] > g.nx);
+    const bool out_y = !g.periodic_y && (p.y[b] < 0.0 || p.y[b] > g.ny);
+    if (out_x || out_y)
+      return "particle " + std::to_string(b) + " left the domain (centre at lattice (" +
+             std::to_string(p.x[b]) + ", " + std::to_string(p.y[b]) + "))";
+  }
+  return std::nullopt;
+}
+
+}  // namespace ibdem::coupling

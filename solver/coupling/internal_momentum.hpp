@@ -1,0 +1,25 @@
+#pragma once
+// Fluid momentum inside a disk on the lattice: the internal-fluid terms of the hydrodynamic
+// force and torque (METHOD.md §3; Kempe & Fröhlich 2012).  Same sums as
+// ib::disk_fluid_moments, evaluated faster for the per-step use of the coupled solver: the
+// solid fraction alpha of ib::cell_solid_fraction is exactly 1 for a cell whose four corners are
+// inside the disk and exactly 0 for one whose corners are all outside, so its square roots are
+// needed only for the cells with corners on both sides of the interface.
+
+#include <span>
+
+#include "solver/core/grid.hpp"
+#include "solver/core/vec2.hpp"
+#include "solver/ib/solid_fraction.hpp"
+
+namespace ibdem::coupling {
+
+// Sum over the cells the disk covers of alpha, alpha rho u and alpha rho (x - X_p) x u
+// (the lever arm from the disk centre to the node).  rho, ux, uy are grid-sized (Grid::index);
+// only the covered cells are read.  Along periodic axes the disk wraps; along walled axes cells
+// beyond the domain are not counted.
+ib::DiskFluidMoments fluid_moments_in_disk(const Grid& grid, const Vec2& centre, double radius,
+                                           std::span<const double> rho, std::span<const double> ux,
+                                           std::span<const double> uy);
+
+}  // namespace ibdem::coupling

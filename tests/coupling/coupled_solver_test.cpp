@@ -1,0 +1,289 @@
+#include "solver/coupling/coupled_solver.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <vector>
+
+#include "solver/coupling/internal_momentum.hpp"
+#include "solver/ib/solid_fraction.hpp"
+
+namespace ibdem::coupling {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+dem::ContactModel contact_model(double impact_velocity = 0.01) {
+  dem::ContactParameters p;
+  p.delta_max_over_radius = 0.003;
+  p.restitution = 1.0;
+  p.friction = 0.0;
+  p.impact_velocity = impact_velocity;
+  return dem::ContactModel(p);
+}
+
+CoupledSolver make_solver(const Grid& g, double tau, const CouplingOptions& opt = {}) {
+  lbm::Lattice lat(g, tau, lbm::BoundarySpec::from_grid(g));
+  lat.initialise_uniform(1.0, 0.0, 0.0);
+  dem::Box box;
+  box.width = g.nx;
+  box.height = g.ny;
+  box.periodic_x = g.periodic_x;
+  box.periodic_y = g.periodic_y;
+  box.wall_left = box.wall_right = !g.periodic_x;
+  box.wall_bottom = box.wall_top = !g.periodic_y;
+  return CoupledSolver(std::move(lat), dem::System(contact_model(), box), opt);
+}
+
+double max_fluid_speed(const lbm::Lattice& lat) {
+  double m = 0.0;
+  for (int y = 0; y < lat.grid().ny; ++y)
+    for (int x = 0; x < lat.grid().nx; ++x) m = std::max(m, lat.velocity(x, y).norm());
+  return m;
+}
+
+// A disk dragged at constant velocity through fluid at rest must feel a force against its
+// motion (the fluid resists), and by the mirror symmetry of the set-up about the line of motion
+// no force across it.  A sign error in the reaction or in Eq. 12 flips the first; a wrong lever
+// arm or stencil breaks the second.
+TEST(CoupledSolver, DiskDraggedThroughFluidAtRestFeelsForceOpposingItsMotion) {
+  const Grid g{96, 48, false, false};
+  CoupledSolver s = make_solver(g, 0.8);
+  BodySpec b;
+  b.position = Vec2(30.0, 24.0);  // on the mirror line y = 24 of the channel
+  b.velocity = Vec2(0.02, 0.0);
+  b.radius = 6.0;
+  b.markers = 38;
+  b.motion = Motion::prescribed;
+  s.add_body(b);
+  for (int n = 0; n < 300; ++n) {
+    s.step();
+    const HydroLoad& h = s.loads()[0];
+    if (n < 2) continue;  // the impulsive start
+    ASSERT_LT(h.force.x(), 0.0) << "step " << n;
+    ASSERT_LT(std::abs(h.force.y()), 1e-6 * std::abs(h.force.x())) << "step " << n;
+    ASSERT_LT(std::abs(h.torque), 1e-6 * std::abs(h.force.x()) * b.radius) << "step " << n;
+  }
+  // The body moved as prescribed and dragged fluid with it.
+  EXPECT_NEAR(s.dem().particles().x[0], 30.0 + 300 * 0.02, 1e-9);
+  EXPECT_GT(max_fluid_speed(s.lattice()), 0.5 * 0.02);
+}
+
+// Neutrally buoyant (rho_p = rho_f): the buoyant weight vanishes under any gravity, so a disk
+// released from rest in fluid at rest stays at rest and the fluid with it.  The rigid-body
+// internal-momentum approximation divides by rho_p - rho_f here; the lattice evaluation must
+// not produce anything out of nothing.
+TEST(CoupledSolver, NeutrallyBuoyantDiskInFluidAtRestStaysAtRest) {
+  const Grid g{48, 64, false, false};
+  CouplingOptions opt;
+  opt.gravity = Vec2(0.0, -1e-4);
+  CoupledSolver s = make_solver(g, 0.65, opt);
+  BodySpec b;
+  b.position = Vec2(21.3, 30.7);  // off the lattice symmetry lines on purpose
+  b.radius = 7.5;
+  b.density = 1.0;
+  s.add_body(b);
+  EXPECT_EQ(s.buoyant_weight(0).norm(), 0.0);
+  for (int n = 0; n < 400; ++n) s.step();
+  const auto& p = s.dem().particles();
+  EXPECT_LT(std::hypot(p.u[0], p.v[0]), 1e-14);
+  EXPECT_LT(std::abs(p.omega[0]), 1e-14);
+  EXPECT_NEAR(p.x[0], 21.3, 1e-12);
+  EXPECT_NEAR(p.y[0], 30.7, 1e-12);
+  EXPECT_LT(max_fluid_speed(s.lattice()), 1e-14);
+}
+
+// What the markers push on the fluid arrives on the lattice in full (the Renormalise wall
+// treatment keeps a marker's weights summing to one even next to a wall): the force density
+// added to the lattice sums to sum_b F_b ds_b, and so does the lattice's own force field.
+TEST(CoupledSolver, TotalSpreadForceEqualsTotalMarkerForce) {
+  const Grid g{64, 64, false, false};
+  CouplingOptions opt;
+  opt.gravity = Vec2(0.0, -2e-4);
+  CoupledSolver s = make_solver(g, 0.7, opt);
+  BodySpec a;  // settling freely in the open
+  a.position = Vec2(20.0, 40.0);
+  a.radius = 6.0;
+  a.density = 1.5;
+  s.add_body(a);
+  BodySpec w;  // moving along a wall, its stencils cut by it
+  w.position = Vec2(50.0, 7.5);
+  w.velocity = Vec2(0.0, 0.01);
+  w.angular_velocity = 0.002;
+  w.radius = 6.0;
+  w.motion = Motion::prescribed;
+  s.add_body(w);
+  for (int n = 0; n < 50; ++n) {
+    s.step();
+    const StepDiagnostics& d = s.diagnostics();
+    ASSERT_GT(d.marker_force_total.norm(), 0.0);
+    const double tol = 1e-12 * (1.0 + d.marker_force_total.norm());
+    ASSERT_NEAR(d.spread_force_total.x(), d.marker_force_total.x(), tol) << "step " << n;
+    ASSERT_NEAR(d.spread_force_total.y(), d.marker_force_total.y(), tol) << "step " << n;
+    double fx = 0.0, fy = 0.0;
+    for (int y = 0; y < g.ny; ++y)
+      for (int x = 0; x < g.nx; ++x) {
+        fx += s.lattice().force_density_x(x, y);
+        fy += s.lattice().force_density_y(x, y);
+      }
+    ASSERT_NEAR(fx, d.marker_force_total.x(), tol) << "step " << n;
+    ASSERT_NEAR(fy, d.marker_force_total.y(), tol) << "step " << n;
+    // The loads are minus the marker force plus the internal-momentum rate, per body.
+    const Vec2 sum_marker = s.loads()[0].marker_force + s.loads()[1].marker_force;
+    ASSERT_NEAR(sum_marker.x(), -d.marker_force_total.x(), tol);
+    ASSERT_NEAR(sum_marker.y(), -d.marker_force_total.y(), tol);
+  }
+}
+
+// The fast internal-momentum sums agree with the plain ones of ib::disk_fluid_moments on random
+// fields, for disks inside, across a periodic seam and cut by a wall.
+TEST(InternalMomentum, MatchesTheSolidFractionReferenceSums) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  for (bool periodic : {false, true}) {
+    const Grid g{40, 30, periodic, periodic};
+    std::vector<double> rho(g.cells()), ux(g.cells()), uy(g.cells());
+    for (std::size_t i = 0; i < g.cells(); ++i) {
+      rho[i] = 1.0 + 0.01 * uni(rng);
+      ux[i] = uni(rng);
+      uy[i] = uni(rng);
+    }
+    for (const Vec2 c : {Vec2(20.3, 14.8), Vec2(1.7, 15.2), Vec2(38.9, 0.6)}) {
+      for (double r : {3.3, 7.9}) {
+        const auto ref = ib::disk_fluid_moments(g, c, r, rho, ux, uy);
+        const auto fast = fluid_moments_in_disk(g, c, r, rho, ux, uy);
+        EXPECT_NEAR(fast.volume, ref.volume, 1e-12 * ref.volume);
+        EXPECT_NEAR(fast.momentum.x(), ref.momentum.x(), 1e-12 * ref.volume);
+        EXPECT_NEAR(fast.momentum.y(), ref.momentum.y(), 1e-12 * ref.volume);
+        EXPECT_NEAR(fast.angular_momentum, ref.angular_momentum, 1e-12 * ref.volume * r);
+      }
+    }
+  }
+}
+
+// A heavy disk released from rest settles: it accelerates downwards, the fluid's force opposes
+// the motion and grows towards the buoyant weight (the drag balance of a terminal velocity).
+TEST(CoupledSolver, HeavyDiskSettlesWithDragApproachingItsBuoyantWeight) {
+  const Grid g{48, 160, false, false};
+  CouplingOptions opt;
+  opt.gravity = Vec2(0.0, -1e-5);
+  CoupledSolver s = make_solver(g, 0.8, opt);
+  BodySpec b;
+  b.position = Vec2(24.0, 120.0);  // on the channel's mirror line
+  b.radius = 5.0;
+  b.density = 1.5;
+  b.markers = 32;  // an even count keeps the marker set mirror-symmetric about the vertical
+  s.add_body(b);
+  const double weight = -s.buoyant_weight(0).y();
+  double fy_prev = 0.0;
+  for (int n = 1; n <= 6000; ++n) {
+    s.step();
+    const double fy = s.loads()[0].force.y();
+    if (n % 250 == 0 && fy < 0.5 * weight) {  // while far from the balance the drag grows
+      EXPECT_GT(fy, fy_prev) << "step " << n;
+      fy_prev = fy;
+    }
+    if (n % 250 == 0) EXPECT_LT(s.dem().particles().v[0], 0.0);
+  }
+  // By then the speed has levelled off: the drag balances the buoyant weight to within a few
+  // per cent (the grid-crossing fluctuation of a D = 10 disk is about that size).
+  EXPECT_NEAR(s.loads()[0].force.y(), weight, 0.05 * weight);
+  EXPECT_NEAR(s.dem().particles().x[0], 24.0, 1e-9);  // symmetric set-up, no drift
+  EXPECT_LT(std::abs(s.dem().particles().omega[0]), 1e-12);
+}
+
+// rho_p / rho_f = 1.01, the DKT density ratio: with the internal fluid momentum from the lattice
+// the coupled step stays stable (the rigid-body approximation is not, Uhlmann 2005).  Released
+// off-centre with a small spin, the disk must settle slowly (speed below the C_D = 1 free-fall
+// scale) and the spin must die out rather than grow.
+//
+// Resolution matters: the diffuse interface forces a shell of fluid about one spacing thick
+// outside the interior that the solid fraction counts, and explicitly coupled that extra inertia
+// destabilises rotation when the shell's moment of inertia rivals the body's.  With Peskin-4 this
+// happens below R = 6 spacings (R = 5 diverges within 100 steps); the DKT case has R = 10.
+TEST(CoupledSolver, StableAtDensityRatioNearOne) {
+  const double R = 8.0;
+  const Grid g{64, 192, false, false};
+  CouplingOptions opt;
+  opt.gravity = Vec2(0.0, -2e-4);
+  CoupledSolver s = make_solver(g, 0.65, opt);
+  BodySpec b;
+  b.position = Vec2(32.3, 144.0);
+  b.angular_velocity = 1e-4;
+  b.radius = R;
+  b.density = 1.01;
+  s.add_body(b);
+  const double u_ff = std::sqrt(0.5 * kPi * 0.01 * 2e-4 * 2 * R);
+  for (int n = 1; n <= 3000; ++n) {
+    s.step();
+    const auto& p = s.dem().particles();
+    ASSERT_TRUE(std::isfinite(p.v[0]) && std::isfinite(p.omega[0]));
+    ASSERT_LT(std::hypot(p.u[0], p.v[0]), u_ff) << "step " << n;
+    ASSERT_LT(std::abs(p.omega[0]), 1e-4) << "step " << n;
+  }
+  EXPECT_LT(s.dem().particles().v[0], 0.0);
+  EXPECT_LT(std::abs(s.dem().particles().omega[0]), 1e-5);
+}
+
+// Markers of one disk inside another (a contact's overlap zone) are left out of the forcing.
+TEST(CoupledSolver, MarkersInsideAnotherDiskAreLeftOut) {
+  const Grid g{64, 64, false, false};
+  CoupledSolver s = make_solver(g, 0.8);
+  BodySpec a;
+  a.position = Vec2(30.0, 32.0);
+  a.radius = 6.0;
+  a.markers = 40;
+  a.motion = Motion::fixed;
+  s.add_body(a);
+  BodySpec b = a;
+  b.position = Vec2(30.0 + 2 * 6.0 - 0.01, 32.0);  // overlapping by 0.01
+  s.add_body(b);
+  s.step();
+  EXPECT_LT(s.diagnostics().active_markers, 80u);
+  EXPECT_GT(s.diagnostics().active_markers, 70u);
+  for (std::size_t k = 0; k < s.markers().size(); ++k) {
+    const int other = 1 - s.markers().owner[k];
+    const Vec2 c = other == 0 ? a.position : b.position;
+    const bool inside = (Vec2(s.markers().x[k], s.markers().y[k]) - c).norm() < 6.0;
+    EXPECT_EQ(s.markers().active[k] != 0, !inside) << "marker " << k;
+  }
+}
+
+// A heavy disk dropped onto the bottom wall comes to rest on it through the DEM contact: the
+// wall contact is logged, its overlap stays of the order of the calibrated delta_max, and the
+// disk never leaves the domain.  Sub-steps are taken only around the contact.
+TEST(CoupledSolver, DiskDroppedOnWallIsStoppedByTheContact) {
+  const Grid g{40, 40, false, false};
+  CouplingOptions opt;
+  opt.gravity = Vec2(0.0, -1e-4);
+  lbm::Lattice lat(g, 0.8, lbm::BoundarySpec::from_grid(g));
+  lat.initialise_uniform(1.0, 0.0, 0.0);
+  dem::Box box{static_cast<double>(g.nx), static_cast<double>(g.ny)};
+  CoupledSolver s(std::move(lat), dem::System(contact_model(0.01), box), opt);
+  BodySpec b;
+  b.position = Vec2(20.0, 9.0);
+  b.radius = 5.0;
+  b.density = 3.0;
+  s.add_body(b);
+  EXPECT_GT(s.substeps(), 1);
+  s.step();
+  EXPECT_EQ(s.last_substeps(), 1);  // 4 spacings from the wall at rest: no contact possible
+  bool substepped = false;
+  for (int n = 0; n < 4500; ++n) {  // it reaches the wall after about 3900 steps
+    s.step();
+    ASSERT_FALSE(s.check_bodies().has_value()) << *s.check_bodies();
+    substepped = substepped || s.last_substeps() == s.substeps();
+  }
+  EXPECT_TRUE(substepped);
+  const auto log = s.dem().contact_log();
+  ASSERT_FALSE(log.empty());
+  EXPECT_EQ(log[0].body_b, dem::wall_body(dem::Wall::bottom));
+  EXPECT_GT(log[0].max_overlap, 0.0);
+  EXPECT_LT(log[0].max_overlap, 0.05 * b.radius);
+  EXPECT_NEAR(s.dem().particles().y[0], b.radius, 0.05 * b.radius);
+}
+
+}  // namespace
+}  // namespace ibdem::coupling
