@@ -1,0 +1,40 @@
+#include "verification/analytic/couette.hpp"
+
+#include <numbers>
+#include <stdexcept>
+
+namespace ibdem::analytic {
+
+void CircularCouette::validate() const {
+  if (!(r1 > 0.0) || !(r2 > r1)) throw std::invalid_argument("circular Couette needs 0 < r1 < r2");
+}
+
+double CircularCouette::a() const {
+  validate();
+  return (omega2 * r2 * r2 - omega1 * r1 * r1) / (r2 * r2 - r1 * r1);
+}
+
+double CircularCouette::b() const {
+  validate();
+  return (omega1 - omega2) * r1 * r1 * r2 * r2 / (r2 * r2 - r1 * r1);
+}
+
+double CircularCouette::azimuthal_velocity(double r) const {
+  validate();
+  if (r <= r1) return omega1 * r;
+  if (r >= r2) return omega2 * r;
+  return a() * r + b() / r;
+}
+
+Vec2 CircularCouette::velocity(const Vec2& d) const {
+  const double r = d.norm();
+  if (r == 0.0) return Vec2::Zero();
+  const double u = azimuthal_velocity(r);
+  return Vec2(-u * d.y() / r, u * d.x() / r);
+}
+
+double CircularCouette::inner_torque(double density, double viscosity) const {
+  return -4.0 * std::numbers::pi * density * viscosity * b();
+}
+
+}  // namespace ibdem::analytic
