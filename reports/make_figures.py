@@ -28,13 +28,17 @@ STYLES = {
 
 def draw(fig_spec, out_dir):
     fig, ax = plt.subplots(figsize=(6.0, 4.0), dpi=90)
+    last_color = None
     for s in fig_spec.get("series", []):
         xs = [x for x in s.get("x", [])]
         ys = [y for y in s.get("y", [])]
         if not xs:
             continue
-        style = STYLES.get(s.get("style", "line"), STYLES["line"])
-        ax.plot(xs, ys, label=s.get("label", ""), markersize=4, linewidth=1.2, **style)
+        style = dict(STYLES.get(s.get("style", "line"), STYLES["line"]))
+        if s.get("same_color") and last_color is not None:
+            style["color"] = last_color  # e.g. a reference curve drawn in its run's colour
+        lines = ax.plot(xs, ys, label=s.get("label", ""), markersize=4, linewidth=1.2, **style)
+        last_color = lines[0].get_color()
     if fig_spec.get("xscale") == "log":
         ax.set_xscale("log")
     if fig_spec.get("yscale") == "log":

@@ -248,7 +248,7 @@ CaseSpec parse_case(const json& doc, std::vector<std::string>* warnings) {
   c.run = parse_run(doc["run"], c.dry());
   if (doc["run"].contains("analysis")) {
     c.analysis = string_in(doc["run"]["analysis"], "run.analysis",
-                           {"none", "poiseuille", "taylor_green", "head_on"});
+                           {"none", "poiseuille", "taylor_green", "head_on", "rolling", "oblique"});
     if (c.analysis == "none") c.analysis.clear();
   }
 

@@ -146,7 +146,9 @@ void write_report(const json& results, const fs::path& out_dir, const fs::path& 
       std::string verdict = c["verdict"].get<std::string>();
       if (!c["gating"].get<bool>()) verdict = "info (" + verdict + ")";
       md << "| " << c["id"].get<std::string>() << " | " << c.value("run", "") << " | `" << c.value("metric", "") << "` | "
-         << num(c.value("value", json())) << " | " << escape_cell(ref) << " | " << escape_cell(paper) << " | "
+         << num(c.value("value", json()))
+         << (c.contains("error") && c["error"].is_number() ? " (error " + num(c["error"], 2) + ")" : std::string())
+         << " | " << escape_cell(ref) << " | " << escape_cell(paper) << " | "
          << escape_cell(c.value("tolerance", "")) << " | " << (verdict == "PASS" ? "PASS" : "**" + verdict + "**") << " |\n";
     }
     md << "\n";

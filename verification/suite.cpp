@@ -157,9 +157,9 @@ void add_paper(json& rec, const json& check, ReferenceStore& refs, const Run& ru
     rec["paper"] = p.value;
     rec["paper_source"] = p.source;
     if (check.contains("reference") || check.value("type", "scalar") == "scalar") {
-      const double ref = rec.value("reference", NAN);
-      if (!std::isnan(ref) && ref != 0.0) {
-        const double ours = std::abs(rec.value("value", NAN) - ref);
+      const double ref = rec.value("reference", double(NAN));  // double: NAN is a float
+      if (!std::isnan(ref)) {  // a zero reference (e.g. no energy change) still has errors to compare
+        const double ours = std::abs(rec.value("value", double(NAN)) - ref);
         const double theirs = std::abs(p.value - ref);
         rec["paper_error"] = theirs;
         rec["error_ratio"] = theirs > 0 ? ours / theirs : NAN;
@@ -309,7 +309,28 @@ json figure_data(const json& spec, const std::string& bench, int index, const st
     for (const auto& s : spec.at("series")) {
       json series = {{"label", s.value("label", "")}, {"style", s.value("style", "points")}};
       json xs = json::array(), ys = json::array();
+      if (s.contains("samples") && s.contains("reference") && !runs.empty()) {
+        // A reference drawn as a curve: evaluated on "count" parameter values in [from, to] of
+        // the first run's case (e.g. the analytical T_c(e_n) beside the measured points).
+        const json& sm = s["samples"];
+        const double lo = sm.at("from").get<double>(), hi = sm.at("to").get<double>();
+        const int count = std::max(2, sm.value("count", 50));
+        json doc = runs.front().case_doc;
+        for (int k = 0; k < count; ++k) {
+          const double p = lo + (hi - lo) * k / (count - 1);
+          try {
+            set_path(doc, param, p);
+            xs.push_back(inverse ? 1.0 / p : p);
+            ys.push_back(refs.resolve(s["reference"], doc, runs.front().label).value);
+          } catch (const InputError&) {
+            if (xs.size() > ys.size()) xs.erase(xs.size() - 1);
+          }
+        }
+      }
       for (const auto& r : runs) {
+        if (s.contains("samples")) break;
+        if (s.contains("runs") && std::find(s["runs"].begin(), s["runs"].end(), json(r.label)) == s["runs"].end())
+          continue;  // a series may show a subset of the runs
         double y = NAN;
         try {
           if (s.contains("metric")) {
@@ -337,6 +358,7 @@ json figure_data(const json& spec, const std::string& bench, int index, const st
       for (const auto& col : spec.at("columns")) {
         json series = {{"label", (runs.size() > 1 ? r.label + " " : "") + col.value("label", col.at("y").get<std::string>())},
                        {"style", col.value("style", "line")}};
+        if (col.contains("same_color")) series["same_color"] = col["same_color"];  // pairs ours/reference
         auto x = read_column(csv, col.value("x", "t"));
         auto y = read_column(csv, col.at("y").get<std::string>());
         const double scale = col.value("scale", 1.0);
