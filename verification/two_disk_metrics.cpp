@@ -38,7 +38,7 @@ json opt(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); 
 void add_two_disk_metrics(const CaseSpec& c, double dx, RunOutput& out) {
   if (c.particles.size() != 2)
     throw InputError("run.analysis", "\"dkt\" needs exactly two particles, the case has " + std::to_string(c.particles.size()));
-  const TimeSeries& s = out.series;
+  TimeSeries& s = out.series;
   if (s.rows.size() < 2) return;
   const int it = column_index(s, "t");
   const int up = c.particles[0].position.y() >= c.particles[1].position.y() ? 0 : 1;
@@ -90,6 +90,12 @@ void add_two_disk_metrics(const CaseSpec& c, double dx, RunOutput& out) {
   }
   const bool sequence = drafting && kissing && tumbling && overtaking && *drafting < *kissing && *kissing < *tumbling &&
                         *tumbling < *overtaking;
+
+  // The surface gap as a column of its own, for the gap-against-time figure.
+  std::vector<double> gaps;
+  for (const auto& r : s.rows) gaps.push_back(gap(r));
+  out.series.columns.push_back("gap_0_1");
+  for (std::size_t k = 0; k < gaps.size(); ++k) out.series.rows[k].push_back(gaps[k]);
 
   json& m = out.summary["metrics"];
   m["upper_particle"] = up;

@@ -22,7 +22,8 @@
 namespace ibdem {
 
 // Adds the metrics above to out.summary["metrics"] from out.series (columns t, x_p, y_p, u_p,
-// v_p of the two particles) and out.summary["contacts"].  dx is the lattice spacing.
+// v_p of the two particles) and out.summary["contacts"], and the column gap_0_1 (the surface gap)
+// to out.series.  dx is the lattice spacing.
 void add_two_disk_metrics(const CaseSpec& c, double dx, RunOutput& out);
 
 }  // namespace ibdem
