@@ -221,8 +221,8 @@ RunOutput run_dry(const CaseSpec& c, Progress& progress) {
   auto probe_rolling = [&]() {
     const double d = sys.overlap(0, bottom);
     const double slip = P.u[0] + P.omega[0] * (P.radius[0] - 0.5 * d);
-    if (std::isnan(t_roll) && !std::isnan(slip_prev) && slip_prev > 0.0 && slip <= 0.0) {
-      // First zero of the contact-point slip, linearly interpolated within the step.
+    if (std::isnan(t_roll) && !std::isnan(slip_prev) && slip_prev != 0.0 && slip * slip_prev <= 0.0) {
+      // First zero of the contact-point slip (either sign), linearly interpolated within the step.
       const double s = slip_prev / (slip_prev - slip);
       t_roll = t_prev + s * (sys.time() - t_prev);
       u_roll = u_prev + s * (P.u[0] - u_prev);
@@ -233,6 +233,10 @@ RunOutput run_dry(const CaseSpec& c, Progress& progress) {
     u_prev = P.u[0];
     w_prev = P.omega[0];
   };
+
+  // Oblique impacts: how many of the steps in contact with a wall ended sliding (Eq. 26).
+  const bool oblique = c.analysis == "oblique";
+  long contact_steps = 0, sliding_steps = 0;
 
   const double ke0 = dem::kinetic_energy(P);
   record();
@@ -252,6 +256,12 @@ RunOutput run_dry(const CaseSpec& c, Progress& progress) {
       max_speed[i] = std::max(max_speed[i], sp);
     }
     if (rolling) probe_rolling();
+    if (oblique)
+      for (const auto& k : sys.contacts())
+        if (k.body_a == 0 && dem::is_wall(k.body_b)) {
+          ++contact_steps;
+          if (k.sliding) ++sliding_steps;
+        }
     if (step % output_every == 0 || step == steps) record();
     progress.update(sys.time(), step);
   }
@@ -288,6 +298,9 @@ RunOutput run_dry(const CaseSpec& c, Progress& progress) {
                 {"impact_velocity_estimated", !c.contact.impact_velocity.has_value()},
                 {"damping_ratio", model.damping_ratio()},
                 {"warnings", model.warnings()}};
+  if (tc / dt < 10.0)  // METHOD.md §4: the paper asks 10-50 steps per contact at least
+    sum["dem"]["warnings"].push_back("run.dt = " + fmt(dt) + " resolves the shortest contact (T_c = " + fmt(tc) +
+                                     ") with " + fmt(tc / dt) + " steps, fewer than the 10 the paper asks");
   if (n >= 2) {
     const auto k = sys.coefficients(0, 1);
     sum["dem"]["pair_0_1"] = {{"k_n", k.k_n}, {"gamma_n", k.gamma_n}, {"k_t", k.k_t}, {"m_eff", k.m_eff},
@@ -411,6 +424,7 @@ RunOutput run_dry(const CaseSpec& c, Progress& progress) {
       metrics["restitution"] = number_or_null(r->restitution);
       metrics["contact_time"] = r->duration;
       metrics["collision_complete"] = !r->ongoing && r->count == 1;
+      metrics["sliding_fraction"] = contact_steps ? static_cast<double>(sliding_steps) / contact_steps : nan;
     }
   }
   sum["metrics"] = metrics;
@@ -509,11 +523,11 @@ void register_collision_references(std::map<std::string, std::pair<AnalyticFunct
       },
       "delta_max/R of Eq. 34 at the approach speed (the calibration target when U_0 = V_1x)"};
   reg["rolling_time"] = {[](const json& d) { return rolling_disk(d).rolling_time(); },
-                         "t = u_0/(3 mu g), rigid disk sliding on a wall (Coulomb friction)"};
+                         "t = |u_0 + omega_0 R|/(3 mu g): rigid disk sliding on a wall, Coulomb friction"};
   reg["rolling_velocity"] = {[](const json& d) { return rolling_disk(d).rolling_velocity(); },
-                             "u = 2 u_0/3, rigid disk sliding on a wall (Coulomb friction)"};
+                             "u(t_roll) = u_0 - sgn(s_0) mu g t_roll (2 u_0/3 without spin): rigid disk, Coulomb friction"};
   reg["rolling_angular_velocity"] = {[](const json& d) { return rolling_disk(d).rolling_angular_velocity(); },
-                                     "omega = -2 u_0/(3 R), rigid disk sliding on a wall (Coulomb friction)"};
+                                     "omega(t_roll) = -u(t_roll)/R: rigid disk, Coulomb friction"};
   reg["oblique_normal_velocity_after"] = {[](const json& d) { return oblique(d).normal_velocity_after(); },
                                           "-e_n u_n, impact law"};
   reg["oblique_sliding_tangential_velocity_after"] = {
