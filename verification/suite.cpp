@@ -338,6 +338,7 @@ json figure_data(const json& spec, const std::string& bench, int index, const st
             if (s.contains("minus")) y = std::abs(y - refs.resolve(s["minus"], r.case_doc, r.label).value);
           } else if (s.contains("reference")) {
             y = refs.resolve(s["reference"], r.case_doc, r.label).value;
+            if (s.contains("minus")) y = std::abs(y - refs.resolve(s["minus"], r.case_doc, r.label).value);
           }
         } catch (const InputError&) {
         }
