@@ -67,6 +67,56 @@ def draw(fig_spec, out_dir):
     os.replace(tmp, path)
 
 
+def read_vti(path, name):
+    """One scalar field of a VTK ImageData file written by ibdem (ASCII): (nx, ny, origin, spacing, rows)."""
+    import xml.etree.ElementTree as ET
+
+    root = ET.parse(path).getroot()
+    image = root.find("ImageData")
+    x0, x1, y0, y1 = [int(v) for v in image.get("WholeExtent").split()[:4]]
+    nx, ny = x1 - x0 + 1, y1 - y0 + 1
+    origin = [float(v) for v in image.get("Origin").split()[:2]]
+    spacing = float(image.get("Spacing").split()[0])
+    for arr in root.iter("DataArray"):
+        if arr.get("Name") == name:
+            values = [float(v) for v in arr.text.split()]
+            return nx, ny, origin, spacing, [values[j * nx:(j + 1) * nx] for j in range(ny)]
+    raise KeyError(f"{path}: no field {name}")
+
+
+def draw_fields(fig_spec, out_dir):
+    """Panels of a field (vorticity by default) at several times, with the disks outlined."""
+    panels = [p for p in fig_spec.get("panels", []) if os.path.exists(p["vti"])]
+    if not panels:
+        return
+    field = fig_spec.get("field", "vorticity")
+    data = [read_vti(p["vti"], field) for p in panels]
+    vmax = fig_spec.get("vmax")
+    if vmax is None:
+        # Symmetric colour range from the 99th percentile of |w| over all panels, so that the
+        # thin vortex sheets at the disks do not wash out the wakes.
+        mags = sorted(abs(v) for d in data for row in d[4] for v in row)
+        vmax = mags[int(0.99 * (len(mags) - 1))] or 1.0
+    nx, ny = data[0][0], data[0][1]
+    width = 2.2 * len(panels)
+    fig, axes = plt.subplots(1, len(panels), figsize=(max(width, 4.0), 2.2 * ny / nx * 1.05 + 0.8), dpi=90, squeeze=False)
+    for ax, p, (nx, ny, origin, h, rows) in zip(axes[0], panels, data):
+        extent = [origin[0] - h / 2, origin[0] + (nx - 0.5) * h, origin[1] - h / 2, origin[1] + (ny - 0.5) * h]
+        im = ax.imshow(rows, origin="lower", extent=extent, cmap="RdBu_r", vmin=-vmax, vmax=vmax)
+        for x, y, r in p.get("disks", []):
+            ax.add_patch(plt.Circle((x, y), r, fill=True, color="black"))
+        ax.set_title(f"t = {p['time']:g}", fontsize=8)
+        ax.tick_params(labelsize=6)
+        ax.set_aspect("equal")
+    fig.colorbar(im, ax=axes[0].tolist(), shrink=0.8, label=field)
+    fig.suptitle(fig_spec.get("title", ""), fontsize=9)
+    path = os.path.join(out_dir, fig_spec["file"])
+    tmp = path + ".tmp.png"
+    fig.savefig(tmp)
+    plt.close(fig)
+    os.replace(tmp, path)
+
+
 def main():
     if len(sys.argv) != 3:
         sys.stderr.write(__doc__)
@@ -77,7 +127,10 @@ def main():
     os.makedirs(out_dir, exist_ok=True)
     for bench in results.get("benchmarks", []):
         for spec in bench.get("figures", []):
-            draw(spec, out_dir)
+            if spec.get("kind") == "fields":
+                draw_fields(spec, out_dir)
+            else:
+                draw(spec, out_dir)
     return 0
 
 

@@ -104,7 +104,7 @@ bool boolean(const json& v, const std::string& key) {
 }
 
 DomainSpec parse_domain(const json& d) {
-  require_known_keys(d, "domain", {"width", "height", "cells_across_width", "periodic"});
+  require_known_keys(d, "domain", {"width", "height", "cells_across_width", "periodic", "boundaries"});
   DomainSpec s;
   s.width = number_at(d, "domain", "width", positive());
   s.height = number_at(d, "domain", "height", positive());
@@ -119,12 +119,34 @@ DomainSpec parse_domain(const json& d) {
       (axis == "x" ? s.periodic_x : s.periodic_y) = true;
     }
   }
+  BoundariesSpec& b = s.boundaries;
+  if (s.periodic_x) b.left = b.right = "periodic";
+  if (s.periodic_y) b.bottom = b.top = "periodic";
+  if (d.contains("boundaries")) {
+    const json& bj = d["boundaries"];
+    require_known_keys(bj, "domain.boundaries", {"left", "right", "bottom", "top"});
+    const std::set<std::string> kinds = {"wall", "periodic", "velocity_inlet", "pressure_outlet"};
+    for (auto [name, side] : {std::pair{"left", &b.left}, {"right", &b.right}, {"bottom", &b.bottom}, {"top", &b.top}})
+      if (bj.contains(name)) *side = string_in(bj[name], std::string("domain.boundaries.") + name, kinds);
+    // Periodic sides come in pairs; domain.periodic, if given, must say the same.
+    auto pair = [&](const std::string& a, const std::string& z, const char* key, const char* axis, bool& periodic) {
+      if ((a == "periodic") != (z == "periodic"))
+        throw InputError(std::string("domain.boundaries.") + key,
+                         std::string("a periodic side needs its opposite side periodic too (axis ") + axis + ")");
+      if (periodic && a != "periodic")
+        throw InputError(std::string("domain.boundaries.") + key,
+                         std::string("must be periodic: domain.periodic names the axis ") + axis);
+      periodic = a == "periodic";
+    };
+    pair(b.left, b.right, "left", "x", s.periodic_x);
+    pair(b.bottom, b.top, "bottom", "y", s.periodic_y);
+  }
   return s;
 }
 
 FluidSpec parse_fluid(const json& f) {
   require_known_keys(f, "fluid", {"density", "kinematic_viscosity", "tau", "body_force", "initial",
-                                  "initial_amplitude", "collision"});
+                                  "initial_amplitude", "collision", "inlet", "outlet_density"});
   FluidSpec s;
   s.density = number_or(f, "fluid", "density", positive(), 1.0);
   s.kinematic_viscosity = number_at(f, "fluid", "kinematic_viscosity", positive());
@@ -137,6 +159,17 @@ FluidSpec parse_fluid(const json& f) {
   s.initial_amplitude = number_or(f, "fluid", "initial_amplitude", non_negative(), 0.0);
   if (f.contains("collision"))
     s.collision = string_in(f["collision"], "fluid.collision", {"fused", "reference"});
+  if (f.contains("inlet") && !f["inlet"].is_null()) {
+    const json& in = f["inlet"];
+    require_known_keys(in, "fluid.inlet", {"type", "max_velocity", "ramp_time"});
+    InletSpec i;
+    if (in.contains("type")) i.type = string_in(in["type"], "fluid.inlet.type", {"parabolic", "uniform"});
+    i.max_velocity = number_at(in, "fluid.inlet", "max_velocity", positive());
+    i.ramp_time = number_or(in, "fluid.inlet", "ramp_time", non_negative(), 0.0);
+    s.inlet = i;
+  }
+  if (f.contains("outlet_density") && !f["outlet_density"].is_null())
+    s.outlet_density = number(f["outlet_density"], "fluid.outlet_density", positive());
   return s;
 }
 
@@ -183,7 +216,7 @@ ContactSpec parse_contact(const json& c) {
 
 RunSpec parse_run(const json& r, bool dry) {
   require_known_keys(r, "run", {"end_time", "output_interval", "steps_per_contact", "dt", "mach_limit",
-                                "analysis", "field_output"});
+                                "analysis", "field_output", "steady_tolerance"});
   RunSpec s;
   s.end_time = number_at(r, "run", "end_time", positive());
   s.output_interval = number_or(r, "run", "output_interval", non_negative(), 0.0);
@@ -194,6 +227,8 @@ RunSpec parse_run(const json& r, bool dry) {
     s.dt = number(r["dt"], "run.dt", positive());
   }
   s.mach_limit = number_or(r, "run", "mach_limit", {0.0, 0.5, true, false}, s.mach_limit);
+  if (r.contains("steady_tolerance") && !r["steady_tolerance"].is_null())
+    s.steady_tolerance = number(r["steady_tolerance"], "run.steady_tolerance", {0.0, 0.1, true, false});
   if (r.contains("field_output")) {
     const auto& fo = r["field_output"];
     if (!fo.is_array()) throw InputError("run.field_output", "must be an array of times in [0, run.end_time]");
@@ -248,9 +283,27 @@ CaseSpec parse_case(const json& doc, std::vector<std::string>* warnings) {
   c.run = parse_run(doc["run"], c.dry());
   if (doc["run"].contains("analysis")) {
     c.analysis = string_in(doc["run"]["analysis"], "run.analysis",
-                           {"none", "poiseuille", "taylor_green", "head_on", "rolling", "oblique"});
+                           {"none", "poiseuille", "taylor_green", "head_on", "rolling", "oblique", "dkt",
+                            "cylinder_drag", "circular_couette"});
     if (c.analysis == "none") c.analysis.clear();
   }
+  // Open boundaries and nested bodies are handled by the obstacle runner only
+  // (verification/obstacle_run.hpp); the other runners would ignore them.
+  const bool obstacle_run = c.analysis == "cylinder_drag" || c.analysis == "circular_couette";
+  if (c.domain.boundaries.open() && !obstacle_run)
+    throw InputError("domain.boundaries", "velocity_inlet and pressure_outlet sides are supported with run.analysis "
+                                          "cylinder_drag or circular_couette only");
+  {
+    const auto& b = c.domain.boundaries;
+    const bool has_inlet = b.left == "velocity_inlet" || b.right == "velocity_inlet" ||
+                           b.bottom == "velocity_inlet" || b.top == "velocity_inlet";
+    if (has_inlet && (c.dry() || !c.fluid->inlet))
+      throw InputError("fluid.inlet", "is required when a side of domain.boundaries is velocity_inlet "
+                                      "({\"type\": \"parabolic\" or \"uniform\", \"max_velocity\": > 0})");
+  }
+  if (obstacle_run && c.dry()) throw InputError("run.analysis", "\"" + c.analysis + "\" needs a fluid");
+  if (c.analysis == "dkt" && (c.dry() || c.particles.size() != 2))
+    throw InputError("run.analysis", "\"dkt\" needs a fluid case with exactly two particles");
 
   if (c.dry() && c.particles.empty())
     throw InputError("particles", "a dry case needs at least one particle");
@@ -292,6 +345,10 @@ CaseSpec parse_case(const json& doc, std::vector<std::string>* warnings) {
     }
     for (std::size_t j = 0; j < i; ++j) {
       const auto& q = c.particles[j];
+      // The circles of a Couette cell: one fixed or prescribed body wholly inside another.
+      const bool held = (p.fixed || p.prescribed) && (q.fixed || q.prescribed);
+      const bool nested = (p.position - q.position).norm() + std::min(r, q.diameter / 2) < std::max(r, q.diameter / 2);
+      if (c.analysis == "circular_couette" && held && nested) continue;
       const double gap = (p.position - q.position).norm() - r - q.diameter / 2;
       const double tol_ij = c.contact.delta_max_over_radius * std::min(r, q.diameter / 2);
       if (gap < -tol_ij)

@@ -12,12 +12,36 @@
 
 namespace ibdem {
 
+// Kind of each side of the domain (domain.boundaries): "wall", "periodic", "velocity_inlet" or
+// "pressure_outlet" (solver/lbm/lattice.hpp).  Periodic sides come in pairs and agree with
+// domain.periodic.
+struct BoundariesSpec {
+  std::string left = "wall";
+  std::string right = "wall";
+  std::string bottom = "wall";
+  std::string top = "wall";
+
+  bool open() const {
+    for (const auto* s : {&left, &right, &bottom, &top})
+      if (*s == "velocity_inlet" || *s == "pressure_outlet") return true;
+    return false;
+  }
+};
+
 struct DomainSpec {
   double width = 0.0;
   double height = 0.0;
   int cells_across_width = 0;
   bool periodic_x = false;
   bool periodic_y = false;
+  BoundariesSpec boundaries;
+};
+
+// Velocity prescribed on every velocity_inlet side (fluid.inlet), normal to the side, inwards.
+struct InletSpec {
+  std::string type = "parabolic";  // "parabolic" (zero at both ends of the side) or "uniform"
+  double max_velocity = 0.0;       // peak of the profile
+  double ramp_time = 0.0;          // the inflow rises as sin^2 over this time (0: at once)
 };
 
 struct FluidSpec {
@@ -28,6 +52,8 @@ struct FluidSpec {
   std::string initial = "rest";  // "rest" or "taylor_green"
   double initial_amplitude = 0.0;  // velocity scale of the initial field
   std::string collision = "fused";  // "fused" or "reference" kernel path
+  std::optional<InletSpec> inlet;   // required when a side is a velocity_inlet
+  std::optional<double> outlet_density;  // on pressure_outlet sides; default: density
 };
 
 struct ParticleSpec {
@@ -58,6 +84,9 @@ struct RunSpec {
   std::optional<double> dt;  // dry cases: explicit DEM step
   double mach_limit = 0.3;   // lattice Mach u/c_s above which a run is refused or stopped
   std::vector<double> field_output;  // times at which fluid fields are written (VTK ImageData)
+  // Steady-state detection (cylinder_drag): stop once the relative change of the drag
+  // coefficient over one convective time D / U_mean stays below this; nullopt: run to end_time.
+  std::optional<double> steady_tolerance;
 };
 
 // Immersed-boundary options of coupled cases (METHOD.md §2).

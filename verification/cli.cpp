@@ -24,7 +24,7 @@ namespace {
 const char* kUsage =
     "usage:\n"
     "  ibdem run CASE.json [--out DIR] [--set KEY=VALUE]... [--threads N] [--quiet]\n"
-    "  ibdem verify [--label LABEL] [--only NAME]... [--out DIR] [--threads N] [--quiet]\n"
+    "  ibdem verify [--label LABEL] [--only NAME]... [--out DIR] [--threads N] [--jobs N] [--quiet]\n"
     "  ibdem tune CASE.json --param KEY --values V1,V2,... [--metric NAME[:TOL]]... [--out DIR]\n"
     "             [--reference V] [--tolerance TOL] [--prefer largest|smallest] [--jobs N]\n"
     "             [--set KEY=VALUE]... [--threads N] [--quiet]\n"
@@ -45,7 +45,8 @@ const char* kUsage =
     "--set KEY=VALUE   override one value of the case; KEY is a dotted path (particles.0.density),\n"
     "                  VALUE is JSON; an unknown KEY is an error\n"
     "--threads N       OpenMP threads in all (default: all cores)\n"
-    "--jobs N          runs at once (tune), sharing --threads between them (default 1)\n"
+    "--jobs N          runs at once (the runs of a sweep in verify, the values in tune), sharing\n"
+    "                  --threads between them (default 1)\n"
     "--quiet           no progress bar\n"
     "\n"
     "exit codes: 0 success, 1 a check failed, 2 bad input, 3 the run diverged, 4 interrupted\n"
@@ -148,6 +149,7 @@ int cmd_verify(const Args& a) {
   opt.label = a.label;
   opt.only = a.only;
   opt.threads = a.threads;
+  opt.jobs = a.jobs;
   opt.progress = show_progress(a.quiet);
   const json results = run_suite(opt);
   int pass = 0, fail = 0;

@@ -10,6 +10,7 @@
 #include "verification/json_io.hpp"
 #include "verification/process.hpp"
 #include "verification/suite.hpp"
+#include "verification/tune.hpp"
 
 namespace ibdem {
 
@@ -171,6 +172,7 @@ void write_report(const json& results, const fs::path& out_dir, const fs::path& 
         if (order) md << "\nObserved order (least-squares slope of log error against log h): **" << num(c["value"], 3) << "**.\n";
         md << "\n";
       }
+      if (c.contains("tune")) md << "\n" << tune_markdown(c["tune"], "figures");
     }
     if (b.contains("notes")) md << "\n" << b["notes"].get<std::string>() << "\n\n";
     for (const auto& f : b["figures"]) {

@@ -147,6 +147,8 @@ json run_case(const CaseSpec& c, const RunOptions& opt) {
   Progress progress(opt.progress, c.run.end_time, c.name);
   const auto start = std::chrono::steady_clock::now();
   RunOutput out = c.dry() ? run_dry(c, progress) : run_fluid(c, progress);
+  // Analyses that read the whole time series once the run is over.
+  if (c.analysis == "dkt") add_two_disk_metrics(c, out.summary.at("lattice").at("dx").get<double>(), out);
   progress.finish();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 

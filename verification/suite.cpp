@@ -4,20 +4,25 @@
 #include <sys/utsname.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <ctime>
 #include <fstream>
 #include <iostream>
+#include <mutex>
 #include <sstream>
+#include <thread>
 
 #include <Eigen/Dense>
 
 #include "verification/case.hpp"
 #include "verification/errors.hpp"
+#include "verification/gci.hpp"
 #include "verification/process.hpp"
 #include "verification/references.hpp"
 #include "verification/runner.hpp"
+#include "verification/tune.hpp"
 
 namespace ibdem {
 
@@ -176,7 +181,7 @@ std::vector<json> evaluate_check(const json& check, const std::vector<Run>& runs
   const std::string metric = check.value("metric", "");
   const auto selected = select_runs(runs, check);
 
-  if (type == "scalar" || type == "bound") {
+  if (type == "scalar" || type == "bound" || type == "range") {
     for (const Run* r : selected) {
       json rec = base_record(check, r->label);
       const double v = metric_of(*r, metric);
@@ -193,6 +198,15 @@ std::vector<json> evaluate_check(const json& check, const std::vector<Run>& runs
         rec["error"] = std::abs(v - ref.value);
         if (ref.value != 0.0) rec["relative_error"] = std::abs(v - ref.value) / std::abs(ref.value);
         pass = within(v, ref.value, tol);
+      } else if (type == "range") {
+        // A published range (both ends from reference data, e.g. the spread between methods).
+        const auto lo = refs.resolve(check.at("low"), r->case_doc, r->label);
+        const auto hi = refs.resolve(check.at("high"), r->case_doc, r->label);
+        rec["reference"] = 0.5 * (lo.value + hi.value);
+        rec["reference_source"] = lo.source;
+        rec["tag"] = lo.tag;
+        rec["tolerance"] = "in [" + fmt(lo.value, 4) + ", " + fmt(hi.value, 4) + "]";
+        pass = v >= lo.value && v <= hi.value;
       } else {
         std::string text;
         pass = !std::isnan(v);
@@ -242,6 +256,46 @@ std::vector<json> evaluate_check(const json& check, const std::vector<Run>& runs
     rec["reference"] = check["min"];
     rec["reference_source"] = "required observed order";
     rec["verdict"] = (complete && order >= check["min"].get<double>()) ? "PASS" : "FAIL";
+  } else if (type == "gci") {
+    // Richardson extrapolation and grid convergence index over the three finest runs
+    // (verification/gci.hpp); the target run (the paper's resolution) must lie within its own
+    // GCI band about the extrapolated value, and the order must be in [order_min, order_max].
+    const std::string param = check.at("parameter");
+    const std::string target = check.at("target");
+    std::vector<double> h, v;
+    json table = json::array();
+    double f_target = NAN, h_target = NAN;
+    for (const Run* r : selected) {
+      const double val = metric_of(*r, metric);
+      const double p = parameter_of(*r, param);
+      table.push_back({{"run", r->label}, {"value", val}});
+      if (std::isnan(val) || !(p > 0)) continue;
+      h.push_back(1.0 / p);
+      v.push_back(val);
+      if (r->label == target) f_target = val, h_target = 1.0 / p;
+    }
+    GciResult g;
+    if (h.size() >= 3) g = grid_convergence_index(h, v, check.value("safety_factor", 1.25));
+    std::vector<double> hs = h;
+    std::sort(hs.begin(), hs.end());
+    double band = NAN;
+    if (hs.size() >= 3 && h_target == hs[0]) band = g.gci_fine;
+    if (hs.size() >= 3 && h_target == hs[1]) band = g.gci_medium;
+    const double lo = check.value("order_min", 0.0), hi = check.value("order_max", 1e9);
+    const bool in_band = std::abs(f_target - g.extrapolated) <= band * std::abs(f_target);
+    rec["value"] = g.order;
+    rec["table"] = table;
+    rec["extrapolated"] = g.extrapolated;
+    rec["gci_fine"] = g.gci_fine;
+    rec["gci_target"] = band;
+    rec["target_value"] = f_target;
+    rec["monotone"] = g.monotone;
+    rec["reference"] = g.extrapolated;
+    rec["reference_source"] = "Richardson extrapolation of the three finest runs";
+    rec["tolerance"] = "order in [" + fmt(lo, 3) + ", " + fmt(hi, 3) + "], monotone, " + target + " = " + fmt(f_target, 6) +
+                       " within GCI " + fmt(100 * band, 3) + " % of f_ext = " + fmt(g.extrapolated, 6) +
+                       " (GCI of the finest " + fmt(100 * g.gci_fine, 3) + " %)";
+    rec["verdict"] = (g.monotone && g.order >= lo && g.order <= hi && in_band) ? "PASS" : "FAIL";
   } else if (type == "relation") {
     const std::string rel = check.at("relation");
     std::vector<double> v;
@@ -269,9 +323,52 @@ std::vector<json> evaluate_check(const json& check, const std::vector<Run>& runs
     rec["tolerance"] = rel + (tol > 0 ? " (rel " + fmt(tol, 3) + ")" : "");
     rec["verdict"] = pass ? "PASS" : "FAIL";
     rec["claim"] = check.value("claim", "");
+  } else if (type == "tune") {
+    // The tuning study of `ibdem tune` on the runs of a sweep: each run's deviation from the
+    // reference run for the chosen metrics and the recommended value.  The check passes if the
+    // value named by "expect_within" (a claim, e.g. the paper's choice) is within tolerance.
+    TuneOptions t;
+    t.param = check.at("parameter");
+    t.prefer_largest = check.value("prefer", "largest") == "largest";
+    for (const auto& m : check.at("metrics")) t.metrics.push_back(parse_tune_metric(m.get<std::string>(), check.value("tolerance", 0.01)));
+    std::vector<json> summaries;
+    std::vector<std::string> series, errors;
+    for (const Run* r : selected) {
+      t.values.push_back(parameter_of(*r, t.param));
+      summaries.push_back(r->summary);
+      errors.push_back(r->error);
+      std::ifstream in(r->dir / "timeseries.csv");
+      std::stringstream buf;
+      buf << in.rdbuf();
+      series.push_back(buf.str());
+    }
+    t.reference_value = check.contains("reference_value") ? check["reference_value"].get<double>() : t.values.front();
+    const json a = tune_analysis(t, summaries, series, errors);
+    rec["tune"] = a;
+    rec["value"] = a["recommendation"];
+    rec["reference"] = t.reference_value;
+    rec["reference_source"] = "reference run " + t.param + " = " + fmt(t.reference_value, 4);
+    bool pass = a["recommendation"].is_number();
+    if (check.value("expect_all", false)) {
+      // The claim that the swept parameter does not matter: every run within tolerance.
+      pass = true;
+      for (const auto& row : a["rows"]) pass = pass && row["within_tolerance"].get<bool>();
+      rec["tolerance"] = "every run within tolerance of the reference";
+    } else if (check.contains("expect_within")) {
+      const double want = check["expect_within"].get<double>();
+      bool found = false;
+      for (const auto& row : a["rows"])
+        if (row["value"].get<double>() == want) found = row["within_tolerance"].get<bool>();
+      pass = found;
+      rec["tolerance"] = t.param + " = " + fmt(want, 4) + " within tolerance of the reference";
+    } else {
+      rec["tolerance"] = "some value within tolerance";
+    }
+    rec["claim"] = check.value("claim", "");
+    rec["verdict"] = pass ? "PASS" : "FAIL";
   } else {
     throw InputError("checks." + check.value("id", "?") + ".type",
-                     "is \"" + type + "\", allowed: scalar, bound, order, relation");
+                     "is \"" + type + "\", allowed: scalar, bound, range, order, relation, tune, gci");
   }
   return {rec};
 }
@@ -369,8 +466,74 @@ json figure_data(const json& spec, const std::string& bench, int index, const st
         fig["series"].push_back(series);
       }
     }
+    // Literature marks: points or segments whose coordinates are numbers or reference specs
+    // ({"data": FILE, "key": ...}), e.g. a published peak speed as a line across the plot.
+    for (const auto& m : spec.value("references", json::array())) {
+      json series = {{"label", m.value("label", "")}, {"style", m.value("style", "points")}};
+      const Run* any_run = runs.empty() ? nullptr : &runs.front();
+      auto coordinate = [&](const json& v) {
+        if (v.is_number()) return v.get<double>();
+        try {
+          return any_run ? refs.resolve(v, any_run->case_doc, any_run->label).value : NAN;
+        } catch (const InputError&) {
+          return NAN;
+        }
+      };
+      json xs = json::array(), ys = json::array();
+      for (std::size_t i = 0; i < m.at("x").size() && i < m.at("y").size(); ++i) {
+        const double x = coordinate(m["x"][i]), y = coordinate(m["y"][i]);
+        if (std::isnan(x) || std::isnan(y)) continue;
+        xs.push_back(x);
+        ys.push_back(y);
+      }
+      series["x"] = xs;
+      series["y"] = ys;
+      fig["series"].push_back(series);
+    }
+  } else if (type == "fields") {
+    // Snapshots of a fluid field (VTK files of run.field_output) of one run, one panel per
+    // snapshot, with the disks drawn at their positions of that time.
+    fig["kind"] = "fields";
+    fig["field"] = spec.value("field", "vorticity");
+    if (spec.contains("vmax")) fig["vmax"] = spec["vmax"];
+    const Run* run = nullptr;
+    for (const auto& r : runs)
+      if (!r.summary.is_null() && (!spec.contains("run") || r.label == spec["run"].get<std::string>())) {
+        run = &r;
+        break;
+      }
+    json panels = json::array();
+    if (run) {
+      const fs::path csv = run->dir / "timeseries.csv";
+      const auto t = read_column(csv, "t");
+      std::vector<double> radius;
+      for (const auto& p : run->case_doc.value("particles", json::array())) radius.push_back(0.5 * p.value("diameter", 0.0));
+      std::vector<std::vector<double>> xs, ys;
+      for (std::size_t p = 0; p < radius.size(); ++p) {
+        xs.push_back(read_column(csv, "x_" + std::to_string(p)));
+        ys.push_back(read_column(csv, "y_" + std::to_string(p)));
+      }
+      for (int k = 0;; ++k) {
+        char name[64];
+        std::snprintf(name, sizeof name, "field_%04d.vti", k);
+        const fs::path vti = run->dir / "fields" / name;
+        if (!fs::exists(vti)) break;
+        const auto times = run->case_doc.at("run").value("field_output", json::array());
+        const double tk = k < static_cast<int>(times.size()) ? times[k].get<double>() : NAN;
+        json disks = json::array();
+        if (!t.empty() && std::isfinite(tk)) {
+          std::size_t best = 0;
+          for (std::size_t i = 1; i < t.size(); ++i)
+            if (std::abs(t[i] - tk) < std::abs(t[best] - tk)) best = i;
+          for (std::size_t p = 0; p < radius.size(); ++p)
+            if (best < xs[p].size() && best < ys[p].size()) disks.push_back({xs[p][best], ys[p][best], radius[p]});
+        }
+        panels.push_back({{"vti", fs::absolute(vti).string()}, {"time", tk}, {"disks", disks}});
+      }
+    }
+    fig["panels"] = panels;
   } else {
-    throw InputError("figures.type", "is \"" + type + "\", allowed: convergence, metric_vs_parameter, timeseries");
+    throw InputError("figures.type", "is \"" + type + "\", allowed: convergence, metric_vs_parameter, timeseries, fields");
   }
   return fig;
 }
@@ -396,20 +559,41 @@ json run_benchmark(const json& b, const SuiteOptions& opt, ReferenceStore& refs)
     r.set = set;
     r.case_doc = base;
     r.dir = opt.out_dir / "runs" / name / safe_label(label);
-    try {
-      apply_set(r.case_doc, set);
-      const CaseSpec c = parse_case(r.case_doc);
-      if (opt.progress) std::cerr << name << " [" << label << "]\n";
-      RunOptions ro{r.dir, opt.threads, opt.progress};
-      r.summary = run_case(c, ro);
-    } catch (const InputError& e) {
-      r.error = std::string("bad input: ") + e.what();
-    } catch (const Divergence& e) {
-      r.error = e.what();
-    }
-    if (!r.error.empty()) std::cerr << "ibdem: " << name << " [" << label << "]: " << r.error << "\n";
     runs.push_back(std::move(r));
   }
+  // The runs of a benchmark are independent: up to opt.jobs at a time, sharing the threads so
+  // that the machine is never oversubscribed.  Results do not depend on the order.
+  const int total_threads = opt.threads > 0 ? opt.threads : omp_get_num_procs();
+  const int jobs = std::clamp(opt.jobs, 1, std::max(1, static_cast<int>(runs.size())));
+  const int threads_per_job = std::max(1, total_threads / jobs);
+  std::atomic<std::size_t> next{0};
+  std::mutex log;
+  auto worker = [&] {
+    for (std::size_t i; (i = next++) < runs.size();) {
+      Run& r = runs[i];
+      try {
+        apply_set(r.case_doc, r.set);
+        const CaseSpec c = parse_case(r.case_doc);
+        if (opt.progress && jobs == 1) std::cerr << name << " [" << r.label << "]\n";
+        RunOptions ro{r.dir, jobs == 1 ? opt.threads : threads_per_job, opt.progress && jobs == 1};
+        r.summary = run_case(c, ro);
+      } catch (const InputError& e) {
+        r.error = std::string("bad input: ") + e.what();
+      } catch (const Divergence& e) {
+        r.error = e.what();
+      } catch (const Interrupted& e) {
+        r.error = e.what();  // a worker thread must not let it escape; rethrown after the join
+      }
+      std::lock_guard<std::mutex> lock(log);
+      if (!r.error.empty()) std::cerr << "ibdem: " << name << " [" << r.label << "]: " << r.error << "\n";
+      else if (opt.progress && jobs > 1) std::cerr << name << " [" << r.label << "] done\n";
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int j = 1; j < jobs; ++j) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+  if (const int sig = stop_signal()) throw Interrupted(sig);
 
   json runs_json = json::array();
   double mlups_sum = 0.0;

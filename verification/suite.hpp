@@ -18,6 +18,7 @@ struct SuiteOptions {
   std::string label = "verification";
   std::vector<std::string> only;
   int threads = 0;
+  int jobs = 1;  // runs of a benchmark at once, sharing `threads`
   bool progress = false;
 };
 

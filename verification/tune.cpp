@@ -296,6 +296,7 @@ int run_tune(const TuneOptions& opt) {
   for (int j = 1; j < jobs; ++j) pool.emplace_back(worker);
   worker();
   for (auto& t : pool) t.join();
+  if (const int sig = stop_signal()) throw Interrupted(sig);
 
   json a = tune_analysis(opt, summaries, series, errors);
   a["case"] = opt.case_file.string();
