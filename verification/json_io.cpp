@@ -108,8 +108,9 @@ json parse_json_strict(const std::string& text, const std::string& what) {
 
 json read_json_file(const std::filesystem::path& path) {
   std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw InputError(path.string(), "no such file");
   if (!std::filesystem::is_regular_file(path, ec))
-    throw InputError(path.string(), "no such file");
+    throw InputError(path.string(), "is not a regular file (a case is a JSON file)");
   // A case is a few kilobytes; a huge file is a mistake (a data file given as the case).
   const auto size = std::filesystem::file_size(path, ec);
   constexpr std::uintmax_t max_size = 64u << 20;
