@@ -42,6 +42,10 @@ class Interrupted : public std::runtime_error {
       : std::runtime_error("interrupted by " + signal_name(signal) + " at step " + std::to_string(step) +
                            " (t = " + std::to_string(time) + "); no summary written"),
         signal_(signal), step_(step) {}
+  // Between runs (a suite or a sweep stops before its next run).
+  explicit Interrupted(int signal)
+      : std::runtime_error("interrupted by " + signal_name(signal) + "; no further runs, no report written"),
+        signal_(signal), step_(-1) {}
   int signal() const { return signal_; }
   long step() const { return step_; }
 
