@@ -49,10 +49,13 @@ double settling_speed_estimate(double density_ratio, double gravity, double diam
   return std::sqrt(0.5 * std::numbers::pi * std::abs(density_ratio - 1.0) * gravity * diameter);
 }
 
-// The settling speed once it has levelled off (INTERFACE.md "terminal_velocity"): the peak of
-// the speed, accepted only if the speed stayed within `band` of it for at least `min_fraction`
-// of the time it took to get there (a plateau, not a passing maximum or a run cut short while
-// still accelerating).
+// The settling speed once it has levelled off (INTERFACE.md "terminal_velocity").  The speed
+// of a disk resolved by a few tens of spacings fluctuates by about a per cent as it crosses the
+// grid, so it is first smoothed by a centred moving average over `window` (5 % of the run: many
+// grid-crossing periods, short against the approach to the terminal speed).  The terminal
+// velocity is the peak of the smoothed speed, accepted only on a plateau: the smoothed speed
+// stays within `band` of its peak for at least `min_fraction` of the time it took to get there,
+// and either falls away before the end (the bottom wall) or is still level at the end.
 struct Terminal {
   std::optional<double> speed;
   double t_peak = 0.0;
@@ -63,21 +66,32 @@ struct Terminal {
 Terminal terminal_speed(const std::vector<double>& t, const std::vector<double>& s, double band = 0.01,
                         double min_fraction = 0.2) {
   Terminal r;
-  if (s.size() < 3) return r;
-  const std::size_t k = static_cast<std::size_t>(std::max_element(s.begin(), s.end()) - s.begin());
-  const double peak = s[k];
+  const std::size_t n = s.size();
+  if (n < 5) return r;
+  const double window = 0.05 * (t.back() - t.front());
+  const double dt = (t.back() - t.front()) / static_cast<double>(n - 1);
+  const std::size_t half = std::max<std::size_t>(1, static_cast<std::size_t>(0.5 * window / dt));
+  std::vector<double> prefix(n + 1, 0.0), sm(n);
+  for (std::size_t i = 0; i < n; ++i) prefix[i + 1] = prefix[i] + s[i];
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t lo = i >= half ? i - half : 0, hi = std::min(n - 1, i + half);
+    sm[i] = (prefix[hi + 1] - prefix[lo]) / static_cast<double>(hi - lo + 1);
+  }
+  const std::size_t k = static_cast<std::size_t>(std::max_element(sm.begin(), sm.end()) - sm.begin());
+  const double peak = sm[k];
   if (!(peak > 0.0)) return r;
   std::size_t a = k, b = k;
-  while (a > 0 && s[a - 1] >= (1.0 - band) * peak) --a;
-  while (b + 1 < s.size() && s[b + 1] >= (1.0 - band) * peak) ++b;
-  double sum = 0.0;
-  for (std::size_t i = a; i <= b; ++i) sum += s[i];
+  while (a > 0 && sm[a - 1] >= (1.0 - band) * peak) --a;
+  while (b + 1 < n && sm[b + 1] >= (1.0 - band) * peak) ++b;
   r.t_peak = t[k];
   r.plateau_start = t[a];
   r.plateau_end = t[b];
-  r.plateau_mean = sum / static_cast<double>(b - a + 1);
-  const bool ends_inside = b + 1 < s.size();
-  if (ends_inside && t[b] - t[a] >= min_fraction * (t[a] - t.front())) r.speed = peak;
+  r.plateau_mean = (prefix[b + 1] - prefix[a]) / static_cast<double>(b - a + 1);
+  const bool long_enough = t[b] - t[a] >= min_fraction * (t[a] - t.front());
+  // Still level at the end: the smoothed speed changed by less than band / 4 over the last window.
+  const std::size_t back = std::min(n - 1, 2 * half);
+  const bool level_at_end = b + 1 < n || std::abs(sm[n - 1] - sm[n - 1 - back]) < 0.25 * band * peak;
+  if (long_enough && level_at_end) r.speed = peak;
   return r;
 }
 
@@ -145,7 +159,6 @@ RunOutput run_coupled(const CaseSpec& c, Progress& progress) {
     if (!(u0_phys > 0.0))
       throw InputError("contact.impact_velocity",
                        "\"auto\" needs gravity and a density different from the fluid's; give a value > 0");
-    warnings.push_back("contact.impact_velocity = auto: using the settling estimate " + fmt(u0_phys));
   }
   cp.impact_velocity = u.velocity_to_lu(u0_phys);
   cp.tangential_stiffness_ratio = c.contact.tangential_stiffness_ratio;
@@ -398,6 +411,7 @@ RunOutput run_coupled(const CaseSpec& c, Progress& progress) {
                                           : 0.0;
   }
   sum["metrics"] = m;
+  m["contact_impact_velocity"] = u0_phys;  // U_0 of the calibration ("auto": the settling estimate)
   sum["warnings"] = warnings;
   return out;
 }
