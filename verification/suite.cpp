@@ -471,7 +471,7 @@ json figure_data(const json& spec, const std::string& bench, int index, const st
     for (const auto& m : spec.value("references", json::array())) {
       json series = {{"label", m.value("label", "")}, {"style", m.value("style", "points")}};
       const Run* any_run = runs.empty() ? nullptr : &runs.front();
-      auto coordinate = [&](const json& v) {
+      auto coordinate = [&](const json& v) -> double {
         if (v.is_number()) return v.get<double>();
         try {
           return any_run ? refs.resolve(v, any_run->case_doc, any_run->label).value : NAN;
