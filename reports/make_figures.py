@@ -99,7 +99,7 @@ def draw_fields(fig_spec, out_dir):
         vmax = mags[int(0.99 * (len(mags) - 1))] or 1.0
     nx, ny = data[0][0], data[0][1]
     width = 2.2 * len(panels)
-    fig, axes = plt.subplots(1, len(panels), figsize=(max(width, 4.0), 2.2 * ny / nx * 1.05 + 0.8), dpi=90, squeeze=False)
+    fig, axes = plt.subplots(1, len(panels), figsize=(max(width, 4.0), min(2.0 * ny / nx + 0.8, 9.0)), dpi=90, squeeze=False)
     for ax, p, (nx, ny, origin, h, rows) in zip(axes[0], panels, data):
         extent = [origin[0] - h / 2, origin[0] + (nx - 0.5) * h, origin[1] - h / 2, origin[1] + (ny - 0.5) * h]
         im = ax.imshow(rows, origin="lower", extent=extent, cmap="RdBu_r", vmin=-vmax, vmax=vmax)
@@ -112,7 +112,7 @@ def draw_fields(fig_spec, out_dir):
     fig.suptitle(fig_spec.get("title", ""), fontsize=9)
     path = os.path.join(out_dir, fig_spec["file"])
     tmp = path + ".tmp.png"
-    fig.savefig(tmp)
+    fig.savefig(tmp, bbox_inches="tight")
     plt.close(fig)
     os.replace(tmp, path)
 
