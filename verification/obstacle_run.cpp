@@ -1,0 +1,613 @@
+// Fixed and prescribed bodies in a flow (BENCHMARKS.md B3 circular_couette, B4 cylinder_drag).
+// Physical inputs are converted once through LatticeUnits; the core runs in lattice units; every
+// metric is converted back.
+//
+// Why B3 drives the immersed boundary itself instead of going through CoupledSolver: the
+// coupled step leaves out the markers of a body that lie inside another body (the overlap zone
+// of a contact, paper §2.5 step 1), so the whole inner circle of a Couette cell would be left
+// out, and it offers no hook to add a second forcing before the lattice step.  The Couette cell
+// therefore calls ib::DirectForcing on the markers of both circles at once (so that
+// multi-direct forcing corrects them together) and steps the lattice; this is the same sequence
+// as METHOD.md §5 steps 1-3 without the particle update, which a body of prescribed motion does
+// not need.
+
+#include "verification/obstacle_run.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <numbers>
+
+#include "solver/coupling/coupled_solver.hpp"
+#include "solver/dem/contact_model.hpp"
+#include "solver/ib/direct_forcing.hpp"
+#include "solver/ib/markers.hpp"
+#include "solver/lbm/lattice.hpp"
+#include "verification/analytic/couette.hpp"
+#include "verification/errors.hpp"
+#include "verification/fluid_setup.hpp"
+#include "verification/progress.hpp"
+#include "verification/vtk.hpp"
+
+namespace ibdem {
+
+namespace {
+
+// Same accepted range as the coupled runner: BGK near 1/2 is at the edge of stability, far
+// above 1 the tau-dependent slip of halfway bounce-back and of the diffuse forcing dominate.
+constexpr double tau_lo = 0.51, tau_hi = 2.0;
+
+std::string fmt(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+lbm::BoundaryKind kind_of(const std::string& s) {
+  if (s == "periodic") return lbm::BoundaryKind::periodic;
+  if (s == "velocity_inlet") return lbm::BoundaryKind::velocity_inlet;
+  if (s == "pressure_outlet") return lbm::BoundaryKind::pressure_outlet;
+  return lbm::BoundaryKind::wall;
+}
+
+lbm::BoundarySpec boundary_spec(const BoundariesSpec& b) {
+  lbm::BoundarySpec s;
+  s.left = kind_of(b.left);
+  s.right = kind_of(b.right);
+  s.bottom = kind_of(b.bottom);
+  s.top = kind_of(b.top);
+  return s;
+}
+
+constexpr lbm::Side all_sides[] = {lbm::Side::left, lbm::Side::right, lbm::Side::bottom, lbm::Side::top};
+
+// Mean over the side of the inlet profile, as a fraction of its peak: 2/3 for the parabola.
+double mean_over_max(const InletSpec& in) { return in.type == "parabolic" ? 2.0 / 3.0 : 1.0; }
+
+// Inflow factor of a smooth start: sin^2(pi t / (2 T)) for t < T, then 1 (no jump in the
+// velocity or its rate at either end, so the start sends no pressure pulse down the channel).
+double ramp(double t, double t_ramp) {
+  if (t_ramp <= 0.0 || t >= t_ramp) return 1.0;
+  const double s = std::sin(0.5 * std::numbers::pi * t / t_ramp);
+  return s * s;
+}
+
+// Sets the velocity of every velocity_inlet side: normal to the side, inwards, `scale` times the
+// profile (lattice units).
+void set_inflow(lbm::Lattice& lat, const InletSpec& in, double u_max_lu, double scale) {
+  const Grid& g = lat.grid();
+  for (lbm::Side side : all_sides) {
+    const lbm::BoundarySpec s = lat.sides();
+    if (s.of(side) != lbm::BoundaryKind::velocity_inlet) continue;
+    const bool vertical = side == lbm::Side::left || side == lbm::Side::right;
+    const double length = vertical ? g.ny : g.nx;
+    const double sign = (side == lbm::Side::left || side == lbm::Side::bottom) ? 1.0 : -1.0;
+    lat.set_inlet_velocity(side, [&](double s_lu) {
+      const double shape = in.type == "parabolic" ? 4.0 * s_lu * (length - s_lu) / (length * length) : 1.0;
+      const double un = sign * scale * u_max_lu * shape;
+      return vertical ? Vec2(un, 0.0) : Vec2(0.0, un);
+    });
+  }
+}
+
+void set_outflow(lbm::Lattice& lat, double rho_lu) {
+  for (lbm::Side side : all_sides)
+    if (lat.sides().of(side) == lbm::BoundaryKind::pressure_outlet) lat.set_outlet_density(side, rho_lu);
+}
+
+// Bilinear interpolation of a lattice field at lattice coordinates (X, Y); nodes sit at i + 1/2.
+double bilinear(const Grid& g, const std::vector<double>& f, double X, double Y) {
+  const double fx = std::clamp(X - 0.5, 0.0, g.nx - 1.000001), fy = std::clamp(Y - 0.5, 0.0, g.ny - 1.000001);
+  const int i = static_cast<int>(fx), j = static_cast<int>(fy);
+  const double a = fx - i, b = fy - j;
+  return (1 - a) * (1 - b) * f[g.index(i, j)] + a * (1 - b) * f[g.index(i + 1, j)] +
+         (1 - a) * b * f[g.index(i, j + 1)] + a * b * f[g.index(i + 1, j + 1)];
+}
+
+double fluid_mach(const lbm::Lattice& L) {
+  const Grid& g = L.grid();
+  double umax = 0.0;
+  for (int y = 0; y < g.ny; ++y)
+    for (int x = 0; x < g.nx; ++x) umax = std::max(umax, L.velocity(x, y).norm());
+  return umax / std::sqrt(d2q9::cs2);
+}
+
+ib::ForcingOptions forcing_options(const CaseSpec& c) {
+  ib::ForcingOptions o;
+  try {
+    o.transfer.kernel = ib::parse_kernel(c.ib.kernel);
+  } catch (const std::invalid_argument& e) {
+    throw InputError("ib.kernel", e.what());
+  }
+  o.transfer.walls = c.ib.walls == "truncate" ? ib::WallTreatment::Truncate : ib::WallTreatment::Renormalise;
+  o.iterations = c.ib.iterations;
+  return o;
+}
+
+int marker_count(const ParticleSpec& p, const LatticeUnits& u, std::size_t i) {
+  const double d_lu = u.length_to_lu(p.diameter);
+  if (d_lu < 4.0)
+    throw InputError("particles." + std::to_string(i) + ".diameter",
+                     "is " + fmt(d_lu) + " lattice spacings, allowed >= 4 (refine domain.cells_across_width)");
+  // Marker spacing about one lattice spacing (METHOD.md §2).
+  const int n = p.markers > 0 ? p.markers : static_cast<int>(std::lround(std::numbers::pi * d_lu));
+  const double spacing = std::numbers::pi * d_lu / n;
+  if (spacing < 0.25 || spacing > 4.0)
+    throw InputError("particles." + std::to_string(i) + ".markers",
+                     "gives a marker spacing of " + fmt(spacing) + " lattice spacings, allowed [0.25, 4]");
+  return n;
+}
+
+void check_tau(const FluidSpec& f) {
+  if (f.tau < tau_lo || f.tau > tau_hi)
+    throw InputError("fluid.tau", "is " + fmt(f.tau) + ", allowed [" + fmt(tau_lo) + ", " + fmt(tau_hi) +
+                                      "] for cases with immersed bodies");
+}
+
+json particle_summary(const LatticeUnits& u, const ParticleSpec& p, int markers) {
+  json pj;
+  pj["final_position"] = {p.position.x(), p.position.y()};
+  pj["final_velocity"] = {p.velocity.x(), p.velocity.y()};
+  pj["final_angular_velocity"] = p.angular_velocity;
+  pj["max_speed"] = p.velocity.norm();
+  pj["max_reynolds"] = nullptr;
+  pj["terminal_velocity"] = nullptr;
+  pj["markers"] = markers;
+  pj["diameter_lu"] = u.length_to_lu(p.diameter);
+  pj["marker_spacing_lu"] = std::numbers::pi * u.length_to_lu(p.diameter) / markers;
+  return pj;
+}
+
+// ---------------------------------------------------------------------------------------------
+// B4: one fixed disk in a channel (Schäfer & Turek 1996, 2D-1).
+
+RunOutput run_cylinder_drag(const CaseSpec& c, Progress& progress) {
+  const FluidSpec& f = *c.fluid;
+  check_tau(f);
+  if (c.particles.size() != 1 || !(c.particles[0].fixed || c.particles[0].prescribed))
+    throw InputError("particles", "\"cylinder_drag\" needs exactly one particle with \"fixed\": true");
+  if (!f.inlet) throw InputError("fluid.inlet", "\"cylinder_drag\" needs a velocity_inlet side and fluid.inlet");
+  const InletSpec& in = *f.inlet;
+  const ParticleSpec& body = c.particles[0];
+  const FluidSetup s = make_fluid_setup(c);
+  const LatticeUnits& u = s.units;
+  const Grid& g = s.grid;
+  std::vector<std::string> warnings;
+
+  check_mach(c, u, in.max_velocity, "inlet peak velocity");
+  const double u_mean = mean_over_max(in) * in.max_velocity;
+  const double t_conv = body.diameter / u_mean;  // convective time D / U_mean
+  const int markers = marker_count(body, u, 0);
+
+  lbm::Lattice lat(g, f.tau, boundary_spec(c.domain.boundaries));
+  lat.set_kernel(f.collision == "reference" ? lbm::StepKernel::reference : lbm::StepKernel::fused);
+  lat.initialise_uniform(1.0, 0.0, 0.0);
+  const double rho_out = u.density_to_lu(f.outlet_density ? *f.outlet_density : f.density);
+  set_outflow(lat, rho_out);
+  const double u_max_lu = u.velocity_to_lu(in.max_velocity);
+  set_inflow(lat, in, u_max_lu, ramp(0.0, in.ramp_time));
+
+  // The DEM only holds the body (fixed: infinite mass, no motion); contacts cannot occur, but the
+  // system needs a calibrated model: U_0 defaults to the inlet's peak velocity.
+  dem::ContactParameters cp;
+  cp.delta_max_over_radius = c.contact.delta_max_over_radius;
+  cp.restitution = c.contact.restitution;
+  cp.friction = c.contact.friction;
+  cp.impact_velocity = u.velocity_to_lu(c.contact.impact_velocity ? *c.contact.impact_velocity : in.max_velocity);
+  cp.tangential_stiffness_ratio = c.contact.tangential_stiffness_ratio;
+  cp.tangential_damping = u.rate_to_lu(c.contact.tangential_damping);
+  std::optional<dem::ContactModel> model;
+  try {
+    model.emplace(cp);
+  } catch (const dem::ParameterError& e) {
+    throw InputError(e.key(), "is " + fmt(e.value()) + " (in lattice units), allowed " + e.allowed());
+  }
+  dem::Box box;
+  box.width = g.nx;
+  box.height = g.ny;
+  box.periodic_x = g.periodic_x;
+  box.periodic_y = g.periodic_y;
+  const auto& bs = c.domain.boundaries;
+  box.wall_left = bs.left == "wall";
+  box.wall_right = bs.right == "wall";
+  box.wall_bottom = bs.bottom == "wall";
+  box.wall_top = bs.top == "wall";
+
+  coupling::CouplingOptions opt;
+  opt.forcing = forcing_options(c);
+  opt.steps_per_contact = c.run.steps_per_contact;
+  coupling::CoupledSolver solver(std::move(lat), dem::System(*model, box), opt);
+  coupling::BodySpec b;
+  b.position = Vec2(u.length_to_lu(body.position.x()), u.length_to_lu(body.position.y()));
+  b.radius = u.length_to_lu(body.diameter / 2);
+  b.density = body.density.value_or(f.density) / f.density;
+  b.markers = markers;
+  b.motion = coupling::Motion::fixed;
+  solver.add_body(b);
+  for (const auto& w : warnings) std::cerr << "ibdem: warning: " << w << "\n";
+
+  // Coefficients from the hydrodynamic load (per unit depth): c = 2 F / (rho U_mean^2 D).
+  const double coef = 2.0 / (f.density * u_mean * u_mean * body.diameter);
+  // Pressure difference between the front and the rear of the disk on its horizontal axis
+  // (Schäfer & Turek: p(0.15, 0.2) - p(0.25, 0.2) for the disk of radius 0.05 at (0.2, 0.2)).
+  const double r_lu = b.radius;
+  std::vector<double> rho;
+  auto pressure_difference = [&]() {
+    solver.lattice().density_field(rho);
+    const double front = bilinear(g, rho, b.position.x() - r_lu, b.position.y());
+    const double rear = bilinear(g, rho, b.position.x() + r_lu, b.position.y());
+    return u.pressure_to_phys(d2q9::cs2 * (front - rear));
+  };
+
+  RunOutput out;
+  out.series.columns = {"t",         "x_0",        "y_0",     "u_0",         "v_0",        "omega_0",
+                        "fx_0",      "fy_0",       "drag_coefficient", "lift_coefficient", "pressure_difference",
+                        "ib_max_slip", "inflow_factor"};
+  double cd = 0.0, cl = 0.0;
+  auto loads = [&]() {
+    const auto& h = solver.loads()[0];
+    cd = coef * u.force_to_phys(h.force.x());
+    cl = coef * u.force_to_phys(h.force.y());
+  };
+  auto record = [&](long step, double factor) {
+    const double t = u.time_to_phys(static_cast<double>(step));
+    const auto& h = solver.loads()[0];
+    out.series.rows.push_back({t, body.position.x(), body.position.y(), 0.0, 0.0, 0.0, u.force_to_phys(h.force.x()),
+                               u.force_to_phys(h.force.y()), cd, cl, pressure_difference(),
+                               u.velocity_to_phys(solver.diagnostics().max_slip), factor});
+  };
+  record(0, ramp(0.0, in.ramp_time));
+
+  // Steady state: the mean of c_D over consecutive windows, compared window to window after the
+  // ramp, the change scaled to one convective time D / U_mean; steady once two successive
+  // changes are below run.steady_tolerance.  The inlet (a velocity condition) and the outlet (a
+  // pressure condition) both reflect sound, so the start-up leaves the channel ringing in its
+  // quarter-wave mode, period P = 4 L / c_s, which only the wall boundary layers damp (decay
+  // times of ~10 s here); a window of one period P cancels it in the mean, while a window of
+  // D / U_mean (shorter than P at these Mach numbers) would read the ringing as unsteadiness.
+  const bool along_x = bs.left == "velocity_inlet" || bs.right == "velocity_inlet";
+  const double period_lu = 4.0 * (along_x ? g.nx : g.ny) / std::sqrt(d2q9::cs2);
+  const long conv_steps = std::max(1L, static_cast<long>(std::llround(t_conv / u.dt())));
+  const long window = std::max(conv_steps, static_cast<long>(std::llround(period_lu)));
+  const double per_convective_time = static_cast<double>(conv_steps) / window;
+  const long ramp_steps = static_cast<long>(std::ceil(in.ramp_time / u.dt()));
+  double sum_cd = 0.0, sum_cl = 0.0, sum_dp = 0.0, prev_mean = NAN, last_change = NAN;
+  double mean_cd = NAN, mean_cl = NAN, mean_dp = NAN;
+  long in_window = 0, steady_step = -1, steps_done = 0;
+  int calm = 0;
+  double max_mach = 0.0, max_slip = 0.0, rms_slip_sum = 0.0;
+  const long health_every = 200;
+  const auto loop_start = std::chrono::steady_clock::now();
+  for (long step = 1; step <= s.steps; ++step) {
+    const double factor = ramp(u.time_to_phys(static_cast<double>(step)), in.ramp_time);
+    if (step <= ramp_steps + 1) set_inflow(solver.lattice(), in, u_max_lu, factor);
+    solver.step();
+    steps_done = step;
+    loads();
+    const auto& d = solver.diagnostics();
+    max_slip = std::max(max_slip, d.max_slip);
+    rms_slip_sum += d.rms_slip;
+    if (step % health_every == 0 || step == s.steps) {
+      check_lattice_health(solver.lattice(), u, step, c.run.mach_limit);
+      max_mach = std::max(max_mach, fluid_mach(solver.lattice()));
+    }
+    if (step > ramp_steps) {
+      sum_cd += cd;
+      sum_cl += cl;
+      // Delta p needs the whole density field: sample it once a window (at its end) only.
+      ++in_window;
+      if (in_window == window) {
+        mean_cd = sum_cd / window;
+        mean_cl = sum_cl / window;
+        mean_dp = pressure_difference();
+        (void)sum_dp;
+        if (!std::isnan(prev_mean)) {
+          last_change = std::abs(mean_cd - prev_mean) / std::abs(mean_cd) * per_convective_time;
+          calm = (c.run.steady_tolerance && last_change < *c.run.steady_tolerance) ? calm + 1 : 0;
+        }
+        prev_mean = mean_cd;
+        sum_cd = sum_cl = 0.0;
+        in_window = 0;
+      }
+    }
+    const bool steady = calm >= 2;
+    if (step % s.output_every == 0 || step == s.steps || steady) record(step, factor);
+    progress.update(u.time_to_phys(static_cast<double>(step)), step);
+    if (steady) {
+      steady_step = step;
+      break;
+    }
+  }
+  const double loop_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();
+
+  // The last state (steady, or at end_time) as a VTK snapshot for the wake figure and for
+  // ParaView: density, pressure relative to the outlet, velocity and vorticity.
+  {
+    const lbm::Lattice& L = solver.lattice();
+    std::vector<double> ux, uy;
+    L.density_field(rho);
+    L.velocity_field(ux, uy);
+    const std::size_t n = rho.size();
+    vtk::Image im;
+    im.nx = g.nx;
+    im.ny = g.ny;
+    im.origin_x = im.origin_y = 0.5 * u.dx();
+    im.spacing = u.dx();
+    im.time = u.time_to_phys(static_cast<double>(steps_done));
+    vtk::Field density{"density", 1, std::vector<double>(n)}, pressure{"pressure", 1, std::vector<double>(n)},
+        velocity{"velocity", 3, std::vector<double>(3 * n, 0.0)};
+    for (std::size_t i = 0; i < n; ++i) {
+      density.values[i] = u.density_to_phys(rho[i]);
+      pressure.values[i] = u.pressure_to_phys(d2q9::cs2 * (rho[i] - rho_out));
+      ux[i] = u.velocity_to_phys(ux[i]);
+      uy[i] = u.velocity_to_phys(uy[i]);
+      velocity.values[3 * i] = ux[i];
+      velocity.values[3 * i + 1] = uy[i];
+    }
+    vtk::Field vort{"vorticity", 1, vtk::vorticity(g.nx, g.ny, u.dx(), ux, uy, g.periodic_x, g.periodic_y)};
+    im.fields = {std::move(density), std::move(pressure), std::move(velocity), std::move(vort)};
+    out.files.emplace_back("fields/field_0000.vti", vtk::image_data(im));
+    out.files.emplace_back("fields/fields.pvd", vtk::collection({{im.time, "field_0000.vti"}}));
+  }
+
+  json& sum = out.summary;
+  sum["lattice"] = lattice_summary(s, steps_done);
+  sum["lattice"]["kernel"] = c.ib.kernel;
+  sum["lattice"]["ib_iterations"] = c.ib.iterations;
+  sum["particles"] = json::array({particle_summary(u, body, markers)});
+  sum["contacts"] = json::array();
+  const coupling::Timings& tm = solver.timings();
+  sum["timing"] = {{"loop_seconds", loop_seconds},
+                   {"lattice_share", loop_seconds > 0 ? tm.lattice / loop_seconds : 0.0},
+                   {"ib_share", loop_seconds > 0 ? tm.ib / loop_seconds : 0.0}};
+  json m = json::object();
+  m["drag_coefficient"] = mean_cd;
+  m["lift_coefficient"] = mean_cl;
+  m["pressure_difference"] = mean_dp;
+  m["drag_coefficient_last_step"] = cd;
+  m["drag_change_per_convective_time"] = std::isnan(last_change) ? json(nullptr) : json(last_change);
+  m["steady"] = steady_step > 0 ? 1 : 0;
+  const double t_end = u.time_to_phys(static_cast<double>(steps_done));
+  m["steady_time"] = steady_step > 0 ? json(t_end) : json(nullptr);
+  m["steady_convective_times"] = steady_step > 0 ? json(t_end / t_conv) : json(nullptr);
+  m["end_time"] = t_end;
+  m["convective_time"] = t_conv;
+  m["averaging_window"] = u.time_to_phys(static_cast<double>(window));
+  m["reynolds"] = u_mean * body.diameter / f.kinematic_viscosity;
+  m["mean_velocity"] = u_mean;
+  m["cells_per_diameter"] = u.length_to_lu(body.diameter);
+  m["inlet_mach"] = u_max_lu / std::sqrt(d2q9::cs2);
+  m["max_mach"] = max_mach;
+  m["ib_max_slip"] = u.velocity_to_phys(max_slip);
+  m["ib_final_max_slip_over_mean_velocity"] = u.velocity_to_phys(solver.diagnostics().max_slip) / u_mean;
+  m["ib_final_rms_slip_over_mean_velocity"] = u.velocity_to_phys(solver.diagnostics().rms_slip) / u_mean;
+  m["ib_mean_rms_slip"] = u.velocity_to_phys(rms_slip_sum / std::max(1L, steps_done));
+  sum["metrics"] = m;
+  sum["warnings"] = warnings;
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// B3: circular Couette flow between two immersed circles.
+
+RunOutput run_circular_couette(const CaseSpec& c, Progress& progress) {
+  const FluidSpec& f = *c.fluid;
+  check_tau(f);
+  if (c.particles.size() != 2)
+    throw InputError("particles", "\"circular_couette\" needs exactly two particles: the inner and the outer circle");
+  for (std::size_t i = 0; i < 2; ++i) {
+    const auto& p = c.particles[i];
+    const std::string key = "particles." + std::to_string(i);
+    if (!(p.fixed || p.prescribed)) throw InputError(key + ".fixed", "both circles must be fixed or prescribed");
+    if (p.velocity.norm() != 0.0) throw InputError(key + ".velocity", "must be [0, 0]: the circles only turn");
+  }
+  const bool first_inner = c.particles[0].diameter < c.particles[1].diameter;
+  const ParticleSpec& inner = c.particles[first_inner ? 0 : 1];
+  const ParticleSpec& outer = c.particles[first_inner ? 1 : 0];
+  if ((inner.position - outer.position).norm() > 1e-9 * outer.diameter)
+    throw InputError("particles.1.position", "the two circles must be concentric");
+  if (inner.diameter >= outer.diameter)
+    throw InputError("particles.1.diameter", "the circles must have different diameters");
+
+  const FluidSetup s = make_fluid_setup(c);
+  const LatticeUnits& u = s.units;
+  const Grid& g = s.grid;
+  const analytic::CircularCouette exact{inner.diameter / 2, outer.diameter / 2, inner.angular_velocity,
+                                        outer.angular_velocity};
+  const double u_wall = std::max(std::abs(inner.angular_velocity) * inner.diameter / 2,
+                                 std::abs(outer.angular_velocity) * outer.diameter / 2);
+  check_mach(c, u, u_wall, "cylinder surface velocity");
+  if (!(u_wall > 0.0)) throw InputError("particles.0.angular_velocity", "one of the circles must turn (non-zero)");
+
+  lbm::Lattice lat(g, f.tau, boundary_spec(c.domain.boundaries));
+  lat.set_kernel(f.collision == "reference" ? lbm::StepKernel::reference : lbm::StepKernel::fused);
+  lat.initialise_uniform(1.0, 0.0, 0.0);
+  set_outflow(lat, u.density_to_lu(f.outlet_density ? *f.outlet_density : f.density));
+  if (f.inlet) set_inflow(lat, *f.inlet, u.velocity_to_lu(f.inlet->max_velocity), 1.0);
+
+  const Vec2 centre(u.length_to_lu(inner.position.x()), u.length_to_lu(inner.position.y()));
+  ib::Markers mk;
+  const int n_inner = marker_count(inner, u, first_inner ? 0 : 1);
+  const int n_outer = marker_count(outer, u, first_inner ? 1 : 0);
+  ib::RigidMotion mi, mo;
+  mi.position = mo.position = centre;
+  mi.angular_velocity = u.angular_velocity_to_lu(inner.angular_velocity);
+  mo.angular_velocity = u.angular_velocity_to_lu(outer.angular_velocity);
+  ib::add_disk_markers(mk, 0, u.length_to_lu(inner.diameter / 2), n_inner, mi);
+  ib::add_disk_markers(mk, 1, u.length_to_lu(outer.diameter / 2), n_outer, mo);
+  ib::DirectForcing forcing(g, forcing_options(c));
+
+  // Nodes that the forcing can read or write: the bounding box of the outer circle plus the
+  // kernel's reach.
+  const double reach = u.length_to_lu(outer.diameter / 2) + std::ceil(ib::half_width(forcing.options().transfer.kernel)) + 2;
+  const int x0 = std::max(0, static_cast<int>(std::floor(centre.x() - reach)));
+  const int x1 = std::min(g.nx - 1, static_cast<int>(std::ceil(centre.x() + reach)));
+  const int y0 = std::max(0, static_cast<int>(std::floor(centre.y() - reach)));
+  const int y1 = std::min(g.ny - 1, static_cast<int>(std::ceil(centre.y() + reach)));
+  const std::size_t n = g.cells();
+  std::vector<double> rho(n, 1.0), ux(n, 0.0), uy(n, 0.0), fx(n, 0.0), fy(n, 0.0);
+  ib::ForcingResult last;
+  // Moments, forcing and the force density handed to the lattice (METHOD.md §5 steps 1-2).
+  auto force = [&]() {
+    lbm::Lattice& L = lat;
+    L.clear_force_density();
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) {
+        const std::size_t i = g.index(x, y);
+        rho[i] = L.density(x, y);
+        const Vec2 v = L.unforced_velocity(x, y);
+        ux[i] = v.x();
+        uy[i] = v.y();
+      }
+    last = forcing.apply(mk, rho, ux, uy, fx, fy);
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) {
+        const std::size_t i = g.index(x, y);
+        if (fx[i] != 0.0 || fy[i] != 0.0) L.add_force_density(x, y, fx[i], fy[i]);
+        fx[i] = fy[i] = 0.0;
+      }
+  };
+
+  // Errors of the velocity field against u_theta = A r + B / r over the nodes of the gap
+  // r1 <= r <= r2 ("gap"), and over the nodes more than the kernel's reach from either circle
+  // ("core", where the diffuse interface does not act directly).
+  const double support = u.length_to_phys(ib::half_width(forcing.options().transfer.kernel));
+  struct Errors {
+    double l2 = 0.0, linf = 0.0, l2_core = 0.0;
+  };
+  auto errors = [&]() {
+    Errors e;
+    double num = 0, den = 0, num_c = 0, den_c = 0;
+    for (int y = 0; y < g.ny; ++y)
+      for (int x = 0; x < g.nx; ++x) {
+        const Vec2 d(u.length_to_phys(Grid::node_position(x)) - inner.position.x(),
+                     u.length_to_phys(Grid::node_position(y)) - inner.position.y());
+        const double r = d.norm();
+        if (r < exact.r1 || r > exact.r2) continue;
+        const Vec2 ex = exact.velocity(d);
+        const Vec2 v = lat.velocity(x, y);
+        const Vec2 err = Vec2(u.velocity_to_phys(v.x()), u.velocity_to_phys(v.y())) - ex;
+        num += err.squaredNorm();
+        den += ex.squaredNorm();
+        e.linf = std::max(e.linf, err.norm());
+        if (r > exact.r1 + support && r < exact.r2 - support) {
+          num_c += err.squaredNorm();
+          den_c += ex.squaredNorm();
+        }
+      }
+    e.l2 = den > 0 ? std::sqrt(num / den) : NAN;
+    e.l2_core = den_c > 0 ? std::sqrt(num_c / den_c) : NAN;
+    e.linf /= u_wall;
+    return e;
+  };
+
+  RunOutput out;
+  out.series.columns = {"t", "l2_error_velocity", "ib_max_slip", "ib_rms_slip", "inner_torque"};
+  const double slip_scale = u.velocity_to_lu(u_wall);
+  auto torque_on_inner = [&]() {
+    // The fluid's torque on the inner circle: minus the markers' torque on the fluid (steady, so
+    // the rate of the enclosed fluid's angular momentum is zero).
+    const int owner = 0;
+    return owner < static_cast<int>(last.torque_on_fluid.size()) ? -u.torque_to_phys(last.torque_on_fluid[owner]) : NAN;
+  };
+  auto record = [&](long step) {
+    const Errors e = errors();
+    out.series.rows.push_back({u.time_to_phys(static_cast<double>(step)), e.l2, last.max_slip / slip_scale,
+                               last.rms_slip / slip_scale, torque_on_inner()});
+  };
+
+  const long health_every = 200;
+  for (long step = 1; step <= s.steps; ++step) {
+    force();
+    lat.step();
+    if (step % health_every == 0 || step == s.steps) check_lattice_health(lat, u, step, c.run.mach_limit);
+    if (step % s.output_every == 0 && step != s.steps) {
+      force();  // the velocity with this state's own IB force, as the markers see it
+      record(step);
+    }
+    progress.update(u.time_to_phys(static_cast<double>(step)), step);
+  }
+  // Final state: force once more without stepping, so that the measured velocity
+  // (sum e_i f_i + f / 2) / rho carries the IB force of the populations it is computed from.
+  force();
+  record(s.steps);
+  const Errors e = errors();
+
+  // Azimuthal profile: node values binned by radius (bins one lattice spacing wide).
+  {
+    const double r_max = std::min({inner.position.x(), c.domain.width - inner.position.x(), inner.position.y(),
+                                   c.domain.height - inner.position.y()});
+    const int bins = std::max(1, static_cast<int>(std::floor(r_max / u.dx())));
+    std::vector<double> sum_r(bins, 0.0), sum_u(bins, 0.0);
+    std::vector<int> count(bins, 0);
+    for (int y = 0; y < g.ny; ++y)
+      for (int x = 0; x < g.nx; ++x) {
+        const Vec2 d(u.length_to_phys(Grid::node_position(x)) - inner.position.x(),
+                     u.length_to_phys(Grid::node_position(y)) - inner.position.y());
+        const double r = d.norm();
+        const int k = static_cast<int>(r / u.dx());
+        if (k >= bins || r == 0.0) continue;
+        const Vec2 v = lat.velocity(x, y);
+        sum_r[k] += r;
+        sum_u[k] += u.velocity_to_phys(-v.x() * d.y() / r + v.y() * d.x() / r);
+        ++count[k];
+      }
+    std::string csv = "r,u_theta,u_theta_exact,nodes\n";
+    for (int k = 0; k < bins; ++k) {
+      if (!count[k]) continue;
+      const double r = sum_r[k] / count[k];
+      char line[160];
+      std::snprintf(line, sizeof line, "%.9g,%.9g,%.9g,%d\n", r, sum_u[k] / count[k], exact.azimuthal_velocity(r),
+                    count[k]);
+      csv += line;
+    }
+    out.files.emplace_back("profile.csv", csv);
+  }
+
+  // Transient left at the end: change of the L2 error over the last tenth of the run.
+  double change = NAN;
+  {
+    const auto& rows = out.series.rows;
+    const double t_end = rows.back()[0];
+    for (auto it = rows.rbegin(); it != rows.rend(); ++it)
+      if ((*it)[0] <= 0.9 * t_end) {
+        change = std::abs(rows.back()[1] - (*it)[1]) / rows.back()[1];
+        break;
+      }
+  }
+
+  json& sum = out.summary;
+  sum["lattice"] = lattice_summary(s, s.steps);
+  sum["lattice"]["kernel"] = c.ib.kernel;
+  sum["lattice"]["ib_iterations"] = c.ib.iterations;
+  sum["particles"] = json::array({particle_summary(u, c.particles[0], first_inner ? n_inner : n_outer),
+                                  particle_summary(u, c.particles[1], first_inner ? n_outer : n_inner)});
+  sum["contacts"] = json::array();
+  json m = json::object();
+  m["l2_error_velocity"] = e.l2;
+  m["l2_error_velocity_core"] = e.l2_core;
+  m["max_error_velocity_over_wall_speed"] = e.linf;
+  m["l2_error_change_last_tenth"] = change;
+  m["ib_max_slip_over_wall_speed"] = last.max_slip / slip_scale;
+  m["ib_rms_slip_over_wall_speed"] = last.rms_slip / slip_scale;
+  m["inner_torque"] = torque_on_inner();
+  m["inner_torque_analytic"] = exact.inner_torque(f.density, f.kinematic_viscosity);
+  m["gap_cells"] = u.length_to_lu(exact.r2 - exact.r1);
+  m["reynolds"] = u_wall * (exact.r2 - exact.r1) / f.kinematic_viscosity;
+  m["max_mach"] = fluid_mach(lat);
+  m["end_time"] = u.time_to_phys(static_cast<double>(s.steps));
+  sum["metrics"] = m;
+  return out;
+}
+
+}  // namespace
+
+RunOutput run_obstacle(const CaseSpec& c, Progress& progress) {
+  if (c.analysis == "cylinder_drag") return run_cylinder_drag(c, progress);
+  if (c.analysis == "circular_couette") return run_circular_couette(c, progress);
+  throw InputError("run.analysis", "\"" + c.analysis + "\" is not a fixed-body flow");
+}
+
+}  // namespace ibdem
