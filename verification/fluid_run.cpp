@@ -9,6 +9,7 @@
 #include "verification/analytic/fluid.hpp"
 #include "verification/errors.hpp"
 #include "verification/fluid_setup.hpp"
+#include "verification/obstacle_run.hpp"
 #include "verification/progress.hpp"
 #include "verification/runner.hpp"
 
@@ -95,6 +96,7 @@ json lattice_summary(const FluidSetup& s, long steps) {
 }
 
 RunOutput run_fluid(const CaseSpec& c, Progress& progress) {
+  if (c.analysis == "cylinder_drag" || c.analysis == "circular_couette") return run_obstacle(c, progress);
   if (!c.particles.empty()) return run_coupled(c, progress);
   const FluidSpec& f = *c.fluid;
   FluidSetup s = make_fluid_setup(c);

@@ -452,7 +452,10 @@ json figure_data(const json& spec, const std::string& bench, int index, const st
   } else if (type == "timeseries") {
     for (const auto& r : runs) {
       if (r.summary.is_null()) continue;
-      const fs::path csv = r.dir / "timeseries.csv";
+      if (spec.contains("runs") && std::find(spec["runs"].begin(), spec["runs"].end(), json(r.label)) == spec["runs"].end())
+        continue;  // a figure may show a subset of the runs
+      // Another CSV a run writes (e.g. a radial profile) may stand in for the time series.
+      const fs::path csv = r.dir / spec.value("file", "timeseries.csv");
       for (const auto& col : spec.at("columns")) {
         json series = {{"label", (runs.size() > 1 ? r.label + " " : "") + col.value("label", col.at("y").get<std::string>())},
                        {"style", col.value("style", "line")}};
@@ -519,7 +522,9 @@ json figure_data(const json& spec, const std::string& bench, int index, const st
         const fs::path vti = run->dir / "fields" / name;
         if (!fs::exists(vti)) break;
         const auto times = run->case_doc.at("run").value("field_output", json::array());
-        const double tk = k < static_cast<int>(times.size()) ? times[k].get<double>() : NAN;
+        // A snapshot beyond run.field_output is the run's last state (e.g. the steady state of
+        // a run that stops early): its time is the last row of the time series.
+        const double tk = k < static_cast<int>(times.size()) ? times[k].get<double>() : (t.empty() ? NAN : t.back());
         json disks = json::array();
         if (!t.empty() && std::isfinite(tk)) {
           std::size_t best = 0;
