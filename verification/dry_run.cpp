@@ -217,6 +217,8 @@ RunOutput run_dry(const CaseSpec& c, Progress& progress) {
   const bool rolling = c.analysis == "rolling";
   double slip_prev = nan, t_prev = 0.0, u_prev = 0.0, w_prev = 0.0;
   double t_roll = nan, u_roll = nan, w_roll = nan;
+  double u_sum = 0.0, w_sum = 0.0;
+  long n_sum = 0;
   const int bottom = dem::wall_body(dem::Wall::bottom);
   auto probe_rolling = [&]() {
     const double d = sys.overlap(0, bottom);
@@ -227,6 +229,13 @@ RunOutput run_dry(const CaseSpec& c, Progress& progress) {
       t_roll = t_prev + s * (sys.time() - t_prev);
       u_roll = u_prev + s * (P.u[0] - u_prev);
       w_roll = w_prev + s * (P.omega[0] - w_prev);
+    }
+    // Mean over the last fifth of the run: the stuck tangential spring (γ_t = 0) keeps oscillating
+    // about the rolling state with amplitude μ g/ω_t, which the rigid-disk solution does not have.
+    if (sys.time() >= 0.8 * c.run.end_time && !std::isnan(t_roll)) {
+      u_sum += P.u[0];
+      w_sum += P.omega[0];
+      ++n_sum;
     }
     slip_prev = slip;
     t_prev = sys.time();
@@ -408,6 +417,8 @@ RunOutput run_dry(const CaseSpec& c, Progress& progress) {
     metrics["angular_velocity_at_rolling"] = w_roll;
     metrics["velocity_after"] = P.u[0];
     metrics["angular_velocity_after"] = P.omega[0];
+    metrics["mean_velocity_after"] = n_sum ? u_sum / n_sum : nan;
+    metrics["mean_angular_velocity_after"] = n_sum ? w_sum / n_sum : nan;
     metrics["slip_after"] = P.u[0] + P.omega[0] * (P.radius[0] - 0.5 * sys.overlap(0, bottom));
   } else if (c.analysis == "oblique") {
     // First wall that particle 0 touched; velocities after in its (n, t) frame.
