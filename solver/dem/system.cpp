@@ -391,4 +391,168 @@ std::vector<ContactSnapshot> System::contacts() const {
   return out;
 }
 
+namespace {
+
+constexpr const char* system_section = "dem.System";
+constexpr int system_section_version = 1;
+
+// A field added to one of these must be added to save() and load() too (bit-exact restarts).
+static_assert(sizeof(Particles) == 16 * sizeof(std::vector<double>), "Particles changed: update save/load");
+static_assert(sizeof(ContactRecord) == 88, "ContactRecord changed: update save/load");
+
+// Every array of Particles, in one order for save and load.
+template <class P, class F>
+void for_each_array(P& p, F&& f) {
+  f("x", p.x), f("y", p.y), f("u", p.u), f("v", p.v), f("omega", p.omega), f("theta", p.theta);
+  f("radius", p.radius), f("mass", p.mass), f("inertia", p.inertia);
+  f("fx_ext", p.fx_ext), f("fy_ext", p.fy_ext), f("torque_ext", p.torque_ext);
+  f("fx_contact", p.fx_contact), f("fy_contact", p.fy_contact), f("torque_contact", p.torque_contact);
+}
+
+}  // namespace
+
+void System::save(Archive& out) const {
+  static_assert(sizeof(ContactState) == 72, "ContactState changed: update save/load");
+  out.section(system_section, system_section_version);
+  out.put(box_.width);
+  out.put(box_.height);
+  for (bool b : {box_.periodic_x, box_.periodic_y, box_.wall_left, box_.wall_right, box_.wall_bottom,
+                 box_.wall_top})
+    out.put(b);
+  const ContactParameters& m = model_.parameters();
+  for (double v : {m.delta_max_over_radius, m.restitution, m.friction, m.impact_velocity,
+                   m.tangential_stiffness_ratio, m.tangential_damping})
+    out.put(v);
+
+  out.put(p_.size());
+  for_each_array(p_, [&out](const char*, const std::vector<double>& a) { out.put(a); });
+  out.put(p_.prescribed);
+  out.put(time_);
+  out.put(dirty_);
+  out.put(static_cast<int>(search_));
+
+  const std::size_t nc = states_.size();
+  std::vector<std::uint64_t> keys(nc);
+  std::vector<double> history(nc), f_n(nc), f_t(nc), elastic(nc), overlap(nc), t_on(nc);
+  std::vector<std::uint8_t> sliding(nc);
+  for (std::size_t i = 0; i < nc; ++i) {
+    const ContactState& c = states_[i];
+    keys[i] = c.key;
+    history[i] = c.history, f_n[i] = c.f_n, f_t[i] = c.f_t, elastic[i] = c.elastic;
+    overlap[i] = c.overlap, t_on[i] = c.t_on, sliding[i] = c.sliding ? 1 : 0;
+  }
+  out.put(static_cast<std::uint64_t>(nc));
+  for (std::uint64_t k : keys) out.put(k);
+  for (const auto* a : {&history, &f_n, &f_t, &elastic, &overlap, &t_on}) out.put(*a);
+  out.put(sliding);
+
+  out.put(static_cast<std::uint64_t>(log_.size()));
+  for (const auto& [key, r] : log_) {
+    out.put(key);
+    out.put(r.body_a);
+    out.put(r.body_b);
+    out.put(r.count);
+    out.put(r.ongoing);
+    out.put(std::vector<double>{r.first_time, r.last_time, r.duration, r.max_overlap,
+                                r.max_overlap_over_radius, r.normal_velocity_before,
+                                r.normal_velocity_after, r.restitution});
+  }
+}
+
+void System::load(Reader& in) {
+  in.section(system_section, system_section_version);
+  // Configuration: bitwise equal, or the trajectory is another one.
+  const auto same = [&in](double saved, double here, const std::string& what) {
+    if (!(saved == here || (std::isnan(saved) && std::isnan(here))))
+      in.fail(what + " " + exact_digits(saved) + " in the checkpoint, " + exact_digits(here) + " here");
+  };
+  same(in.get_double(), box_.width, "box width");
+  same(in.get_double(), box_.height, "box height");
+  const char* flags[] = {"periodic_x", "periodic_y", "wall_left", "wall_right", "wall_bottom", "wall_top"};
+  const bool here[] = {box_.periodic_x, box_.periodic_y, box_.wall_left, box_.wall_right, box_.wall_bottom,
+                       box_.wall_top};
+  for (int i = 0; i < 6; ++i)
+    if (in.get_bool() != here[i]) in.fail(std::string("box ") + flags[i] + " differs from the checkpoint");
+  const ContactParameters& m = model_.parameters();
+  same(in.get_double(), m.delta_max_over_radius, keys::delta_max_over_radius);
+  same(in.get_double(), m.restitution, keys::restitution);
+  same(in.get_double(), m.friction, keys::friction);
+  same(in.get_double(), m.impact_velocity, keys::impact_velocity);
+  same(in.get_double(), m.tangential_stiffness_ratio, keys::tangential_stiffness_ratio);
+  same(in.get_double(), m.tangential_damping, keys::tangential_damping);
+
+  // Read everything into new values first; commit only at the end.
+  const int n = in.get_int();
+  if (n < 0) in.fail("negative particle count");
+  if (p_.size() != 0 && p_.size() != n)
+    in.fail(std::to_string(n) + " particles in the checkpoint, " + std::to_string(p_.size()) + " here");
+  Particles p;
+  for_each_array(p, [&](const char*, std::vector<double>& a) { a = in.get_doubles(n); });
+  p.prescribed = in.get_bytes(n);
+  if (p_.size() != 0) {
+    const auto check = [&](const char* name, const std::vector<double>& saved, const std::vector<double>& now) {
+      for (int i = 0; i < n; ++i) same(saved[i], now[i], std::string("particle ") + std::to_string(i) + " " + name);
+    };
+    check("radius", p.radius, p_.radius);
+    check("mass", p.mass, p_.mass);
+    check("inertia", p.inertia, p_.inertia);
+    for (int i = 0; i < n; ++i)
+      if ((p.prescribed[i] != 0) != (p_.prescribed[i] != 0))
+        in.fail("particle " + std::to_string(i) + " prescribed flag differs from the checkpoint");
+  }
+  const double time = in.get_double();
+  const bool dirty = in.get_bool();
+  const int search = in.get_int();
+  if (search != static_cast<int>(SearchMethod::cell_list) && search != static_cast<int>(SearchMethod::brute_force))
+    in.fail("unknown search method " + std::to_string(search));
+
+  const auto pair_ok = [n](int a, int b) { return a >= 0 && a < n && b >= -4 && b < n && a != b; };
+  const std::size_t nc = in.get_uint64();
+  if (nc > in.bytes_left()) in.fail("contact count larger than the checkpoint");
+  std::vector<ContactState> states(nc);
+  for (std::size_t i = 0; i < nc; ++i) {
+    ContactState& c = states[i];
+    c.key = in.get_uint64();
+    c.a = static_cast<int>(c.key >> 32);
+    c.b = static_cast<int>(c.key & 0xffffffffu) - 4;
+    if (!pair_ok(c.a, c.b) || c.key != key_of(c.a, c.b) || (i > 0 && c.key <= states[i - 1].key))
+      in.fail("contact " + std::to_string(i) + " names an invalid or unsorted pair");
+  }
+  const std::vector<double> history = in.get_doubles(nc), f_n = in.get_doubles(nc), f_t = in.get_doubles(nc),
+                            elastic = in.get_doubles(nc), overlap = in.get_doubles(nc),
+                            t_on = in.get_doubles(nc);
+  const std::vector<std::uint8_t> sliding = in.get_bytes(nc);
+  for (std::size_t i = 0; i < nc; ++i) {
+    ContactState& c = states[i];
+    c.history = history[i], c.f_n = f_n[i], c.f_t = f_t[i], c.elastic = elastic[i];
+    c.overlap = overlap[i], c.t_on = t_on[i], c.sliding = sliding[i] != 0;
+  }
+
+  const std::size_t nl = in.get_uint64();
+  if (nl > in.bytes_left()) in.fail("contact log size larger than the checkpoint");
+  std::map<std::uint64_t, ContactRecord> log;
+  for (std::size_t i = 0; i < nl; ++i) {
+    const std::uint64_t key = in.get_uint64();
+    ContactRecord r;
+    r.body_a = in.get_int();
+    r.body_b = in.get_int();
+    if (!pair_ok(static_cast<int>(key >> 32), static_cast<int>(key & 0xffffffffu) - 4) || log.count(key) != 0)
+      in.fail("contact log entry " + std::to_string(i) + " names an invalid or repeated pair");
+    r.count = in.get_int();
+    r.ongoing = in.get_bool();
+    const std::vector<double> v = in.get_doubles(8);
+    r.first_time = v[0], r.last_time = v[1], r.duration = v[2], r.max_overlap = v[3];
+    r.max_overlap_over_radius = v[4], r.normal_velocity_before = v[5], r.normal_velocity_after = v[6];
+    r.restitution = v[7];
+    log.emplace(key, r);
+  }
+
+  p_ = std::move(p);
+  time_ = time;
+  dirty_ = dirty;
+  search_ = static_cast<SearchMethod>(search);
+  states_ = std::move(states);
+  log_ = std::move(log);
+}
+
 }  // namespace ibdem::dem

@@ -30,6 +30,7 @@
 #include <map>
 #include <vector>
 
+#include "solver/core/archive.hpp"
 #include "solver/dem/contact_kernel.hpp"
 #include "solver/dem/contact_model.hpp"
 #include "solver/dem/neighbor_search.hpp"
@@ -116,6 +117,14 @@ class System {
   double overlap(int a, int b) const;             // max(δ, 0) for any pair, active or not
   std::vector<ContactSnapshot> contacts() const;  // contacts active now
   int active_contacts() const { return static_cast<int>(states_.size()); }
+
+  // Checkpoint (solver/core/archive.hpp): every particle array, the time, the active contacts
+  // with their tangential histories, the contact log, the dirty flag and the search method.
+  // Box and contact model are configuration: load() throws ArchiveError unless they equal the
+  // saved ones (and, if particles were added before load(), unless count, radii, masses,
+  // inertias and prescribed flags match).  On a throw the system is unchanged.
+  void save(Archive& out) const;
+  void load(Reader& in);
 
  private:
   struct ContactState {

@@ -445,4 +445,111 @@ std::optional<HealthIssue> Lattice::check_health(double rho_min, double rho_max)
   return std::nullopt;
 }
 
+namespace {
+
+constexpr const char* lattice_section = "lbm.Lattice";
+constexpr int lattice_section_version = 1;
+
+}  // namespace
+
+void Lattice::save(Archive& out) const {
+  out.section(lattice_section, lattice_section_version);
+  out.put(grid_.nx);
+  out.put(grid_.ny);
+  out.put(grid_.periodic_x);
+  out.put(grid_.periodic_y);
+  out.put(tau_);
+  for (Side s : {Side::left, Side::right, Side::bottom, Side::top}) out.put(static_cast<int>(sides_.of(s)));
+  out.put(static_cast<int>(kernel_));
+  out.put(cur_.get(), Q * cells_);
+  // The field is zero outside the forced ranges (add_force_density marks what it writes,
+  // clear_force_density zeroes what was marked), so the ranges and their values are the field.
+  std::vector<double> fx, fy;
+  for (int y = 0; y < grid_.ny; ++y)
+    for (int x = forced_lo_[y]; x <= forced_hi_[y]; ++x) {
+      fx.push_back(fx_[grid_.index(x, y)]);
+      fy.push_back(fy_[grid_.index(x, y)]);
+    }
+  out.put(forced_lo_);
+  out.put(forced_hi_);
+  out.put(fx);
+  out.put(fy);
+  out.put(body_x_);
+  out.put(body_y_);
+  for (int s = 0; s < 4; ++s) {
+    out.put(inlet_ux_[s]);
+    out.put(inlet_uy_[s]);
+    out.put(outlet_rho_[s]);
+  }
+}
+
+void Lattice::load(Reader& in) {
+  in.section(lattice_section, lattice_section_version);
+  const auto check = [&in](bool same, const std::string& what, const std::string& saved,
+                           const std::string& here) {
+    if (!same) in.fail("lattice " + what + " " + saved + " in the checkpoint, " + here + " here");
+  };
+  const int nx = in.get_int(), ny = in.get_int();
+  check(nx == grid_.nx && ny == grid_.ny, "grid", std::to_string(nx) + " x " + std::to_string(ny),
+        std::to_string(grid_.nx) + " x " + std::to_string(grid_.ny));
+  const bool px = in.get_bool(), py = in.get_bool();
+  check(px == grid_.periodic_x && py == grid_.periodic_y, "periodicity (x, y)",
+        std::to_string(px) + ", " + std::to_string(py),
+        std::to_string(grid_.periodic_x) + ", " + std::to_string(grid_.periodic_y));
+  const double tau = in.get_double();
+  // Bitwise: any other tau gives another trajectory.
+  check(tau == tau_, "tau", exact_digits(tau), exact_digits(tau_));
+  for (Side s : {Side::left, Side::right, Side::bottom, Side::top}) {
+    const int k = in.get_int();
+    check(k == static_cast<int>(sides_.of(s)), std::string("boundary kind on the ") + side_name(s) +
+          " side", std::to_string(k), std::to_string(static_cast<int>(sides_.of(s))));
+  }
+  const int kernel = in.get_int();
+  if (kernel != static_cast<int>(StepKernel::fused) && kernel != static_cast<int>(StepKernel::reference))
+    in.fail("unknown step kernel " + std::to_string(kernel));
+
+  // Everything is read before anything changes, so that a failed load leaves the lattice as it was.
+  std::vector<double> f = in.get_doubles(Q * cells_);
+  const std::vector<int> lo = in.get_ints(grid_.ny), hi = in.get_ints(grid_.ny);
+  std::size_t forced = 0;
+  for (int y = 0; y < grid_.ny; ++y) {
+    if (lo[y] > hi[y]) continue;
+    if (lo[y] < 0 || hi[y] >= grid_.nx) in.fail("forced range of row " + std::to_string(y) + " outside the grid");
+    forced += static_cast<std::size_t>(hi[y] - lo[y] + 1);
+  }
+  const std::vector<double> fx = in.get_doubles(forced), fy = in.get_doubles(forced);
+  const double bx = in.get_double(), by = in.get_double();
+  std::vector<double> iux[4], iuy[4];
+  double orho[4];
+  for (int s = 0; s < 4; ++s) {
+    iux[s] = in.get_doubles(inlet_ux_[s].size());
+    iuy[s] = in.get_doubles(inlet_uy_[s].size());
+    orho[s] = in.get_double();
+  }
+
+  kernel_ = static_cast<StepKernel>(kernel);
+  std::copy(f.begin(), f.end(), cur_.get());
+  std::fill(fx_.begin(), fx_.end(), 0.0);
+  std::fill(fy_.begin(), fy_.end(), 0.0);
+  forced_lo_.assign(grid_.ny, grid_.nx);
+  forced_hi_.assign(grid_.ny, -1);
+  std::size_t k = 0;
+  for (int y = 0; y < grid_.ny; ++y) {
+    if (lo[y] > hi[y]) continue;
+    forced_lo_[y] = lo[y];
+    forced_hi_[y] = hi[y];
+    for (int x = lo[y]; x <= hi[y]; ++x, ++k) {
+      fx_[grid_.index(x, y)] = fx[k];
+      fy_[grid_.index(x, y)] = fy[k];
+    }
+  }
+  body_x_ = bx;
+  body_y_ = by;
+  for (int s = 0; s < 4; ++s) {
+    inlet_ux_[s] = std::move(iux[s]);
+    inlet_uy_[s] = std::move(iuy[s]);
+    outlet_rho_[s] = orho[s];
+  }
+}
+
 }  // namespace ibdem::lbm

@@ -32,6 +32,7 @@
 #include <string>
 #include <vector>
 
+#include "solver/core/archive.hpp"
 #include "solver/core/grid.hpp"
 #include "solver/core/vec2.hpp"
 #include "solver/lbm/d2q9.hpp"
@@ -149,6 +150,13 @@ class Lattice {
 
   // First node, row-major, whose density is NaN or outside [rho_min, rho_max]; nullopt if none.
   std::optional<HealthIssue> check_health(double rho_min, double rho_max) const;
+
+  // Checkpoint (solver/core/archive.hpp): the current populations, the force density field
+  // within its per-row forced ranges, the body force, inlet velocities, outlet densities and the
+  // step kernel.  The second buffer is not state: a step writes every entry of it.  load()
+  // throws ArchiveError, leaving the lattice unchanged, unless grid, tau and sides match.
+  void save(Archive& out) const;
+  void load(Reader& in);
 
  private:
   struct FreeDeleter {
