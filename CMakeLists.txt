@@ -13,6 +13,9 @@ endif()
 option(IBDEM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(IBDEM_NATIVE "Optimise for the building machine (-march=native)" ON)
 option(IBDEM_BUILD_PERF "Build the Google Benchmark kernel benchmarks" ON)
+# libFuzzer target of the case loader (tests/fuzz, target ibdem_fuzz_case); needs clang, e.g.
+# -DCMAKE_CXX_COMPILER=clang++-14. Everything is instrumented for coverage, ASan and UBSan.
+option(IBDEM_FUZZ "Build the libFuzzer target (clang only)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(IBDEM_NATIVE AND NOT IBDEM_SANITIZE)
@@ -20,6 +23,15 @@ if(IBDEM_NATIVE AND NOT IBDEM_SANITIZE)
 endif()
 if(IBDEM_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(IBDEM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "IBDEM_FUZZ needs clang (libFuzzer), e.g. -DCMAKE_CXX_COMPILER=clang++-14")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

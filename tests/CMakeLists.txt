@@ -23,6 +23,23 @@ ibdem_unit_tests(dem dem ibdem_dem)
 ibdem_unit_tests(coupling coupling ibdem_coupling)
 ibdem_unit_tests(analytic verification/analytic ibdem_analytic)
 ibdem_unit_tests(verification verification ibdem_harness)
+if(TARGET ibdem_test_verification)
+  add_dependencies(ibdem_test_verification ibdem)  # its command-line tests run the executable
+endif()
+
+# Fuzzing of the case loader (tests/fuzz): the replay of the corpus and of every input that ever
+# crashed is an ordinary test of every build; the libFuzzer target only with IBDEM_FUZZ (clang).
+add_executable(ibdem_fuzz_replay fuzz/case_fuzz.cpp fuzz/replay_main.cpp)
+target_link_libraries(ibdem_fuzz_replay PRIVATE ibdem_harness)
+add_test(NAME fuzz.replay COMMAND ibdem_fuzz_replay ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus
+                                                    ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/crashes)
+set_tests_properties(fuzz.replay PROPERTIES LABELS unit)
+if(IBDEM_FUZZ)
+  add_executable(ibdem_fuzz_case fuzz/case_fuzz.cpp)
+  target_link_libraries(ibdem_fuzz_case PRIVATE ibdem_harness)
+  target_compile_options(ibdem_fuzz_case PRIVATE -fsanitize=fuzzer)
+  target_link_options(ibdem_fuzz_case PRIVATE -fsanitize=fuzzer)
+endif()
 
 # Every benchmark of the suite becomes one ctest test per label it declares.
 file(GLOB _benchmarks CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/verification/benchmarks/*.json)

@@ -23,14 +23,22 @@ namespace {
 // double, a syntax error) can name the key it occurred in.
 class DuplicateKeyGuard {
  public:
+  explicit DuplicateKeyGuard(const std::string& what) : what_(what) {}
+
   bool operator()(int depth, json::parse_event_t event, json& parsed) {
     (void)depth;
     switch (event) {
       case json::parse_event_t::object_start:
-        frames_.push_back({false, 0, "", {}});
-        break;
       case json::parse_event_t::array_start:
-        frames_.push_back({true, 0, "", {}});
+        // Copying, printing and comparing a document recurse once per level: a file of ten
+        // thousand nested brackets would overflow the stack. No input of the harness comes near.
+        if (frames_.size() >= kMaxDepth) {
+          const std::string at = path();
+          throw InputError(at.empty() ? what_ : what_ + ": " + at,
+                           "nested deeper than " + std::to_string(kMaxDepth) + " levels (allowed at most " +
+                               std::to_string(kMaxDepth) + ")");
+        }
+        frames_.push_back({event == json::parse_event_t::array_start, 0, "", {}});
         break;
       case json::parse_event_t::object_end:
       case json::parse_event_t::array_end:
@@ -64,8 +72,10 @@ class DuplicateKeyGuard {
   }
 
   std::string duplicate;
+  static constexpr std::size_t kMaxDepth = 100;
 
  private:
+  std::string what_;
   void element_done() {
     if (!frames_.empty() && frames_.back().array) ++frames_.back().index;
   }
@@ -87,7 +97,7 @@ std::string strip_exception_id(const std::string& msg) {
 }  // namespace
 
 json parse_json_strict(const std::string& text, const std::string& what) {
-  DuplicateKeyGuard guard;
+  DuplicateKeyGuard guard(what);
   json j;
   try {
     j = json::parse(text, [&guard](int d, json::parse_event_t e, json& p) { return guard(d, e, p); });

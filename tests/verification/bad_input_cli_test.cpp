@@ -65,6 +65,8 @@ std::vector<BadInput> rows() {
                R"({"name": "d", "domain": {"width": 1, "height": 0.5, "cells_across_width": 8},
                    "fluid": {"kinematic_viscosity": 0.1, "tau": 0.8, "tau": 0.9}, "run": {"end_time": 1}})",
                {}, "fluid.tau", "duplicate key"});
+  r.push_back({"deeply_nested", "{\"name\": \"x\", \"description\": " + std::string(1000000, '[') +
+               std::string(1000000, ']') + "}", {}, "description.0.0.0", "nested deeper than 100 levels"});
   r.push_back({"case_not_an_object", "[1, 2, 3]", {}, "case", "must be a JSON object"});
   r.push_back({"unknown_key_in_case", with(b(), [](json& j) { j["fluid"]["viscosity"] = 0.1; }), {},
                "fluid.viscosity", "unknown key (allowed: "});

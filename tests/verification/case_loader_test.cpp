@@ -193,6 +193,16 @@ TEST(JsonStrict, SyntaxErrorsAndOverflowNameWhere) {
   EXPECT_EQ(parse_json_strict("1.7e308", "f").get<double>(), 1.7e308);
 }
 
+TEST(JsonStrict, DeepNestingIsRefusedBeforeItCanOverflowTheStack) {
+  // Copying a parsed document recurses once per level; two million levels crashed the loader.
+  const std::string deep = "{\"a\": " + std::string(2000000, '[') + std::string(2000000, ']') + "}";
+  std::string where = "f: a";  // the object holding "a" is level 1, the 99 arrays inside it the rest
+  for (int k = 0; k < 99; ++k) where += ".0";
+  expect_input_error([&] { parse_json_strict(deep, "f"); }, where, "nested deeper than 100 levels");
+  // A hundred levels are fine.
+  EXPECT_NO_THROW(parse_json_strict(std::string(99, '[') + std::string(99, ']'), "f"));
+}
+
 TEST(Override, SetsExistingAndOptionalKeysOnly) {
   json d = base();
   apply_override(d, "fluid.tau=0.9");
