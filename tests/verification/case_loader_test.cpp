@@ -2,6 +2,7 @@
 // check_run_size. Each error is an InputError whose key() is exactly the offending key.
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -191,6 +192,18 @@ TEST(JsonStrict, SyntaxErrorsAndOverflowNameWhere) {
   // Denormal and huge-but-finite numbers are numbers.
   EXPECT_EQ(parse_json_strict("1e-320", "f").get<double>(), 1e-320);
   EXPECT_EQ(parse_json_strict("1.7e308", "f").get<double>(), 1.7e308);
+}
+
+TEST(JsonStrict, FilesLargerThan64MiBAreRefusedUnread) {
+  // A sparse file: 65 MiB long, no disk used.
+  const fs::path p = fs::temp_directory_path() / ("ibdem-big-" + std::to_string(::getpid()) + ".json");
+  {
+    std::ofstream out(p);
+  }
+  fs::resize_file(p, 65u << 20);
+  expect_input_error([&] { read_json_file(p); }, p.string(), "allowed at most 67108864 (64 MiB)");
+  fs::remove(p);
+  expect_input_error([&] { read_json_file(p); }, p.string(), "no such file");
 }
 
 TEST(JsonStrict, DeepNestingIsRefusedBeforeItCanOverflowTheStack) {
