@@ -12,7 +12,7 @@ function(ibdem_unit_tests module dir)
     IBDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" IBDEM_EXECUTABLE="$<TARGET_FILE:ibdem>")
   gtest_discover_tests(ibdem_test_${module}
     TEST_PREFIX "${module}."
-    PROPERTIES LABELS unit
+    PROPERTIES LABELS unit ENVIRONMENT "OMP_NUM_THREADS=1"
     DISCOVERY_MODE PRE_TEST)
 endfunction()
 
@@ -52,7 +52,7 @@ foreach(_file ${_benchmarks})
   foreach(_i RANGE ${_last})
     string(JSON _label MEMBER "${_variants}" ${_i})
     add_test(NAME benchmark.${_name}.${_label}
-      COMMAND ibdem verify --only ${_name} --label ${_label} --quiet
+      COMMAND ibdem verify --only ${_name} --label ${_label} --quiet --threads 1
               --out ${CMAKE_BINARY_DIR}/verify/${_name}-${_label})
     set_tests_properties(benchmark.${_name}.${_label} PROPERTIES LABELS ${_label})
   endforeach()
