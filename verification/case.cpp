@@ -216,7 +216,7 @@ ContactSpec parse_contact(const json& c) {
 
 RunSpec parse_run(const json& r, bool dry) {
   require_known_keys(r, "run", {"end_time", "output_interval", "steps_per_contact", "dt", "mach_limit",
-                                "analysis", "field_output", "steady_tolerance"});
+                                "analysis", "field_output", "steady_tolerance", "checkpoint_interval"});
   RunSpec s;
   s.end_time = number_at(r, "run", "end_time", positive());
   s.output_interval = number_or(r, "run", "output_interval", non_negative(), 0.0);
@@ -227,6 +227,7 @@ RunSpec parse_run(const json& r, bool dry) {
     s.dt = number(r["dt"], "run.dt", positive());
   }
   s.mach_limit = number_or(r, "run", "mach_limit", {0.0, 0.5, true, false}, s.mach_limit);
+  s.checkpoint_interval = number_or(r, "run", "checkpoint_interval", non_negative(), 0.0);
   if (r.contains("steady_tolerance") && !r["steady_tolerance"].is_null())
     s.steady_tolerance = number(r["steady_tolerance"], "run.steady_tolerance", {0.0, 0.1, true, false});
   if (r.contains("field_output")) {
@@ -248,6 +249,10 @@ IbSpec parse_ib(const json& j) {
 }
 
 }  // namespace
+
+bool supports_checkpoints(const CaseSpec& c) {
+  return !c.dry() && !c.particles.empty() && c.analysis != "cylinder_drag" && c.analysis != "circular_couette";
+}
 
 CaseSpec parse_case(const json& doc, std::vector<std::string>* warnings) {
   if (!doc.is_object()) throw InputError("case", "must be a JSON object");
@@ -302,6 +307,9 @@ CaseSpec parse_case(const json& doc, std::vector<std::string>* warnings) {
                                       "({\"type\": \"parabolic\" or \"uniform\", \"max_velocity\": > 0})");
   }
   if (obstacle_run && c.dry()) throw InputError("run.analysis", "\"" + c.analysis + "\" needs a fluid");
+  if (c.run.checkpoint_interval > 0 && !supports_checkpoints(c))
+    throw InputError("run.checkpoint_interval", "checkpoints are supported for cases with particles in a fluid "
+                                                "(not fluid-only, dry or obstacle runs); allowed here: 0");
   if (c.analysis == "dkt" && (c.dry() || c.particles.size() != 2))
     throw InputError("run.analysis", "\"dkt\" needs a fluid case with exactly two particles");
 

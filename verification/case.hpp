@@ -87,6 +87,9 @@ struct RunSpec {
   // Steady-state detection (cylinder_drag): stop once the relative change of the drag
   // coefficient over one convective time D / U_mean stays below this; nullopt: run to end_time.
   std::optional<double> steady_tolerance;
+  // Simulated time between checkpoints (OUT/checkpoint.bin, for ibdem run --resume); 0: none.
+  // Cases with particles in a fluid only (verification/coupled_run.cpp).
+  double checkpoint_interval = 0.0;
 };
 
 // Immersed-boundary options of coupled cases (METHOD.md §2).
@@ -111,6 +114,10 @@ struct CaseSpec {
 
   bool dry() const { return !fluid.has_value(); }
 };
+
+// True if the case's runner writes checkpoints and resumes from them (run.checkpoint_interval,
+// ibdem run --resume): particles in a fluid, outside the obstacle runner.
+bool supports_checkpoints(const CaseSpec& c);
 
 // Validates a case document (after any --set overrides). Throws InputError naming the first bad
 // key and its allowed range; collects non-fatal remarks in `warnings`.

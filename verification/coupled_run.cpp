@@ -5,11 +5,18 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <numbers>
+#include <optional>
 #include <set>
+#include <sstream>
 
+#include "solver/core/archive.hpp"
 #include "solver/coupling/coupled_solver.hpp"
 #include "solver/dem/contact_model.hpp"
 #include "solver/ib/solid_fraction.hpp"
@@ -99,9 +106,83 @@ json number_or_null(const std::optional<double>& v) { return v ? json(*v) : json
 
 json body_id(int b) { return dem::is_wall(b) ? json(dem::body_name(b)) : json(b); }
 
+// Checkpoint file of a coupled run (OUT/checkpoint.bin, solver/core/archive.hpp): section
+// "ibdem::run_coupled", the case document after overrides (without run.checkpoint_interval,
+// which may change between the parts of a run), the last completed step, the solver
+// (CoupledSolver::save: lattice, DEM, coupling state) and everything the loop accumulates for
+// summary.json, timeseries.csv and the field snapshots.
+constexpr const char* run_section = "ibdem::run_coupled";
+constexpr int run_section_version = 1;
+
+json checkpointed_case(const CaseSpec& c) {
+  json doc = c.raw;
+  if (doc.contains("run") && doc["run"].is_object()) doc["run"].erase("checkpoint_interval");
+  return doc;
+}
+
+std::string short_dump(const json& v) {
+  std::string s = v.dump();
+  if (s.size() > 60) s = s.substr(0, 57) + "...";
+  return s;
+}
+
+// Dotted path of the first place where two case documents differ ("" if equal).
+std::string first_difference(const json& a, const json& b, const std::string& path) {
+  const auto join = [&](const std::string& k) { return path.empty() ? k : path + "." + k; };
+  if (a.is_object() && b.is_object()) {
+    std::set<std::string> keys;
+    for (auto it = a.begin(); it != a.end(); ++it) keys.insert(it.key());
+    for (auto it = b.begin(); it != b.end(); ++it) keys.insert(it.key());
+    for (const auto& k : keys) {
+      if (!a.contains(k) || !b.contains(k)) return join(k);
+      const std::string d = first_difference(a[k], b[k], join(k));
+      if (!d.empty()) return d;
+    }
+    return "";
+  }
+  if (a.is_array() && b.is_array()) {
+    for (std::size_t i = 0; i < std::min(a.size(), b.size()); ++i) {
+      const std::string d = first_difference(a[i], b[i], join(std::to_string(i)));
+      if (!d.empty()) return d;
+    }
+    return a.size() == b.size() ? "" : join(std::to_string(std::min(a.size(), b.size())));
+  }
+  return a == b ? "" : (path.empty() ? "case" : path);
+}
+
+// The value at a dotted path, or null.
+json at_path(const json& doc, const std::string& path) {
+  const json* v = &doc;
+  std::stringstream ss(path);
+  for (std::string k; std::getline(ss, k, '.');) {
+    if (v->is_object() && v->contains(k)) v = &(*v)[k];
+    else if (v->is_array() && !k.empty() && k.find_first_not_of("0123456789") == std::string::npos &&
+             std::stoul(k) < v->size())
+      v = &(*v)[std::stoul(k)];
+    else return json("(absent)");
+  }
+  return *v;
+}
+
+std::string read_checkpoint_file(const std::filesystem::path& file) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec)) {
+    const std::string dir = file.parent_path().empty() ? std::string(".") : file.parent_path().string();
+    throw InputError("--resume", "no checkpoint in " + dir + " (expected " + file.string() +
+                                     "; run with run.checkpoint_interval > 0 first)");
+  }
+  std::ifstream in(file, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  if (!in && !in.eof()) throw InputError(file.string(), "cannot be read");
+  return ss.str();
+}
+
 }  // namespace
 
-RunOutput run_coupled(const CaseSpec& c, Progress& progress) {
+RunOutput run_coupled(const CaseSpec& c, Progress& progress) { return run_coupled(c, progress, Checkpointing{}); }
+
+RunOutput run_coupled(const CaseSpec& c, Progress& progress, const Checkpointing& ckpt) {
   const FluidSpec& f = *c.fluid;
   if (f.tau < tau_lo || f.tau > tau_hi)
     throw InputError("fluid.tau", "is " + fmt(f.tau) + ", allowed [" + fmt(tau_lo) + ", " + fmt(tau_hi) +
@@ -111,6 +192,38 @@ RunOutput run_coupled(const CaseSpec& c, Progress& progress) {
   const LatticeUnits& u = s.units;
   const Grid& g = s.grid;
   std::vector<std::string> warnings;
+
+  // Resume: the checkpoint's case is compared with this one before anything is built; the
+  // solver and the accumulators are read once they exist (below).  A checkpoint that does not
+  // read (ArchiveError) is bad input, named by its file.
+  std::string ckpt_bytes;
+  std::optional<Reader> ckpt_in;
+  long resume_step = 0;
+  const auto archive_failure = [&](const ArchiveError& e) { return InputError(ckpt.file.string(), e.what()); };
+  if (ckpt.resume) {
+    ckpt_bytes = read_checkpoint_file(ckpt.file);
+    try {
+      ckpt_in.emplace(ckpt_bytes);
+      ckpt_in->section(run_section, run_section_version);
+      const std::string doc = ckpt_in->get_string();
+      json saved;
+      try {
+        saved = json::parse(doc);
+      } catch (const json::exception&) {
+        ckpt_in->fail("the stored case document is not JSON");
+      }
+      const json now = checkpointed_case(c);
+      if (const std::string key = first_difference(saved, now, ""); !key.empty())
+        throw InputError(key, "the case differs from the checkpointed one in " + ckpt.file.string() +
+                                  " (checkpoint: " + short_dump(at_path(saved, key)) + ", now: " +
+                                  short_dump(at_path(now, key)) + "); resume with the same case and --set overrides");
+      resume_step = static_cast<long>(ckpt_in->get_int64());
+      if (resume_step < 0 || resume_step > s.steps)
+        ckpt_in->fail("step " + std::to_string(resume_step) + " outside the run's [0, " + std::to_string(s.steps) + "]");
+    } catch (const ArchiveError& e) {
+      throw archive_failure(e);
+    }
+  }
 
   // Velocity scale for the Mach check: settling estimate plus any initial motion.
   const double g_mag = c.gravity.norm();
@@ -295,13 +408,117 @@ RunOutput run_coupled(const CaseSpec& c, Progress& progress) {
     return umax / std::sqrt(d2q9::cs2);
   };
 
-  track(0);
-  record(0);
-  if (field_steps.count(0)) write_fields(0);
-  const long health_every = 200;
-  const auto loop_start = Clock::now();
   double output_seconds = 0.0;
-  for (long step = 1; step <= s.steps; ++step) {
+  double loop_seconds_before = 0.0;  // wall time of the loop in the earlier parts of a resumed run
+  const auto loop_start = Clock::now();
+  constexpr const char* accumulators_section = "ibdem::run_coupled::accumulators";
+  constexpr int accumulators_version = 1;
+
+  auto save_checkpoint = [&](long step) {
+    Archive ar;
+    ar.section(run_section, run_section_version);
+    ar.put(checkpointed_case(c).dump());
+    ar.put(static_cast<std::int64_t>(step));
+    solver.save(ar);
+    ar.section(accumulators_section, accumulators_version);
+    std::vector<double> flat;
+    flat.reserve(out.series.rows.size() * out.series.columns.size());
+    for (const auto& row : out.series.rows) flat.insert(flat.end(), row.begin(), row.end());
+    ar.put(static_cast<std::uint64_t>(out.series.rows.size()));
+    ar.put(flat);
+    ar.put(times);
+    for (int a = 0; a < np; ++a) ar.put(speed[a]);
+    ar.put(max_speed);
+    ar.put(x_start);
+    ar.put(max_drift);
+    for (double v : {max_fluid_mach, max_particle_mach, max_slip, rms_slip_sum, max_slip_rel, output_seconds,
+                     loop_seconds_before + std::chrono::duration<double>(Clock::now() - loop_start).count()})
+      ar.put(v);
+    ar.put(static_cast<std::uint64_t>(snapshots.size()));
+    for (const auto& [t, name] : snapshots) {
+      ar.put(t);
+      ar.put(name);
+    }
+    ar.put(static_cast<std::uint64_t>(out.files.size()));
+    for (const auto& [path, content] : out.files) {
+      ar.put(path);
+      ar.put(content);
+    }
+    write_file_atomic(ckpt.file, ar.finish());
+  };
+
+  auto load_checkpoint = [&](Reader& in) {
+    solver.load(in);
+    in.section(accumulators_section, accumulators_version);
+    const std::size_t width = out.series.columns.size();
+    const std::uint64_t nrows = in.get_uint64();
+    if (nrows > static_cast<std::uint64_t>(s.steps) + 1) in.fail(std::to_string(nrows) + " time-series rows");
+    const std::vector<double> flat = in.get_doubles(static_cast<std::size_t>(nrows) * width);
+    std::vector<std::vector<double>> rows(static_cast<std::size_t>(nrows));
+    for (std::size_t i = 0; i < rows.size(); ++i)
+      rows[i].assign(flat.begin() + static_cast<std::ptrdiff_t>(i * width),
+                     flat.begin() + static_cast<std::ptrdiff_t>((i + 1) * width));
+    const std::size_t n_track = static_cast<std::size_t>(resume_step) + 1;  // steps 0..resume_step
+    std::vector<double> times_in = in.get_doubles(n_track);
+    std::vector<std::vector<double>> speed_in(np);
+    for (int a = 0; a < np; ++a) speed_in[a] = in.get_doubles(n_track);
+    const std::size_t nb = static_cast<std::size_t>(np);
+    std::vector<double> max_speed_in = in.get_doubles(nb), x_start_in = in.get_doubles(nb),
+                        max_drift_in = in.get_doubles(nb);
+    double scalars[7];
+    for (double& v : scalars) v = in.get_double();
+    std::vector<std::pair<double, std::string>> snapshots_in(static_cast<std::size_t>(in.get_uint64()));
+    for (auto& [t, name] : snapshots_in) {
+      t = in.get_double();
+      name = in.get_string();
+    }
+    const std::uint64_t nfiles = in.get_uint64();
+    if (nfiles > snapshots_in.size()) in.fail(std::to_string(nfiles) + " output files for " +
+                                              std::to_string(snapshots_in.size()) + " snapshots");
+    std::vector<std::pair<std::string, std::string>> files_in(static_cast<std::size_t>(nfiles));
+    for (auto& [path, content] : files_in) {
+      path = in.get_string();
+      content = in.get_string();
+    }
+    in.expect_end();
+    out.series.rows = std::move(rows);
+    times = std::move(times_in);
+    speed = std::move(speed_in);
+    max_speed = std::move(max_speed_in);
+    x_start = std::move(x_start_in);
+    max_drift = std::move(max_drift_in);
+    max_fluid_mach = scalars[0];
+    max_particle_mach = scalars[1];
+    max_slip = scalars[2];
+    rms_slip_sum = scalars[3];
+    max_slip_rel = scalars[4];
+    output_seconds = scalars[5];
+    loop_seconds_before = scalars[6];
+    snapshots = std::move(snapshots_in);
+    out.files = std::move(files_in);
+  };
+
+  if (ckpt_in) {
+    try {
+      load_checkpoint(*ckpt_in);
+    } catch (const ArchiveError& e) {
+      throw archive_failure(e);
+    }
+  } else {
+    track(0);
+    record(0);
+    if (field_steps.count(0)) write_fields(0);
+  }
+  const long health_every = 200;
+  // Steps between checkpoints (0: none).
+  const long ckpt_every = ckpt.interval > 0 && !ckpt.file.empty()
+                              ? std::max(1L, static_cast<long>(std::llround(ckpt.interval / u.dt())))
+                              : 0;
+  // Test hook (tests/verification/resume_test.cpp): IBDEM_STOP_AT_STEP=K acts as if SIGTERM
+  // arrived during step K, so that a test can stop a run at a chosen step.
+  long stop_at_step = -1;
+  if (const char* e = std::getenv("IBDEM_STOP_AT_STEP")) stop_at_step = std::atol(e);
+  for (long step = resume_step + 1; step <= s.steps; ++step) {
     solver.step();
     if (auto issue = solver.check_bodies())
       throw Divergence(step, u.time_to_phys(static_cast<double>(step)), *issue);
@@ -321,9 +538,19 @@ RunOutput run_coupled(const CaseSpec& c, Progress& progress) {
     if (step % s.output_every == 0 || step == s.steps) record(step);
     if (field_steps.count(step)) write_fields(step);
     output_seconds += std::chrono::duration<double>(Clock::now() - t_out).count();
+    if (step == stop_at_step) request_stop(SIGTERM);
+    if (ckpt_every > 0) {
+      // The checkpoint holds the state after this step and everything recorded up to it.
+      const bool stopping = stop_requested();
+      if (stopping || (step % ckpt_every == 0 && step < s.steps)) save_checkpoint(step);
+      if (stopping)
+        std::cerr << "ibdem: checkpoint of step " << step << " (t = " << u.time_to_phys(static_cast<double>(step))
+                  << ") written to " << ckpt.file.string() << "; continue with ibdem run ... --resume\n";
+    }
     progress.update(u.time_to_phys(static_cast<double>(step)), step);
   }
-  const double loop_seconds = std::chrono::duration<double>(Clock::now() - loop_start).count();
+  const double loop_seconds =
+      loop_seconds_before + std::chrono::duration<double>(Clock::now() - loop_start).count();
   if (!snapshots.empty()) out.files.emplace_back("fields/fields.pvd", vtk::collection(snapshots));
 
   // Summary.

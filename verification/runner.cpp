@@ -146,7 +146,14 @@ json run_case(const CaseSpec& c, const RunOptions& opt) {
   if (opt.threads > 0) omp_set_num_threads(opt.threads);
   Progress progress(opt.progress, c.run.end_time, c.name);
   const auto start = std::chrono::steady_clock::now();
-  RunOutput out = c.dry() ? run_dry(c, progress) : run_fluid(c, progress);
+  if (opt.resume && !supports_checkpoints(c))
+    throw InputError("--resume", "checkpoints are supported for cases with particles in a fluid (not fluid-only, "
+                                 "dry or obstacle runs)");
+  RunOutput out = c.dry()                  ? run_dry(c, progress)
+                  : supports_checkpoints(c) ? run_coupled(c, progress,
+                                                          {opt.out_dir / "checkpoint.bin", c.run.checkpoint_interval,
+                                                           opt.resume})
+                                            : run_fluid(c, progress);
   // Analyses that read the whole time series once the run is over.
   if (c.analysis == "dkt") add_two_disk_metrics(c, out.summary.at("lattice").at("dx").get<double>(), out);
   progress.finish();

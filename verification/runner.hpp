@@ -15,6 +15,17 @@ struct RunOptions {
   std::filesystem::path out_dir;  // where summary.json and timeseries.csv go
   int threads = 0;                // 0: leave OpenMP's default
   bool progress = false;          // draw a progress bar on stderr
+  // Continue from out_dir/checkpoint.bin (ibdem run --resume; cases where supports_checkpoints()).
+  bool resume = false;
+};
+
+// Checkpoints of one run (run.checkpoint_interval): written atomically to `file` every
+// `interval` of simulated time (0: never) and when a stop is requested (SIGINT, SIGTERM) before
+// the run throws Interrupted; `resume`: continue from `file` instead of starting afresh.
+struct Checkpointing {
+  std::filesystem::path file;
+  double interval = 0.0;
+  bool resume = false;
 };
 
 struct TimeSeries {
@@ -34,6 +45,8 @@ struct RunOutput {
 // The simulation kinds; each fills summary (without "performance") and series.
 RunOutput run_dry(const CaseSpec& c, class Progress& progress);
 RunOutput run_fluid(const CaseSpec& c, class Progress& progress);
+// Particles in a fluid (verification/coupled_run.cpp), with checkpoints.
+RunOutput run_coupled(const CaseSpec& c, class Progress& progress, const Checkpointing& checkpoints);
 
 // Stopping a run on request (SIGINT, SIGTERM). install_stop_handlers() makes the first such
 // signal set a flag (a second one kills the process at once); runners poll stop_requested() in

@@ -296,4 +296,171 @@ std::optional<std::string> CoupledSolver::check_bodies() const {
   return std::nullopt;
 }
 
+namespace {
+
+constexpr const char* coupling_section = "coupling::CoupledSolver";
+constexpr int coupling_section_version = 1;
+
+void put_vec2s(Archive& out, const std::vector<Vec2>& v) {
+  std::vector<double> xy;
+  xy.reserve(2 * v.size());
+  for (const Vec2& a : v) xy.insert(xy.end(), {a.x(), a.y()});
+  out.put(xy);
+}
+
+std::vector<Vec2> get_vec2s(Reader& in, std::size_t n) {
+  const std::vector<double> xy = in.get_doubles(2 * n);
+  std::vector<Vec2> v(n);
+  for (std::size_t i = 0; i < n; ++i) v[i] = Vec2(xy[2 * i], xy[2 * i + 1]);
+  return v;
+}
+
+void put_vec2(Archive& out, const Vec2& v) {
+  out.put(v.x());
+  out.put(v.y());
+}
+
+Vec2 get_vec2(Reader& in) {
+  const double x = in.get_double();
+  return Vec2(x, in.get_double());
+}
+
+}  // namespace
+
+void CoupledSolver::save(Archive& out) const {
+  out.section(coupling_section, coupling_section_version);
+  // Configuration, checked by load().
+  out.put(static_cast<int>(options_.forcing.transfer.kernel));
+  out.put(static_cast<int>(options_.forcing.transfer.walls));
+  out.put(options_.forcing.iterations);
+  put_vec2(out, options_.gravity);
+  out.put(options_.steps_per_contact);
+  out.put(bodies());
+  out.put(density_);
+  out.put(substeps_);
+  // State.
+  std::vector<int> motion(motion_.size());
+  for (std::size_t b = 0; b < motion_.size(); ++b) motion[b] = static_cast<int>(motion_[b]);
+  out.put(motion);
+  out.put(static_cast<std::uint64_t>(markers_.size()));
+  for (const auto* a : {&markers_.x, &markers_.y, &markers_.ds, &markers_.u_target, &markers_.v_target,
+                        &markers_.arm_x, &markers_.arm_y, &markers_.body_x, &markers_.body_y})
+    out.put(*a);
+  out.put(markers_.owner);
+  out.put(markers_.active);
+  put_vec2s(out, momentum_prev_);
+  out.put(angular_prev_);
+  put_vec2s(out, momentum_);
+  out.put(angular_);
+  out.put(first_step_);
+  for (const HydroLoad& h : loads_) {
+    put_vec2(out, h.marker_force);
+    out.put(h.marker_torque);
+    put_vec2(out, h.internal_rate);
+    out.put(h.internal_torque_rate);
+    put_vec2(out, h.force);
+    out.put(h.torque);
+  }
+  out.put(diag_.max_slip);
+  out.put(diag_.rms_slip);
+  out.put(static_cast<std::uint64_t>(diag_.active_markers));
+  put_vec2(out, diag_.marker_force_total);
+  put_vec2(out, diag_.spread_force_total);
+  out.put(timings_.lattice);
+  out.put(timings_.ib);
+  out.put(timings_.dem);
+  out.put(static_cast<std::int64_t>(timings_.steps));
+  out.put(last_substeps_);
+  lattice_.save(out);
+  dem_.save(out);
+}
+
+void CoupledSolver::load(Reader& in) {
+  in.section(coupling_section, coupling_section_version);
+  auto same_int = [&in](int saved, int here, const char* what) {
+    if (saved != here)
+      in.fail(std::string(what) + " " + std::to_string(saved) + " in the checkpoint, " + std::to_string(here) +
+              " here");
+  };
+  auto same_double = [&in](double saved, double here, const std::string& what) {
+    if (!(saved == here || (std::isnan(saved) && std::isnan(here))))
+      in.fail(what + " " + exact_digits(saved) + " in the checkpoint, " + exact_digits(here) + " here");
+  };
+  same_int(in.get_int(), static_cast<int>(options_.forcing.transfer.kernel), "IB kernel");
+  same_int(in.get_int(), static_cast<int>(options_.forcing.transfer.walls), "IB wall treatment");
+  same_int(in.get_int(), options_.forcing.iterations, "IB iterations");
+  const Vec2 gravity = get_vec2(in);
+  same_double(gravity.x(), options_.gravity.x(), "gravity x");
+  same_double(gravity.y(), options_.gravity.y(), "gravity y");
+  same_int(in.get_int(), options_.steps_per_contact, "steps per contact");
+  const int n = in.get_int();
+  same_int(n, bodies(), "body count");
+  const std::vector<double> density = in.get_doubles(static_cast<std::size_t>(n));
+  for (int b = 0; b < n; ++b) same_double(density[b], density_[b], "density of body " + std::to_string(b));
+  same_int(in.get_int(), substeps_, "DEM sub-steps per fluid step");
+
+  // Everything into new values first.
+  const std::size_t nb = static_cast<std::size_t>(n);
+  const std::vector<int> motion_ids = in.get_ints(nb);
+  std::vector<Motion> motion(nb);
+  for (std::size_t b = 0; b < nb; ++b) {
+    if (motion_ids[b] < 0 || motion_ids[b] > static_cast<int>(Motion::prescribed))
+      in.fail("motion kind " + std::to_string(motion_ids[b]) + " of body " + std::to_string(b));
+    motion[b] = static_cast<Motion>(motion_ids[b]);
+    if ((motion[b] == Motion::free) != (motion_[b] == Motion::free))
+      in.fail("body " + std::to_string(b) + " moves freely in one of the checkpoint and this solver only");
+  }
+  const std::uint64_t nm = in.get_uint64();
+  if (nm != markers_.size())
+    in.fail(std::to_string(nm) + " markers in the checkpoint, " + std::to_string(markers_.size()) + " here");
+  ib::Markers mk;
+  for (auto* a : {&mk.x, &mk.y, &mk.ds, &mk.u_target, &mk.v_target, &mk.arm_x, &mk.arm_y, &mk.body_x, &mk.body_y})
+    *a = in.get_doubles(markers_.size());
+  mk.owner = in.get_ints(markers_.size());
+  if (mk.owner != markers_.owner) in.fail("marker owners differ from the checkpoint");
+  mk.active = in.get_bytes(markers_.size());
+  std::vector<Vec2> momentum_prev = get_vec2s(in, nb);
+  std::vector<double> angular_prev = in.get_doubles(nb);
+  std::vector<Vec2> momentum = get_vec2s(in, nb);
+  std::vector<double> angular = in.get_doubles(nb);
+  const bool first_step = in.get_bool();
+  std::vector<HydroLoad> loads(nb);
+  for (HydroLoad& h : loads) {
+    h.marker_force = get_vec2(in);
+    h.marker_torque = in.get_double();
+    h.internal_rate = get_vec2(in);
+    h.internal_torque_rate = in.get_double();
+    h.force = get_vec2(in);
+    h.torque = in.get_double();
+  }
+  StepDiagnostics diag;
+  diag.max_slip = in.get_double();
+  diag.rms_slip = in.get_double();
+  diag.active_markers = static_cast<std::size_t>(in.get_uint64());
+  diag.marker_force_total = get_vec2(in);
+  diag.spread_force_total = get_vec2(in);
+  Timings timings;
+  timings.lattice = in.get_double();
+  timings.ib = in.get_double();
+  timings.dem = in.get_double();
+  timings.steps = static_cast<long>(in.get_int64());
+  const int last_substeps = in.get_int();
+  if (last_substeps < 1) in.fail("last sub-step count " + std::to_string(last_substeps));
+
+  lattice_.load(in);
+  dem_.load(in);
+
+  motion_ = std::move(motion);
+  markers_ = std::move(mk);
+  momentum_prev_ = std::move(momentum_prev);
+  angular_prev_ = std::move(angular_prev);
+  momentum_ = std::move(momentum);
+  angular_ = std::move(angular);
+  first_step_ = first_step;
+  loads_ = std::move(loads);
+  diag_ = diag;
+  timings_ = timings;
+  last_substeps_ = last_substeps;
+}
+
 }  // namespace ibdem::coupling

@@ -35,6 +35,7 @@
 #include <string>
 #include <vector>
 
+#include "solver/core/archive.hpp"
 #include "solver/core/vec2.hpp"
 #include "solver/dem/system.hpp"
 #include "solver/ib/direct_forcing.hpp"
@@ -129,6 +130,16 @@ class CoupledSolver {
   double body_density(int body) const { return density_[body]; }
   Motion motion(int body) const { return motion_[body]; }
   ib::RigidMotion rigid_motion(int body) const;
+
+  // Checkpoint (solver/core/archive.hpp): the lattice, the DEM system and the coupling's own
+  // state that later steps or outputs read: the markers (positions, targets, active flags), the
+  // internal fluid momenta P^{n-1}, L^{n-1} of every body and the first-step flag, the loads and
+  // diagnostics of the last step, the motion kinds, the sub-step counts and the accumulated
+  // timings.  Work arrays are not state (every step rewrites the entries it reads).  load() is
+  // for a solver built like the saved one (same lattice, box, contact model, options and
+  // bodies); it throws ArchiveError on any mismatch, after which the solver must be discarded.
+  void save(Archive& out) const;
+  void load(Reader& in);
 
  private:
   // Fills rho_, ux_, uy_ (u^nof with half the body force) on the nodes of `patch_`.
