@@ -23,7 +23,7 @@ namespace {
 
 const char* kUsage =
     "usage:\n"
-    "  ibdem run CASE.json [--out DIR] [--set KEY=VALUE]... [--threads N] [--quiet]\n"
+    "  ibdem run CASE.json [--out DIR] [--set KEY=VALUE]... [--threads N] [--quiet] [--resume]\n"
     "  ibdem verify [--label LABEL] [--only NAME]... [--out DIR] [--threads N] [--jobs N] [--quiet]\n"
     "  ibdem tune CASE.json --param KEY --values V1,V2,... [--metric NAME[:TOL]]... [--out DIR]\n"
     "             [--reference V] [--tolerance TOL] [--prefer largest|smallest] [--jobs N]\n"
@@ -48,6 +48,11 @@ const char* kUsage =
     "--jobs N          runs at once (the runs of a sweep in verify, the values in tune), sharing\n"
     "                  --threads between them (default 1)\n"
     "--quiet           no progress bar\n"
+    "--resume          (run) continue from DIR/checkpoint.bin, written every run.checkpoint_interval\n"
+    "                  of simulated time (case key, 0 or absent: no checkpoints) and when SIGINT or\n"
+    "                  SIGTERM stops the run; give the same CASE and --set overrides (another case is\n"
+    "                  refused, exit 2); the outputs equal those of a run straight through (cases\n"
+    "                  with particles in a fluid only)\n"
     "\n"
     "exit codes: 0 success, 1 a check failed, 2 bad input, 3 the run diverged, 4 interrupted\n"
     "            (SIGINT or SIGTERM; a second signal kills at once; no summary is written)\n"
@@ -64,6 +69,7 @@ struct Args {
   int threads = 0;
   int jobs = 1;
   bool quiet = false;
+  bool resume = false;
 };
 
 int parse_threads(const std::string& v) {
@@ -94,6 +100,7 @@ Args parse_args(int argc, char** argv, int first) {
     else if (s == "--set") a.sets.push_back(value("--set"));
     else if (s == "--threads") a.threads = parse_threads(value("--threads"));
     else if (s == "--quiet") a.quiet = true;
+    else if (s == "--resume") a.resume = true;
     else if (s == "--label") a.label = value("--label");
     else if (s == "--only") a.only.push_back(value("--only"));
     else if (s == "--param") a.param = value("--param");
@@ -132,6 +139,7 @@ int cmd_run(const Args& a) {
   std::error_code ec;
   fs::remove(out / "summary.json", ec);
   RunOptions opt{out, a.threads, show_progress(a.quiet)};
+  opt.resume = a.resume;
   const json s = run_case(c, opt);
   if (!a.quiet)
     std::cerr << "ibdem: " << c.name << " done in " << s["performance"]["wall_seconds"].get<double>()
@@ -141,6 +149,7 @@ int cmd_run(const Args& a) {
 
 int cmd_verify(const Args& a) {
   if (!a.positional.empty()) throw InputError(a.positional[0], "verify takes no positional argument");
+  if (a.resume) throw InputError("--resume", "is an option of ibdem run only");
   if (a.label != "verification" && a.label != "acceptance")
     throw InputError("--label", "is \"" + a.label + "\", allowed: verification, acceptance");
   SuiteOptions opt;
@@ -163,6 +172,7 @@ int cmd_verify(const Args& a) {
 
 int cmd_tune(const Args& a) {
   if (a.positional.size() != 1) throw InputError("tune", "needs exactly one CASE.json");
+  if (a.resume) throw InputError("--resume", "is an option of ibdem run only");
   if (a.param.empty()) throw InputError("--param", "is required: the dotted key to sweep");
   if (a.values.empty()) throw InputError("--values", "is required: a comma-separated list of numbers");
   if (a.prefer != "largest" && a.prefer != "smallest")
