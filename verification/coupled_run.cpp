@@ -539,15 +539,19 @@ RunOutput run_coupled(const CaseSpec& c, Progress& progress, const Checkpointing
     if (field_steps.count(step)) write_fields(step);
     output_seconds += std::chrono::duration<double>(Clock::now() - t_out).count();
     if (step == stop_at_step) request_stop(SIGTERM);
-    if (ckpt_every > 0) {
-      // The checkpoint holds the state after this step and everything recorded up to it.
-      const bool stopping = stop_requested();
-      if (stopping || (step % ckpt_every == 0 && step < s.steps)) save_checkpoint(step);
-      if (stopping)
+    // A checkpoint holds the state after this step and everything recorded up to it.
+    const bool saved = ckpt_every > 0 && step % ckpt_every == 0 && step < s.steps;
+    if (saved) save_checkpoint(step);
+    try {
+      progress.update(u.time_to_phys(static_cast<double>(step)), step);  // throws Interrupted on a stop request
+    } catch (const Interrupted&) {
+      if (ckpt_every > 0) {
+        if (!saved) save_checkpoint(step);
         std::cerr << "ibdem: checkpoint of step " << step << " (t = " << u.time_to_phys(static_cast<double>(step))
                   << ") written to " << ckpt.file.string() << "; continue with ibdem run ... --resume\n";
+      }
+      throw;
     }
-    progress.update(u.time_to_phys(static_cast<double>(step)), step);
   }
   const double loop_seconds =
       loop_seconds_before + std::chrono::duration<double>(Clock::now() - loop_start).count();

@@ -1,0 +1,214 @@
+// Restart of a run (run.checkpoint_interval, ibdem run --resume; verification/coupled_run.cpp):
+// a coupled two-disk run stopped part-way and resumed writes the same timeseries.csv, field
+// snapshots and summary.json (apart from wall-clock timings) as one that ran straight through,
+// stopped during an active contact and after it; SIGTERM keeps a checkpoint to resume from; a
+// changed case, a corrupt or missing checkpoint and unsupported cases are refused with exit 2.
+//
+// Test hook: IBDEM_STOP_AT_STEP=K makes the coupled runner act as if SIGTERM arrived during step
+// K, so that a run can be stopped at a chosen step (a real SIGTERM is tested too).
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+
+#include "tests/verification/cli_process.hpp"
+
+namespace ibdem::test {
+namespace {
+
+using namespace std::chrono_literals;
+
+// Two disks of radius 8 spacings (60 x 240 lattice, dx = 0.01 cm, dt = 5e-4 s) in a closed
+// channel, the upper one 0.3 spacings above the lower one and moving towards it: they collide
+// (obliquely, centres 0.1 spacings apart across, friction 0.3) over lattice steps 3-4, then
+// settle together, drafting.  Field snapshots before and after the stops.
+json two_disk_case(double end_time, double checkpoint_interval) {
+  return json::parse(R"json({
+    "name": "dkt_resume",
+    "description": "two disks colliding, then settling (resume test)",
+    "domain": { "width": 0.6, "height": 2.4, "cells_across_width": 60 },
+    "fluid": { "density": 1.0, "kinematic_viscosity": 0.01, "tau": 0.65 },
+    "gravity": [0.0, -981.0],
+    "particles": [
+      { "diameter": 0.16, "density": 1.01, "position": [0.3, 1.6], "velocity": [0.0, 1.0] },
+      { "diameter": 0.16, "density": 1.01, "position": [0.299, 1.763], "velocity": [0.0, -2.0] }
+    ],
+    "contact": { "delta_max_over_radius": 0.002, "restitution": 1.0, "friction": 0.3,
+                 "impact_velocity": 1.0, "tangential_stiffness_ratio": 1.0, "tangential_damping": 0.0 },
+    "run": { "end_time": 0.2, "output_interval": 0.005, "steps_per_contact": 25, "analysis": "dkt",
+             "field_output": [0.02, 0.15], "checkpoint_interval": 0.05 }
+  })json")
+      .patch(json::array({{{"op", "replace"}, {"path", "/run/end_time"}, {"value", end_time}},
+                          {{"op", "replace"}, {"path", "/run/checkpoint_interval"}, {"value", checkpoint_interval}}}));
+}
+
+constexpr double kDt = 5e-4;  // lattice time step of two_disk_case [s]
+
+// What must repeat bit for bit: the summary without "performance" and without the wall-clock
+// measurements of the coupled runner ("timing" and the two metrics computed from it), which
+// differ between any two runs, resumed or not.
+std::string deterministic_summary(const fs::path& file) {
+  json s = json::parse(read_text(file));
+  s.erase("performance");
+  s.erase("timing");
+  s["metrics"].erase("ib_dem_share");
+  s["metrics"].erase("coupled_over_lattice_mlups");
+  return s.dump(1);
+}
+
+// Sets an environment variable for the children started within its lifetime.
+class ScopedEnv {
+ public:
+  ScopedEnv(const char* name, const std::string& value) : name_(name) { ::setenv(name, value.c_str(), 1); }
+  ~ScopedEnv() { ::unsetenv(name_); }
+  ScopedEnv(const ScopedEnv&) = delete;
+  ScopedEnv& operator=(const ScopedEnv&) = delete;
+
+ private:
+  const char* name_;
+};
+
+std::vector<std::string> run_args(const std::string& out, std::vector<std::string> extra = {}) {
+  std::vector<std::string> a{"run", "case.json", "--out", out, "--quiet", "--threads", "1"};
+  a.insert(a.end(), extra.begin(), extra.end());
+  return a;
+}
+
+RunResult run_stopping_at(long step, const std::vector<std::string>& args, const fs::path& cwd) {
+  ScopedEnv env("IBDEM_STOP_AT_STEP", std::to_string(step));
+  return run_ibdem(args, cwd);
+}
+
+void expect_same_outputs(const fs::path& straight, const fs::path& resumed) {
+  EXPECT_EQ(read_text(resumed / "timeseries.csv"), read_text(straight / "timeseries.csv"));
+  EXPECT_EQ(deterministic_summary(resumed / "summary.json"), deterministic_summary(straight / "summary.json"));
+  for (const auto& e : fs::directory_iterator(straight / "fields")) {
+    const fs::path other = resumed / "fields" / e.path().filename();
+    ASSERT_TRUE(fs::exists(other)) << other;
+    EXPECT_EQ(read_text(other), read_text(e.path())) << e.path().filename();
+  }
+}
+
+TEST(Resume, StoppedDuringAndAfterAContactAndResumedRepeatsTheStraightRun) {
+  TempDir tmp;
+  write_text(tmp / "case.json", two_disk_case(0.2, 0.05).dump(1));
+
+  const RunResult straight = run_ibdem(run_args("straight"), tmp.path());
+  ASSERT_EQ(straight.status.code, 0) << straight.err;
+  // The premise: the first stop (after step 3) falls inside the disks' contact.
+  const json s = json::parse(read_text(tmp / "straight" / "summary.json"));
+  ASSERT_EQ(s["contacts"].size(), 1u) << s["contacts"].dump();
+  const json& contact = s["contacts"][0];
+  ASSERT_EQ(contact["bodies"], json::array({0, 1}));
+  ASSERT_LT(contact["first_time"].get<double>(), 3 * kDt);
+  ASSERT_GT(contact["last_time"].get<double>(), 3 * kDt);
+  ASSERT_TRUE(fs::exists(tmp / "straight" / "fields" / "field_0001.vti"));
+
+  // Stop 1: during the contact (tangential spring loaded), before the first snapshot.
+  const RunResult first = run_stopping_at(3, run_args("parts"), tmp.path());
+  ASSERT_EQ(first.status.code, 4) << first.err;
+  EXPECT_NE(first.err.find("checkpoint of step 3"), std::string::npos) << first.err;
+  EXPECT_TRUE(fs::exists(tmp / "parts" / "checkpoint.bin"));
+  EXPECT_FALSE(fs::exists(tmp / "parts" / "summary.json"));
+
+  // Stop 2: a resumed run, stopped after two periodic checkpoints and the first snapshot.
+  const RunResult second = run_stopping_at(250, run_args("parts", {"--resume"}), tmp.path());
+  ASSERT_EQ(second.status.code, 4) << second.err;
+  EXPECT_NE(second.err.find("checkpoint of step 250"), std::string::npos) << second.err;
+  EXPECT_FALSE(fs::exists(tmp / "parts" / "summary.json"));
+
+  // The last part: a stop requested at step 100 must never come, since the run continues from
+  // step 251 (a run that started afresh would stop there with exit code 4).
+  const RunResult last = run_stopping_at(100, run_args("parts", {"--resume"}), tmp.path());
+  ASSERT_EQ(last.status.code, 0) << last.err;
+  expect_same_outputs(tmp / "straight", tmp / "parts");
+}
+
+TEST(Resume, SigtermKeepsACheckpointThatResumesToTheStraightRun) {
+  TempDir tmp;
+  // 2000 steps, a checkpoint every 100: the signal comes at about 5 % of the run.
+  write_text(tmp / "case.json", two_disk_case(1.0, 0.05).dump(1));
+  const RunResult straight = run_ibdem(run_args("straight"), tmp.path());
+  ASSERT_EQ(straight.status.code, 0) << straight.err;
+
+  fs::create_directories(tmp / ".io");
+  Child child(run_args("parts"), tmp.path(), tmp / ".io");
+  const auto deadline = std::chrono::steady_clock::now() + 60s;
+  while (!fs::exists(tmp / "parts" / "checkpoint.bin") && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(2ms);
+  child.signal(SIGTERM);
+  const ExitStatus st = child.wait();
+  ASSERT_EQ(st.code, 4) << "the run ended before the signal, or did not stop: " << child.err();
+  EXPECT_NE(child.err().find("checkpoint of step"), std::string::npos) << child.err();
+  EXPECT_FALSE(fs::exists(tmp / "parts" / "summary.json"));
+  ASSERT_TRUE(fs::exists(tmp / "parts" / "checkpoint.bin"));
+
+  const RunResult resumed = run_ibdem(run_args("parts", {"--resume"}), tmp.path());
+  ASSERT_EQ(resumed.status.code, 0) << resumed.err;
+  expect_same_outputs(tmp / "straight", tmp / "parts");
+}
+
+// One line on stderr, exit code 2, no summary.
+void expect_refused(const RunResult& r, const fs::path& out, const std::string& fragment) {
+  EXPECT_EQ(r.status.code, 2) << r.err;
+  EXPECT_EQ(lines_of(r.err).size(), 1u) << r.err;
+  EXPECT_NE(r.err.find(fragment), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out / "summary.json"));
+}
+
+TEST(Resume, AnotherCaseIsRefusedNamingTheKeyButTheCheckpointIntervalMayChange) {
+  TempDir tmp;
+  write_text(tmp / "case.json", two_disk_case(0.2, 0.05).dump(1));
+  ASSERT_EQ(run_stopping_at(3, run_args("parts"), tmp.path()).status.code, 4);
+  expect_refused(run_ibdem(run_args("parts", {"--resume", "--set", "particles.0.density=1.02"}), tmp.path()),
+                 tmp / "parts", "particles.0.density: the case differs from the checkpointed one");
+  expect_refused(run_ibdem(run_args("parts", {"--resume", "--set", "run.end_time=0.3"}), tmp.path()),
+                 tmp / "parts", "run.end_time: the case differs");
+  expect_refused(run_ibdem(run_args("parts", {"--resume", "--set", "contact.friction=0.2"}), tmp.path()),
+                 tmp / "parts", "contact.friction: the case differs");
+  // The refusals left the checkpoint as it was: it still resumes, with another interval.
+  const RunResult r = run_ibdem(run_args("parts", {"--resume", "--set", "run.checkpoint_interval=0.1"}), tmp.path());
+  EXPECT_EQ(r.status.code, 0) << r.err;
+}
+
+TEST(Resume, CorruptTruncatedOrMissingCheckpointIsRefused) {
+  TempDir tmp;
+  write_text(tmp / "case.json", two_disk_case(0.2, 0.05).dump(1));
+  ASSERT_EQ(run_stopping_at(3, run_args("parts"), tmp.path()).status.code, 4);
+  const fs::path ck = tmp / "parts" / "checkpoint.bin";
+  const std::string good = read_text(ck);
+  ASSERT_GT(good.size(), 1000u);
+
+  std::string flipped = good;
+  flipped[good.size() / 2] ^= 0x10;
+  write_text(ck, flipped);
+  expect_refused(run_ibdem(run_args("parts", {"--resume"}), tmp.path()), tmp / "parts", "checksum mismatch");
+
+  write_text(ck, good.substr(0, good.size() / 3));
+  expect_refused(run_ibdem(run_args("parts", {"--resume"}), tmp.path()), tmp / "parts", "truncated");
+
+  write_text(ck, "not a checkpoint at all");
+  expect_refused(run_ibdem(run_args("parts", {"--resume"}), tmp.path()), tmp / "parts", "wrong magic");
+
+  expect_refused(run_ibdem(run_args("elsewhere", {"--resume"}), tmp.path()), tmp / "elsewhere",
+                 "--resume: no checkpoint in elsewhere");
+}
+
+TEST(Resume, CasesWithoutParticlesInAFluidAreRefused) {
+  TempDir tmp;
+  write_text(tmp / "case.json", source_case("poiseuille.json").dump());
+  expect_refused(run_ibdem(run_args("out", {"--resume"}), tmp.path()), tmp / "out",
+                 "--resume: checkpoints are supported for cases with particles in a fluid");
+  expect_refused(run_ibdem(run_args("out", {"--set", "run.checkpoint_interval=0.5"}), tmp.path()), tmp / "out",
+                 "run.checkpoint_interval: checkpoints are supported for cases with particles in a fluid");
+  write_text(tmp / "case.json", source_case("dry_head_on.json").dump());
+  expect_refused(run_ibdem(run_args("out", {"--resume"}), tmp.path()), tmp / "out",
+                 "--resume: checkpoints are supported for cases with particles in a fluid");
+  // Out of range.
+  write_text(tmp / "case.json", two_disk_case(0.2, 0.05).dump(1));
+  expect_refused(run_ibdem(run_args("out", {"--set", "run.checkpoint_interval=-1"}), tmp.path()), tmp / "out",
+                 "run.checkpoint_interval: is -1, allowed >= 0");
+}
+
+}  // namespace
+}  // namespace ibdem::test
