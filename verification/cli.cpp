@@ -138,6 +138,14 @@ int cmd_run(const Args& a) {
   // A stale summary must not look like the result of this run if it fails.
   std::error_code ec;
   fs::remove(out / "summary.json", ec);
+  // Temporary files of an earlier run that was killed outright (write_file_atomic's
+  // ".NAME.tmp-PID") are debris, never results.
+  for (fs::directory_iterator it(out, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string f = it->path().filename().string();
+    if (f.size() > 1 && f[0] == '.' && f.find(".tmp-") != std::string::npos && it->is_regular_file(ec))
+      fs::remove(it->path(), ec);
+  }
+  ec.clear();
   RunOptions opt{out, a.threads, show_progress(a.quiet)};
   opt.resume = a.resume;
   const json s = run_case(c, opt);

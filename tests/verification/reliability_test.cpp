@@ -94,6 +94,11 @@ TEST(AtomicOutput, SigkillAtRandomMomentsNeverLeavesAPartialSummary) {
       EXPECT_EQ(read_text(tmp / "out" / "timeseries.csv"), reference_csv) << "trial " << trial;
   }
   EXPECT_GT(killed, 0) << "no trial killed a running process: the test proves nothing";
+  // A later complete run clears the temporary files a kill may have left behind.
+  ASSERT_EQ(run_ibdem(args, tmp.path()).status.code, 0);
+  std::set<std::string> names;
+  for (const auto& e : fs::directory_iterator(tmp / "out")) names.insert(e.path().filename().string());
+  EXPECT_EQ(names, (std::set<std::string>{"summary.json", "timeseries.csv"}));
   std::cout << "[ info ] " << killed << " of " << kTrials << " killed mid-run; summary absent " << absent << ", complete " << complete
             << "\n";
 }
@@ -160,16 +165,21 @@ TEST(AtomicOutput, WriteFileAtomicReplacesWholeAndLeavesNoTemporary) {
 }
 
 TEST(AtomicOutput, EveryOutputWriterOfTheHarnessUsesTheAtomicWrite) {
-  // summary.json, timeseries.csv, results.json, VALIDATION.md and the tune report are all
-  // written through write_file_atomic: no harness source opens an output stream of its own.
-  const fs::path dir = fs::path(IBDEM_SOURCE_DIR) / "verification";
-  for (const auto& e : fs::directory_iterator(dir)) {
-    if (e.path().extension() != ".cpp") continue;
-    if (e.path().filename() == "json_io.cpp") continue;  // the atomic writer itself
-    const std::string src = read_text(e.path());
-    EXPECT_EQ(src.find("ofstream"), std::string::npos) << e.path().filename() << " writes a file directly";
-    EXPECT_EQ(src.find("fopen("), std::string::npos) << e.path().filename() << " writes a file directly";
-  }
+  // summary.json, timeseries.csv, results.json, VALIDATION.md, the tune report and checkpoints
+  // are all written through write_file_atomic: no source of the harness or the solver opens an
+  // output stream of its own.
+  int scanned = 0;
+  for (const char* top : {"verification", "solver"})
+    for (const auto& e : fs::recursive_directory_iterator(fs::path(IBDEM_SOURCE_DIR) / top)) {
+      const auto ext = e.path().extension();
+      if (ext != ".cpp" && ext != ".hpp") continue;
+      if (e.path().filename() == "json_io.cpp") continue;  // the atomic writer itself
+      const std::string src = read_text(e.path());
+      ++scanned;
+      for (const char* writer : {"ofstream", "fopen(", "creat(", "O_WRONLY"})
+        EXPECT_EQ(src.find(writer), std::string::npos) << e.path() << " writes a file directly (" << writer << ")";
+    }
+  EXPECT_GT(scanned, 20);
 }
 
 TEST(Paths, DefaultOutputStaysUnderResultsSlashName) {
