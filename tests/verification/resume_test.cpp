@@ -208,6 +208,12 @@ TEST(Resume, CasesWithoutParticlesInAFluidAreRefused) {
   write_text(tmp / "case.json", two_disk_case(0.2, 0.05).dump(1));
   expect_refused(run_ibdem(run_args("out", {"--set", "run.checkpoint_interval=-1"}), tmp.path()), tmp / "out",
                  "run.checkpoint_interval: is -1, allowed >= 0");
+  expect_refused(run_ibdem(run_args("out", {"--set", "run.checkpoint_interval=\"x\""}), tmp.path()), tmp / "out",
+                 "run.checkpoint_interval: must be a number, allowed >= 0");
+  // An option of run only.
+  const RunResult v = run_ibdem({"verify", "--resume", "--out", "v"}, tmp.path());
+  EXPECT_EQ(v.status.code, 2) << v.err;
+  EXPECT_NE(v.err.find("--resume: is an option of ibdem run only"), std::string::npos) << v.err;
 }
 
 }  // namespace
