@@ -626,6 +626,15 @@ json run_benchmark(const json& b, const SuiteOptions& opt, ReferenceStore& refs)
       if (std::find(ls.begin(), ls.end(), opt.label) == ls.end()) continue;
     }
     for (auto& rec : evaluate_check(check, runs, refs)) {
+      // A claim made at the paper's set-up gates only under the labels that run that set-up
+      // ("gating_labels"); under the others it is evaluated and reported, not gated.
+      if (check.contains("gating_labels")) {
+        const auto& gl = check["gating_labels"];
+        if (std::find(gl.begin(), gl.end(), opt.label) == gl.end()) {
+          rec["gating"] = false;
+          rec["gating_note"] = "gates under " + gl.dump() + " only";
+        }
+      }
       if (rec["gating"].get<bool>() && rec["verdict"] != "PASS") passed = false;
       checks.push_back(rec);
     }
