@@ -614,6 +614,10 @@ RunOutput run_coupled(const CaseSpec& c, Progress& progress, const Checkpointing
   // MLUPS of the collide-and-stream sweeps alone: what the same lattice would do without bodies.
   timing["lattice_only_mlups"] = tm.lattice > 0 ? static_cast<double>(g.cells()) * steps_d / tm.lattice / 1e6 : 0.0;
   timing["coupled_mlups"] = loop_seconds > 0 ? static_cast<double>(g.cells()) * steps_d / loop_seconds / 1e6 : 0.0;
+  timing["coupled_over_lattice_mlups"] = timing["lattice_only_mlups"].get<double>() > 0
+                                             ? timing["coupled_mlups"].get<double>() / timing["lattice_only_mlups"].get<double>()
+                                             : 0.0;
+  // Wall-clock measurements: run_case files them under "performance", apart from the results.
   sum["timing"] = timing;
 
   json m = json::object();
@@ -636,13 +640,9 @@ RunOutput run_coupled(const CaseSpec& c, Progress& progress, const Checkpointing
                                  : json(nullptr);
     m["time_of_max_speed"] = p0["time_of_max_speed"];
     m["lateral_drift_over_diameter"] = p0["max_lateral_drift"].get<double>() / c.particles[0].diameter;
-    m["ib_dem_share"] = timing["ib_dem_share"];
-    m["coupled_over_lattice_mlups"] = timing["lattice_only_mlups"].get<double>() > 0
-                                          ? timing["coupled_mlups"].get<double>() / timing["lattice_only_mlups"].get<double>()
-                                          : 0.0;
   }
-  sum["metrics"] = m;
   m["contact_impact_velocity"] = u0_phys;  // U_0 of the calibration ("auto": the settling estimate)
+  sum["metrics"] = m;
   sum["warnings"] = warnings;
   return out;
 }

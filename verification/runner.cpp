@@ -171,6 +171,12 @@ json run_case(const CaseSpec& c, const RunOptions& opt) {
   } else {
     perf["mlups"] = nullptr;
   }
+  // Wall-clock measurements of a runner (the time split of a coupled step) belong with the
+  // other timings, so that everything outside "performance" repeats bit for bit.
+  if (s.contains("timing")) {
+    perf["timing"] = s["timing"];
+    s.erase("timing");
+  }
   s["performance"] = perf;
 
   for (const auto& [name, content] : out.files) {

@@ -44,15 +44,13 @@ json two_disk_case(double end_time, double checkpoint_interval) {
 
 constexpr double kDt = 5e-4;  // lattice time step of two_disk_case [s]
 
-// What must repeat bit for bit: the summary without "performance" and without the wall-clock
-// measurements of the coupled runner ("timing" and the two metrics computed from it), which
-// differ between any two runs, resumed or not.
+// What must repeat bit for bit: the summary without "performance" (wall-clock timings, the
+// time split of the coupled step included), which differs between any two runs, resumed or not.
 std::string deterministic_summary(const fs::path& file) {
   json s = json::parse(read_text(file));
+  EXPECT_TRUE(s.contains("performance"));
+  EXPECT_FALSE(s.contains("timing")) << "wall-clock timings outside \"performance\"";
   s.erase("performance");
-  s.erase("timing");
-  s["metrics"].erase("ib_dem_share");
-  s["metrics"].erase("coupled_over_lattice_mlups");
   return s.dump(1);
 }
 
