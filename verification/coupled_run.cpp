@@ -354,29 +354,10 @@ RunOutput run_coupled(const CaseSpec& c, Progress& progress, const Checkpointing
   for (double t : c.run.field_output) field_steps.insert(std::min(s.steps, static_cast<long>(std::llround(t / u.dt()))));
   std::vector<std::pair<double, std::string>> snapshots;
   auto write_fields = [&](long step) {
-    const lbm::Lattice& L = solver.lattice();
-    std::vector<double> rho, ux, uy;
-    L.density_field(rho);
-    L.velocity_field(ux, uy);
-    const std::size_t n = rho.size();
-    vtk::Image im;
-    im.nx = g.nx;
-    im.ny = g.ny;
-    im.origin_x = im.origin_y = 0.5 * u.dx();
-    im.spacing = u.dx();
-    im.time = u.time_to_phys(static_cast<double>(step));
-    vtk::Field density{"density", 1, std::vector<double>(n)}, velocity{"velocity", 3, std::vector<double>(3 * n, 0.0)};
-    for (std::size_t i = 0; i < n; ++i) {
-      density.values[i] = u.density_to_phys(rho[i]);
-      ux[i] = u.velocity_to_phys(ux[i]);
-      uy[i] = u.velocity_to_phys(uy[i]);
-      velocity.values[3 * i] = ux[i];
-      velocity.values[3 * i + 1] = uy[i];
-    }
-    vtk::Field vort{"vorticity", 1, vtk::vorticity(g.nx, g.ny, u.dx(), ux, uy, g.periodic_x, g.periodic_y)};
-    vtk::Field solid{"solid_fraction", 1, std::vector<double>(n, 0.0)};
+    vtk::Image im = fluid_image(solver.lattice(), u, u.time_to_phys(static_cast<double>(step)));
+    vtk::Field solid{"solid_fraction", 1, std::vector<double>(g.cells(), 0.0)};
     for (int a = 0; a < np; ++a) ib::add_disk_solid_fraction(g, Vec2(P.x[a], P.y[a]), P.radius[a], solid.values);
-    im.fields = {std::move(density), std::move(velocity), std::move(vort), std::move(solid)};
+    im.fields.push_back(std::move(solid));
     char name[64];
     std::snprintf(name, sizeof name, "field_%04zu.vti", snapshots.size());
     out.files.emplace_back(std::string("fields/") + name, vtk::image_data(im));

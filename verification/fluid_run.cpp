@@ -95,6 +95,32 @@ json lattice_summary(const FluidSetup& s, long steps) {
           {"ny", s.grid.ny},    {"steps", steps},     {"viscosity_lu", s.units.viscosity_lu()}};
 }
 
+vtk::Image fluid_image(const lbm::Lattice& lat, const LatticeUnits& u, double time, std::vector<double>* rho_lu) {
+  const Grid& g = lat.grid();
+  std::vector<double> rho, ux, uy;
+  lat.density_field(rho);
+  lat.velocity_field(ux, uy);
+  const std::size_t n = rho.size();
+  vtk::Image im;
+  im.nx = g.nx;
+  im.ny = g.ny;
+  im.origin_x = im.origin_y = 0.5 * u.dx();
+  im.spacing = u.dx();
+  im.time = time;
+  vtk::Field density{"density", 1, std::vector<double>(n)}, velocity{"velocity", 3, std::vector<double>(3 * n, 0.0)};
+  for (std::size_t i = 0; i < n; ++i) {
+    density.values[i] = u.density_to_phys(rho[i]);
+    ux[i] = u.velocity_to_phys(ux[i]);
+    uy[i] = u.velocity_to_phys(uy[i]);
+    velocity.values[3 * i] = ux[i];
+    velocity.values[3 * i + 1] = uy[i];
+  }
+  vtk::Field vort{"vorticity", 1, vtk::vorticity(g.nx, g.ny, u.dx(), ux, uy, g.periodic_x, g.periodic_y)};
+  im.fields = {std::move(density), std::move(velocity), std::move(vort)};
+  if (rho_lu) *rho_lu = std::move(rho);
+  return im;
+}
+
 RunOutput run_fluid(const CaseSpec& c, Progress& progress) {
   if (c.analysis == "cylinder_drag" || c.analysis == "circular_couette") return run_obstacle(c, progress);
   if (!c.particles.empty()) return run_coupled(c, progress);

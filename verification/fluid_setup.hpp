@@ -7,6 +7,7 @@
 #include "verification/case.hpp"
 #include "verification/json_io.hpp"
 #include "verification/runner.hpp"
+#include "verification/vtk.hpp"
 
 namespace ibdem {
 
@@ -27,6 +28,11 @@ void check_mach(const CaseSpec& c, const LatticeUnits& u, double velocity_scale,
 // Throws Divergence (exit 3) on NaN, density outside (0.5, 1.5) or Mach above the limit.
 void check_lattice_health(const lbm::Lattice& lat, const LatticeUnits& u, long step, double mach_limit);
 json lattice_summary(const FluidSetup& s, long steps);
+
+// The lattice's density, velocity and vorticity in physical units as a VTK image at `time`;
+// callers append fields of their own (solid fraction, pressure).  rho_lu receives the lattice
+// densities for such further fields.
+vtk::Image fluid_image(const lbm::Lattice& lat, const LatticeUnits& u, double time, std::vector<double>* rho_lu = nullptr);
 
 RunOutput run_coupled(const CaseSpec& c, class Progress& progress);
 

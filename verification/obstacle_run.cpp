@@ -325,29 +325,10 @@ RunOutput run_cylinder_drag(const CaseSpec& c, Progress& progress) {
   // The last state (steady, or at end_time) as a VTK snapshot for the wake figure and for
   // ParaView: density, pressure relative to the outlet, velocity and vorticity.
   {
-    const lbm::Lattice& L = solver.lattice();
-    std::vector<double> ux, uy;
-    L.density_field(rho);
-    L.velocity_field(ux, uy);
-    const std::size_t n = rho.size();
-    vtk::Image im;
-    im.nx = g.nx;
-    im.ny = g.ny;
-    im.origin_x = im.origin_y = 0.5 * u.dx();
-    im.spacing = u.dx();
-    im.time = u.time_to_phys(static_cast<double>(steps_done));
-    vtk::Field density{"density", 1, std::vector<double>(n)}, pressure{"pressure", 1, std::vector<double>(n)},
-        velocity{"velocity", 3, std::vector<double>(3 * n, 0.0)};
-    for (std::size_t i = 0; i < n; ++i) {
-      density.values[i] = u.density_to_phys(rho[i]);
-      pressure.values[i] = u.pressure_to_phys(d2q9::cs2 * (rho[i] - rho_out));
-      ux[i] = u.velocity_to_phys(ux[i]);
-      uy[i] = u.velocity_to_phys(uy[i]);
-      velocity.values[3 * i] = ux[i];
-      velocity.values[3 * i + 1] = uy[i];
-    }
-    vtk::Field vort{"vorticity", 1, vtk::vorticity(g.nx, g.ny, u.dx(), ux, uy, g.periodic_x, g.periodic_y)};
-    im.fields = {std::move(density), std::move(pressure), std::move(velocity), std::move(vort)};
+    vtk::Image im = fluid_image(solver.lattice(), u, u.time_to_phys(static_cast<double>(steps_done)), &rho);
+    vtk::Field pressure{"pressure", 1, std::vector<double>(rho.size())};
+    for (std::size_t i = 0; i < rho.size(); ++i) pressure.values[i] = u.pressure_to_phys(d2q9::cs2 * (rho[i] - rho_out));
+    im.fields.insert(im.fields.begin() + 1, std::move(pressure));
     out.files.emplace_back("fields/field_0000.vti", vtk::image_data(im));
     out.files.emplace_back("fields/fields.pvd", vtk::collection({{im.time, "field_0000.vti"}}));
   }
