@@ -263,25 +263,13 @@ RunOutput run_coupled(const CaseSpec& c, Progress& progress, const Checkpointing
   lat.set_body_force_density(u.acceleration_to_lu(f.body_force.x()), u.acceleration_to_lu(f.body_force.y()));
 
   // Contact model in lattice units.
-  dem::ContactParameters cp;
-  cp.delta_max_over_radius = c.contact.delta_max_over_radius;
-  cp.restitution = c.contact.restitution;
-  cp.friction = c.contact.friction;
   const double u0_phys = c.contact.impact_velocity ? *c.contact.impact_velocity : u_scale;
   if (!c.contact.impact_velocity) {
     if (!(u0_phys > 0.0))
       throw InputError("contact.impact_velocity",
                        "\"auto\" needs gravity and a density different from the fluid's; give a value > 0");
   }
-  cp.impact_velocity = u.velocity_to_lu(u0_phys);
-  cp.tangential_stiffness_ratio = c.contact.tangential_stiffness_ratio;
-  cp.tangential_damping = u.rate_to_lu(c.contact.tangential_damping);
-  std::optional<dem::ContactModel> model;
-  try {
-    model.emplace(cp);
-  } catch (const dem::ParameterError& e) {
-    throw InputError(e.key(), "is " + fmt(e.value()) + " (in lattice units), allowed " + e.allowed());
-  }
+  const std::optional<dem::ContactModel> model = lattice_contact_model(c.contact, u, u0_phys);
   for (const auto& w : model->warnings()) warnings.push_back(w);
   dem::Box box;
   box.width = g.nx;

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <sstream>
 
 #include "solver/core/units.hpp"
 #include "solver/lbm/lattice.hpp"
@@ -93,6 +94,23 @@ void check_lattice_health(const lbm::Lattice& lat, const LatticeUnits& u, long s
 json lattice_summary(const FluidSetup& s, long steps) {
   return {{"dx", s.units.dx()}, {"dt", s.units.dt()}, {"tau", s.units.tau()}, {"nx", s.grid.nx},
           {"ny", s.grid.ny},    {"steps", steps},     {"viscosity_lu", s.units.viscosity_lu()}};
+}
+
+dem::ContactModel lattice_contact_model(const ContactSpec& contact, const LatticeUnits& u, double impact_velocity) {
+  dem::ContactParameters cp;
+  cp.delta_max_over_radius = contact.delta_max_over_radius;
+  cp.restitution = contact.restitution;
+  cp.friction = contact.friction;
+  cp.impact_velocity = u.velocity_to_lu(impact_velocity);
+  cp.tangential_stiffness_ratio = contact.tangential_stiffness_ratio;
+  cp.tangential_damping = u.rate_to_lu(contact.tangential_damping);
+  try {
+    return dem::ContactModel(cp);
+  } catch (const dem::ParameterError& e) {
+    std::ostringstream v;
+    v << e.value();
+    throw InputError(e.key(), "is " + v.str() + " (in lattice units), allowed " + e.allowed());
+  }
 }
 
 vtk::Image fluid_image(const lbm::Lattice& lat, const LatticeUnits& u, double time, std::vector<double>* rho_lu) {

@@ -191,19 +191,8 @@ RunOutput run_cylinder_drag(const CaseSpec& c, Progress& progress) {
 
   // The DEM only holds the body (fixed: infinite mass, no motion); contacts cannot occur, but the
   // system needs a calibrated model: U_0 defaults to the inlet's peak velocity.
-  dem::ContactParameters cp;
-  cp.delta_max_over_radius = c.contact.delta_max_over_radius;
-  cp.restitution = c.contact.restitution;
-  cp.friction = c.contact.friction;
-  cp.impact_velocity = u.velocity_to_lu(c.contact.impact_velocity ? *c.contact.impact_velocity : in.max_velocity);
-  cp.tangential_stiffness_ratio = c.contact.tangential_stiffness_ratio;
-  cp.tangential_damping = u.rate_to_lu(c.contact.tangential_damping);
-  std::optional<dem::ContactModel> model;
-  try {
-    model.emplace(cp);
-  } catch (const dem::ParameterError& e) {
-    throw InputError(e.key(), "is " + fmt(e.value()) + " (in lattice units), allowed " + e.allowed());
-  }
+  const std::optional<dem::ContactModel> model =
+      lattice_contact_model(c.contact, u, c.contact.impact_velocity ? *c.contact.impact_velocity : in.max_velocity);
   dem::Box box;
   box.width = g.nx;
   box.height = g.ny;
