@@ -271,13 +271,7 @@ RunOutput run_coupled(const CaseSpec& c, Progress& progress, const Checkpointing
   }
   const std::optional<dem::ContactModel> model = lattice_contact_model(c.contact, u, u0_phys);
   for (const auto& w : model->warnings()) warnings.push_back(w);
-  dem::Box box;
-  box.width = g.nx;
-  box.height = g.ny;
-  box.periodic_x = g.periodic_x;
-  box.periodic_y = g.periodic_y;
-  box.wall_left = box.wall_right = !g.periodic_x;
-  box.wall_bottom = box.wall_top = !g.periodic_y;
+  const dem::Box box = dem::Box::closed(g.nx, g.ny, g.periodic_x, g.periodic_y);
 
   coupling::CouplingOptions opt;
   try {

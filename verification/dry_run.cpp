@@ -110,14 +110,7 @@ dem::ContactModel make_model(const CaseSpec& c) {
 }
 
 dem::Box make_box(const CaseSpec& c) {
-  dem::Box b;
-  b.width = c.domain.width;
-  b.height = c.domain.height;
-  b.periodic_x = c.domain.periodic_x;
-  b.periodic_y = c.domain.periodic_y;
-  b.wall_left = b.wall_right = !b.periodic_x;
-  b.wall_bottom = b.wall_top = !b.periodic_y;
-  return b;
+  return dem::Box::closed(c.domain.width, c.domain.height, c.domain.periodic_x, c.domain.periodic_y);
 }
 
 json body_json(int body) {

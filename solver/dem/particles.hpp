@@ -34,6 +34,18 @@ struct Box {
   bool wall_bottom = true;
   bool wall_top = true;
 
+  // A box with walls on every side of an axis that does not wrap.
+  static Box closed(double width, double height, bool periodic_x, bool periodic_y) {
+    Box b;
+    b.width = width;
+    b.height = height;
+    b.periodic_x = periodic_x;
+    b.periodic_y = periodic_y;
+    b.wall_left = b.wall_right = !periodic_x;
+    b.wall_bottom = b.wall_top = !periodic_y;
+    return b;
+  }
+
   bool has_wall(Wall w) const {
     switch (w) {
       case Wall::left: return wall_left;

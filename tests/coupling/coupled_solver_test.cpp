@@ -27,13 +27,7 @@ dem::ContactModel contact_model(double impact_velocity = 0.01) {
 CoupledSolver make_solver(const Grid& g, double tau, const CouplingOptions& opt = {}) {
   lbm::Lattice lat(g, tau, lbm::BoundarySpec::from_grid(g));
   lat.initialise_uniform(1.0, 0.0, 0.0);
-  dem::Box box;
-  box.width = g.nx;
-  box.height = g.ny;
-  box.periodic_x = g.periodic_x;
-  box.periodic_y = g.periodic_y;
-  box.wall_left = box.wall_right = !g.periodic_x;
-  box.wall_bottom = box.wall_top = !g.periodic_y;
+  const dem::Box box = dem::Box::closed(g.nx, g.ny, g.periodic_x, g.periodic_y);
   return CoupledSolver(std::move(lat), dem::System(contact_model(), box), opt);
 }
 
