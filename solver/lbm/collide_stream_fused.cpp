@@ -2,10 +2,12 @@
 //
 // Push scheme on the structure-of-arrays layout: a node's nine pre-collision populations are
 // read from nine contiguous arrays and its post-collision values written to the neighbours,
-// which along a row are again nine contiguous arrays shifted by e_x.  Rows whose neighbours all
-// exist (after periodic wrapping in y) run a branch-free vectorised loop over x = 1 .. nx-2;
-// the two end nodes of those rows and every node of a closed first or last row take the generic
-// per-node path (collide_stream_node), which also applies the boundary rules.
+// which along a row are again nine contiguous arrays shifted by e_x.  Every node runs the same
+// branch-free vectorised loop; only the destination pointers differ.  Along the inside of a row
+// (x = 1 .. nx-2) they are one shifted set for the whole row; the two end nodes get their own.
+// A link that leaves through a wall lands in the opposite direction of its own node (halfway
+// bounce-back), which is again just a destination.  Nodes with a link through an inlet or an
+// outlet take the generic per-node path (collide_stream_node), which applies those rules.
 
 #include <algorithm>
 #include <utility>
@@ -13,6 +15,11 @@
 #include "solver/lbm/lattice.hpp"
 
 namespace ibdem::lbm {
+
+using d2q9::ex;
+using d2q9::ey;
+using d2q9::opposite;
+using d2q9::Q;
 
 namespace {
 
@@ -159,42 +166,82 @@ void run_forced(const RowStreams& p, const Relaxation& r, const double* fxr, con
 
 }  // namespace
 
+void Lattice::plan_streams() {
+  const int ny = grid_.ny, nx = grid_.nx;
+  stream_plan_.assign(std::size_t{3} * ny * Q, 0);
+  const int xs[3] = {0, std::min(1, nx - 1), nx - 1};
+  for (int y = 0; y < ny; ++y)
+    for (int k = 0; k < 3; ++k) {
+      const int x = xs[k];
+      std::size_t* plan = &stream_plan_[(std::size_t{3} * y + k) * Q];
+      const std::size_t here = grid_.index(x, y);
+      for (int q = 0; q < Q; ++q) {
+        std::size_t target;
+        if (const auto side = leaving_side(q, x, y)) {
+          if (sides_.of(*side) != BoundaryKind::wall) {
+            plan[0] = no_plan;
+            break;
+          }
+          target = pop_index(opposite[q], here);
+        } else {
+          int tx = x + ex[q], ty = y + ey[q];
+          if (grid_.periodic_x) tx = grid_.wrap_x(tx);
+          if (grid_.periodic_y) ty = grid_.wrap_y(ty);
+          target = pop_index(q, grid_.index(tx, ty));
+        }
+        // target >= x: every direction but the rest one lies a whole array (cells >= nx)
+        // further on, and the rest population stays on its node.
+        plan[q] = target - static_cast<std::size_t>(x);
+      }
+    }
+}
+
 void Lattice::fused_row(const double* in, double* out, int y) const {
-  const int nx = grid_.nx, ny = grid_.ny;
-  const int up = y + 1 < ny ? y + 1 : (grid_.periodic_y ? 0 : -1);
-  const int down = y > 0 ? y - 1 : (grid_.periodic_y ? ny - 1 : -1);
-  if (up < 0 || down < 0 || nx < 3) {
-    for (int x = 0; x < nx; ++x) collide_stream_node(in, out, x, y);
-    return;
-  }
-
-  collide_stream_node(in, out, 0, y);
-
-  RowStreams p;
-  for (int q = 0; q < d2q9::Q; ++q) {
-    const int dest_row = d2q9::ey[q] > 0 ? up : (d2q9::ey[q] < 0 ? down : y);
-    p.s[q] = in + pop_index(q, grid_.index(0, y));
-    p.d[q] = out + pop_index(q, grid_.index(0, dest_row)) + d2q9::ex[q];
-  }
+  const int nx = grid_.nx;
   const Relaxation r = relaxation(omega_);
   const double* fxr = fx_.data() + grid_.index(0, y);
   const double* fyr = fy_.data() + grid_.index(0, y);
-  const int first = 1, end = nx - 1;
-  if (body_x_ != 0.0 || body_y_ != 0.0) {
-    run_forced(p, r, fxr, fyr, body_x_, body_y_, first, end);
-  } else {
-    const int lo = std::max(first, forced_lo_[y]);
-    const int hi = std::min(end - 1, forced_hi_[y]);
-    if (lo > hi) {
-      run_unforced(p, r, first, end);
-    } else {
-      run_unforced(p, r, first, lo);
-      run_forced(p, r, fxr, fyr, 0.0, 0.0, lo, hi + 1);
-      run_unforced(p, r, hi + 1, end);
+  const bool body = body_x_ != 0.0 || body_y_ != 0.0;
+  // Nodes [x0, x1) of this row with one set of row pointers, forced only where needed.
+  auto sweep = [&](const RowStreams& p, int x0, int x1) {
+    if (body) {
+      run_forced(p, r, fxr, fyr, body_x_, body_y_, x0, x1);
+      return;
     }
-  }
+    const int lo = std::max(x0, forced_lo_[y]);
+    const int hi = std::min(x1 - 1, forced_hi_[y]);
+    if (lo > hi) {
+      run_unforced(p, r, x0, x1);
+    } else {
+      run_unforced(p, r, x0, lo);
+      run_forced(p, r, fxr, fyr, 0.0, 0.0, lo, hi + 1);
+      run_unforced(p, r, hi + 1, x1);
+    }
+  };
+  RowStreams p;
+  for (int q = 0; q < Q; ++q) p.s[q] = in + pop_index(q, grid_.index(0, y));
+  // Destinations of node class k (0: x = 0, 1: the inside of the row, 2: x = nx-1); false if
+  // that class has a link through an inlet or an outlet.
+  auto destinations = [&](int k) {
+    const std::size_t* plan = &stream_plan_[(std::size_t{3} * y + k) * Q];
+    if (plan[0] == no_plan) return false;
+    for (int q = 0; q < Q; ++q) p.d[q] = out + plan[q];
+    return true;
+  };
+  auto node = [&](int x, int k) {
+    if (destinations(k)) sweep(p, x, x + 1);
+    else collide_stream_node(in, out, x, y);
+  };
 
-  collide_stream_node(in, out, nx - 1, y);
+  node(0, 0);
+  if (nx > 2) {
+    // The plan of x = 1 holds for the whole inside of the row: no link of those nodes crosses
+    // an x side, and a y side is crossed the same way by all of them.
+    if (destinations(1)) sweep(p, 1, nx - 1);
+    else
+      for (int x = 1; x < nx - 1; ++x) collide_stream_node(in, out, x, y);
+  }
+  if (nx > 1) node(nx - 1, 2);
 }
 
 void Lattice::step_fused() {

@@ -91,6 +91,7 @@ Lattice::Lattice(const Grid& grid, double tau, const BoundarySpec& sides)
   fy_.assign(cells_, 0.0);
   forced_lo_.assign(grid.ny, grid.nx);
   forced_hi_.assign(grid.ny, -1);
+  plan_streams();
   for (int s = 0; s < 4; ++s) {
     const std::size_t n = s < 2 ? grid.ny : grid.nx;
     inlet_ux_[s].assign(n, 0.0);
@@ -113,6 +114,7 @@ Lattice::Lattice(const Lattice& o)
       fy_(o.fy_),
       forced_lo_(o.forced_lo_),
       forced_hi_(o.forced_hi_),
+      stream_plan_(o.stream_plan_),
       body_x_(o.body_x_),
       body_y_(o.body_y_) {
   std::copy(o.cur_.get(), o.cur_.get() + Q * cells_, cur_.get());
@@ -265,17 +267,21 @@ void Lattice::collide_node(const double* fin, double fx, double fy, double* fout
   m = {rho, ux, uy};
 }
 
-void Lattice::reflect(const double* in, double* out, int q, double post, int x, int y,
-                      const Moments& m) const {
+std::optional<Side> Lattice::leaving_side(int q, int x, int y) const {
   const int tx = x + ex[q];
   const int ty = y + ey[q];
   const bool out_x = !grid_.periodic_x && (tx < 0 || tx >= grid_.nx);
   const bool out_y = !grid_.periodic_y && (ty < 0 || ty >= grid_.ny);
+  if (!out_x && !out_y) return std::nullopt;
   const Side sx = tx < 0 ? Side::left : Side::right;
   const Side sy = ty < 0 ? Side::bottom : Side::top;
-  Side side = out_x ? sx : sy;
-  if (out_x && out_y && corner_rank(sides_.of(sy)) < corner_rank(sides_.of(sx))) side = sy;
+  if (out_x && out_y && corner_rank(sides_.of(sy)) < corner_rank(sides_.of(sx))) return sy;
+  return out_x ? sx : sy;
+}
 
+void Lattice::reflect(const double* in, double* out, int q, double post, int x, int y,
+                      const Moments& m) const {
+  const Side side = *leaving_side(q, x, y);
   const std::size_t c = grid_.index(x, y);
   double& target = out[pop_index(opposite[q], c)];
   const int s = static_cast<int>(side);

@@ -178,7 +178,17 @@ class Lattice {
   // what comes back into the node's opposite direction in `out` (the link rules in the header).
   void reflect(const double* in, double* out, int q, double post, int x, int y,
                const Moments& m) const;
+  // The side through which direction q of node (x, y) leaves the domain (a corner link: the
+  // side of higher rank, see above); nullopt if it stays inside after periodic wrapping.
+  std::optional<Side> leaving_side(int q, int x, int y) const;
   void collide_stream_node(const double* in, double* out, int x, int y) const;
+  // Destinations of the fused sweep (plan_streams(), at construction): for each row and each of
+  // its node classes (x = 0, the inside x = 1 .. nx-2, x = nx-1), the offsets o_q such that
+  // f_q of node x lands at out[o_q + x]; a link through a wall lands in the opposite direction
+  // of its own node.  no_plan in o_0: a link of that class leaves through an inlet or outlet
+  // and the node takes collide_stream_node(), which applies those rules.
+  static constexpr std::size_t no_plan = ~std::size_t{0};
+  void plan_streams();
   void fused_row(const double* in, double* out, int y) const;
 
   Grid grid_;
@@ -196,6 +206,7 @@ class Lattice {
   // Per-row x-range [lo, hi] that add_force_density() has touched; lo > hi when none.
   std::vector<int> forced_lo_;
   std::vector<int> forced_hi_;
+  std::vector<std::size_t> stream_plan_;  // 3 ny Q offsets, see plan_streams()
   double body_x_ = 0.0;
   double body_y_ = 0.0;
 

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <utility>
 
 #include "solver/lbm/lattice.hpp"
 #include "tests/lbm/random_state.hpp"
@@ -59,9 +60,10 @@ void set_boundary_data(Lattice& lat) {
 
 class Equivalence : public ::testing::TestWithParam<Config> {};
 
-TEST_P(Equivalence, FusedMatchesReferenceToAFewUlps) {
-  const Config& c = GetParam();
-  const Grid g{23, 17, c.sides.left == P, c.sides.bottom == P};
+// Steps fused and reference kernels from the same random state on grid nx x ny and checks the
+// largest difference after each step.
+void expect_equivalent(const Config& c, int nx, int ny) {
+  const Grid g{nx, ny, c.sides.left == P, c.sides.bottom == P};
   Lattice fused(g, 0.62, c.sides);
   ibdem::lbm::testing::randomise(fused, 7);
   set_boundary_data(fused);
@@ -85,9 +87,18 @@ TEST_P(Equivalence, FusedMatchesReferenceToAFewUlps) {
     fused.step();
     ref.step();
     const double ulps = max_ulps(fused, ref);
-    EXPECT_LE(ulps, ulps_per_step * (s + 1)) << c.name << ", step " << s;
-    RecordProperty("max_ulps_step_" + std::to_string(s), std::to_string(ulps));
+    EXPECT_LE(ulps, ulps_per_step * (s + 1)) << c.name << " on " << nx << " x " << ny << ", step " << s;
+    if (nx == 23 && ny == 17) ::testing::Test::RecordProperty("max_ulps_step_" + std::to_string(s), std::to_string(ulps));
   }
+}
+
+TEST_P(Equivalence, FusedMatchesReferenceToAFewUlps) { expect_equivalent(GetParam(), 23, 17); }
+
+// Rows of one, two and three nodes: the fused sweep's end nodes coincide with, or border, the
+// inside of the row, and a one-node-wide axis wraps onto itself.
+TEST_P(Equivalence, ThinLatticesMatchReference) {
+  for (const auto& [nx, ny] : {std::pair{1, 6}, {2, 6}, {3, 5}, {6, 1}, {6, 2}, {6, 3}})
+    expect_equivalent(GetParam(), nx, ny);
 }
 
 INSTANTIATE_TEST_SUITE_P(
