@@ -3,7 +3,8 @@
 // (stderr is a terminal and --quiet was not given) and only once the run has lasted a second.
 // Every update also polls for a stop request (SIGINT, SIGTERM; runner.hpp), so that a runner
 // that reports its progress once a step stops cleanly: update() throws Interrupted. Call it
-// from the step loop, outside parallel regions.
+// from the step loop, outside parallel regions. A run of a pool also follows its thread share
+// there (follow_threads; runner.hpp ThreadFollower).
 
 #include <chrono>
 #include <cstdio>
@@ -20,8 +21,11 @@ class Progress {
         start_(std::chrono::steady_clock::now()), last_(start_) {}
   ~Progress() { finish(); }
 
+  void follow_threads(ThreadFollower* threads) { threads_ = threads; }
+
   void update(double t, long step) {
     throw_if_stop_requested(step, t);
+    if (threads_) threads_->poll(step);
     if (!enabled_) return;
     const auto now = std::chrono::steady_clock::now();
     if (now - last_ < std::chrono::milliseconds(200)) return;
@@ -51,6 +55,7 @@ class Progress {
   std::string label_;
   std::chrono::steady_clock::time_point start_, last_;
   bool drawn_ = false;
+  ThreadFollower* threads_ = nullptr;
 };
 
 }  // namespace ibdem

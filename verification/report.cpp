@@ -115,7 +115,8 @@ void write_report(const json& results, const fs::path& out_dir, const fs::path& 
     if (b.contains("requirement")) md << "*Requirement:* " << b["requirement"].get<std::string>() << "\n\n";
     if (b.contains("setup")) md << "*Set-up:* " << b["setup"].get<std::string>() << "\n\n";
     md << "Case `verification/cases/" << b["case"].get<std::string>() << "`, label `" << b["label"].get<std::string>()
-       << "`; " << b["runs"].size() << " run(s), " << num(b["wall_seconds"], 3) << " s";
+       << "`; " << b["runs"].size() << " run(s), "
+       << num(b.value("run_seconds", b.value("wall_seconds", json())), 3) << " s of run time (sum over its runs)";
     if (!b["mean_mlups"].is_null()) md << ", mean " << num(b["mean_mlups"], 3) << " MLUPS";
     md << ". Verdict: **" << (b["passed"].get<bool>() ? "PASS" : "FAIL") << "**.\n\n";
 

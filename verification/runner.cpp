@@ -3,13 +3,16 @@
 #include <omp.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <climits>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <exception>
 #include <sstream>
+#include <thread>
 
 #include "solver/core/units.hpp"
 #include "verification/errors.hpp"
@@ -126,6 +129,107 @@ void check_run_size(const CaseSpec& c) {
   }
 }
 
+double estimated_work(const CaseSpec& c) {
+  if (c.dry()) {
+    const double steps = c.run.dt && *c.run.dt > 0 ? c.run.end_time / *c.run.dt : 1e3;
+    const double work = steps * static_cast<double>(std::max<std::size_t>(1, c.particles.size()));
+    return std::isfinite(work) ? work : 0.0;
+  }
+  try {
+    const FluidSpec& f = *c.fluid;
+    const LatticeUnits u = LatticeUnits::from_viscosity(
+        {c.domain.width, c.domain.cells_across_width, f.kinematic_viscosity, f.tau, f.density});
+    const double nx = c.domain.cells_across_width;
+    const double ny = std::round(c.domain.height / u.dx());
+    const double steps = std::max(1.0, std::round(c.run.end_time / u.dt()));
+    const double work = nx * ny * steps;
+    return std::isfinite(work) ? work : 0.0;
+  } catch (const std::exception&) {
+    return 0.0;
+  }
+}
+
+ThreadBudget::ThreadBudget(int total, int slots)
+    : total_(std::max(1, total)), slots_(std::clamp(slots, 1, std::max(1, total))),
+      shares_(new std::atomic<int>[static_cast<std::size_t>(slots_)]) {
+  for (int k = 0; k < slots_; ++k)
+    shares_[k].store(total_ / slots_ + (k < total_ % slots_ ? 1 : 0), std::memory_order_relaxed);
+}
+
+void ThreadBudget::retire(int slot) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::atomic<int>& mine = shares_[static_cast<std::size_t>(slot)];
+  int freed = mine.load(std::memory_order_relaxed);
+  if (freed == 0) return;  // retired already
+  mine.store(0, std::memory_order_release);
+  // One thread at a time to the working slot with the fewest (the lowest index on a tie).
+  while (freed > 0) {
+    int best = -1;
+    for (int k = 0; k < slots_; ++k) {
+      const int n = shares_[k].load(std::memory_order_relaxed);
+      if (n > 0 && (best < 0 || n < shares_[best].load(std::memory_order_relaxed))) best = k;
+    }
+    if (best < 0) return;  // nobody left to hand them to
+    shares_[best].fetch_add(1, std::memory_order_release);
+    --freed;
+  }
+}
+
+int ThreadBudget::working() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  int n = 0;
+  for (int k = 0; k < slots_; ++k) n += shares_[k].load(std::memory_order_relaxed) > 0;
+  return n;
+}
+
+int ThreadBudget::sum_of_shares() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  int n = 0;
+  for (int k = 0; k < slots_; ++k) n += shares_[k].load(std::memory_order_relaxed);
+  return n;
+}
+
+int pool_workers(int jobs, int threads, std::size_t tasks) {
+  const std::size_t cap = std::min<std::size_t>(tasks, static_cast<std::size_t>(std::max(1, threads)));
+  return std::clamp(jobs, 1, static_cast<int>(std::max<std::size_t>(1, cap)));
+}
+
+void run_pool(const std::vector<std::size_t>& order, int jobs, int threads,
+              const std::function<void(std::size_t, const std::atomic<int>&)>& task) {
+  if (order.empty()) return;
+  threads = std::max(1, threads);
+  const int workers = pool_workers(jobs, threads, order.size());
+  ThreadBudget budget(threads, workers);
+  std::atomic<std::size_t> next{0};
+  std::mutex error_mutex;
+  std::exception_ptr error;
+  auto worker = [&](int slot) {
+    try {
+      for (std::size_t i; !stop_requested() && (i = next++) < order.size();) task(order[i], budget.share(slot));
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(error_mutex);
+      if (!error) error = std::current_exception();
+      next = order.size();  // the others take no new task
+    }
+    budget.retire(slot);
+  };
+  std::vector<std::thread> pool;
+  for (int j = 1; j < workers; ++j) pool.emplace_back(worker, j);
+  worker(0);
+  for (auto& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+}
+
+ThreadFollower::ThreadFollower(const std::atomic<int>* share)
+    : share_(share), current_(omp_get_max_threads()), max_(current_) {}
+
+void ThreadFollower::change(int n, long step) {
+  omp_set_num_threads(n);
+  current_ = n;
+  max_ = std::max(max_, n);
+  changes_.push_back({{"step", step}, {"threads", n}});
+}
+
 std::string TimeSeries::to_csv() const {
   std::ostringstream out;
   for (std::size_t i = 0; i < columns.size(); ++i) out << (i ? "," : "") << columns[i];
@@ -143,8 +247,11 @@ std::string TimeSeries::to_csv() const {
 
 json run_case(const CaseSpec& c, const RunOptions& opt) {
   check_run_size(c);
-  if (opt.threads > 0) omp_set_num_threads(opt.threads);
+  if (opt.thread_share) omp_set_num_threads(std::max(1, opt.thread_share->load(std::memory_order_acquire)));
+  else if (opt.threads > 0) omp_set_num_threads(opt.threads);
+  ThreadFollower threads(opt.thread_share);
   Progress progress(opt.progress, c.run.end_time, c.name);
+  progress.follow_threads(&threads);
   const auto start = std::chrono::steady_clock::now();
   if (opt.resume && !supports_checkpoints(c))
     throw InputError("--resume", "checkpoints are supported for cases with particles in a fluid (not fluid-only, "
@@ -164,7 +271,10 @@ json run_case(const CaseSpec& c, const RunOptions& opt) {
   if (!s.contains("status")) s["status"] = "ok";
   json perf = s.value("performance", json::object());
   perf["wall_seconds"] = wall;
-  perf["threads"] = omp_get_max_threads();
+  // The most threads the run had; a run of a pool that was handed more threads on its way says
+  // at which lattice (or DEM) step it changed to how many.
+  perf["threads"] = threads.max_threads();
+  if (!threads.changes().empty()) perf["thread_changes"] = threads.changes();
   if (s.contains("lattice") && s["lattice"].contains("nx")) {
     const double cells = s["lattice"]["nx"].get<double>() * s["lattice"]["ny"].get<double>();
     perf["mlups"] = wall > 0 ? cells * s["lattice"]["steps"].get<double>() / wall / 1e6 : 0.0;

@@ -1,7 +1,12 @@
 #pragma once
 // Runs one case and writes DIR/summary.json and DIR/timeseries.csv (INTERFACE.md).
 
+#include <atomic>
+#include <cstddef>
 #include <filesystem>
+#include <functional>
+#include <memory>
+#include <mutex>
 #include <string>
 #include <utility>
 #include <vector>
@@ -17,6 +22,9 @@ struct RunOptions {
   bool progress = false;          // draw a progress bar on stderr
   // Continue from out_dir/checkpoint.bin (ibdem run --resume; cases where supports_checkpoints()).
   bool resume = false;
+  // The run's share of a ThreadBudget (a pool of runs, ibdem verify/tune --jobs): when set, the
+  // run starts with this many threads instead of `threads` and follows it once a step.
+  const std::atomic<int>* thread_share = nullptr;
 };
 
 // Checkpoints of one run (run.checkpoint_interval): written atomically to `file` every
@@ -64,6 +72,63 @@ void throw_if_stop_requested(long step, double time);
 // in this machine's memory, whose step count or work is absurd, or whose time series would have
 // absurdly many rows. Called by run_case; separate so that the loaders' tests can call it.
 void check_run_size(const CaseSpec& c);
+
+// Node updates (lattice cells x lattice steps) of a case with a fluid; DEM steps x particles of a
+// dry case (a few node updates each, so dry runs come last). What a pool of runs orders its queue
+// by, longest first. Never throws: a case that check_run_size() refuses gets 0.
+double estimated_work(const CaseSpec& c);
+
+// Threads shared by the workers of a pool of runs: `total` threads over `slots` workers (1 <=
+// slots <= total), at least one each, the shares differing by at most one. A worker that takes
+// no more runs retires; its threads go to the workers still running, one at a time to the one
+// with the fewest (so a share never shrinks, and the shares of the working slots sum to `total`:
+// threads are only handed on once the worker that had them is idle, never more than `total` are
+// in use). A run polls its slot's share once a step (an atomic load) and follows it.
+class ThreadBudget {
+ public:
+  ThreadBudget(int total, int slots);
+  int total() const { return total_; }
+  int slots() const { return slots_; }
+  const std::atomic<int>& share(int slot) const { return shares_[static_cast<std::size_t>(slot)]; }
+  void retire(int slot);
+  int working() const;            // slots not yet retired
+  int sum_of_shares() const;      // over the working slots; equals total() while any works
+
+ private:
+  int total_, slots_;
+  mutable std::mutex mutex_;
+  std::unique_ptr<std::atomic<int>[]> shares_;  // 0 once retired
+};
+
+// Runs task(i, share) once for every i in `order` (taken in that order) on up to `jobs` workers,
+// the calling thread among them, with `threads` threads in all shared through a ThreadBudget:
+// min(jobs, threads, order.size()) workers, so that no run has less than one thread and none
+// more than `threads` run at once. Workers take no new task once a stop is requested. An
+// exception escaping a task is rethrown once every worker has joined.
+int pool_workers(int jobs, int threads, std::size_t tasks);
+void run_pool(const std::vector<std::size_t>& order, int jobs, int threads,
+              const std::function<void(std::size_t, const std::atomic<int>&)>& task);
+
+// Follows a run's thread share (RunOptions::thread_share) from the step loop: Progress::update()
+// calls poll(), which calls omp_set_num_threads() in the run's own thread when the share changes.
+class ThreadFollower {
+ public:
+  explicit ThreadFollower(const std::atomic<int>* share);
+  void poll(long step) {
+    if (!share_) return;
+    const int n = share_->load(std::memory_order_acquire);
+    if (n != current_ && n > 0) change(n, step);
+  }
+  int current() const { return current_; }
+  int max_threads() const { return max_; }
+  json changes() const { return changes_; }  // [{"step", "threads"}] after the start
+
+ private:
+  void change(int n, long step);
+  const std::atomic<int>* share_;
+  int current_, max_;
+  json changes_ = json::array();
+};
 
 // Runs the case, adds the performance section, writes both files atomically and returns the
 // summary. Throws InputError or Divergence; on either, nothing is written.

@@ -7,10 +7,12 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <ctime>
 #include <fstream>
 #include <iostream>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -543,65 +545,58 @@ json figure_data(const json& spec, const std::string& bench, int index, const st
   return fig;
 }
 
-json run_benchmark(const json& b, const SuiteOptions& opt, ReferenceStore& refs) {
-  const auto start = std::chrono::steady_clock::now();
+// A selected benchmark between the expansion of its runs and the evaluation of its checks.
+struct Plan {
+  const json* bench = nullptr;
+  json res;  // the header of its results
+  std::vector<Run> runs;
+  std::vector<std::optional<CaseSpec>> cases;  // parsed, for the runs whose case is valid
+};
+
+// Expands the runs of a benchmark and parses their cases; a run whose overrides or case are
+// invalid fails here (bad input) and is not queued.
+Plan plan_benchmark(const json& b, const SuiteOptions& opt) {
+  Plan p;
+  p.bench = &b;
   const std::string name = b.at("name");
   const json& variant = b.at("variants").at(opt.label);
-  json res;
   for (const char* k : {"name", "id", "title", "requirement", "notes", "setup"})
-    if (b.contains(k)) res[k] = b[k];
-  res["label"] = opt.label;
-  res["case"] = b.at("case");
+    if (b.contains(k)) p.res[k] = b[k];
+  p.res["label"] = opt.label;
+  p.res["case"] = b.at("case");
 
   json base = read_json_file(opt.source_dir / "verification" / "cases" / b.at("case").get<std::string>());
   apply_set(base, b.value("set", json::object()));
   apply_set(base, variant.value("set", json::object()));
 
-  std::vector<Run> runs;
   for (const auto& [label, set] : expand_runs(variant)) {
     Run r;
     r.label = label;
     r.set = set;
     r.case_doc = base;
     r.dir = opt.out_dir / "runs" / name / safe_label(label);
-    runs.push_back(std::move(r));
-  }
-  // The runs of a benchmark are independent: up to opt.jobs at a time, sharing the threads so
-  // that the machine is never oversubscribed.  Results do not depend on the order.
-  const int total_threads = opt.threads > 0 ? opt.threads : omp_get_num_procs();
-  const int jobs = std::clamp(opt.jobs, 1, std::max(1, static_cast<int>(runs.size())));
-  const int threads_per_job = std::max(1, total_threads / jobs);
-  std::atomic<std::size_t> next{0};
-  std::mutex log;
-  auto worker = [&] {
-    for (std::size_t i; (i = next++) < runs.size();) {
-      Run& r = runs[i];
-      try {
-        apply_set(r.case_doc, r.set);
-        const CaseSpec c = parse_case(r.case_doc);
-        if (opt.progress && jobs == 1) std::cerr << name << " [" << r.label << "]\n";
-        RunOptions ro{r.dir, jobs == 1 ? opt.threads : threads_per_job, opt.progress && jobs == 1};
-        r.summary = run_case(c, ro);
-      } catch (const InputError& e) {
-        r.error = std::string("bad input: ") + e.what();
-      } catch (const Divergence& e) {
-        r.error = e.what();
-      } catch (const Interrupted& e) {
-        r.error = e.what();  // a worker thread must not let it escape; rethrown after the join
-      }
-      std::lock_guard<std::mutex> lock(log);
-      if (!r.error.empty()) std::cerr << "ibdem: " << name << " [" << r.label << "]: " << r.error << "\n";
-      else if (opt.progress && jobs > 1) std::cerr << name << " [" << r.label << "] done\n";
+    std::optional<CaseSpec> c;
+    try {
+      apply_set(r.case_doc, r.set);
+      c = parse_case(r.case_doc);
+    } catch (const InputError& e) {
+      r.error = std::string("bad input: ") + e.what();
+      std::cerr << "ibdem: " << name << " [" << r.label << "]: " << r.error << "\n";
     }
-  };
-  std::vector<std::thread> pool;
-  for (int j = 1; j < jobs; ++j) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
-  if (const int sig = stop_signal()) throw Interrupted(sig);
+    p.runs.push_back(std::move(r));
+    p.cases.push_back(std::move(c));
+  }
+  return p;
+}
 
+// Evaluates the checks and figures of a benchmark whose runs are all done.
+json finish_benchmark(Plan& p, const SuiteOptions& opt, ReferenceStore& refs) {
+  const json& b = *p.bench;
+  const std::string name = b.at("name");
+  const std::vector<Run>& runs = p.runs;
+  json res = p.res;
   json runs_json = json::array();
-  double mlups_sum = 0.0;
+  double mlups_sum = 0.0, run_seconds = 0.0;
   int mlups_n = 0;
   for (const auto& r : runs) {
     json rj = {{"label", r.label}, {"set", r.set}, {"dir", fs::relative(r.dir, opt.out_dir).string()}};
@@ -612,6 +607,8 @@ json run_benchmark(const json& b, const SuiteOptions& opt, ReferenceStore& refs)
         mlups_sum += m.get<double>();
         ++mlups_n;
       }
+      const json& w = r.summary["performance"]["wall_seconds"];
+      if (w.is_number()) run_seconds += w.get<double>();
     }
     if (!r.error.empty()) rj["error"] = r.error;
     runs_json.push_back(rj);
@@ -648,7 +645,9 @@ json run_benchmark(const json& b, const SuiteOptions& opt, ReferenceStore& refs)
   for (const auto& spec : b.value("figures", json::array())) figures.push_back(figure_data(spec, name, index++, runs, refs));
   res["figures"] = figures;
   res["passed"] = passed;
-  res["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  // The runs of all benchmarks share one pool, so a benchmark has no elapsed time of its own:
+  // this is the sum of its runs' wall times (meta.wall_seconds is the suite's elapsed time).
+  res["run_seconds"] = run_seconds;
   res["mean_mlups"] = mlups_n ? json(mlups_sum / mlups_n) : json(nullptr);
   return res;
 }
@@ -706,12 +705,68 @@ json run_suite(const SuiteOptions& opt) {
   json results;
   results["meta"] = run_metadata(opt);
   results["benchmarks"] = json::array();
-  bool passed = true;
+
+  // Every run of every selected benchmark first, then all of them from one pool.
+  std::vector<Plan> plans;
   for (const auto& b : all) {
     const std::string name = b.at("name");
     if (!opt.only.empty() && std::find(opt.only.begin(), opt.only.end(), name) == opt.only.end()) continue;
     if (!b.at("variants").contains(opt.label)) continue;
-    json res = run_benchmark(b, opt, refs);
+    plans.push_back(plan_benchmark(b, opt));
+  }
+  struct Task {
+    std::size_t plan, run;
+    double work;
+  };
+  std::vector<Task> tasks;
+  for (std::size_t p = 0; p < plans.size(); ++p)
+    for (std::size_t r = 0; r < plans[p].runs.size(); ++r)
+      if (plans[p].cases[r]) tasks.push_back({p, r, estimated_work(*plans[p].cases[r])});
+  // Threads in all: --threads, else OpenMP's default (all cores unless OMP_NUM_THREADS says).
+  const int total_threads = omp_get_max_threads();
+  const int workers = pool_workers(opt.jobs, total_threads, tasks.size());
+  // With more than one worker, the longest runs first (estimated by their node updates), so that
+  // no long run is left alone at the end; runs of equal work keep the benchmarks' order.
+  std::vector<std::size_t> order(tasks.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  if (workers > 1)
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return tasks[a].work > tasks[b].work; });
+
+  std::mutex log;
+  std::size_t finished = 0;
+  run_pool(order, workers, total_threads, [&](std::size_t i, const std::atomic<int>& share) {
+    Plan& p = plans[tasks[i].plan];
+    Run& r = p.runs[tasks[i].run];
+    const std::string& name = p.bench->at("name").get_ref<const std::string&>();
+    try {
+      if (opt.progress && workers == 1) std::cerr << name << " [" << r.label << "]\n";
+      RunOptions ro{r.dir, 0, opt.progress && workers == 1};
+      ro.thread_share = &share;
+      r.summary = run_case(*p.cases[tasks[i].run], ro);
+    } catch (const InputError& e) {
+      r.error = std::string("bad input: ") + e.what();
+    } catch (const Divergence& e) {
+      r.error = e.what();
+    } catch (const Interrupted& e) {
+      r.error = e.what();  // a worker thread must not let it escape; rethrown after the join
+    }
+    std::lock_guard<std::mutex> lock(log);
+    ++finished;
+    if (!r.error.empty()) {
+      std::cerr << "ibdem: " << name << " [" << r.label << "]: " << r.error << "\n";
+    } else if (opt.progress && workers > 1) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%.1f s, %zu/%zu", r.summary["performance"]["wall_seconds"].get<double>(),
+                    finished, tasks.size());
+      std::cerr << name << " [" << r.label << "] done (" << buf << ")\n";
+    }
+  });
+  omp_set_num_threads(total_threads);  // the calling thread ran runs too, following its share
+  if (const int sig = stop_signal()) throw Interrupted(sig);
+
+  bool passed = true;
+  for (auto& p : plans) {
+    json res = finish_benchmark(p, opt, refs);
     passed = passed && res["passed"].get<bool>();
     results["benchmarks"].push_back(res);
   }

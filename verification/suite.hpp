@@ -17,12 +17,13 @@ struct SuiteOptions {
   std::filesystem::path out_dir;
   std::string label = "verification";
   std::vector<std::string> only;
-  int threads = 0;
-  int jobs = 1;  // runs of a benchmark at once, sharing `threads`
+  int threads = 0;  // in all (0: OpenMP's default), shared by the runs in flight
+  int jobs = 1;     // runs at once (at most `threads`), from one queue of every benchmark's runs
   bool progress = false;
 };
 
-// Runs the selected benchmarks, writes out_dir/results.json, out_dir/VALIDATION.md and the
+// Runs the selected benchmarks (all their runs from one pool, the longest first, the threads of a
+// finished worker handed to the runs still going; runner.hpp run_pool), writes out_dir/results.json, out_dir/VALIDATION.md and the
 // figures. Returns the results document; results["passed"] tells whether every check passed.
 json run_suite(const SuiteOptions& opt);
 

@@ -265,37 +265,38 @@ int run_tune(const TuneOptions& opt) {
     cases.push_back(std::move(c));
   }
 
+  // One pool of runs with a thread budget, as in verify (runner.hpp run_pool): the threads of a
+  // worker that has no more runs go to the runs still going.
   const int total = opt.threads > 0 ? opt.threads : omp_get_num_procs();
-  const int jobs = std::clamp(opt.jobs, 1, static_cast<int>(cases.size()));
+  const int jobs = pool_workers(opt.jobs, total, cases.size());
   const int per_job = std::max(1, total / jobs);
   std::vector<json> summaries(cases.size());
   std::vector<std::string> series(cases.size()), errors(cases.size());
-  std::atomic<std::size_t> next{0};
+  std::vector<std::size_t> order(cases.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  if (jobs > 1)  // the longest runs first
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return estimated_work(cases[a]) > estimated_work(cases[b]); });
   std::mutex log;
-  auto worker = [&] {
-    for (std::size_t i; (i = next++) < cases.size();) {
-      const fs::path dir = opt.out_dir / "runs" / value_dir(opt.param, opt.values[i]);
-      std::error_code ec;
-      fs::remove(dir / "summary.json", ec);
-      try {
-        RunOptions ro{dir, per_job, opt.progress && jobs == 1};
-        summaries[i] = run_case(cases[i], ro);
-        std::ifstream in(dir / "timeseries.csv");
-        std::stringstream buf;
-        buf << in.rdbuf();
-        series[i] = buf.str();
-      } catch (const std::exception& e) {
-        errors[i] = e.what();
-      }
-      std::lock_guard<std::mutex> lock(log);
-      std::cerr << "ibdem tune: " << opt.param << " = " << format_value(opt.values[i])
-                << (errors[i].empty() ? " done" : " failed: " + errors[i]) << "\n";
+  run_pool(order, jobs, total, [&](std::size_t i, const std::atomic<int>& share) {
+    const fs::path dir = opt.out_dir / "runs" / value_dir(opt.param, opt.values[i]);
+    std::error_code ec;
+    fs::remove(dir / "summary.json", ec);
+    try {
+      RunOptions ro{dir, per_job, opt.progress && jobs == 1};
+      ro.thread_share = &share;
+      summaries[i] = run_case(cases[i], ro);
+      std::ifstream in(dir / "timeseries.csv");
+      std::stringstream buf;
+      buf << in.rdbuf();
+      series[i] = buf.str();
+    } catch (const std::exception& e) {
+      errors[i] = e.what();
     }
-  };
-  std::vector<std::thread> pool;
-  for (int j = 1; j < jobs; ++j) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
+    std::lock_guard<std::mutex> lock(log);
+    std::cerr << "ibdem tune: " << opt.param << " = " << format_value(opt.values[i])
+              << (errors[i].empty() ? " done" : " failed: " + errors[i]) << "\n";
+  });
   if (const int sig = stop_signal()) throw Interrupted(sig);
 
   json a = tune_analysis(opt, summaries, series, errors);
