@@ -1,5 +1,6 @@
 #include "verification/cli.hpp"
 
+#include <omp.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -48,7 +49,7 @@ const char* kUsage =
     "--jobs N          runs at once (verify: the runs of every selected benchmark from one queue,\n"
     "                  longest first; tune: the values), at most --threads of them, sharing\n"
     "                  --threads; once the queue is empty the threads of an idle job go to the\n"
-    "                  runs still going (default 1)\n"
+    "                  runs still going (default: one per thread)\n"
     "--quiet           no progress bar (nor, with --jobs N > 1, the line per finished run)\n"
     "--resume          (run) continue from DIR/checkpoint.bin, written every run.checkpoint_interval\n"
     "                  of simulated time (case key, 0 or absent: no checkpoints) and when SIGINT or\n"
@@ -69,7 +70,7 @@ struct Args {
   std::string out, label = "verification", param, values, reference, prefer = "largest";
   double tolerance = 0.01;
   int threads = 0;
-  int jobs = 1;
+  int jobs = 0;  // 0: one per thread
   bool quiet = false;
   bool resume = false;
 };
@@ -157,6 +158,13 @@ int cmd_run(const Args& a) {
   return exit_code::ok;
 }
 
+// --jobs, or one run per thread: the pool never runs more runs than threads, so this fills the
+// machine without oversubscribing it.
+int jobs_or_default(const Args& a) {
+  if (a.jobs > 0) return a.jobs;
+  return a.threads > 0 ? a.threads : omp_get_num_procs();
+}
+
 int cmd_verify(const Args& a) {
   if (!a.positional.empty()) throw InputError(a.positional[0], "verify takes no positional argument");
   if (a.resume) throw InputError("--resume", "is an option of ibdem run only");
@@ -168,7 +176,7 @@ int cmd_verify(const Args& a) {
   opt.label = a.label;
   opt.only = a.only;
   opt.threads = a.threads;
-  opt.jobs = a.jobs;
+  opt.jobs = jobs_or_default(a);
   opt.progress = show_progress(a.quiet);
   const json results = run_suite(opt);
   int pass = 0, fail = 0;
@@ -206,7 +214,7 @@ int cmd_tune(const Args& a) {
   opt.out_dir = a.out.empty() ? fs::path("results") / ("tune-" + probe.name) : fs::path(a.out);
   opt.source_dir = source_dir();
   opt.threads = a.threads;
-  opt.jobs = a.jobs;
+  opt.jobs = jobs_or_default(a);
   opt.progress = show_progress(a.quiet);
   return run_tune(opt);
 }
