@@ -240,11 +240,12 @@ RunSpec parse_run(const json& r, bool dry) {
 }
 
 IbSpec parse_ib(const json& j) {
-  require_known_keys(j, "ib", {"kernel", "iterations", "walls"});
+  require_known_keys(j, "ib", {"kernel", "iterations", "walls", "retraction"});
   IbSpec s;
   if (j.contains("kernel")) s.kernel = string_in(j["kernel"], "ib.kernel", {"peskin4", "roma3", "hat2"});
   if (j.contains("iterations")) s.iterations = integer(j["iterations"], "ib.iterations", 1, 50);
   if (j.contains("walls")) s.walls = string_in(j["walls"], "ib.walls", {"renormalise", "truncate"});
+  if (j.contains("retraction")) s.retraction = number(j["retraction"], "ib.retraction", {0.0, 1.0, false, false});
   return s;
 }
 

@@ -97,6 +97,7 @@ struct IbSpec {
   std::string kernel = "peskin4";     // peskin4, roma3, hat2
   int iterations = 1;                 // 1: the paper's single pass; > 1 multi-direct forcing
   std::string walls = "renormalise";  // kernel weights beyond a wall: renormalise or truncate
+  double retraction = 0.0;            // markers this many lattice spacings inside the surface
 };
 
 struct CaseSpec {

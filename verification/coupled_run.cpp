@@ -281,6 +281,7 @@ RunOutput run_coupled(const CaseSpec& c, Progress& progress, const Checkpointing
   }
   opt.forcing.transfer.walls = c.ib.walls == "truncate" ? ib::WallTreatment::Truncate : ib::WallTreatment::Renormalise;
   opt.forcing.iterations = c.ib.iterations;
+  opt.marker_retraction = c.ib.retraction;
   opt.gravity = Vec2(u.acceleration_to_lu(c.gravity.x()), u.acceleration_to_lu(c.gravity.y()));
   opt.steps_per_contact = c.run.steps_per_contact;
 
@@ -526,6 +527,7 @@ RunOutput run_coupled(const CaseSpec& c, Progress& progress, const Checkpointing
   sum["lattice"]["dem_substeps"] = solver.substeps();
   sum["lattice"]["kernel"] = c.ib.kernel;
   sum["lattice"]["ib_iterations"] = c.ib.iterations;
+  sum["lattice"]["ib_retraction"] = c.ib.retraction;
   sum["particles"] = json::array();
   for (int a = 0; a < np; ++a) {
     const auto& p = c.particles[a];

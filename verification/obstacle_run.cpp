@@ -206,6 +206,7 @@ RunOutput run_cylinder_drag(const CaseSpec& c, Progress& progress) {
 
   coupling::CouplingOptions opt;
   opt.forcing = forcing_options(c);
+  opt.marker_retraction = c.ib.retraction;
   opt.steps_per_contact = c.run.steps_per_contact;
   coupling::CoupledSolver solver(std::move(lat), dem::System(*model, box), opt);
   coupling::BodySpec b;
@@ -326,6 +327,7 @@ RunOutput run_cylinder_drag(const CaseSpec& c, Progress& progress) {
   sum["lattice"] = lattice_summary(s, steps_done);
   sum["lattice"]["kernel"] = c.ib.kernel;
   sum["lattice"]["ib_iterations"] = c.ib.iterations;
+  sum["lattice"]["ib_retraction"] = c.ib.retraction;
   sum["particles"] = json::array({particle_summary(u, body, markers)});
   sum["contacts"] = json::array();
   const coupling::Timings& tm = solver.timings();
@@ -405,8 +407,10 @@ RunOutput run_circular_couette(const CaseSpec& c, Progress& progress) {
   mi.position = mo.position = centre;
   mi.angular_velocity = u.angular_velocity_to_lu(inner.angular_velocity);
   mo.angular_velocity = u.angular_velocity_to_lu(outer.angular_velocity);
-  ib::add_disk_markers(mk, 0, u.length_to_lu(inner.diameter / 2), n_inner, mi);
-  ib::add_disk_markers(mk, 1, u.length_to_lu(outer.diameter / 2), n_outer, mo);
+  // A retraction moves each circle of markers into its solid: the inner one inwards, the outer
+  // one (whose solid lies outside it) outwards.
+  ib::add_disk_markers(mk, 0, u.length_to_lu(inner.diameter / 2) - c.ib.retraction, n_inner, mi);
+  ib::add_disk_markers(mk, 1, u.length_to_lu(outer.diameter / 2) + c.ib.retraction, n_outer, mo);
   ib::DirectForcing forcing(g, forcing_options(c));
 
   // Nodes that the forcing can read or write: the bounding box of the outer circle plus the
@@ -552,6 +556,7 @@ RunOutput run_circular_couette(const CaseSpec& c, Progress& progress) {
   sum["lattice"] = lattice_summary(s, s.steps);
   sum["lattice"]["kernel"] = c.ib.kernel;
   sum["lattice"]["ib_iterations"] = c.ib.iterations;
+  sum["lattice"]["ib_retraction"] = c.ib.retraction;
   sum["particles"] = json::array({particle_summary(u, c.particles[0], first_inner ? n_inner : n_outer),
                                   particle_summary(u, c.particles[1], first_inner ? n_outer : n_inner)});
   sum["contacts"] = json::array();

@@ -44,6 +44,9 @@ int CoupledSolver::add_body(const BodySpec& s) {
                         ? s.markers
                         : std::max(3, static_cast<int>(std::lround(2.0 * std::numbers::pi * s.radius)));
   if (count < 3) throw std::invalid_argument("a body needs at least 3 markers");
+  const double marker_radius = s.radius - options_.marker_retraction;
+  if (!(options_.marker_retraction >= 0.0) || !(marker_radius > 0.0))
+    throw std::invalid_argument("marker retraction must lie in [0, radius)");
   dem::ParticleSpec p;
   p.position = s.position;
   p.velocity = s.motion == Motion::fixed ? Vec2::Zero() : s.velocity;
@@ -57,7 +60,7 @@ int CoupledSolver::add_body(const BodySpec& s) {
   if (k != id) throw std::logic_error("CoupledSolver: DEM and body indices disagree");
   density_.push_back(s.density);
   motion_.push_back(s.motion);
-  ib::add_disk_markers(markers_, id, s.radius, count, rigid_motion(id));
+  ib::add_disk_markers(markers_, id, marker_radius, count, rigid_motion(id));
   loads_.emplace_back();
   momentum_.emplace_back(Vec2::Zero());
   momentum_prev_.emplace_back(Vec2::Zero());

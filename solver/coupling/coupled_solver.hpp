@@ -62,6 +62,10 @@ struct CouplingOptions {
   ib::ForcingOptions forcing;
   Vec2 gravity = Vec2::Zero();  // acceleration acting on the bodies (lattice units)
   int steps_per_contact = 25;   // DEM steps per contact duration T_c (METHOD.md §4: >= 25)
+  // Markers on a circle r_d inside each body's surface (lattice spacings; Breugem 2012's
+  // retraction), 0: on the surface as METHOD.md §2.  The body itself (its radius, solid fraction
+  // and contacts) is unchanged; only where the no-slip condition is imposed moves.
+  double marker_retraction = 0.0;
 };
 
 // Hydrodynamic load on one body over the last step (lattice units).

@@ -245,6 +245,56 @@ TEST(CoupledSolver, MarkersInsideAnotherDiskAreLeftOut) {
   }
 }
 
+// Retraction (CouplingOptions::marker_retraction) puts the markers on a circle r_d inside the
+// surface; the body keeps its radius.  A retraction that would put them at or past the centre is
+// refused.
+TEST(CoupledSolver, RetractedMarkersSitInsideTheSurface) {
+  const Grid g{48, 48, true, true};
+  CouplingOptions opt;
+  opt.marker_retraction = 0.3;
+  CoupledSolver s = make_solver(g, 0.8, opt);
+  BodySpec a;
+  a.position = Vec2(24.0, 24.0);
+  a.radius = 8.0;
+  a.markers = 50;
+  a.motion = Motion::fixed;
+  s.add_body(a);
+  ASSERT_EQ(s.markers().size(), 50u);
+  for (std::size_t k = 0; k < s.markers().size(); ++k)
+    EXPECT_NEAR((Vec2(s.markers().x[k], s.markers().y[k]) - a.position).norm(), 7.7, 1e-12) << "marker " << k;
+  EXPECT_DOUBLE_EQ(s.dem().particles().radius[0], 8.0);
+
+  opt.marker_retraction = 8.0;
+  CoupledSolver t = make_solver(g, 0.8, opt);
+  EXPECT_THROW(t.add_body(a), std::invalid_argument);
+}
+
+// The diffuse interface imposes no-slip over a band about the markers, so a fixed disk acts
+// larger than its radius.  Retracting the markers shrinks that effective disk: in the same
+// body-force-driven periodic flow the drag on it is smaller, by a fraction of the order of
+// r_d / R (here 0.5 / 6: expect a few per cent, and surely less than 30 %).
+TEST(CoupledSolver, RetractingTheMarkersLowersTheDragOfAFixedDisk) {
+  auto drag_after = [](double retraction) {
+    const Grid g{48, 48, true, true};
+    CouplingOptions opt;
+    opt.marker_retraction = retraction;
+    CoupledSolver s = make_solver(g, 0.8, opt);
+    s.lattice().set_body_force_density(2e-6, 0.0);
+    BodySpec a;
+    a.position = Vec2(24.0, 24.0);
+    a.radius = 6.0;
+    a.motion = Motion::fixed;
+    s.add_body(a);
+    for (int n = 0; n < 1500; ++n) s.step();
+    return s.loads()[0].force.x();
+  };
+  const double surface = drag_after(0.0);
+  const double retracted = drag_after(0.5);
+  EXPECT_GT(surface, 0.0);  // the flow pushes the disk along +x
+  EXPECT_LT(retracted, surface);
+  EXPECT_GT(retracted, 0.7 * surface);
+}
+
 // A heavy disk dropped onto the bottom wall comes to rest on it through the DEM contact: the
 // wall contact is logged, its overlap stays of the order of the calibrated delta_max, and the
 // disk never leaves the domain.  Sub-steps are taken only around the contact.
