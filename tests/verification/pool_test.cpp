@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "tests/verification/cli_process.hpp"
+#include "tests/verification/two_disk_case.hpp"
 #include "verification/case.hpp"
 #include "verification/runner.hpp"
 #include "verification/suite.hpp"
@@ -256,21 +257,9 @@ TEST(ThreadIndependence, ObstacleRunCylinderDrag) {
 }
 
 TEST(ThreadIndependence, CoupledRunTwoDisksThroughAContact) {
-  // Two disks of radius 8 spacings on a 60 x 240 lattice, the upper one moving onto the lower
-  // one: they collide over lattice steps 3-4 (with friction), then settle together.
-  json c = json::parse(R"json({
-    "name": "dkt_threads",
-    "domain": { "width": 0.6, "height": 2.4, "cells_across_width": 60 },
-    "fluid": { "density": 1.0, "kinematic_viscosity": 0.01, "tau": 0.65 },
-    "gravity": [0.0, -981.0],
-    "particles": [
-      { "diameter": 0.16, "density": 1.01, "position": [0.3, 1.6], "velocity": [0.0, 1.0] },
-      { "diameter": 0.16, "density": 1.01, "position": [0.299, 1.763], "velocity": [0.0, -2.0] }
-    ],
-    "contact": { "delta_max_over_radius": 0.002, "restitution": 1.0, "friction": 0.3,
-                 "impact_velocity": 1.0, "tangential_stiffness_ratio": 1.0, "tangential_damping": 0.0 },
-    "run": { "end_time": 0.15, "output_interval": 0.005, "steps_per_contact": 25, "analysis": "dkt" }
-  })json");
+  // The two disks collide over lattice steps 3-4 (with friction), then settle together.
+  json c = two_disk_collision_case(0.15);
+  c["name"] = "dkt_threads";
   expect_independent_of_threads(c);
 }
 

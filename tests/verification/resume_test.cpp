@@ -12,34 +12,20 @@
 #include <cstdlib>
 
 #include "tests/verification/cli_process.hpp"
+#include "tests/verification/two_disk_case.hpp"
 
 namespace ibdem::test {
 namespace {
 
 using namespace std::chrono_literals;
 
-// Two disks of radius 8 spacings (60 x 240 lattice, dx = 0.01 cm, dt = 5e-4 s) in a closed
-// channel, the upper one 0.3 spacings above the lower one and moving towards it: they collide
-// (obliquely, centres 0.1 spacings apart across, friction 0.3) over lattice steps 3-4, then
-// settle together, drafting.  Field snapshots before and after the stops.
+// two_disk_collision_case with field snapshots before and after the stops and checkpoints.
 json two_disk_case(double end_time, double checkpoint_interval) {
-  return json::parse(R"json({
-    "name": "dkt_resume",
-    "description": "two disks colliding, then settling (resume test)",
-    "domain": { "width": 0.6, "height": 2.4, "cells_across_width": 60 },
-    "fluid": { "density": 1.0, "kinematic_viscosity": 0.01, "tau": 0.65 },
-    "gravity": [0.0, -981.0],
-    "particles": [
-      { "diameter": 0.16, "density": 1.01, "position": [0.3, 1.6], "velocity": [0.0, 1.0] },
-      { "diameter": 0.16, "density": 1.01, "position": [0.299, 1.763], "velocity": [0.0, -2.0] }
-    ],
-    "contact": { "delta_max_over_radius": 0.002, "restitution": 1.0, "friction": 0.3,
-                 "impact_velocity": 1.0, "tangential_stiffness_ratio": 1.0, "tangential_damping": 0.0 },
-    "run": { "end_time": 0.2, "output_interval": 0.005, "steps_per_contact": 25, "analysis": "dkt",
-             "field_output": [0.02, 0.15], "checkpoint_interval": 0.05 }
-  })json")
-      .patch(json::array({{{"op", "replace"}, {"path", "/run/end_time"}, {"value", end_time}},
-                          {{"op", "replace"}, {"path", "/run/checkpoint_interval"}, {"value", checkpoint_interval}}}));
+  json c = two_disk_collision_case(end_time);
+  c["name"] = "dkt_resume";
+  c["run"]["field_output"] = {0.02, 0.15};
+  c["run"]["checkpoint_interval"] = checkpoint_interval;
+  return c;
 }
 
 constexpr double kDt = 5e-4;  // lattice time step of two_disk_case [s]
