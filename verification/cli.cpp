@@ -50,7 +50,7 @@ const char* kUsage =
     "                  longest first; tune: the values), at most --threads of them, sharing\n"
     "                  --threads; once the queue is empty the threads of an idle job go to the\n"
     "                  runs still going (default: one per thread)\n"
-    "--quiet           no progress bar (nor, with --jobs N > 1, the line per finished run)\n"
+    "--quiet           no progress bar (verify: nor the line per finished run)\n"
     "--resume          (run) continue from DIR/checkpoint.bin, written every run.checkpoint_interval\n"
     "                  of simulated time (case key, 0 or absent: no checkpoints) and when SIGINT or\n"
     "                  SIGTERM stops the run; give the same CASE and --set overrides (another case is\n"
@@ -178,6 +178,7 @@ int cmd_verify(const Args& a) {
   opt.threads = a.threads;
   opt.jobs = jobs_or_default(a);
   opt.progress = show_progress(a.quiet);
+  opt.log_runs = !a.quiet;
   const json results = run_suite(opt);
   int pass = 0, fail = 0;
   for (const auto& b : results["benchmarks"])

@@ -754,7 +754,7 @@ json run_suite(const SuiteOptions& opt) {
     ++finished;
     if (!r.error.empty()) {
       std::cerr << "ibdem: " << name << " [" << r.label << "]: " << r.error << "\n";
-    } else if (opt.progress && workers > 1) {
+    } else if (opt.log_runs) {
       char buf[64];
       std::snprintf(buf, sizeof buf, "%.1f s, %zu/%zu", r.summary["performance"]["wall_seconds"].get<double>(),
                     finished, tasks.size());

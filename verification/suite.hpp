@@ -19,7 +19,8 @@ struct SuiteOptions {
   std::vector<std::string> only;
   int threads = 0;  // in all (0: OpenMP's default), shared by the runs in flight
   int jobs = 1;     // runs at once (at most `threads`), from one queue of every benchmark's runs
-  bool progress = false;
+  bool progress = false;  // progress bars (a terminal)
+  bool log_runs = false;  // one line on stderr per finished run, terminal or log file
 };
 
 // Runs the selected benchmarks (all their runs from one pool, the longest first, the threads of a
