@@ -31,6 +31,16 @@ CoupledSolver make_solver(const Grid& g, double tau, const CouplingOptions& opt 
   return CoupledSolver(std::move(lat), dem::System(contact_model(), box), opt);
 }
 
+// A fixed disk of the given radius (lattice units) and marker count (0: about one per spacing).
+BodySpec fixed_disk(const Vec2& position, double radius, int markers = 0) {
+  BodySpec b;
+  b.position = position;
+  b.radius = radius;
+  b.markers = markers;
+  b.motion = Motion::fixed;
+  return b;
+}
+
 double max_fluid_speed(const lbm::Lattice& lat) {
   double m = 0.0;
   for (int y = 0; y < lat.grid().ny; ++y)
@@ -225,11 +235,7 @@ TEST(CoupledSolver, StableAtDensityRatioNearOne) {
 TEST(CoupledSolver, MarkersInsideAnotherDiskAreLeftOut) {
   const Grid g{64, 64, false, false};
   CoupledSolver s = make_solver(g, 0.8);
-  BodySpec a;
-  a.position = Vec2(30.0, 32.0);
-  a.radius = 6.0;
-  a.markers = 40;
-  a.motion = Motion::fixed;
+  const BodySpec a = fixed_disk(Vec2(30.0, 32.0), 6.0, 40);
   s.add_body(a);
   BodySpec b = a;
   b.position = Vec2(30.0 + 2 * 6.0 - 0.01, 32.0);  // overlapping by 0.01
@@ -253,11 +259,7 @@ TEST(CoupledSolver, RetractedMarkersSitInsideTheSurface) {
   CouplingOptions opt;
   opt.marker_retraction = 0.3;
   CoupledSolver s = make_solver(g, 0.8, opt);
-  BodySpec a;
-  a.position = Vec2(24.0, 24.0);
-  a.radius = 8.0;
-  a.markers = 50;
-  a.motion = Motion::fixed;
+  const BodySpec a = fixed_disk(Vec2(24.0, 24.0), 8.0, 50);
   s.add_body(a);
   ASSERT_EQ(s.markers().size(), 50u);
   for (std::size_t k = 0; k < s.markers().size(); ++k)
@@ -280,11 +282,7 @@ TEST(CoupledSolver, RetractingTheMarkersLowersTheDragOfAFixedDisk) {
     opt.marker_retraction = retraction;
     CoupledSolver s = make_solver(g, 0.8, opt);
     s.lattice().set_body_force_density(2e-6, 0.0);
-    BodySpec a;
-    a.position = Vec2(24.0, 24.0);
-    a.radius = 6.0;
-    a.motion = Motion::fixed;
-    s.add_body(a);
+    s.add_body(fixed_disk(Vec2(24.0, 24.0), 6.0));
     for (int n = 0; n < 1500; ++n) s.step();
     return s.loads()[0].force.x();
   };
