@@ -51,6 +51,21 @@ double machine_memory_bytes() {
   return static_cast<double>(pages) * static_cast<double>(page);
 }
 
+// The lattice a fluid case asks for: nodes across and up, lattice steps to run.end_time and the
+// units behind them (before any check of their size).
+struct LatticeSize {
+  LatticeUnits units;
+  double nx, ny, steps;
+};
+
+LatticeSize lattice_size(const CaseSpec& c) {
+  const FluidSpec& f = *c.fluid;
+  const LatticeUnits u = LatticeUnits::from_viscosity(
+      {c.domain.width, c.domain.cells_across_width, f.kinematic_viscosity, f.tau, f.density});
+  return {u, static_cast<double>(c.domain.cells_across_width), std::round(c.domain.height / u.dx()),
+          std::round(c.run.end_time / u.dt())};
+}
+
 }  // namespace
 
 void install_stop_handlers() {
@@ -88,11 +103,7 @@ void check_run_size(const CaseSpec& c) {
     }
     return;
   }
-  const FluidSpec& f = *c.fluid;
-  const LatticeUnits u = LatticeUnits::from_viscosity(
-      {c.domain.width, c.domain.cells_across_width, f.kinematic_viscosity, f.tau, f.density});
-  const double nx = c.domain.cells_across_width;
-  const double ny = std::round(c.domain.height / u.dx());
+  const auto [u, nx, ny, steps] = lattice_size(c);
   const double nodes = nx * ny;
   // Two population buffers of 9 doubles, the force and moment fields: about 200 bytes a node
   // (the estimate of make_fluid_setup).
@@ -107,7 +118,6 @@ void check_run_size(const CaseSpec& c) {
                               fmt_g(have / 1e9) + " GB of this machine (allowed: at most " +
                               fmt_g(std::floor(have / bytes_per_node)) + " nodes)");
   }
-  const double steps = std::round(c.run.end_time / u.dt());
   if (!(steps <= max_steps))
     throw InputError("run.end_time", "is " + fmt_g(c.run.end_time) + ", " + fmt_g(steps) +
                                          " lattice steps of dt = " + fmt_g(u.dt()) + "; allowed at most " +
@@ -136,13 +146,8 @@ double estimated_work(const CaseSpec& c) {
     return std::isfinite(work) ? work : 0.0;
   }
   try {
-    const FluidSpec& f = *c.fluid;
-    const LatticeUnits u = LatticeUnits::from_viscosity(
-        {c.domain.width, c.domain.cells_across_width, f.kinematic_viscosity, f.tau, f.density});
-    const double nx = c.domain.cells_across_width;
-    const double ny = std::round(c.domain.height / u.dx());
-    const double steps = std::max(1.0, std::round(c.run.end_time / u.dt()));
-    const double work = nx * ny * steps;
+    const LatticeSize s = lattice_size(c);
+    const double work = s.nx * s.ny * std::max(1.0, s.steps);
     return std::isfinite(work) ? work : 0.0;
   } catch (const std::exception&) {
     return 0.0;
@@ -192,6 +197,14 @@ int ThreadBudget::sum_of_shares() const {
 int pool_workers(int jobs, int threads, std::size_t tasks) {
   const std::size_t cap = std::min<std::size_t>(tasks, static_cast<std::size_t>(std::max(1, threads)));
   return std::clamp(jobs, 1, static_cast<int>(std::max<std::size_t>(1, cap)));
+}
+
+std::vector<std::size_t> pool_order(const std::vector<double>& work, int workers) {
+  std::vector<std::size_t> order(work.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  if (workers > 1)
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return work[a] > work[b]; });
+  return order;
 }
 
 void run_pool(const std::vector<std::size_t>& order, int jobs, int threads,

@@ -106,6 +106,10 @@ class ThreadBudget {
 // more than `threads` run at once. Workers take no new task once a stop is requested. An
 // exception escaping a task is rethrown once every worker has joined.
 int pool_workers(int jobs, int threads, std::size_t tasks);
+// The order in which a pool of `workers` takes tasks of the given estimated work: with more than
+// one worker the longest first (ties keep their order), so that no long run is left alone at the
+// end; with one, as given.
+std::vector<std::size_t> pool_order(const std::vector<double>& work, int workers);
 void run_pool(const std::vector<std::size_t>& order, int jobs, int threads,
               const std::function<void(std::size_t, const std::atomic<int>&)>& task);
 

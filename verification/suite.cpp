@@ -716,21 +716,20 @@ json run_suite(const SuiteOptions& opt) {
   }
   struct Task {
     std::size_t plan, run;
-    double work;
   };
   std::vector<Task> tasks;
+  std::vector<double> work;
   for (std::size_t p = 0; p < plans.size(); ++p)
     for (std::size_t r = 0; r < plans[p].runs.size(); ++r)
-      if (plans[p].cases[r]) tasks.push_back({p, r, estimated_work(*plans[p].cases[r])});
+      if (plans[p].cases[r]) {
+        tasks.push_back({p, r});
+        work.push_back(estimated_work(*plans[p].cases[r]));
+      }
   // Threads in all: --threads, else OpenMP's default (all cores unless OMP_NUM_THREADS says).
   const int total_threads = omp_get_max_threads();
   const int workers = pool_workers(opt.jobs, total_threads, tasks.size());
-  // With more than one worker, the longest runs first (estimated by their node updates), so that
-  // no long run is left alone at the end; runs of equal work keep the benchmarks' order.
-  std::vector<std::size_t> order(tasks.size());
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  if (workers > 1)
-    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return tasks[a].work > tasks[b].work; });
+  // Runs of equal work keep the benchmarks' order.
+  const std::vector<std::size_t> order = pool_order(work, workers);
 
   std::mutex log;
   std::size_t finished = 0;

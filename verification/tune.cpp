@@ -272,11 +272,9 @@ int run_tune(const TuneOptions& opt) {
   const int per_job = std::max(1, total / jobs);
   std::vector<json> summaries(cases.size());
   std::vector<std::string> series(cases.size()), errors(cases.size());
-  std::vector<std::size_t> order(cases.size());
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  if (jobs > 1)  // the longest runs first
-    std::stable_sort(order.begin(), order.end(),
-                     [&](std::size_t a, std::size_t b) { return estimated_work(cases[a]) > estimated_work(cases[b]); });
+  std::vector<double> work;
+  for (const auto& c : cases) work.push_back(estimated_work(c));
+  const std::vector<std::size_t> order = pool_order(work, jobs);
   std::mutex log;
   run_pool(order, jobs, total, [&](std::size_t i, const std::atomic<int>& share) {
     const fs::path dir = opt.out_dir / "runs" / value_dir(opt.param, opt.values[i]);

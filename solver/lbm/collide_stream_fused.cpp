@@ -16,8 +16,6 @@
 
 namespace ibdem::lbm {
 
-using d2q9::ex;
-using d2q9::ey;
 using d2q9::opposite;
 using d2q9::Q;
 
@@ -177,17 +175,13 @@ void Lattice::plan_streams() {
       const std::size_t here = grid_.index(x, y);
       for (int q = 0; q < Q; ++q) {
         std::size_t target;
-        if (const auto side = leaving_side(q, x, y)) {
-          if (sides_.of(*side) != BoundaryKind::wall) {
-            plan[0] = no_plan;
-            break;
-          }
+        if (const auto to = neighbour(q, x, y)) {
+          target = pop_index(q, *to);
+        } else if (sides_.of(*leaving_side(q, x, y)) == BoundaryKind::wall) {
           target = pop_index(opposite[q], here);
         } else {
-          int tx = x + ex[q], ty = y + ey[q];
-          if (grid_.periodic_x) tx = grid_.wrap_x(tx);
-          if (grid_.periodic_y) ty = grid_.wrap_y(ty);
-          target = pop_index(q, grid_.index(tx, ty));
+          plan[0] = no_plan;
+          break;
         }
         // target >= x: every direction but the rest one lies a whole array (cells >= nx)
         // further on, and the rest population stays on its node.

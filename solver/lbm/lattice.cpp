@@ -267,6 +267,14 @@ void Lattice::collide_node(const double* fin, double fx, double fy, double* fout
   m = {rho, ux, uy};
 }
 
+std::optional<std::size_t> Lattice::neighbour(int q, int x, int y) const {
+  int tx = x + ex[q], ty = y + ey[q];
+  if (grid_.periodic_x) tx = grid_.wrap_x(tx);
+  if (grid_.periodic_y) ty = grid_.wrap_y(ty);
+  if (tx < 0 || tx >= grid_.nx || ty < 0 || ty >= grid_.ny) return std::nullopt;
+  return grid_.index(tx, ty);
+}
+
 std::optional<Side> Lattice::leaving_side(int q, int x, int y) const {
   const int tx = x + ex[q];
   const int ty = y + ey[q];
@@ -324,11 +332,8 @@ void Lattice::collide_stream_node(const double* in, double* out, int x, int y) c
   Moments m;
   collide_node(fin, total_fx(c), total_fy(c), post, m);
   for (int q = 0; q < Q; ++q) {
-    int tx = x + ex[q], ty = y + ey[q];
-    if (grid_.periodic_x) tx = grid_.wrap_x(tx);
-    if (grid_.periodic_y) ty = grid_.wrap_y(ty);
-    if (tx >= 0 && tx < grid_.nx && ty >= 0 && ty < grid_.ny)
-      out[pop_index(q, grid_.index(tx, ty))] = post[q];  // stage 4, Eq. 11
+    if (const auto to = neighbour(q, x, y))
+      out[pop_index(q, *to)] = post[q];  // stage 4, Eq. 11
     else
       reflect(in, out, q, post[q], x, y, m);
   }
@@ -349,13 +354,8 @@ void Lattice::step_reference() {
 
   for (int y = 0; y < grid_.ny; ++y)
     for (int x = 0; x < grid_.nx; ++x)
-      for (int q = 0; q < Q; ++q) {
-        int tx = x + ex[q], ty = y + ey[q];
-        if (grid_.periodic_x) tx = grid_.wrap_x(tx);
-        if (grid_.periodic_y) ty = grid_.wrap_y(ty);
-        if (tx >= 0 && tx < grid_.nx && ty >= 0 && ty < grid_.ny)
-          out[pop_index(q, grid_.index(tx, ty))] = post[pop_index(q, grid_.index(x, y))];
-      }
+      for (int q = 0; q < Q; ++q)
+        if (const auto to = neighbour(q, x, y)) out[pop_index(q, *to)] = post[pop_index(q, grid_.index(x, y))];
 
   for (int y = 0; y < grid_.ny; ++y)
     for (int x = 0; x < grid_.nx; ++x) {

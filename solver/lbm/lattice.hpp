@@ -178,6 +178,9 @@ class Lattice {
   // what comes back into the node's opposite direction in `out` (the link rules in the header).
   void reflect(const double* in, double* out, int q, double post, int x, int y,
                const Moments& m) const;
+  // The cell that direction q of node (x, y) streams to, after periodic wrapping; nullopt if the
+  // link leaves the domain.
+  std::optional<std::size_t> neighbour(int q, int x, int y) const;
   // The side through which direction q of node (x, y) leaves the domain (a corner link: the
   // side of higher rank, see above); nullopt if it stays inside after periodic wrapping.
   std::optional<Side> leaving_side(int q, int x, int y) const;
