@@ -274,13 +274,7 @@ RunOutput run_coupled(const CaseSpec& c, Progress& progress, const Checkpointing
   const dem::Box box = dem::Box::closed(g.nx, g.ny, g.periodic_x, g.periodic_y);
 
   coupling::CouplingOptions opt;
-  try {
-    opt.forcing.transfer.kernel = ib::parse_kernel(c.ib.kernel);
-  } catch (const std::invalid_argument& e) {
-    throw InputError("ib.kernel", e.what());
-  }
-  opt.forcing.transfer.walls = c.ib.walls == "truncate" ? ib::WallTreatment::Truncate : ib::WallTreatment::Renormalise;
-  opt.forcing.iterations = c.ib.iterations;
+  opt.forcing = forcing_options(c);
   opt.marker_retraction = c.ib.retraction;
   opt.gravity = Vec2(u.acceleration_to_lu(c.gravity.x()), u.acceleration_to_lu(c.gravity.y()));
   opt.steps_per_contact = c.run.steps_per_contact;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 #include <sstream>
+#include <stdexcept>
 
 #include "solver/core/units.hpp"
 #include "solver/lbm/lattice.hpp"
@@ -111,6 +112,18 @@ dem::ContactModel lattice_contact_model(const ContactSpec& contact, const Lattic
     v << e.value();
     throw InputError(e.key(), "is " + v.str() + " (in lattice units), allowed " + e.allowed());
   }
+}
+
+ib::ForcingOptions forcing_options(const CaseSpec& c) {
+  ib::ForcingOptions o;
+  try {
+    o.transfer.kernel = ib::parse_kernel(c.ib.kernel);
+  } catch (const std::invalid_argument& e) {
+    throw InputError("ib.kernel", e.what());
+  }
+  o.transfer.walls = c.ib.walls == "truncate" ? ib::WallTreatment::Truncate : ib::WallTreatment::Renormalise;
+  o.iterations = c.ib.iterations;
+  return o;
 }
 
 vtk::Image fluid_image(const lbm::Lattice& lat, const LatticeUnits& u, double time, std::vector<double>* rho_lu) {

@@ -5,6 +5,7 @@
 #include "solver/core/grid.hpp"
 #include "solver/core/units.hpp"
 #include "solver/dem/contact_model.hpp"
+#include "solver/ib/direct_forcing.hpp"
 #include "verification/case.hpp"
 #include "verification/json_io.hpp"
 #include "verification/runner.hpp"
@@ -30,13 +31,16 @@ void check_mach(const CaseSpec& c, const LatticeUnits& u, double velocity_scale,
 void check_lattice_health(const lbm::Lattice& lat, const LatticeUnits& u, long step, double mach_limit);
 json lattice_summary(const FluidSetup& s, long steps);
 
-// The lattice's density, velocity and vorticity in physical units as a VTK image at `time`;
-// callers append fields of their own (solid fraction, pressure).  rho_lu receives the lattice
-// densities for such further fields.
 // The contact model of a fluid case in lattice units, with U_0 in the case's units; a parameter
 // outside its range is an InputError naming its key.
 dem::ContactModel lattice_contact_model(const ContactSpec& contact, const LatticeUnits& u, double impact_velocity);
+// The direct forcing of the case's ib section (kernel, wall treatment, iterations); an unknown
+// kernel is an InputError naming ib.kernel.
+ib::ForcingOptions forcing_options(const CaseSpec& c);
 
+// The lattice's density, velocity and vorticity in physical units as a VTK image at `time`;
+// callers append fields of their own (solid fraction, pressure).  rho_lu receives the lattice
+// densities for such further fields.
 vtk::Image fluid_image(const lbm::Lattice& lat, const LatticeUnits& u, double time, std::vector<double>* rho_lu = nullptr);
 
 RunOutput run_coupled(const CaseSpec& c, class Progress& progress);

@@ -114,18 +114,6 @@ double fluid_mach(const lbm::Lattice& L) {
   return umax / std::sqrt(d2q9::cs2);
 }
 
-ib::ForcingOptions forcing_options(const CaseSpec& c) {
-  ib::ForcingOptions o;
-  try {
-    o.transfer.kernel = ib::parse_kernel(c.ib.kernel);
-  } catch (const std::invalid_argument& e) {
-    throw InputError("ib.kernel", e.what());
-  }
-  o.transfer.walls = c.ib.walls == "truncate" ? ib::WallTreatment::Truncate : ib::WallTreatment::Renormalise;
-  o.iterations = c.ib.iterations;
-  return o;
-}
-
 int marker_count(const ParticleSpec& p, const LatticeUnits& u, std::size_t i) {
   const double d_lu = u.length_to_lu(p.diameter);
   if (d_lu < 4.0)
