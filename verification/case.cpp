@@ -1,4 +1,5 @@
 #include "verification/case.hpp"
+#include "verification/ib_calibration.hpp"
 
 #include <cmath>
 #include <set>
@@ -245,14 +246,24 @@ IbSpec parse_ib(const json& j) {
   if (j.contains("kernel")) s.kernel = string_in(j["kernel"], "ib.kernel", {"peskin4", "roma3", "hat2"});
   if (j.contains("iterations")) s.iterations = integer(j["iterations"], "ib.iterations", 1, 50);
   if (j.contains("walls")) s.walls = string_in(j["walls"], "ib.walls", {"renormalise", "truncate"});
-  if (j.contains("retraction")) s.retraction = number(j["retraction"], "ib.retraction", {0.0, 1.0, false, false});
+  if (j.contains("retraction")) {
+    if (j["retraction"].is_string()) {
+      string_in(j["retraction"], "ib.retraction", {"calibrated"});
+    } else {
+      if (!j["retraction"].is_number())
+        throw InputError("ib.retraction", "must be \"calibrated\" or a number, allowed [0, 1]");
+      s.retraction = number(j["retraction"], "ib.retraction", {0.0, 1.0, false, false});
+      s.retraction_mode = "given";
+    }
+  }
   return s;
 }
 
 }  // namespace
 
 bool supports_checkpoints(const CaseSpec& c) {
-  return !c.dry() && !c.particles.empty() && c.analysis != "cylinder_drag" && c.analysis != "circular_couette";
+  return !c.dry() && !c.particles.empty() && c.analysis != "cylinder_drag" && c.analysis != "circular_couette" &&
+         c.analysis != "periodic_array";
 }
 
 CaseSpec parse_case(const json& doc, std::vector<std::string>* warnings) {
@@ -285,17 +296,21 @@ CaseSpec parse_case(const json& doc, std::vector<std::string>* warnings) {
   }
   if (doc.contains("contact")) c.contact = parse_contact(doc["contact"]);
   if (doc.contains("ib")) c.ib = parse_ib(doc["ib"]);
+  // The recommended scheme's retraction for this kernel and tau (bodies in a fluid only).
+  if (c.ib.retraction_mode == "calibrated" && c.fluid && !c.particles.empty())
+    c.ib.retraction = calibrated_retraction(c.ib.kernel, c.fluid->tau, warnings);
   if (!doc.contains("run")) throw InputError("run", "is required (with end_time)");
   c.run = parse_run(doc["run"], c.dry());
   if (doc["run"].contains("analysis")) {
     c.analysis = string_in(doc["run"]["analysis"], "run.analysis",
                            {"none", "poiseuille", "taylor_green", "head_on", "rolling", "oblique", "dkt",
-                            "cylinder_drag", "circular_couette"});
+                            "cylinder_drag", "circular_couette", "periodic_array"});
     if (c.analysis == "none") c.analysis.clear();
   }
   // Open boundaries and nested bodies are handled by the obstacle runner only
   // (verification/obstacle_run.hpp); the other runners would ignore them.
-  const bool obstacle_run = c.analysis == "cylinder_drag" || c.analysis == "circular_couette";
+  const bool obstacle_run =
+      c.analysis == "cylinder_drag" || c.analysis == "circular_couette" || c.analysis == "periodic_array";
   if (c.domain.boundaries.open() && !obstacle_run)
     throw InputError("domain.boundaries", "velocity_inlet and pressure_outlet sides are supported with run.analysis "
                                           "cylinder_drag or circular_couette only");

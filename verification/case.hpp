@@ -97,7 +97,11 @@ struct IbSpec {
   std::string kernel = "peskin4";     // peskin4, roma3, hat2
   int iterations = 1;                 // 1: the paper's single pass; > 1 multi-direct forcing
   std::string walls = "renormalise";  // kernel weights beyond a wall: renormalise or truncate
-  double retraction = 0.0;            // markers this many lattice spacings inside the surface
+  // Markers this many lattice spacings inside the surface (METHOD.md §2): "calibrated" (the
+  // default, the recommended scheme: the value of reference_data/ib_calibration.json for the
+  // kernel and tau) or a number in [0, 1] (0: the paper's scheme, markers on the surface).
+  std::string retraction_mode = "calibrated";  // "calibrated" or "given"
+  double retraction = 0.0;                     // resolved value
 };
 
 struct CaseSpec {

@@ -1,4 +1,5 @@
 #include "verification/cli.hpp"
+#include "verification/ib_calibration.hpp"
 
 #include <omp.h>
 #include <unistd.h>
@@ -123,11 +124,6 @@ Args parse_args(int argc, char** argv, int first) {
     else a.positional.push_back(s);
   }
   return a;
-}
-
-fs::path source_dir() {
-  if (const char* env = std::getenv("IBDEM_SOURCE_DIR")) return env;
-  return IBDEM_SOURCE_DIR;
 }
 
 bool show_progress(bool quiet) { return !quiet && isatty(STDERR_FILENO); }

@@ -153,7 +153,8 @@ vtk::Image fluid_image(const lbm::Lattice& lat, const LatticeUnits& u, double ti
 }
 
 RunOutput run_fluid(const CaseSpec& c, Progress& progress) {
-  if (c.analysis == "cylinder_drag" || c.analysis == "circular_couette") return run_obstacle(c, progress);
+  if (c.analysis == "cylinder_drag" || c.analysis == "circular_couette" || c.analysis == "periodic_array")
+    return run_obstacle(c, progress);
   if (!c.particles.empty()) return run_coupled(c, progress);
   const FluidSpec& f = *c.fluid;
   FluidSetup s = make_fluid_setup(c);

@@ -14,11 +14,14 @@
 #include "verification/obstacle_run.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <numbers>
+
+#include <Eigen/Dense>
 
 #include "solver/coupling/coupled_solver.hpp"
 #include "solver/dem/contact_model.hpp"
@@ -26,6 +29,7 @@
 #include "solver/ib/markers.hpp"
 #include "solver/lbm/lattice.hpp"
 #include "verification/analytic/couette.hpp"
+#include "verification/analytic/periodic_array.hpp"
 #include "verification/errors.hpp"
 #include "verification/fluid_setup.hpp"
 #include "verification/progress.hpp"
@@ -148,6 +152,124 @@ json particle_summary(const LatticeUnits& u, const ParticleSpec& p, int markers)
   return pj;
 }
 
+// One fixed disk, held by the coupled solver (which computes its hydrodynamic load), in the
+// case's lattice; the DEM only holds the body (infinite mass, no motion), so contacts cannot
+// occur, but the system needs a calibrated model: U_0 defaults to `velocity_scale`.
+struct FixedBody {
+  coupling::CoupledSolver solver;
+  coupling::BodySpec spec;
+};
+
+FixedBody fixed_body_solver(const CaseSpec& c, const LatticeUnits& u, lbm::Lattice lat, double velocity_scale) {
+  const Grid& g = lat.grid();
+  const ParticleSpec& body = c.particles[0];
+  const dem::ContactModel model =
+      lattice_contact_model(c.contact, u, c.contact.impact_velocity ? *c.contact.impact_velocity : velocity_scale);
+  dem::Box box = dem::Box::closed(g.nx, g.ny, g.periodic_x, g.periodic_y);
+  const auto& bs = c.domain.boundaries;
+  box.wall_left = bs.left == "wall";
+  box.wall_right = bs.right == "wall";
+  box.wall_bottom = bs.bottom == "wall";
+  box.wall_top = bs.top == "wall";
+  coupling::CouplingOptions opt;
+  opt.forcing = forcing_options(c);
+  opt.marker_retraction = c.ib.retraction;
+  opt.steps_per_contact = c.run.steps_per_contact;
+  FixedBody fb{coupling::CoupledSolver(std::move(lat), dem::System(model, box), opt), {}};
+  fb.spec.position = Vec2(u.length_to_lu(body.position.x()), u.length_to_lu(body.position.y()));
+  fb.spec.radius = u.length_to_lu(body.diameter / 2);
+  fb.spec.density = body.density.value_or(c.fluid->density) / c.fluid->density;
+  fb.spec.markers = marker_count(body, u, 0);
+  fb.spec.motion = coupling::Motion::fixed;
+  fb.solver.add_body(fb.spec);
+  return fb;
+}
+
+json ib_summary(const CaseSpec& c) {
+  return {{"kernel", c.ib.kernel}, {"ib_iterations", c.ib.iterations}, {"ib_retraction", c.ib.retraction}};
+}
+
+// ---------------------------------------------------------------------------------------------
+// B5: a fixed disk in a square periodic cell, the fluid driven through the array by the body
+// force fluid.body_force (x component). Steady Stokes flow: the superficial velocity U (flux
+// per unit width through the cell's edge, the column of nodes farthest from the disk) against
+// Sangani & Acrivos's drag law gives the radius at which the disk acts hydrodynamically.
+
+RunOutput run_periodic_array(const CaseSpec& c, Progress& progress) {
+  const FluidSpec& f = *c.fluid;
+  check_tau(f);
+  if (c.particles.size() != 1 || !c.particles[0].fixed)
+    throw InputError("particles", "\"periodic_array\" needs exactly one particle with \"fixed\": true");
+  if (!c.domain.periodic_x || !c.domain.periodic_y || c.domain.width != c.domain.height)
+    throw InputError("domain", "\"periodic_array\" needs a square cell periodic along both axes");
+  if (!(f.body_force.x() > 0.0) || f.body_force.y() != 0.0)
+    throw InputError("fluid.body_force", "\"periodic_array\" needs a body force [> 0, 0]");
+  const FluidSetup s = make_fluid_setup(c);
+  const LatticeUnits& u = s.units;
+  const Grid& g = s.grid;
+  const double cell = c.domain.width, a = c.particles[0].diameter / 2;
+  const double load = f.density * f.body_force.x() * cell * cell;  // per cell and unit depth
+  const double k_exact = analytic::square_array_resistance(std::numbers::pi * a * a / (cell * cell));
+  const double u_expected = load * k_exact / (4.0 * std::numbers::pi * f.density * f.kinematic_viscosity);
+  check_mach(c, u, u_expected, "expected superficial velocity");
+
+  lbm::Lattice lat(g, f.tau, boundary_spec(c.domain.boundaries));
+  lat.set_kernel(f.collision == "reference" ? lbm::StepKernel::reference : lbm::StepKernel::fused);
+  lat.initialise_uniform(1.0, 0.0, 0.0);
+  lat.set_body_force_density(u.acceleration_to_lu(f.body_force.x()), 0.0);
+  FixedBody fb = fixed_body_solver(c, u, std::move(lat), u_expected);
+  const int edge = static_cast<int>(std::lround(u.length_to_lu(c.particles[0].position.x() + 0.5 * cell))) % g.nx;
+  auto superficial_velocity = [&]() {
+    double q = 0.0;
+    for (int y = 0; y < g.ny; ++y) q += fb.solver.lattice().velocity(edge, y).x();
+    return u.velocity_to_phys(q / g.ny);
+  };
+
+  RunOutput out;
+  out.series.columns = {"t", "superficial_velocity", "ib_max_slip"};
+  for (long step = 1; step <= s.steps; ++step) {
+    fb.solver.step();
+    if (step % 200 == 0 || step == s.steps) check_lattice_health(fb.solver.lattice(), u, step, c.run.mach_limit);
+    if (step % s.output_every == 0 || step == s.steps)
+      out.series.rows.push_back({u.time_to_phys(static_cast<double>(step)), superficial_velocity(),
+                                 u.velocity_to_phys(fb.solver.diagnostics().max_slip)});
+    progress.update(u.time_to_phys(static_cast<double>(step)), step);
+  }
+  const double U = superficial_velocity();
+  const double k_measured = 4.0 * std::numbers::pi * f.density * f.kinematic_viscosity * U / load;
+  double change = NAN;  // relative change of U over the last tenth of the run
+  for (auto it = out.series.rows.rbegin(); it != out.series.rows.rend(); ++it)
+    if ((*it)[0] <= 0.9 * out.series.rows.back()[0]) {
+      change = std::abs(U - (*it)[1]) / std::abs(U);
+      break;
+    }
+
+  json& sum = out.summary;
+  sum["lattice"] = lattice_summary(s, s.steps);
+  sum["lattice"].update(ib_summary(c));
+  sum["particles"] = json::array({particle_summary(u, c.particles[0], fb.spec.markers)});
+  sum["contacts"] = json::array();
+  json m = json::object();
+  m["superficial_velocity"] = U;
+  m["superficial_velocity_analytic"] = u_expected;
+  m["resistance_measured"] = k_measured;
+  m["resistance_analytic"] = k_exact;
+  double a_eff = NAN;
+  try {
+    a_eff = analytic::square_array_radius(k_measured, cell);
+  } catch (const std::domain_error&) {
+  }
+  m["effective_radius_shift"] = (a_eff - a) / u.dx();
+  m["superficial_velocity_change_last_tenth"] = change;
+  m["reynolds"] = U * 2.0 * a / f.kinematic_viscosity;
+  m["solid_fraction"] = std::numbers::pi * a * a / (cell * cell);
+  m["radius_cells"] = u.length_to_lu(a);
+  m["max_mach"] = fluid_mach(fb.solver.lattice());
+  m["end_time"] = u.time_to_phys(static_cast<double>(s.steps));
+  sum["metrics"] = m;
+  return out;
+}
+
 // ---------------------------------------------------------------------------------------------
 // B4: one fixed disk in a channel (Schäfer & Turek 1996, 2D-1).
 
@@ -167,7 +289,6 @@ RunOutput run_cylinder_drag(const CaseSpec& c, Progress& progress) {
   check_mach(c, u, in.max_velocity, "inlet peak velocity");
   const double u_mean = mean_over_max(in) * in.max_velocity;
   const double t_conv = body.diameter / u_mean;  // convective time D / U_mean
-  const int markers = marker_count(body, u, 0);
 
   lbm::Lattice lat(g, f.tau, boundary_spec(c.domain.boundaries));
   lat.set_kernel(f.collision == "reference" ? lbm::StepKernel::reference : lbm::StepKernel::fused);
@@ -177,33 +298,9 @@ RunOutput run_cylinder_drag(const CaseSpec& c, Progress& progress) {
   const double u_max_lu = u.velocity_to_lu(in.max_velocity);
   set_inflow(lat, in, u_max_lu, ramp(0.0, in.ramp_time));
 
-  // The DEM only holds the body (fixed: infinite mass, no motion); contacts cannot occur, but the
-  // system needs a calibrated model: U_0 defaults to the inlet's peak velocity.
-  const std::optional<dem::ContactModel> model =
-      lattice_contact_model(c.contact, u, c.contact.impact_velocity ? *c.contact.impact_velocity : in.max_velocity);
-  dem::Box box;
-  box.width = g.nx;
-  box.height = g.ny;
-  box.periodic_x = g.periodic_x;
-  box.periodic_y = g.periodic_y;
-  const auto& bs = c.domain.boundaries;
-  box.wall_left = bs.left == "wall";
-  box.wall_right = bs.right == "wall";
-  box.wall_bottom = bs.bottom == "wall";
-  box.wall_top = bs.top == "wall";
-
-  coupling::CouplingOptions opt;
-  opt.forcing = forcing_options(c);
-  opt.marker_retraction = c.ib.retraction;
-  opt.steps_per_contact = c.run.steps_per_contact;
-  coupling::CoupledSolver solver(std::move(lat), dem::System(*model, box), opt);
-  coupling::BodySpec b;
-  b.position = Vec2(u.length_to_lu(body.position.x()), u.length_to_lu(body.position.y()));
-  b.radius = u.length_to_lu(body.diameter / 2);
-  b.density = body.density.value_or(f.density) / f.density;
-  b.markers = markers;
-  b.motion = coupling::Motion::fixed;
-  solver.add_body(b);
+  FixedBody fb = fixed_body_solver(c, u, std::move(lat), in.max_velocity);
+  coupling::CoupledSolver& solver = fb.solver;
+  const coupling::BodySpec& b = fb.spec;
   for (const auto& w : warnings) std::cerr << "ibdem: warning: " << w << "\n";
 
   // Coefficients from the hydrodynamic load (per unit depth): c = 2 F / (rho U_mean^2 D).
@@ -245,6 +342,7 @@ RunOutput run_cylinder_drag(const CaseSpec& c, Progress& progress) {
   // quarter-wave mode, period P = 4 L / c_s, which only the wall boundary layers damp (decay
   // times of ~10 s here); a window of one period P cancels it in the mean, while a window of
   // D / U_mean (shorter than P at these Mach numbers) would read the ringing as unsteadiness.
+  const auto& bs = c.domain.boundaries;
   const bool along_x = bs.left == "velocity_inlet" || bs.right == "velocity_inlet";
   const double period_lu = 4.0 * (along_x ? g.nx : g.ny) / std::sqrt(d2q9::cs2);
   const long conv_steps = std::max(1L, static_cast<long>(std::llround(t_conv / u.dt())));
@@ -316,7 +414,7 @@ RunOutput run_cylinder_drag(const CaseSpec& c, Progress& progress) {
   sum["lattice"]["kernel"] = c.ib.kernel;
   sum["lattice"]["ib_iterations"] = c.ib.iterations;
   sum["lattice"]["ib_retraction"] = c.ib.retraction;
-  sum["particles"] = json::array({particle_summary(u, body, markers)});
+  sum["particles"] = json::array({particle_summary(u, body, b.markers)});
   sum["contacts"] = json::array();
   const coupling::Timings& tm = solver.timings();
   sum["timing"] = {{"loop_seconds", loop_seconds},
@@ -351,6 +449,54 @@ RunOutput run_cylinder_drag(const CaseSpec& c, Progress& progress) {
 
 // ---------------------------------------------------------------------------------------------
 // B3: circular Couette flow between two immersed circles.
+
+// Where the two circles act hydrodynamically (BENCHMARKS.md B5). Beyond the kernel's reach from
+// both circles the steady flow is the unforced Couette solution u_theta = A r + B / r of circles
+// at the effective radii R1', R2', whatever the interface does: fit A and B to the nodes there
+// (least squares), then u_theta(R1') = omega1 R1' and u_theta(R2') = omega2 R2' give
+// R1'^2 = B / (omega1 - A) and R2'^2 = B / (omega2 - A). The torque on the inner circle,
+// -4 pi rho nu B, gives B independently: R1' again from it and the fitted A.
+struct EffectiveRadii {
+  double inner_shift = NAN;         // (R1' - R1) / dx from the profile
+  double inner_shift_torque = NAN;  // (R1' - R1) / dx from the torque and the fitted A
+  double outer_shift = NAN;         // (R2 - R2') / dx from the profile
+  int nodes = 0;
+};
+
+EffectiveRadii effective_radii(const lbm::Lattice& lat, const LatticeUnits& u, const analytic::CircularCouette& exact,
+                               const Vec2& centre, double support, double torque, double dynamic_viscosity) {
+  const Grid& g = lat.grid();
+  std::vector<std::array<double, 2>> rows;
+  std::vector<double> rhs;
+  for (int y = 0; y < g.ny; ++y)
+    for (int x = 0; x < g.nx; ++x) {
+      const Vec2 d(u.length_to_phys(Grid::node_position(x)) - centre.x(),
+                   u.length_to_phys(Grid::node_position(y)) - centre.y());
+      const double r = d.norm();
+      if (r <= exact.r1 + support || r >= exact.r2 - support) continue;
+      const Vec2 v = lat.velocity(x, y);
+      rows.push_back({r, 1.0 / r});
+      rhs.push_back(u.velocity_to_phys((-v.x() * d.y() + v.y() * d.x()) / r));
+    }
+  EffectiveRadii e;
+  e.nodes = static_cast<int>(rows.size());
+  if (e.nodes < 2) return e;
+  Eigen::MatrixXd a(e.nodes, 2);
+  Eigen::VectorXd b(e.nodes);
+  for (int i = 0; i < e.nodes; ++i) {
+    a(i, 0) = rows[i][0];
+    a(i, 1) = rows[i][1];
+    b(i) = rhs[i];
+  }
+  const Eigen::Vector2d ab = a.colPivHouseholderQr().solve(b);
+  const double dx = u.dx();
+  auto radius = [](double bb, double omega, double aa) { return std::sqrt(bb / (omega - aa)); };
+  e.inner_shift = (radius(ab(1), exact.omega1, ab(0)) - exact.r1) / dx;
+  e.outer_shift = (exact.r2 - radius(ab(1), exact.omega2, ab(0))) / dx;
+  const double b_torque = -torque / (4.0 * std::numbers::pi * dynamic_viscosity);
+  e.inner_shift_torque = (radius(b_torque, exact.omega1, ab(0)) - exact.r1) / dx;
+  return e;
+}
 
 RunOutput run_circular_couette(const CaseSpec& c, Progress& progress) {
   const FluidSpec& f = *c.fluid;
@@ -528,6 +674,9 @@ RunOutput run_circular_couette(const CaseSpec& c, Progress& progress) {
     out.files.emplace_back("profile.csv", csv);
   }
 
+  const EffectiveRadii eff = effective_radii(lat, u, exact, inner.position, support, torque_on_inner(),
+                                              f.density * f.kinematic_viscosity);
+
   // Transient left at the end: change of the L2 error over the last tenth of the run.
   double change = NAN;
   {
@@ -557,6 +706,12 @@ RunOutput run_circular_couette(const CaseSpec& c, Progress& progress) {
   m["ib_rms_slip_over_wall_speed"] = last.rms_slip / slip_scale;
   m["inner_torque"] = torque_on_inner();
   m["inner_torque_analytic"] = exact.inner_torque(f.density, f.kinematic_viscosity);
+  // Hydrodynamic radii of the two circles (lattice spacings beyond the true surface, > 0 when a
+  // circle acts larger than it is, i.e. reaches further into the gap).
+  m["effective_radius_shift_inner"] = eff.inner_shift;
+  m["effective_radius_shift_inner_torque"] = eff.inner_shift_torque;
+  m["effective_radius_shift_outer"] = eff.outer_shift;
+  m["profile_fit_nodes"] = eff.nodes;
   m["gap_cells"] = u.length_to_lu(exact.r2 - exact.r1);
   m["reynolds"] = u_wall * (exact.r2 - exact.r1) / f.kinematic_viscosity;
   m["max_mach"] = fluid_mach(lat);
@@ -570,6 +725,7 @@ RunOutput run_circular_couette(const CaseSpec& c, Progress& progress) {
 RunOutput run_obstacle(const CaseSpec& c, Progress& progress) {
   if (c.analysis == "cylinder_drag") return run_cylinder_drag(c, progress);
   if (c.analysis == "circular_couette") return run_circular_couette(c, progress);
+  if (c.analysis == "periodic_array") return run_periodic_array(c, progress);
   throw InputError("run.analysis", "\"" + c.analysis + "\" is not a fixed-body flow");
 }
 

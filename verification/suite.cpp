@@ -21,6 +21,7 @@
 #include "verification/case.hpp"
 #include "verification/errors.hpp"
 #include "verification/gci.hpp"
+#include "verification/ib_calibration.hpp"
 #include "verification/process.hpp"
 #include "verification/references.hpp"
 #include "verification/runner.hpp"
@@ -87,10 +88,19 @@ void apply_set(json& doc, const json& set) {
   for (const auto& [key, value] : set.items()) set_path(doc, key, value);
 }
 
-std::vector<std::pair<std::string, json>> expand_runs(const json& variant) {
-  std::vector<std::pair<std::string, json>> runs;
+// One run of a variant: its label, its overrides and, where it is not the benchmark's own, the
+// case file it starts from (a benchmark that compares flows, e.g. B5, names one per run).
+struct RunEntry {
+  std::string label;
+  json set;
+  std::string case_file;  // "" for the benchmark's case
+};
+
+std::vector<RunEntry> expand_runs(const json& variant) {
+  std::vector<RunEntry> runs;
   if (variant.contains("runs")) {
-    for (const auto& r : variant["runs"]) runs.emplace_back(r.at("label").get<std::string>(), r.value("set", json::object()));
+    for (const auto& r : variant["runs"])
+      runs.push_back({r.at("label").get<std::string>(), r.value("set", json::object()), r.value("case", "")});
   } else if (variant.contains("sweep")) {
     const auto& sw = variant["sweep"];
     const auto key = sw.at("key").get<std::string>();
@@ -100,10 +110,10 @@ std::vector<std::pair<std::string, json>> expand_runs(const json& variant) {
       set[key] = v;
       if (sw.contains("also"))  // further keys set to the same value (e.g. impact velocity)
         for (const auto& k : sw["also"]) set[k.get<std::string>()] = v;
-      runs.emplace_back(name + "=" + (v.is_string() ? v.get<std::string>() : v.dump()), set);
+      runs.push_back({name + "=" + (v.is_string() ? v.get<std::string>() : v.dump()), set, ""});
     }
   } else {
-    runs.emplace_back("base", json::object());
+    runs.push_back({"base", json::object(), ""});
   }
   return runs;
 }
@@ -175,6 +185,95 @@ void add_paper(json& rec, const json& check, ReferenceStore& refs, const Run& ru
   } catch (const InputError& e) {
     rec["paper_error_message"] = e.what();
   }
+}
+
+// Where a metric, linear between the runs of a group, crosses zero as `parameter` varies; NAN
+// without two runs. Outside the runs' range the nearest segment is extended (flagged).
+std::pair<double, bool> zero_crossing(std::vector<std::pair<double, double>> pts) {
+  std::sort(pts.begin(), pts.end());
+  if (pts.size() < 2) return {NAN, false};
+  std::size_t seg = 0;
+  for (std::size_t i = 0; i + 1 < pts.size(); ++i)
+    if ((pts[i].second <= 0) != (pts[i + 1].second <= 0)) seg = i, i = pts.size();
+  const auto [x0, y0] = pts[seg];
+  const auto [x1, y1] = pts[seg + 1];
+  const double root = x0 - y0 * (x1 - x0) / (y1 - y0);
+  return {root, root < pts.front().first || root > pts.back().first};
+}
+
+// Least-squares fit root(N) = r_inf + beta / N over the groups (Eigen's QR): the value in the
+// limit of fine grids, where what is left of the resolution's influence is the O(1/N) curvature
+// term. NAN with fewer than two groups.
+std::pair<double, double> extrapolate_inverse(const std::vector<double>& n, const std::vector<double>& root) {
+  const int k = static_cast<int>(n.size());
+  if (k < 2) return {NAN, NAN};
+  Eigen::MatrixXd a(k, 2);
+  Eigen::VectorXd b(k);
+  for (int i = 0; i < k; ++i) {
+    a(i, 0) = 1.0;
+    a(i, 1) = 1.0 / n[i];
+    b(i) = root[i];
+  }
+  const Eigen::Vector2d x = a.colPivHouseholderQr().solve(b);
+  return {x(0), x(1)};
+}
+
+// "root": the parameter value at which the metric vanishes, per group of runs (B5: the marker
+// retraction that makes the effective radius equal the true one, per resolution, kernel, tau).
+// With "extrapolate": PARAM the roots are fitted as r_inf + beta / PARAM (PARAM: the groups'
+// resolution) and r_inf must lie within "tolerance" (abs) of the calibrated value that the
+// recommended scheme uses for the groups' kernel and tau (reference_data/ib_calibration.json);
+// without it every group's root must. With "spread_max" the roots may differ by at most that.
+void evaluate_root(const json& check, const std::vector<Run>& runs, json& rec) {
+  const std::string metric = check.at("metric"), param = check.at("parameter");
+  const double tol = check.at("tolerance").at("abs").get<double>();
+  const std::string extrapolate = check.value("extrapolate", "");
+  json table = json::array();
+  std::vector<double> roots, resolution;
+  double worst = 0.0, ref = NAN;
+  bool complete = true;
+  for (const auto& g : check.at("groups")) {
+    std::vector<std::pair<double, double>> pts;
+    const Run* any = nullptr;
+    for (const auto& want : g.at("runs"))
+      for (const auto& r : runs)
+        if (r.label == want.get<std::string>()) {
+          pts.emplace_back(parameter_of(r, param), metric_of(r, metric));
+          if (std::isnan(pts.back().second)) complete = false;
+          any = &r;
+        }
+    const auto [root, extrapolated] = zero_crossing(pts);
+    if (any) {
+      const json* kernel = find_path(any->case_doc, "ib.kernel");
+      ref = calibrated_retraction(kernel && kernel->is_string() ? kernel->get<std::string>() : "peskin4",
+                                  parameter_of(*any, "fluid.tau"));
+      if (!extrapolate.empty()) resolution.push_back(parameter_of(*any, extrapolate));
+    }
+    if (std::isnan(root) || std::isnan(ref)) complete = false;
+    roots.push_back(root);
+    worst = std::max(worst, std::abs(root - ref));
+    table.push_back({{"run", g.at("label")}, {"value", root}, {"calibrated", ref}, {"outside_runs", extrapolated}});
+  }
+  const auto [lo, hi] = std::minmax_element(roots.begin(), roots.end());
+  const double spread = roots.empty() ? NAN : *hi - *lo;
+  const bool spread_ok = !check.contains("spread_max") || spread <= check["spread_max"].get<double>();
+  if (!extrapolate.empty()) {
+    const auto [r_inf, beta] = extrapolate_inverse(resolution, roots);
+    rec["extrapolated"] = r_inf;
+    rec["curvature_coefficient"] = beta;
+    worst = std::abs(r_inf - ref);
+  }
+  rec["value"] = extrapolate.empty() ? worst : rec["extrapolated"].get<double>();
+  rec["deviation"] = worst;
+  rec["table"] = table;
+  rec["spread"] = spread;
+  rec["parameter"] = param;
+  rec["reference"] = ref;
+  rec["reference_source"] = "calibrated value (reference_data/ib_calibration.json)";
+  rec["tolerance"] = std::string(extrapolate.empty() ? "|root - calibrated|" : "|r_inf - calibrated|") +
+                     " <= " + fmt(tol, 3) +
+                     (check.contains("spread_max") ? ", spread <= " + fmt(check["spread_max"].get<double>(), 3) : "");
+  rec["verdict"] = (complete && worst <= tol && spread_ok) ? "PASS" : "FAIL";
 }
 
 std::vector<json> evaluate_check(const json& check, const std::vector<Run>& runs, ReferenceStore& refs) {
@@ -285,6 +384,19 @@ std::vector<json> evaluate_check(const json& check, const std::vector<Run>& runs
     if (hs.size() >= 3 && h_target == hs[1]) band = g.gci_medium;
     const double lo = check.value("order_min", 0.0), hi = check.value("order_max", 1e9);
     const bool in_band = std::abs(f_target - g.extrapolated) <= band * std::abs(f_target);
+    // "target_within": the target run must also lie within this relative distance of f_ext
+    // (C1 at the paper's resolution within 0.5 % of the grid-converged value).
+    const double within_rel = check.value("target_within", double(NAN));
+    const double distance = std::abs(f_target - g.extrapolated) / std::abs(g.extrapolated);
+    const bool close = std::isnan(within_rel) || distance <= within_rel;
+    rec["target_distance"] = distance;
+    // "also_report": runs outside the fit (e.g. the paper's scheme) and their distance from f_ext.
+    for (const auto& other : check.value("also_report", json::array()))
+      for (const auto& r : runs)
+        if (r.label == other.get<std::string>()) {
+          const double val = metric_of(r, metric);
+          table.push_back({{"run", r.label}, {"value", val}, {"distance_from_extrapolated", (val - g.extrapolated) / g.extrapolated}});
+        }
     rec["value"] = g.order;
     rec["table"] = table;
     rec["extrapolated"] = g.extrapolated;
@@ -296,8 +408,12 @@ std::vector<json> evaluate_check(const json& check, const std::vector<Run>& runs
     rec["reference_source"] = "Richardson extrapolation of the three finest runs";
     rec["tolerance"] = "order in [" + fmt(lo, 3) + ", " + fmt(hi, 3) + "], monotone, " + target + " = " + fmt(f_target, 6) +
                        " within GCI " + fmt(100 * band, 3) + " % of f_ext = " + fmt(g.extrapolated, 6) +
-                       " (GCI of the finest " + fmt(100 * g.gci_fine, 3) + " %)";
-    rec["verdict"] = (g.monotone && g.order >= lo && g.order <= hi && in_band) ? "PASS" : "FAIL";
+                       " (GCI of the finest " + fmt(100 * g.gci_fine, 3) + " %)" +
+                       (std::isnan(within_rel) ? "" : ", and within " + fmt(100 * within_rel, 3) + " % of f_ext (" +
+                                                          fmt(100 * distance, 3) + " %)");
+    rec["verdict"] = (g.monotone && g.order >= lo && g.order <= hi && in_band && close) ? "PASS" : "FAIL";
+  } else if (type == "root") {
+    evaluate_root(check, runs, rec);
   } else if (type == "relation") {
     const std::string rel = check.at("relation");
     std::vector<double> v;
@@ -565,15 +681,19 @@ Plan plan_benchmark(const json& b, const SuiteOptions& opt) {
   p.res["label"] = opt.label;
   p.res["case"] = b.at("case");
 
-  json base = read_json_file(opt.source_dir / "verification" / "cases" / b.at("case").get<std::string>());
-  apply_set(base, b.value("set", json::object()));
-  apply_set(base, variant.value("set", json::object()));
+  auto base_case = [&](const std::string& file) {
+    json base = read_json_file(opt.source_dir / "verification" / "cases" / file);
+    apply_set(base, b.value("set", json::object()));
+    apply_set(base, variant.value("set", json::object()));
+    return base;
+  };
+  const json base = base_case(b.at("case").get<std::string>());
 
-  for (const auto& [label, set] : expand_runs(variant)) {
+  for (const auto& [label, set, case_file] : expand_runs(variant)) {
     Run r;
     r.label = label;
     r.set = set;
-    r.case_doc = base;
+    r.case_doc = case_file.empty() ? base : base_case(case_file);
     r.dir = opt.out_dir / "runs" / name / safe_label(label);
     std::optional<CaseSpec> c;
     try {

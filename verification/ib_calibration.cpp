@@ -1,0 +1,48 @@
+#include "verification/ib_calibration.hpp"
+
+#include <gsl/gsl_interp.h>
+
+#include <cstdlib>
+#include <memory>
+#include <mutex>
+
+#include "verification/errors.hpp"
+
+namespace ibdem {
+
+std::filesystem::path source_dir() {
+  if (const char* env = std::getenv("IBDEM_SOURCE_DIR")) return env;
+  return IBDEM_SOURCE_DIR;
+}
+
+double calibrated_retraction(const json& table, const std::string& kernel, double tau,
+                             std::vector<std::string>* warnings) {
+  const std::string file = "reference_data/ib_calibration.json";
+  if (!table.contains(kernel)) throw InputError("ib.retraction", "\"calibrated\": " + file + " has no entry for kernel " + kernel);
+  const json& k = table[kernel];
+  const auto taus = k.at("tau").get<std::vector<double>>();
+  const auto rd = k.at("retraction").get<std::vector<double>>();
+  if (taus.size() != rd.size() || taus.empty())
+    throw InputError("ib.retraction", "\"calibrated\": " + file + " entry " + kernel + " needs tau and retraction of one length");
+  if (tau <= taus.front() || tau >= taus.back() || taus.size() == 1) {
+    const bool low = tau <= taus.front();
+    if (warnings && tau != (low ? taus.front() : taus.back()))
+      warnings->push_back("ib.retraction: calibrated for tau in [" + std::to_string(taus.front()) + ", " +
+                          std::to_string(taus.back()) + "]; tau = " + std::to_string(tau) + " uses the value at " +
+                          std::to_string(low ? taus.front() : taus.back()));
+    return low ? rd.front() : rd.back();
+  }
+  std::unique_ptr<gsl_interp, decltype(&gsl_interp_free)> in(gsl_interp_alloc(gsl_interp_linear, taus.size()),
+                                                            gsl_interp_free);
+  gsl_interp_init(in.get(), taus.data(), rd.data(), taus.size());
+  return gsl_interp_eval(in.get(), taus.data(), rd.data(), tau, nullptr);
+}
+
+double calibrated_retraction(const std::string& kernel, double tau, std::vector<std::string>* warnings) {
+  static std::once_flag once;
+  static json table;
+  std::call_once(once, [] { table = read_json_file(source_dir() / "reference_data" / "ib_calibration.json").at("values"); });
+  return calibrated_retraction(table, kernel, tau, warnings);
+}
+
+}  // namespace ibdem

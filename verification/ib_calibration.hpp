@@ -1,0 +1,28 @@
+#pragma once
+// The calibrated marker retraction r_d of the recommended immersed-boundary scheme (METHOD.md §2):
+// for each delta kernel, r_d against tau as measured by benchmark B5 (ib_calibration) and kept,
+// with its provenance, in reference_data/ib_calibration.json. `"ib": {"retraction": "calibrated"}`
+// (the default) resolves through here; a number in a case is taken as it is.
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "verification/json_io.hpp"
+
+namespace ibdem {
+
+// The source tree holding cases, benchmarks and reference data: $IBDEM_SOURCE_DIR if set,
+// otherwise the tree the executable was built from.
+std::filesystem::path source_dir();
+
+// r_d (lattice spacings) for `kernel` at relaxation time `tau`, interpolated linearly in tau
+// between the calibrated values (GSL); outside the calibrated tau range the nearest end's value
+// is used and a warning says so. `table` is the "values" object of ib_calibration.json.
+double calibrated_retraction(const json& table, const std::string& kernel, double tau,
+                             std::vector<std::string>* warnings = nullptr);
+
+// The same with the table read (once) from source_dir()/reference_data/ib_calibration.json.
+double calibrated_retraction(const std::string& kernel, double tau, std::vector<std::string>* warnings = nullptr);
+
+}  // namespace ibdem
