@@ -44,11 +44,42 @@ double observed_order(const std::vector<double>& h, const std::vector<double>& e
   return a.colPivHouseholderQr().solve(b)(0);
 }
 
+json verdict_counts(const json& checks) {
+  json n = {{"pass", 0}, {"fail", 0}, {"informative", 0}, {"xfail", 0}, {"xpass", 0}};
+  for (const auto& c : checks) {
+    const std::string v = c["verdict"];
+    const char* key = v == "XFAIL" ? "xfail" : v == "XPASS" ? "xpass" : !c["gating"].get<bool>() ? "informative" : v == "PASS" ? "pass" : "fail";
+    n[key] = n[key].get<int>() + 1;
+  }
+  return n;
+}
+
+void validate_benchmark(const json& bench) {
+  const std::string name = bench.value("name", "?");
+  for (const auto& check : bench.value("checks", json::array())) {
+    if (!check.contains("expect")) continue;
+    const std::string key = "benchmark " + name + ": checks." + check.value("id", "?");
+    if (check["expect"] != "disagree")
+      throw InputError(key + ".expect", "is " + check["expect"].dump() + ", allowed: \"disagree\"");
+    // Only a claim of the paper may be a known disagreement, never an analytical or published value.
+    if (check.value("claim", "").empty())
+      throw InputError(key + ".expect", "\"disagree\" is allowed only on a claim of the paper (a check with \"claim\")");
+    const json* finding = check.contains("finding") ? &check["finding"] : nullptr;
+    if (!finding || !finding->is_string() || finding->get<std::string>().empty())
+      throw InputError(key + ".finding",
+                       "missing: a check with \"expect\": \"disagree\" must say what was measured, why it differs "
+                       "and where the evidence is");
+  }
+}
+
 std::vector<json> load_benchmarks(const fs::path& source_dir) {
   std::vector<json> out;
   const fs::path dir = source_dir / "verification" / "benchmarks";
   for (const auto& entry : fs::directory_iterator(dir))
-    if (entry.path().extension() == ".json") out.push_back(read_json_file(entry.path()));
+    if (entry.path().extension() == ".json") {
+      out.push_back(read_json_file(entry.path()));
+      validate_benchmark(out.back());
+    }
   std::sort(out.begin(), out.end(), [](const json& a, const json& b) {
     return std::make_pair(a.value("order", 999), a.value("name", "")) <
            std::make_pair(b.value("order", 999), b.value("name", ""));
@@ -72,14 +103,7 @@ std::string safe_label(const std::string& label) {
   return s;
 }
 
-struct Run {
-  std::string label;
-  json set;       // the overrides of this run
-  json case_doc;  // the case after every override
-  json summary;   // null if the run failed
-  std::string error;
-  fs::path dir;
-};
+using Run = BenchmarkRun;
 
 // Applies {"a.b": v, ...} overrides in document order.
 void apply_set(json& doc, const json& set) {
@@ -154,6 +178,7 @@ json base_record(const json& check, const std::string& run_label) {
   rec["reason"] = check.value("reason", "");
   rec["run"] = run_label;
   rec["gating"] = !check.value("informative", false);
+  if (check.contains("claim")) rec["claim"] = check["claim"];
   return rec;
 }
 
@@ -290,6 +315,7 @@ std::vector<json> evaluate_check(const json& check, const std::vector<Run>& runs
     rec["extrapolated"] = g.extrapolated;
     rec["gci_fine"] = g.gci_fine;
     rec["gci_target"] = band;
+    rec["target"] = target;
     rec["target_value"] = f_target;
     rec["monotone"] = g.monotone;
     rec["reference"] = g.extrapolated;
@@ -394,8 +420,156 @@ std::vector<double> read_column(const fs::path& csv, const std::string& name) {
   return out;
 }
 
+// The x of a run in a convergence or metric-vs-parameter figure: a run metric ("x_metric", e.g.
+// metrics.cells_per_diameter when the swept parameter is not the resolution the figure names) or
+// the swept parameter; its inverse, the spacing h, when `inverse`.
+double figure_x(const json& spec, const Run& r, bool inverse) {
+  const double p = spec.contains("x_metric") ? metric_of(r, spec["x_metric"]) : parameter_of(r, spec.at("parameter"));
+  return inverse ? 1.0 / p : p;
+}
+
+// Horizontal reference lines of a figure ("reference_line": one object or an array of them), each
+// with the source in its "label": a reference spec ("reference": {"data": FILE, "key": K} or
+// {"analytic": NAME}), a number ("value"), the reference of a check ("check": ID), or a run metric
+// ("metric", of the run "run" or the first); "low" and "high" (numbers or specs) give a band.
+json reference_lines(const json& spec, const std::vector<Run>& runs, const json& checks, ReferenceStore& refs) {
+  json out = json::array();
+  if (!spec.contains("reference_line") || runs.empty()) return out;
+  const json& given = spec["reference_line"];
+  const json list = given.is_array() ? given : json::array({given});
+  auto value = [&](const json& v) -> double {
+    if (v.is_number()) return v.get<double>();
+    try {
+      return refs.resolve(v, runs.front().case_doc, runs.front().label).value;
+    } catch (const InputError&) {
+      return NAN;
+    }
+  };
+  for (const auto& l : list) {
+    json line = {{"label", l.value("label", "")}, {"style", l.value("style", "dashed")}};
+    double y = NAN;
+    if (l.contains("low") && l.contains("high")) {
+      line["low"] = value(l["low"]);
+      line["high"] = value(l["high"]);
+    } else if (l.contains("check")) {
+      for (const auto& c : checks)
+        if (c["id"] == l["check"] && c.contains("reference") && c["reference"].is_number()) {
+          y = c["reference"].get<double>();
+          break;
+        }
+    } else if (l.contains("metric")) {
+      for (const auto& r : runs)
+        if (!l.contains("run") || r.label == l["run"].get<std::string>()) {
+          y = metric_of(r, l["metric"]);
+          break;
+        }
+    } else {
+      y = value(l.contains("reference") ? l["reference"] : l.at("value"));
+    }
+    if (!line.contains("low")) line["y"] = y;
+    out.push_back(line);
+  }
+  return out;
+}
+
+// The Richardson-extrapolated value of a "gci" check of this benchmark ("gci_check": ID, or a list
+// of IDs of which the first evaluated under this label is drawn) and the GCI band of its target
+// run (the paper's resolution), for a metric-vs-parameter figure. Null if none is evaluated.
+json gci_overlay(const json& spec, const std::vector<Run>& runs, const json& checks, bool inverse) {
+  const json ids = spec["gci_check"].is_array() ? spec["gci_check"] : json::array({spec["gci_check"]});
+  for (const auto& c : checks) {
+    if (std::find(ids.begin(), ids.end(), c["id"]) == ids.end() || c["type"] != "gci") continue;
+    json g = {{"check", c["id"]}, {"extrapolated", c["extrapolated"]}, {"order", c["value"]},
+              {"target", c.value("target", "")}, {"target_value", c["target_value"]}, {"gci", c["gci_target"]}};
+    for (const auto& r : runs)
+      if (r.label == g["target"].get<std::string>()) g["x"] = figure_x(spec, r, inverse);
+    const double f = c["target_value"].is_number() ? c["target_value"].get<double>() : NAN;
+    const double band = c["gci_target"].is_number() ? c["gci_target"].get<double>() : NAN;
+    g["band"] = band * std::abs(f);  // GCI is relative to the target value (Roache)
+    return g;
+  }
+  return nullptr;
+}
+
+// One series of a convergence or metric-vs-parameter figure: a metric (or a reference, "minus"
+// another) at each run, or a reference curve sampled in the parameter ("samples").
+json parameter_series(const json& spec, const json& s, bool inverse, const std::vector<Run>& runs, ReferenceStore& refs) {
+  const std::string param = spec.at("parameter");
+  json series = {{"label", s.value("label", "")}, {"style", s.value("style", "points")}};
+  json xs = json::array(), ys = json::array();
+  if (s.contains("samples") && s.contains("reference") && !runs.empty()) {
+    // A reference drawn as a curve: evaluated on "count" parameter values in [from, to] of
+    // the first run's case (e.g. the analytical T_c(e_n) beside the measured points).
+    const json& sm = s["samples"];
+    const double lo = sm.at("from").get<double>(), hi = sm.at("to").get<double>();
+    const int count = std::max(2, sm.value("count", 50));
+    json doc = runs.front().case_doc;
+    for (int k = 0; k < count; ++k) {
+      const double p = lo + (hi - lo) * k / (count - 1);
+      try {
+        set_path(doc, param, p);
+        xs.push_back(inverse ? 1.0 / p : p);
+        ys.push_back(refs.resolve(s["reference"], doc, runs.front().label).value);
+      } catch (const InputError&) {
+        if (xs.size() > ys.size()) xs.erase(xs.size() - 1);
+      }
+    }
+    series["sampled"] = true;
+  }
+  for (const auto& r : runs) {
+    if (s.contains("samples")) break;
+    if (s.contains("runs") && std::find(s["runs"].begin(), s["runs"].end(), json(r.label)) == s["runs"].end())
+      continue;  // a series may show a subset of the runs
+    double y = NAN;
+    try {
+      if (s.contains("metric")) {
+        y = metric_of(r, s["metric"]);
+        if (s.contains("minus")) y = std::abs(y - refs.resolve(s["minus"], r.case_doc, r.label).value);
+      } else if (s.contains("reference")) {
+        y = refs.resolve(s["reference"], r.case_doc, r.label).value;
+        if (s.contains("minus")) y = std::abs(y - refs.resolve(s["minus"], r.case_doc, r.label).value);
+      }
+    } catch (const InputError&) {
+    }
+    const double x = figure_x(spec, r, inverse);
+    if (std::isnan(y) || std::isnan(x)) continue;
+    xs.push_back(x);
+    ys.push_back(y);
+  }
+  series["x"] = xs;
+  series["y"] = ys;
+  return series;
+}
+
+// A convergence figure (error against the spacing h, or against the resolution 1/h) or a metric
+// against a parameter: the series, the x ticks at the runs ("xticks": "runs"), the slope guides
+// of a convergence figure ("slopes"), reference lines and the GCI overlay.
+void parameter_figure(json& fig, const json& spec, const std::string& type, const std::vector<Run>& runs,
+                      const json& checks, ReferenceStore& refs) {
+  const bool inverse = type == "convergence" && spec.value("spacing", "inverse") == "inverse";
+  std::vector<double> ticks;
+  for (const auto& s : spec.at("series")) {
+    json series = parameter_series(spec, s, inverse, runs, refs);
+    if (!series.value("sampled", false))
+      for (const auto& x : series["x"]) ticks.push_back(x.get<double>());
+    fig["series"].push_back(series);
+  }
+  fig["x_is_spacing"] = inverse;  // the slope guides rise with x; against a resolution they fall
+  if (type == "convergence" && spec.contains("slopes")) fig["slopes"] = spec["slopes"];
+  if (spec.value("xticks", "") == "runs") {
+    std::sort(ticks.begin(), ticks.end());
+    ticks.erase(std::unique(ticks.begin(), ticks.end()), ticks.end());
+    json labels = json::array();
+    for (double x : ticks) labels.push_back(inverse ? "1/" + fmt(1.0 / x, 4) : fmt(x, 4));
+    fig["xticks"] = ticks;
+    fig["xtick_labels"] = labels;
+  }
+  fig["reference_lines"] = reference_lines(spec, runs, checks, refs);
+  if (spec.contains("gci_check")) fig["gci"] = gci_overlay(spec, runs, checks, inverse);
+}
+
 json figure_data(const json& spec, const std::string& bench, int index, const std::vector<Run>& runs,
-                 ReferenceStore& refs) {
+                 const json& checks, ReferenceStore& refs) {
   json fig;
   fig["file"] = bench + "_" + std::to_string(index) + ".png";
   for (const char* k : {"title", "xlabel", "ylabel", "xscale", "yscale", "caption"})
@@ -403,54 +577,7 @@ json figure_data(const json& spec, const std::string& bench, int index, const st
   fig["series"] = json::array();
   const std::string type = spec.at("type");
   if (type == "convergence" || type == "metric_vs_parameter") {
-    const std::string param = spec.at("parameter");
-    const bool inverse = type == "convergence" && spec.value("spacing", "inverse") == "inverse";
-    for (const auto& s : spec.at("series")) {
-      json series = {{"label", s.value("label", "")}, {"style", s.value("style", "points")}};
-      json xs = json::array(), ys = json::array();
-      if (s.contains("samples") && s.contains("reference") && !runs.empty()) {
-        // A reference drawn as a curve: evaluated on "count" parameter values in [from, to] of
-        // the first run's case (e.g. the analytical T_c(e_n) beside the measured points).
-        const json& sm = s["samples"];
-        const double lo = sm.at("from").get<double>(), hi = sm.at("to").get<double>();
-        const int count = std::max(2, sm.value("count", 50));
-        json doc = runs.front().case_doc;
-        for (int k = 0; k < count; ++k) {
-          const double p = lo + (hi - lo) * k / (count - 1);
-          try {
-            set_path(doc, param, p);
-            xs.push_back(inverse ? 1.0 / p : p);
-            ys.push_back(refs.resolve(s["reference"], doc, runs.front().label).value);
-          } catch (const InputError&) {
-            if (xs.size() > ys.size()) xs.erase(xs.size() - 1);
-          }
-        }
-      }
-      for (const auto& r : runs) {
-        if (s.contains("samples")) break;
-        if (s.contains("runs") && std::find(s["runs"].begin(), s["runs"].end(), json(r.label)) == s["runs"].end())
-          continue;  // a series may show a subset of the runs
-        double y = NAN;
-        try {
-          if (s.contains("metric")) {
-            y = metric_of(r, s["metric"]);
-            if (s.contains("minus")) y = std::abs(y - refs.resolve(s["minus"], r.case_doc, r.label).value);
-          } else if (s.contains("reference")) {
-            y = refs.resolve(s["reference"], r.case_doc, r.label).value;
-            if (s.contains("minus")) y = std::abs(y - refs.resolve(s["minus"], r.case_doc, r.label).value);
-          }
-        } catch (const InputError&) {
-        }
-        const double p = parameter_of(r, param);
-        if (std::isnan(y) || std::isnan(p)) continue;
-        xs.push_back(inverse ? 1.0 / p : p);
-        ys.push_back(y);
-      }
-      series["x"] = xs;
-      series["y"] = ys;
-      fig["series"].push_back(series);
-    }
-    if (type == "convergence" && spec.contains("slopes")) fig["slopes"] = spec["slopes"];
+    parameter_figure(fig, spec, type, runs, checks, refs);
   } else if (type == "timeseries") {
     for (const auto& r : runs) {
       if (r.summary.is_null()) continue;
@@ -545,6 +672,17 @@ json figure_data(const json& spec, const std::string& bench, int index, const st
   return fig;
 }
 
+// A known disagreement (BENCHMARKS.md "Known disagreements"): the check's verdict on its merits
+// becomes XFAIL (it fails, as the finding says) or XPASS (it passes: strict, like pytest's
+// xfail(strict=True), the run fails so that the finding is re-examined).
+void apply_expectation(json& rec, const json& check) {
+  if (check.value("expect", "") != "disagree") return;
+  rec["expect"] = "disagree";
+  rec["finding"] = check.at("finding");
+  rec["verdict_on_merits"] = rec["verdict"];
+  rec["verdict"] = rec["verdict"] == "PASS" ? "XPASS" : "XFAIL";
+}
+
 // A selected benchmark between the expansion of its runs and the evaluation of its checks.
 struct Plan {
   const json* bench = nullptr;
@@ -615,34 +753,15 @@ json finish_benchmark(Plan& p, const SuiteOptions& opt, ReferenceStore& refs) {
   }
   res["runs"] = runs_json;
 
-  json checks = json::array();
   bool passed = true;
-  for (const auto& check : b.value("checks", json::array())) {
-    if (check.contains("labels")) {
-      const auto& ls = check["labels"];
-      if (std::find(ls.begin(), ls.end(), opt.label) == ls.end()) continue;
-    }
-    for (auto& rec : evaluate_check(check, runs, refs)) {
-      // A claim made at the paper's set-up gates only under the labels that run that set-up
-      // ("gating_labels"); under the others it is evaluated and reported, not gated.
-      if (check.contains("gating_labels")) {
-        const auto& gl = check["gating_labels"];
-        if (std::find(gl.begin(), gl.end(), opt.label) == gl.end()) {
-          rec["gating"] = false;
-          rec["gating_note"] = "gates under " + gl.dump() + " only";
-        }
-      }
-      if (rec["gating"].get<bool>() && rec["verdict"] != "PASS") passed = false;
-      checks.push_back(rec);
-    }
-  }
-  for (const auto& r : runs)
-    if (!r.error.empty()) passed = false;
+  const json checks = evaluate_checks(b, runs, opt.label, refs, passed);
   res["checks"] = checks;
+  res["counts"] = verdict_counts(checks);
 
   json figures = json::array();
   int index = 0;
-  for (const auto& spec : b.value("figures", json::array())) figures.push_back(figure_data(spec, name, index++, runs, refs));
+  for (const auto& spec : b.value("figures", json::array()))
+    figures.push_back(figure_data(spec, name, index++, runs, checks, refs));
   res["figures"] = figures;
   res["passed"] = passed;
   // The runs of all benchmarks share one pool, so a benchmark has no elapsed time of its own:
@@ -688,6 +807,34 @@ json run_metadata(const SuiteOptions& opt) {
 }
 
 }  // namespace
+
+json evaluate_checks(const json& bench, const std::vector<BenchmarkRun>& runs, const std::string& label,
+                     ReferenceStore& refs, bool& passed) {
+  json checks = json::array();
+  for (const auto& check : bench.value("checks", json::array())) {
+    if (check.contains("labels")) {
+      const auto& ls = check["labels"];
+      if (std::find(ls.begin(), ls.end(), label) == ls.end()) continue;
+    }
+    for (auto& rec : evaluate_check(check, runs, refs)) {
+      // A claim made at the paper's set-up gates only under the labels that run that set-up
+      // ("gating_labels"); under the others it is evaluated and reported, not gated.
+      if (check.contains("gating_labels")) {
+        const auto& gl = check["gating_labels"];
+        if (std::find(gl.begin(), gl.end(), label) == gl.end()) {
+          rec["gating"] = false;
+          rec["gating_note"] = "gates under " + gl.dump() + " only";
+        }
+      }
+      apply_expectation(rec, check);
+      if (rec["gating"].get<bool>() && rec["verdict"] != "PASS" && rec["verdict"] != "XFAIL") passed = false;
+      checks.push_back(rec);
+    }
+  }
+  for (const auto& r : runs)
+    if (!r.error.empty()) passed = false;
+  return checks;
+}
 
 json run_suite(const SuiteOptions& opt) {
   if (opt.threads > 0) omp_set_num_threads(opt.threads);

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "verification/json_io.hpp"
+#include "verification/references.hpp"
 
 namespace ibdem {
 
@@ -30,6 +31,32 @@ json run_suite(const SuiteOptions& opt);
 
 // The benchmark documents in source_dir/verification/benchmarks, sorted by their "order" key.
 std::vector<json> load_benchmarks(const std::filesystem::path& source_dir);
+
+// Refuses a benchmark document whose checks are malformed where the suite cannot guess: a check
+// marked "expect": "disagree" (a known disagreement, BENCHMARKS.md) must be a claim of the paper
+// ("claim") and carry a non-empty "finding". Throws InputError naming the benchmark and check.
+void validate_benchmark(const json& bench);
+
+// A run of a benchmark as its checks and figures see it.
+struct BenchmarkRun {
+  std::string label;
+  json set;       // the overrides of this run
+  json case_doc;  // the case after every override
+  json summary;   // null if the run failed
+  std::string error;
+  std::filesystem::path dir;
+};
+
+// The check records of a benchmark under `label` for its finished runs (the "checks" array of
+// results.json). A known disagreement reads XFAIL when its check fails and XPASS when it passes;
+// `passed` is cleared by a gating record that is neither PASS nor XFAIL, and by a failed run.
+json evaluate_checks(const json& bench, const std::vector<BenchmarkRun>& runs, const std::string& label,
+                     ReferenceStore& refs, bool& passed);
+
+// Check records by verdict: {"pass", "fail", "informative", "xfail", "xpass"}. A known
+// disagreement counts as xfail or xpass whether it gates or not; any other record that does not
+// gate counts as informative.
+json verdict_counts(const json& checks);
 
 // Least-squares slope of log(error) against log(h): the observed order of convergence.
 double observed_order(const std::vector<double>& h, const std::vector<double>& error);
