@@ -16,6 +16,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.ticker  # noqa: E402
 
 STYLES = {
     "points": dict(marker="o", linestyle="none"),
@@ -26,39 +27,140 @@ STYLES = {
 }
 
 
-def draw(fig_spec, out_dir):
-    fig, ax = plt.subplots(figsize=(6.0, 4.0), dpi=90)
+GUIDE_STYLES = ["--", ":", "-."]
+GUIDE_COLORS = ["0.45", "black", "0.25"]
+
+
+def finite(v):
+    return isinstance(v, (int, float)) and math.isfinite(v)
+
+
+class Palette:
+    """One colour per series or reference line, in matplotlib's default cycle."""
+
+    def __init__(self):
+        self.colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+        self.n = 0
+
+    def next(self):
+        c = self.colors[self.n % len(self.colors)]
+        self.n += 1
+        return c
+
+
+def draw_series(ax, fig_spec, palette):
     last_color = None
     for s in fig_spec.get("series", []):
-        xs = [x for x in s.get("x", [])]
-        ys = [y for y in s.get("y", [])]
-        if not xs:
+        pts = [(x, y) for x, y in zip(s.get("x", []), s.get("y", [])) if finite(x) and finite(y)]
+        if not pts:
             continue
         style = dict(STYLES.get(s.get("style", "line"), STYLES["line"]))
         if s.get("same_color") and last_color is not None:
             style["color"] = last_color  # e.g. a reference curve drawn in its run's colour
-        lines = ax.plot(xs, ys, label=s.get("label", ""), markersize=4, linewidth=1.2, **style)
-        last_color = lines[0].get_color()
+        else:
+            style["color"] = palette.next()
+        xs, ys = zip(*pts)
+        ax.plot(xs, ys, label=s.get("label", ""), markersize=5, linewidth=1.3, **style)
+        last_color = style["color"]
+
+
+def draw_reference_lines(ax, fig_spec, palette):
+    """Horizontal reference values (a line) or published intervals (a band), the source in the legend."""
+    for line in fig_spec.get("reference_lines", []):
+        color = palette.next()
+        if finite(line.get("low")) and finite(line.get("high")):
+            ax.axhspan(line["low"], line["high"], color=color, alpha=0.25, label=line.get("label", ""))
+        elif finite(line.get("y")):
+            linestyle = STYLES.get(line.get("style", "dashed"), STYLES["dashed"]).get("linestyle", "--")
+            ax.axhline(line["y"], color=color, linestyle=linestyle, linewidth=1.2, label=line.get("label", ""))
+
+
+def draw_gci(ax, fig_spec, palette):
+    """The Richardson-extrapolated value (dashed) and the GCI band of the target run (error bar)."""
+    g = fig_spec.get("gci")
+    if not g or not finite(g.get("extrapolated")):
+        return
+    color = palette.next()
+    order = f", observed order {g['order']:.2f}" if finite(g.get("order")) else ""
+    ax.axhline(g["extrapolated"], color=color, linestyle="--", linewidth=1.2,
+               label=f"Richardson extrapolation {g['extrapolated']:.5g}{order}")
+    if finite(g.get("x")) and finite(g.get("target_value")) and finite(g.get("band")):
+        pct = f" (±{100 * g['gci']:.2g} %)" if finite(g.get("gci")) else ""
+        ax.errorbar([g["x"]], [g["target_value"]], yerr=[g["band"]], fmt="none", ecolor=color, elinewidth=1.5,
+                    capsize=5, label=f"GCI band at {g.get('target', '')}{pct}")
+
+
+def draw_slopes(ax, fig_spec):
+    """Guide lines of the given orders through the finest point of the first series."""
+    slopes = fig_spec.get("slopes", [])
+    first = next((s for s in fig_spec.get("series", []) if s.get("x")), None)
+    if not slopes or not first:
+        return
+    pts = [(x, y) for x, y in zip(first["x"], first["y"]) if finite(x) and finite(y) and x > 0 and y > 0]
+    if not pts:
+        return
+    spacing = fig_spec.get("x_is_spacing", True)
+    # The finest run: the smallest spacing, or the largest resolution.
+    x0, y0 = min(pts) if spacing else max(pts)
+    xs = sorted(fig_spec.get("xticks") or [x for x, _ in pts])
+    if len(set(xs)) < 2:
+        return  # one resolution: no slope to show
+    sign = 1 if spacing else -1
+    for k, p in enumerate(slopes):
+        ys = [y0 * (x / x0) ** (sign * p) for x in xs]
+        # Above the data (a series of exactly this order would hide it), named at its far end.
+        color = GUIDE_COLORS[k % len(GUIDE_COLORS)]
+        ax.plot(xs, ys, color=color, linestyle=GUIDE_STYLES[k % len(GUIDE_STYLES)], linewidth=1.1, zorder=3,
+                label=f"slope {p}")
+        end = 0 if (xs[0] != x0) else -1
+        ax.annotate(f"slope {p}", (xs[end], ys[end]), textcoords="offset points", xytext=(4 if end else -4, 0),
+                    ha="left" if end else "right", va="center", fontsize=7, color=color)
+
+
+def minor_label(y):
+    """2 x 10^k and 5 x 10^k, as matplotlib writes its powers of ten; nothing for the other minor ticks."""
+    k = math.floor(math.log10(y) + 1e-9)
+    m = round(y / 10 ** k, 6)
+    return f"${m:g}\\times10^{{{k}}}$" if m in (2, 5) else ""
+
+
+def set_ticks(ax, fig_spec):
+    """Major x ticks at the runs, labelled with their resolution; no minor ticks or their labels."""
+    ticks = fig_spec.get("xticks")
+    if ticks:
+        ax.set_xticks(ticks)
+        ax.set_xticklabels(fig_spec.get("xtick_labels") or [f"{t:g}" for t in ticks])
+        ax.xaxis.set_minor_locator(matplotlib.ticker.NullLocator())
+        lo, hi = min(ticks), max(ticks)
+        if fig_spec.get("xscale") == "log" and lo > 0:
+            ax.set_xlim(lo / 1.3, hi * 1.3)
+    lo, hi = ax.get_ylim()
+    if fig_spec.get("yscale") == "log" and lo > 0:
+        # Over two decades the powers of ten suffice; over fewer, 2 and 5 of each decade as well.
+        few = hi / lo <= 100
+        ax.yaxis.set_minor_formatter(matplotlib.ticker.FuncFormatter(lambda y, _: minor_label(y) if few else ""))
+
+
+def draw(fig_spec, out_dir):
+    fig, ax = plt.subplots(figsize=(6.4, 4.4), dpi=100)
+    palette = Palette()
+    draw_series(ax, fig_spec, palette)
     if fig_spec.get("xscale") == "log":
         ax.set_xscale("log")
     if fig_spec.get("yscale") == "log":
         ax.set_yscale("log")
-    # Reference slopes through the first point of the first series (convergence plots).
-    slopes = fig_spec.get("slopes", [])
-    first = next((s for s in fig_spec.get("series", []) if s.get("x")), None)
-    if slopes and first:
-        x0, y0 = first["x"][0], first["y"][0]
-        xs = sorted(first["x"])
-        for p in slopes:
-            ys = [y0 * (x / x0) ** p for x in xs]
-            ax.plot(xs, ys, color="grey", linestyle=":", linewidth=1.0, label=f"slope {p}")
+    draw_reference_lines(ax, fig_spec, palette)
+    draw_gci(ax, fig_spec, palette)
+    draw_slopes(ax, fig_spec)
+    set_ticks(ax, fig_spec)
     ax.set_title(fig_spec.get("title", ""), fontsize=10)
     ax.set_xlabel(fig_spec.get("xlabel", ""))
     ax.set_ylabel(fig_spec.get("ylabel", ""))
-    ax.grid(True, which="both", alpha=0.3)
+    ax.grid(True, which="major", alpha=0.3)
     handles, labels = ax.get_legend_handles_labels()
-    if any(labels):
-        ax.legend(fontsize=7)
+    keep = [(h, l) for h, l in zip(handles, labels) if l and not l.startswith("_")]
+    if keep:
+        ax.legend(*zip(*keep), fontsize=7)
     fig.tight_layout()
     path = os.path.join(out_dir, fig_spec["file"])
     tmp = path + ".tmp.png"
