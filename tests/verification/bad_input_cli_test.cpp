@@ -153,6 +153,8 @@ std::vector<BadInput> rows() {
   r.push_back({"mach_limit_out_of_range", b().dump(), {"--set", "run.mach_limit=0.9"}, "run.mach_limit", "(0, 0.5]"});
   r.push_back({"ib_retraction_out_of_range", with(b(), [](json& j) { j["ib"] = {{"retraction", 1.5}}; }), {},
                "ib.retraction", "is 1.5, allowed [0, 1]"});
+  r.push_back({"ib_retraction_unknown_mode", with(b(), [](json& j) { j["ib"] = {{"retraction", "auto"}}; }), {},
+               "ib.retraction", "is \"auto\", allowed: calibrated"});
   r.push_back({"dry_case_without_particles", dry_case().dump(), {"--set", "particles=[]"}, "particles",
                "at least one particle"});
   r.push_back({"particle_outside_domain", dry_case().dump(), {"--set", "particles.0.position=[50, 5]"},

@@ -1,0 +1,86 @@
+// The calibrated marker retraction (verification/ib_calibration.hpp) and how a case resolves
+// ib.retraction: interpolation in tau, the ends of the calibrated range, unknown kernels, and the
+// default of the case loader being the value of reference_data/ib_calibration.json.
+
+#include "verification/ib_calibration.hpp"
+
+#include <gtest/gtest.h>
+
+#include "verification/case.hpp"
+#include "verification/errors.hpp"
+
+namespace ibdem {
+namespace {
+
+json table() {
+  return json::parse(R"({ "peskin4": { "tau": [0.6, 0.8, 1.0], "retraction": [0.5, 0.4, 0.2] } })");
+}
+
+TEST(CalibratedRetraction, InterpolatesLinearlyInTau) {
+  EXPECT_DOUBLE_EQ(calibrated_retraction(table(), "peskin4", 0.8), 0.4);
+  EXPECT_NEAR(calibrated_retraction(table(), "peskin4", 0.7), 0.45, 1e-12);
+  EXPECT_NEAR(calibrated_retraction(table(), "peskin4", 0.95), 0.25, 1e-12);
+}
+
+TEST(CalibratedRetraction, OutsideTheCalibratedRangeUsesTheNearestEndAndSaysSo) {
+  std::vector<std::string> w;
+  EXPECT_DOUBLE_EQ(calibrated_retraction(table(), "peskin4", 0.55, &w), 0.5);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("calibrated for tau in"), std::string::npos);
+  EXPECT_DOUBLE_EQ(calibrated_retraction(table(), "peskin4", 1.5, &w), 0.2);
+  EXPECT_EQ(w.size(), 2u);
+  EXPECT_DOUBLE_EQ(calibrated_retraction(table(), "peskin4", 1.0, &w), 0.2);
+  EXPECT_EQ(w.size(), 2u) << "the end itself is calibrated: no warning";
+}
+
+TEST(CalibratedRetraction, UnknownKernelNamesTheKey) {
+  try {
+    calibrated_retraction(table(), "roma3", 0.8);
+    FAIL() << "no throw";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "ib.retraction");
+  }
+}
+
+json disk_case() {
+  return json::parse(R"({
+    "name": "disk",
+    "domain": { "width": 2.0, "height": 2.0, "cells_across_width": 40 },
+    "fluid": { "kinematic_viscosity": 0.1, "tau": 0.8 },
+    "particles": [ { "diameter": 0.5, "density": 1.5, "position": [1.0, 1.0] } ],
+    "run": { "end_time": 0.1 }
+  })");
+}
+
+TEST(CalibratedRetraction, IsTheDefaultOfEveryKernelInTheShippedTable) {
+  for (const char* kernel : {"peskin4", "roma3", "hat2"})
+    for (double tau : {0.55, 0.7, 0.8, 1.0}) {
+      json doc = disk_case();
+      doc["fluid"]["tau"] = tau;
+      doc["ib"] = {{"kernel", kernel}};
+      const CaseSpec c = parse_case(doc);
+      EXPECT_EQ(c.ib.retraction_mode, "calibrated");
+      EXPECT_DOUBLE_EQ(c.ib.retraction, calibrated_retraction(kernel, tau)) << kernel << " tau " << tau;
+      EXPECT_GT(c.ib.retraction, 0.0) << "the recommended scheme retracts the markers";
+      doc["ib"]["retraction"] = "calibrated";
+      EXPECT_DOUBLE_EQ(parse_case(doc).ib.retraction, c.ib.retraction) << "explicit \"calibrated\" is the default";
+    }
+}
+
+TEST(CalibratedRetraction, ANumberIsTakenAsGivenAndZeroIsThePaperScheme) {
+  json doc = disk_case();
+  doc["ib"] = {{"retraction", 0}};
+  const CaseSpec c = parse_case(doc);
+  EXPECT_EQ(c.ib.retraction_mode, "given");
+  EXPECT_EQ(c.ib.retraction, 0.0);
+  doc["ib"]["retraction"] = "auto";
+  try {
+    parse_case(doc);
+    FAIL() << "no throw";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "ib.retraction");
+  }
+}
+
+}  // namespace
+}  // namespace ibdem
