@@ -298,7 +298,7 @@ CaseSpec parse_case(const json& doc, std::vector<std::string>* warnings) {
   if (doc.contains("ib")) c.ib = parse_ib(doc["ib"]);
   // The recommended scheme's retraction for this kernel and tau (bodies in a fluid only).
   if (c.ib.retraction_mode == "calibrated" && c.fluid && !c.particles.empty())
-    c.ib.retraction = calibrated_retraction(c.ib.kernel, c.fluid->tau, warnings);
+    c.ib.retraction = calibrated_retraction(c.ib.kernel, c.fluid->tau, c.ib.iterations, warnings);
   if (!doc.contains("run")) throw InputError("run", "is required (with end_time)");
   c.run = parse_run(doc["run"], c.dry());
   if (doc["run"].contains("analysis")) {

@@ -15,11 +15,26 @@ std::filesystem::path source_dir() {
   return IBDEM_SOURCE_DIR;
 }
 
-double calibrated_retraction(const json& table, const std::string& kernel, double tau,
+double calibrated_retraction(const json& table, const std::string& kernel, double tau, int iterations,
                              std::vector<std::string>* warnings) {
   const std::string file = "reference_data/ib_calibration.json";
   if (!table.contains(kernel)) throw InputError("ib.retraction", "\"calibrated\": " + file + " has no entry for kernel " + kernel);
-  const json& k = table[kernel];
+  const json* entry = &table[kernel];
+  if (iterations > 1) {
+    const std::string n = std::to_string(iterations);
+    const json& mdf = entry->value("multi_direct", json::object());
+    if (mdf.contains(n)) {
+      entry = &mdf[n];
+    } else if (warnings) {
+      warnings->push_back("ib.retraction: " + kernel + " is calibrated for one forcing pass" +
+                          (mdf.empty() ? std::string() : " and for " + [&] {
+                            std::string l;
+                            for (const auto& [k, v] : mdf.items()) l += (l.empty() ? "" : ", ") + k;
+                            return l;
+                          }()) + "; ib.iterations = " + n + " uses the one-pass value");
+    }
+  }
+  const json& k = *entry;
   const auto taus = k.at("tau").get<std::vector<double>>();
   const auto rd = k.at("retraction").get<std::vector<double>>();
   if (taus.size() != rd.size() || taus.empty())
@@ -38,11 +53,11 @@ double calibrated_retraction(const json& table, const std::string& kernel, doubl
   return gsl_interp_eval(in.get(), taus.data(), rd.data(), tau, nullptr);
 }
 
-double calibrated_retraction(const std::string& kernel, double tau, std::vector<std::string>* warnings) {
+double calibrated_retraction(const std::string& kernel, double tau, int iterations, std::vector<std::string>* warnings) {
   static std::once_flag once;
   static json table;
   std::call_once(once, [] { table = read_json_file(source_dir() / "reference_data" / "ib_calibration.json").at("values"); });
-  return calibrated_retraction(table, kernel, tau, warnings);
+  return calibrated_retraction(table, kernel, tau, iterations, warnings);
 }
 
 }  // namespace ibdem

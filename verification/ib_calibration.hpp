@@ -16,13 +16,16 @@ namespace ibdem {
 // otherwise the tree the executable was built from.
 std::filesystem::path source_dir();
 
-// r_d (lattice spacings) for `kernel` at relaxation time `tau`, interpolated linearly in tau
-// between the calibrated values (GSL); outside the calibrated tau range the nearest end's value
-// is used and a warning says so. `table` is the "values" object of ib_calibration.json.
-double calibrated_retraction(const json& table, const std::string& kernel, double tau,
+// r_d (lattice spacings) for `kernel` at relaxation time `tau` with `iterations` forcing passes,
+// interpolated linearly in tau between the calibrated values (GSL); outside the calibrated tau
+// range the nearest end's value is used, and a pass count without a calibration of its own
+// (entry "multi_direct": {"5": {...}}) uses the one-pass value; a warning says so. `table` is the
+// "values" object of ib_calibration.json.
+double calibrated_retraction(const json& table, const std::string& kernel, double tau, int iterations = 1,
                              std::vector<std::string>* warnings = nullptr);
 
 // The same with the table read (once) from source_dir()/reference_data/ib_calibration.json.
-double calibrated_retraction(const std::string& kernel, double tau, std::vector<std::string>* warnings = nullptr);
+double calibrated_retraction(const std::string& kernel, double tau, int iterations = 1,
+                             std::vector<std::string>* warnings = nullptr);
 
 }  // namespace ibdem

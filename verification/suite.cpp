@@ -270,8 +270,9 @@ void evaluate_root(const json& check, const std::vector<Run>& runs, json& rec) {
     const auto [root, extrapolated] = zero_crossing(pts);
     if (any) {
       const json* kernel = find_path(any->case_doc, "ib.kernel");
+      const double passes = parameter_of(*any, "ib.iterations");
       ref = calibrated_retraction(kernel && kernel->is_string() ? kernel->get<std::string>() : "peskin4",
-                                  parameter_of(*any, "fluid.tau"));
+                                  parameter_of(*any, "fluid.tau"), std::isnan(passes) ? 1 : static_cast<int>(passes));
       if (!extrapolate.empty()) resolution.push_back(parameter_of(*any, extrapolate));
     }
     if (std::isnan(root) || std::isnan(ref)) complete = false;

@@ -13,7 +13,8 @@ namespace ibdem {
 namespace {
 
 json table() {
-  return json::parse(R"({ "peskin4": { "tau": [0.6, 0.8, 1.0], "retraction": [0.5, 0.4, 0.2] } })");
+  return json::parse(R"({ "peskin4": { "tau": [0.6, 0.8, 1.0], "retraction": [0.5, 0.4, 0.2],
+                                       "multi_direct": { "5": { "tau": [0.8], "retraction": [0.45] } } } })");
 }
 
 TEST(CalibratedRetraction, InterpolatesLinearlyInTau) {
@@ -24,13 +25,22 @@ TEST(CalibratedRetraction, InterpolatesLinearlyInTau) {
 
 TEST(CalibratedRetraction, OutsideTheCalibratedRangeUsesTheNearestEndAndSaysSo) {
   std::vector<std::string> w;
-  EXPECT_DOUBLE_EQ(calibrated_retraction(table(), "peskin4", 0.55, &w), 0.5);
+  EXPECT_DOUBLE_EQ(calibrated_retraction(table(), "peskin4", 0.55, 1, &w), 0.5);
   ASSERT_EQ(w.size(), 1u);
   EXPECT_NE(w[0].find("calibrated for tau in"), std::string::npos);
-  EXPECT_DOUBLE_EQ(calibrated_retraction(table(), "peskin4", 1.5, &w), 0.2);
+  EXPECT_DOUBLE_EQ(calibrated_retraction(table(), "peskin4", 1.5, 1, &w), 0.2);
   EXPECT_EQ(w.size(), 2u);
-  EXPECT_DOUBLE_EQ(calibrated_retraction(table(), "peskin4", 1.0, &w), 0.2);
+  EXPECT_DOUBLE_EQ(calibrated_retraction(table(), "peskin4", 1.0, 1, &w), 0.2);
   EXPECT_EQ(w.size(), 2u) << "the end itself is calibrated: no warning";
+}
+
+TEST(CalibratedRetraction, MultiDirectForcingHasItsOwnCalibrationWhereMeasured) {
+  std::vector<std::string> w;
+  EXPECT_DOUBLE_EQ(calibrated_retraction(table(), "peskin4", 0.8, 5, &w), 0.45);
+  EXPECT_TRUE(w.empty());
+  EXPECT_DOUBLE_EQ(calibrated_retraction(table(), "peskin4", 0.8, 3, &w), 0.4) << "3 passes: not calibrated";
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("uses the one-pass value"), std::string::npos);
 }
 
 TEST(CalibratedRetraction, UnknownKernelNamesTheKey) {
