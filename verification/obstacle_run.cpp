@@ -29,6 +29,7 @@
 #include "verification/errors.hpp"
 #include "verification/fluid_setup.hpp"
 #include "verification/progress.hpp"
+#include "verification/surface_pressure.hpp"
 #include "verification/vtk.hpp"
 
 namespace ibdem {
@@ -210,13 +211,29 @@ RunOutput run_cylinder_drag(const CaseSpec& c, Progress& progress) {
   const double coef = 2.0 / (f.density * u_mean * u_mean * body.diameter);
   // Pressure difference between the front and the rear of the disk on its horizontal axis
   // (Schäfer & Turek: p(0.15, 0.2) - p(0.25, 0.2) for the disk of radius 0.05 at (0.2, 0.2)).
+  // The density inside the kernel's band is a blend of the flow outside and the fluid at rest
+  // inside the body, so the surface pressure is extrapolated along the normal (here the x axis)
+  // from the nodes outside the band (extrapolate_to_surface).  The band's outer edge: markers at
+  // R - r_d, support half-width w, so w - r_d beyond the surface.  Extrapolated to r = R, where
+  // Schäfer & Turek define Delta p and where the body is (not to the wider effective surface of
+  // the diffuse interface: that error belongs to the method, and the retraction addresses it).
+  // Primary: quadratic through the three nearest node columns outside the band; alternative:
+  // the same one column further out, so their difference shows the extrapolation's own error.
   const double r_lu = b.radius;
+  const double band = ib::half_width(opt.forcing.transfer.kernel) - c.ib.retraction;
   std::vector<double> rho;
+  struct PressureDifferences {
+    double extrapolated, alternative, at_surface_nodes;
+  };
   auto pressure_difference = [&]() {
     solver.lattice().density_field(rho);
-    const double front = bilinear(g, rho, b.position.x() - r_lu, b.position.y());
-    const double rear = bilinear(g, rho, b.position.x() + r_lu, b.position.y());
-    return u.pressure_to_phys(d2q9::cs2 * (front - rear));
+    const double cx = b.position.x(), cy = b.position.y();
+    auto dp = [&](int skip) {
+      return u.pressure_to_phys(d2q9::cs2 * (extrapolate_to_surface(g, rho, cx, cy, r_lu, -1, band, 2, skip) -
+                                             extrapolate_to_surface(g, rho, cx, cy, r_lu, +1, band, 2, skip)));
+    };
+    const double at_nodes = bilinear(g, rho, cx - r_lu, cy) - bilinear(g, rho, cx + r_lu, cy);
+    return PressureDifferences{dp(0), dp(1), u.pressure_to_phys(d2q9::cs2 * at_nodes)};
   };
 
   RunOutput out;
@@ -233,7 +250,7 @@ RunOutput run_cylinder_drag(const CaseSpec& c, Progress& progress) {
     const double t = u.time_to_phys(static_cast<double>(step));
     const auto& h = solver.loads()[0];
     out.series.rows.push_back({t, body.position.x(), body.position.y(), 0.0, 0.0, 0.0, u.force_to_phys(h.force.x()),
-                               u.force_to_phys(h.force.y()), cd, cl, pressure_difference(),
+                               u.force_to_phys(h.force.y()), cd, cl, pressure_difference().extrapolated,
                                u.velocity_to_phys(solver.diagnostics().max_slip), factor});
   };
   record(0, ramp(0.0, in.ramp_time));
@@ -252,7 +269,8 @@ RunOutput run_cylinder_drag(const CaseSpec& c, Progress& progress) {
   const double per_convective_time = static_cast<double>(conv_steps) / window;
   const long ramp_steps = static_cast<long>(std::ceil(in.ramp_time / u.dt()));
   double sum_cd = 0.0, sum_cl = 0.0, sum_dp = 0.0, prev_mean = NAN, last_change = NAN;
-  double mean_cd = NAN, mean_cl = NAN, mean_dp = NAN;
+  double mean_cd = NAN, mean_cl = NAN;
+  PressureDifferences mean_dp{NAN, NAN, NAN};
   long in_window = 0, steady_step = -1, steps_done = 0;
   int calm = 0;
   double max_mach = 0.0, max_slip = 0.0, rms_slip_sum = 0.0;
@@ -325,7 +343,9 @@ RunOutput run_cylinder_drag(const CaseSpec& c, Progress& progress) {
   json m = json::object();
   m["drag_coefficient"] = mean_cd;
   m["lift_coefficient"] = mean_cl;
-  m["pressure_difference"] = mean_dp;
+  m["pressure_difference"] = mean_dp.extrapolated;
+  m["pressure_difference_alt"] = mean_dp.alternative;
+  m["pressure_difference_at_surface_nodes"] = mean_dp.at_surface_nodes;
   m["drag_coefficient_last_step"] = cd;
   m["drag_change_per_convective_time"] = std::isnan(last_change) ? json(nullptr) : json(last_change);
   m["steady"] = steady_step > 0 ? 1 : 0;
