@@ -98,13 +98,14 @@ void set_outflow(lbm::Lattice& lat, double rho_lu) {
     if (lat.sides().of(side) == lbm::BoundaryKind::pressure_outlet) lat.set_outlet_density(side, rho_lu);
 }
 
-// Bilinear interpolation of a lattice field at lattice coordinates (X, Y); nodes sit at i + 1/2.
-double bilinear(const Grid& g, const std::vector<double>& f, double X, double Y) {
+// Bilinear interpolation of a lattice field (f(i, j) at node (i, j)) at lattice coordinates
+// (X, Y); nodes sit at i + 1/2.
+template <class Field>
+double bilinear(const Grid& g, const Field& f, double X, double Y) {
   const double fx = std::clamp(X - 0.5, 0.0, g.nx - 1.000001), fy = std::clamp(Y - 0.5, 0.0, g.ny - 1.000001);
   const int i = static_cast<int>(fx), j = static_cast<int>(fy);
   const double a = fx - i, b = fy - j;
-  return (1 - a) * (1 - b) * f[g.index(i, j)] + a * (1 - b) * f[g.index(i + 1, j)] +
-         (1 - a) * b * f[g.index(i, j + 1)] + a * b * f[g.index(i + 1, j + 1)];
+  return (1 - a) * (1 - b) * f(i, j) + a * (1 - b) * f(i + 1, j) + (1 - a) * b * f(i, j + 1) + a * b * f(i + 1, j + 1);
 }
 
 double fluid_mach(const lbm::Lattice& L) {
@@ -221,18 +222,25 @@ RunOutput run_cylinder_drag(const CaseSpec& c, Progress& progress) {
   // the same one column further out, so their difference shows the extrapolation's own error.
   const double r_lu = b.radius;
   const double band = ib::half_width(opt.forcing.transfer.kernel) - c.ib.retraction;
-  std::vector<double> rho;
   struct PressureDifferences {
-    double extrapolated, alternative, at_surface_nodes;
+    double extrapolated = 0.0, alternative = 0.0, at_surface_nodes = 0.0;
+    PressureDifferences& operator+=(const PressureDifferences& o) {
+      extrapolated += o.extrapolated;
+      alternative += o.alternative;
+      at_surface_nodes += o.at_surface_nodes;
+      return *this;
+    }
   };
+  // Reads a few nodes only, so it is cheap enough to average over each window like c_D (a single
+  // sample would carry the channel's acoustic ringing, ~0.5 % of Delta p at the end of a run).
   auto pressure_difference = [&]() {
-    solver.lattice().density_field(rho);
+    const auto density = [&](int i, int j) { return solver.lattice().density(i, j); };
     const double cx = b.position.x(), cy = b.position.y();
     auto dp = [&](int skip) {
-      return u.pressure_to_phys(d2q9::cs2 * (extrapolate_to_surface(g, rho, cx, cy, r_lu, -1, band, 2, skip) -
-                                             extrapolate_to_surface(g, rho, cx, cy, r_lu, +1, band, 2, skip)));
+      return u.pressure_to_phys(d2q9::cs2 * (extrapolate_to_surface(g, density, cx, cy, r_lu, -1, band, 2, skip) -
+                                             extrapolate_to_surface(g, density, cx, cy, r_lu, +1, band, 2, skip)));
     };
-    const double at_nodes = bilinear(g, rho, cx - r_lu, cy) - bilinear(g, rho, cx + r_lu, cy);
+    const double at_nodes = bilinear(g, density, cx - r_lu, cy) - bilinear(g, density, cx + r_lu, cy);
     return PressureDifferences{dp(0), dp(1), u.pressure_to_phys(d2q9::cs2 * at_nodes)};
   };
 
@@ -268,7 +276,8 @@ RunOutput run_cylinder_drag(const CaseSpec& c, Progress& progress) {
   const long window = std::max(conv_steps, static_cast<long>(std::llround(period_lu)));
   const double per_convective_time = static_cast<double>(conv_steps) / window;
   const long ramp_steps = static_cast<long>(std::ceil(in.ramp_time / u.dt()));
-  double sum_cd = 0.0, sum_cl = 0.0, sum_dp = 0.0, prev_mean = NAN, last_change = NAN;
+  double sum_cd = 0.0, sum_cl = 0.0, prev_mean = NAN, last_change = NAN;
+  PressureDifferences sum_dp;
   double mean_cd = NAN, mean_cl = NAN;
   PressureDifferences mean_dp{NAN, NAN, NAN};
   long in_window = 0, steady_step = -1, steps_done = 0;
@@ -292,13 +301,13 @@ RunOutput run_cylinder_drag(const CaseSpec& c, Progress& progress) {
     if (step > ramp_steps) {
       sum_cd += cd;
       sum_cl += cl;
-      // Delta p needs the whole density field: sample it once a window (at its end) only.
+      sum_dp += pressure_difference();
       ++in_window;
       if (in_window == window) {
         mean_cd = sum_cd / window;
         mean_cl = sum_cl / window;
-        mean_dp = pressure_difference();
-        (void)sum_dp;
+        mean_dp = {sum_dp.extrapolated / window, sum_dp.alternative / window, sum_dp.at_surface_nodes / window};
+        sum_dp = {};
         if (!std::isnan(prev_mean)) {
           last_change = std::abs(mean_cd - prev_mean) / std::abs(mean_cd) * per_convective_time;
           calm = (c.run.steady_tolerance && last_change < *c.run.steady_tolerance) ? calm + 1 : 0;
@@ -321,6 +330,7 @@ RunOutput run_cylinder_drag(const CaseSpec& c, Progress& progress) {
   // The last state (steady, or at end_time) as a VTK snapshot for the wake figure and for
   // ParaView: density, pressure relative to the outlet, velocity and vorticity.
   {
+    std::vector<double> rho;
     vtk::Image im = fluid_image(solver.lattice(), u, u.time_to_phys(static_cast<double>(steps_done)), &rho);
     vtk::Field pressure{"pressure", 1, std::vector<double>(rho.size())};
     for (std::size_t i = 0; i < rho.size(); ++i) pressure.values[i] = u.pressure_to_phys(d2q9::cs2 * (rho[i] - rho_out));

@@ -12,7 +12,7 @@
 
 namespace ibdem {
 
-// A lattice field f (one value per node, lattice units) extrapolated to the point where the
+// A lattice field f (f(i, j): the value at node (i, j), lattice units) extrapolated to the point where the
 // horizontal line through `centre` meets the circle of `radius`: in front (side = -1, at
 // centre.x - radius) or behind it (side = +1, at centre.x + radius).
 //
@@ -28,8 +28,9 @@ namespace ibdem {
 // of degree `order` through (d_k, f_k) is evaluated at d = 0: it reproduces a field of that
 // degree along the normal exactly, and its error falls as h^(order + 1) since the d_k scale with
 // the spacing in physical units.
-inline double extrapolate_to_surface(const Grid& g, const std::vector<double>& f, double cx, double cy,
-                                     double radius, int side, double d_min, int order, int skip = 0) {
+template <class Field>
+double extrapolate_to_surface(const Grid& g, const Field& f, double cx, double cy, double radius, int side,
+                              double d_min, int order, int skip = 0) {
   // Row below the line, and the weight of the row above.
   const int j = static_cast<int>(std::floor(cy - 0.5));
   const double b = (cy - 0.5) - j;
@@ -45,7 +46,7 @@ inline double extrapolate_to_surface(const Grid& g, const std::vector<double>& f
   for (int k = 0; k < n; ++k) {
     const int i = i0 + side * k;
     d[k] = side * (Grid::node_position(i) - cx) - radius;
-    v[k] = (1 - b) * f[g.index(i, j)] + b * f[g.index(i, j + 1)];
+    v[k] = (1 - b) * f(i, j) + b * f(i, j + 1);
   }
   double value = 0.0;  // sum_k v_k prod_{m != k} (0 - d_m) / (d_k - d_m)
   for (int k = 0; k < n; ++k) {

@@ -13,13 +13,13 @@ namespace {
 using ibdem::Grid;
 using ibdem::extrapolate_to_surface;
 
-// A field f(x, y) sampled at the nodes (i + 1/2, j + 1/2).
+// A field f(x, y) sampled at the nodes (i + 1/2, j + 1/2), read as v(i, j).
 template <class F>
-std::vector<double> sample(const Grid& g, F f) {
+auto sample(const Grid& g, F f) {
   std::vector<double> v(g.cells());
   for (int j = 0; j < g.ny; ++j)
     for (int i = 0; i < g.nx; ++i) v[g.index(i, j)] = f(Grid::node_position(i), Grid::node_position(j));
-  return v;
+  return [g, v](int i, int j) { return v.at(g.index(i, j)); };
 }
 
 const Grid grid{60, 40};
