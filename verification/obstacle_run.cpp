@@ -33,6 +33,7 @@
 #include "verification/errors.hpp"
 #include "verification/fluid_setup.hpp"
 #include "verification/progress.hpp"
+#include "verification/surface_pressure.hpp"
 #include "verification/vtk.hpp"
 
 namespace ibdem {
@@ -101,13 +102,14 @@ void set_outflow(lbm::Lattice& lat, double rho_lu) {
     if (lat.sides().of(side) == lbm::BoundaryKind::pressure_outlet) lat.set_outlet_density(side, rho_lu);
 }
 
-// Bilinear interpolation of a lattice field at lattice coordinates (X, Y); nodes sit at i + 1/2.
-double bilinear(const Grid& g, const std::vector<double>& f, double X, double Y) {
+// Bilinear interpolation of a lattice field (f(i, j) at node (i, j)) at lattice coordinates
+// (X, Y); nodes sit at i + 1/2.
+template <class Field>
+double bilinear(const Grid& g, const Field& f, double X, double Y) {
   const double fx = std::clamp(X - 0.5, 0.0, g.nx - 1.000001), fy = std::clamp(Y - 0.5, 0.0, g.ny - 1.000001);
   const int i = static_cast<int>(fx), j = static_cast<int>(fy);
   const double a = fx - i, b = fy - j;
-  return (1 - a) * (1 - b) * f[g.index(i, j)] + a * (1 - b) * f[g.index(i + 1, j)] +
-         (1 - a) * b * f[g.index(i, j + 1)] + a * b * f[g.index(i + 1, j + 1)];
+  return (1 - a) * (1 - b) * f(i, j) + a * (1 - b) * f(i + 1, j) + (1 - a) * b * f(i, j + 1) + a * b * f(i + 1, j + 1);
 }
 
 double fluid_mach(const lbm::Lattice& L) {
@@ -307,13 +309,36 @@ RunOutput run_cylinder_drag(const CaseSpec& c, Progress& progress) {
   const double coef = 2.0 / (f.density * u_mean * u_mean * body.diameter);
   // Pressure difference between the front and the rear of the disk on its horizontal axis
   // (Schäfer & Turek: p(0.15, 0.2) - p(0.25, 0.2) for the disk of radius 0.05 at (0.2, 0.2)).
+  // The density inside the kernel's band is a blend of the flow outside and the fluid at rest
+  // inside the body, so the surface pressure is extrapolated along the normal (here the x axis)
+  // from the nodes outside the band (extrapolate_to_surface).  The band's outer edge: markers at
+  // R - r_d, support half-width w, so w - r_d beyond the surface.  Extrapolated to r = R, where
+  // Schäfer & Turek define Delta p and where the body is (not to the wider effective surface of
+  // the diffuse interface: that error belongs to the method, and the retraction addresses it).
+  // Primary: quadratic through the three nearest node columns outside the band; alternative:
+  // the same one column further out, so their difference shows the extrapolation's own error.
   const double r_lu = b.radius;
-  std::vector<double> rho;
+  const double band = ib::half_width(opt.forcing.transfer.kernel) - c.ib.retraction;
+  struct PressureDifferences {
+    double extrapolated = 0.0, alternative = 0.0, at_surface_nodes = 0.0;
+    PressureDifferences& operator+=(const PressureDifferences& o) {
+      extrapolated += o.extrapolated;
+      alternative += o.alternative;
+      at_surface_nodes += o.at_surface_nodes;
+      return *this;
+    }
+  };
+  // Reads a few nodes only, so it is cheap enough to average over each window like c_D (a single
+  // sample would carry the channel's acoustic ringing, ~0.5 % of Delta p at the end of a run).
   auto pressure_difference = [&]() {
-    solver.lattice().density_field(rho);
-    const double front = bilinear(g, rho, b.position.x() - r_lu, b.position.y());
-    const double rear = bilinear(g, rho, b.position.x() + r_lu, b.position.y());
-    return u.pressure_to_phys(d2q9::cs2 * (front - rear));
+    const auto density = [&](int i, int j) { return solver.lattice().density(i, j); };
+    const double cx = b.position.x(), cy = b.position.y();
+    auto dp = [&](int skip) {
+      return u.pressure_to_phys(d2q9::cs2 * (extrapolate_to_surface(g, density, cx, cy, r_lu, -1, band, 2, skip) -
+                                             extrapolate_to_surface(g, density, cx, cy, r_lu, +1, band, 2, skip)));
+    };
+    const double at_nodes = bilinear(g, density, cx - r_lu, cy) - bilinear(g, density, cx + r_lu, cy);
+    return PressureDifferences{dp(0), dp(1), u.pressure_to_phys(d2q9::cs2 * at_nodes)};
   };
 
   RunOutput out;
@@ -330,7 +355,7 @@ RunOutput run_cylinder_drag(const CaseSpec& c, Progress& progress) {
     const double t = u.time_to_phys(static_cast<double>(step));
     const auto& h = solver.loads()[0];
     out.series.rows.push_back({t, body.position.x(), body.position.y(), 0.0, 0.0, 0.0, u.force_to_phys(h.force.x()),
-                               u.force_to_phys(h.force.y()), cd, cl, pressure_difference(),
+                               u.force_to_phys(h.force.y()), cd, cl, pressure_difference().extrapolated,
                                u.velocity_to_phys(solver.diagnostics().max_slip), factor});
   };
   record(0, ramp(0.0, in.ramp_time));
@@ -349,8 +374,10 @@ RunOutput run_cylinder_drag(const CaseSpec& c, Progress& progress) {
   const long window = std::max(conv_steps, static_cast<long>(std::llround(period_lu)));
   const double per_convective_time = static_cast<double>(conv_steps) / window;
   const long ramp_steps = static_cast<long>(std::ceil(in.ramp_time / u.dt()));
-  double sum_cd = 0.0, sum_cl = 0.0, sum_dp = 0.0, prev_mean = NAN, last_change = NAN;
-  double mean_cd = NAN, mean_cl = NAN, mean_dp = NAN;
+  double sum_cd = 0.0, sum_cl = 0.0, prev_mean = NAN, last_change = NAN;
+  PressureDifferences sum_dp;
+  double mean_cd = NAN, mean_cl = NAN;
+  PressureDifferences mean_dp{NAN, NAN, NAN};
   long in_window = 0, steady_step = -1, steps_done = 0;
   int calm = 0;
   double max_mach = 0.0, max_slip = 0.0, rms_slip_sum = 0.0;
@@ -372,13 +399,13 @@ RunOutput run_cylinder_drag(const CaseSpec& c, Progress& progress) {
     if (step > ramp_steps) {
       sum_cd += cd;
       sum_cl += cl;
-      // Delta p needs the whole density field: sample it once a window (at its end) only.
+      sum_dp += pressure_difference();
       ++in_window;
       if (in_window == window) {
         mean_cd = sum_cd / window;
         mean_cl = sum_cl / window;
-        mean_dp = pressure_difference();
-        (void)sum_dp;
+        mean_dp = {sum_dp.extrapolated / window, sum_dp.alternative / window, sum_dp.at_surface_nodes / window};
+        sum_dp = {};
         if (!std::isnan(prev_mean)) {
           last_change = std::abs(mean_cd - prev_mean) / std::abs(mean_cd) * per_convective_time;
           calm = (c.run.steady_tolerance && last_change < *c.run.steady_tolerance) ? calm + 1 : 0;
@@ -401,6 +428,7 @@ RunOutput run_cylinder_drag(const CaseSpec& c, Progress& progress) {
   // The last state (steady, or at end_time) as a VTK snapshot for the wake figure and for
   // ParaView: density, pressure relative to the outlet, velocity and vorticity.
   {
+    std::vector<double> rho;
     vtk::Image im = fluid_image(solver.lattice(), u, u.time_to_phys(static_cast<double>(steps_done)), &rho);
     vtk::Field pressure{"pressure", 1, std::vector<double>(rho.size())};
     for (std::size_t i = 0; i < rho.size(); ++i) pressure.values[i] = u.pressure_to_phys(d2q9::cs2 * (rho[i] - rho_out));
@@ -423,7 +451,9 @@ RunOutput run_cylinder_drag(const CaseSpec& c, Progress& progress) {
   json m = json::object();
   m["drag_coefficient"] = mean_cd;
   m["lift_coefficient"] = mean_cl;
-  m["pressure_difference"] = mean_dp;
+  m["pressure_difference"] = mean_dp.extrapolated;
+  m["pressure_difference_alt"] = mean_dp.alternative;
+  m["pressure_difference_at_surface_nodes"] = mean_dp.at_surface_nodes;
   m["drag_coefficient_last_step"] = cd;
   m["drag_change_per_convective_time"] = std::isnan(last_change) ? json(nullptr) : json(last_change);
   m["steady"] = steady_step > 0 ? 1 : 0;
