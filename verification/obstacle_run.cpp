@@ -318,7 +318,7 @@ RunOutput run_cylinder_drag(const CaseSpec& c, Progress& progress) {
   // Primary: quadratic through the three nearest node columns outside the band; alternative:
   // the same one column further out, so their difference shows the extrapolation's own error.
   const double r_lu = b.radius;
-  const double band = ib::half_width(opt.forcing.transfer.kernel) - c.ib.retraction;
+  const double band = ib::half_width(forcing_options(c).transfer.kernel) - c.ib.retraction;
   struct PressureDifferences {
     double extrapolated = 0.0, alternative = 0.0, at_surface_nodes = 0.0;
     PressureDifferences& operator+=(const PressureDifferences& o) {
