@@ -67,7 +67,7 @@ void add_two_disk_metrics(const CaseSpec& c, double dx, RunOutput& out) {
 
   // Kissing: the gap falls below δx, or the contact model's first contact, whichever is first.
   std::optional<double> kissing = first_crossing(s, it, 0.0, [&](const std::vector<double>& r) { return gap(r) - dx; });
-  double peak_overlap_over_radius = 0.0, contact_duration = 0.0;
+  double peak_overlap_over_radius = 0.0, contact_active_time = 0.0;
   int contact_count = 0;
   for (const auto& ct : out.summary.value("contacts", json::array())) {
     const auto& b = ct["bodies"];
@@ -77,7 +77,7 @@ void add_two_disk_metrics(const CaseSpec& c, double dx, RunOutput& out) {
         if (!kissing || t < *kissing) kissing = t;
       }
       peak_overlap_over_radius = ct.value("max_overlap_over_radius", 0.0);
-      contact_duration = ct.value("duration", 0.0);
+      contact_active_time = ct.value("duration", 0.0);
       contact_count = ct.value("count", 0);
     }
   }
@@ -88,6 +88,19 @@ void add_two_disk_metrics(const CaseSpec& c, double dx, RunOutput& out) {
     if (tumbling)
       overtaking = first_crossing(s, it, *tumbling, [&](const std::vector<double>& r) { return r[yu] - r[yl] + d_mean; });
   }
+  // Kissing duration: the total time with the gap below δx (the kissing test), crossings
+  // interpolated linearly; an episode is one interval of it.
+  double kissing_duration = 0.0;
+  int kissing_episodes = gap(s.rows[0]) < dx ? 1 : 0;
+  for (std::size_t k = 1; k < s.rows.size(); ++k) {
+    const double t0 = s.rows[k - 1][it], t1 = s.rows[k][it];
+    const double a = gap(s.rows[k - 1]) - dx, b = gap(s.rows[k]) - dx;
+    if (a < 0.0 && b < 0.0) kissing_duration += t1 - t0;
+    else if (a < 0.0) kissing_duration += (t1 - t0) * a / (a - b);
+    else if (b < 0.0) kissing_duration += (t1 - t0) * b / (b - a);
+    if (a >= 0.0 && b < 0.0) ++kissing_episodes;
+  }
+
   const bool sequence = drafting && kissing && tumbling && overtaking && *drafting < *kissing && *kissing < *tumbling &&
                         *tumbling < *overtaking;
 
@@ -99,16 +112,18 @@ void add_two_disk_metrics(const CaseSpec& c, double dx, RunOutput& out) {
 
   json& m = out.summary["metrics"];
   m["upper_particle"] = up;
+  m["initial_offset"] = std::abs(c.particles[up].position.x() - c.particles[lo].position.x());
   m["drafting_time"] = opt(drafting);
   m["kissing_time"] = opt(kissing);
   m["kissing_end_time"] = opt(kissing_end);
-  m["kissing_duration"] = kissing && kissing_end ? json(*kissing_end - *kissing) : json(nullptr);
+  m["kissing_duration"] = kissing_duration;
+  m["kissing_episodes"] = kissing_episodes;
   m["tumbling_time"] = opt(tumbling);
   m["overtaking_time"] = opt(overtaking);
   m["min_gap"] = min_gap;
   m["min_gap_over_dx"] = min_gap / dx;
   m["min_gap_time"] = t_min_gap;
-  m["contact_duration"] = contact_duration;
+  m["contact_active_time"] = contact_active_time;
   m["contact_count"] = contact_count;
   m["peak_overlap_over_radius"] = peak_overlap_over_radius;
   m["sequence_ok"] = sequence ? 1 : 0;
