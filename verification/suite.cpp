@@ -468,7 +468,8 @@ std::vector<json> evaluate_check(const json& check, const std::vector<Run>& runs
     rec["growth_rate"] = std::abs(b) > 0 ? 1.0 / std::abs(b) : NAN;
     rec["reference"] = r2_min;
     rec["reference_source"] = "required R^2 of the fit";
-    rec["tolerance"] = text + " (fit " + metric + " = " + fmt(a, 5) + " + " + fmt(b, 5) + (log_x ? " ln(" : " (") + xname +
+    rec["tolerance"] = text + " (fit " + metric + " = " + fmt(a, 5) + (b < 0 ? " - " : " + ") + fmt(std::abs(b), 5) +
+                       (log_x ? " ln(" : " (") + xname +
                        "); 1/|slope| = " + fmt(std::abs(b) > 0 ? 1.0 / std::abs(b) : NAN, 4) + ")";
     rec["claim"] = check.value("claim", "");
     rec["verdict"] = pass ? "PASS" : "FAIL";
