@@ -22,9 +22,10 @@ double calibrated_retraction(const json& table, const std::string& kernel, doubl
   const json* entry = &table[kernel];
   if (iterations > 1) {
     const std::string n = std::to_string(iterations);
-    const json& mdf = entry->value("multi_direct", json::object());
+    static const json none = json::object();
+    const json& mdf = entry->contains("multi_direct") ? entry->at("multi_direct") : none;
     if (mdf.contains(n)) {
-      entry = &mdf[n];
+      entry = &mdf.at(n);
     } else if (warnings) {
       warnings->push_back("ib.retraction: " + kernel + " is calibrated for one forcing pass" +
                           (mdf.empty() ? std::string() : " and for " + [&] {
