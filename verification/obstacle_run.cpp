@@ -120,6 +120,15 @@ double fluid_mach(const lbm::Lattice& L) {
   return umax / std::sqrt(d2q9::cs2);
 }
 
+// Relative change of column `col` of a time series (column 0 is t) between its last row and the
+// last row at or before 0.9 of the end time: what is left of the start-up transient.
+double change_over_last_tenth(const std::vector<std::vector<double>>& rows, std::size_t col) {
+  const double last = rows.back()[col];
+  for (auto it = rows.rbegin(); it != rows.rend(); ++it)
+    if ((*it)[0] <= 0.9 * rows.back()[0]) return std::abs(last - (*it)[col]) / std::abs(last);
+  return NAN;
+}
+
 int marker_count(const ParticleSpec& p, const LatticeUnits& u, std::size_t i) {
   const double d_lu = u.length_to_lu(p.diameter);
   if (d_lu < 4.0)
@@ -239,12 +248,7 @@ RunOutput run_periodic_array(const CaseSpec& c, Progress& progress) {
   }
   const double U = superficial_velocity();
   const double k_measured = 4.0 * std::numbers::pi * f.density * f.kinematic_viscosity * U / load;
-  double change = NAN;  // relative change of U over the last tenth of the run
-  for (auto it = out.series.rows.rbegin(); it != out.series.rows.rend(); ++it)
-    if ((*it)[0] <= 0.9 * out.series.rows.back()[0]) {
-      change = std::abs(U - (*it)[1]) / std::abs(U);
-      break;
-    }
+  const double change = change_over_last_tenth(out.series.rows, 1);  // of U
 
   json& sum = out.summary;
   sum["lattice"] = lattice_summary(s, s.steps);
@@ -708,16 +712,7 @@ RunOutput run_circular_couette(const CaseSpec& c, Progress& progress) {
                                               f.density * f.kinematic_viscosity);
 
   // Transient left at the end: change of the L2 error over the last tenth of the run.
-  double change = NAN;
-  {
-    const auto& rows = out.series.rows;
-    const double t_end = rows.back()[0];
-    for (auto it = rows.rbegin(); it != rows.rend(); ++it)
-      if ((*it)[0] <= 0.9 * t_end) {
-        change = std::abs(rows.back()[1] - (*it)[1]) / rows.back()[1];
-        break;
-      }
-  }
+  const double change = change_over_last_tenth(out.series.rows, 1);
 
   json& sum = out.summary;
   sum["lattice"] = lattice_summary(s, s.steps);

@@ -31,18 +31,30 @@ namespace ibdem {
 
 namespace fs = std::filesystem;
 
-double observed_order(const std::vector<double>& h, const std::vector<double>& error) {
-  // Fit log e = p log h + c by least squares (Eigen's QR); p is the observed order.
-  const int n = static_cast<int>(h.size());
-  if (n < 2) return NAN;
+// Least-squares line y = intercept + slope x (Eigen's QR); NAN below two points.
+struct LineFit {
+  double slope = NAN, intercept = NAN;
+};
+
+LineFit fit_line(const std::vector<double>& x, const std::vector<double>& y) {
+  const int n = static_cast<int>(x.size());
+  if (n < 2) return {};
   Eigen::MatrixXd a(n, 2);
   Eigen::VectorXd b(n);
   for (int i = 0; i < n; ++i) {
-    a(i, 0) = std::log(h[i]);
+    a(i, 0) = x[i];
     a(i, 1) = 1.0;
-    b(i) = std::log(error[i]);
+    b(i) = y[i];
   }
-  return a.colPivHouseholderQr().solve(b)(0);
+  const Eigen::Vector2d c = a.colPivHouseholderQr().solve(b);
+  return {c(0), c(1)};
+}
+
+double observed_order(const std::vector<double>& h, const std::vector<double>& error) {
+  // Fit log e = p log h + c; p is the observed order.
+  std::vector<double> lh, le;
+  for (std::size_t i = 0; i < h.size(); ++i) lh.push_back(std::log(h[i])), le.push_back(std::log(error[i]));
+  return fit_line(lh, le).slope;
 }
 
 json verdict_counts(const json& checks) {
@@ -226,21 +238,13 @@ std::pair<double, bool> zero_crossing(std::vector<std::pair<double, double>> pts
   return {root, root < pts.front().first || root > pts.back().first};
 }
 
-// Least-squares fit root(N) = r_inf + beta / N over the groups (Eigen's QR): the value in the
-// limit of fine grids, where what is left of the resolution's influence is the O(1/N) curvature
-// term. NAN with fewer than two groups.
+// Least-squares fit root(N) = r_inf + beta / N over the groups: the value in the limit of fine
+// grids, where what is left of the resolution's influence is the O(1/N) curvature term.
 std::pair<double, double> extrapolate_inverse(const std::vector<double>& n, const std::vector<double>& root) {
-  const int k = static_cast<int>(n.size());
-  if (k < 2) return {NAN, NAN};
-  Eigen::MatrixXd a(k, 2);
-  Eigen::VectorXd b(k);
-  for (int i = 0; i < k; ++i) {
-    a(i, 0) = 1.0;
-    a(i, 1) = 1.0 / n[i];
-    b(i) = root[i];
-  }
-  const Eigen::Vector2d x = a.colPivHouseholderQr().solve(b);
-  return {x(0), x(1)};
+  std::vector<double> inv;
+  for (double v : n) inv.push_back(1.0 / v);
+  const LineFit f = fit_line(inv, root);
+  return {f.intercept, f.slope};
 }
 
 // "root": the parameter value at which the metric vanishes, per group of runs (B5: the marker
@@ -300,6 +304,119 @@ void evaluate_root(const json& check, const std::vector<Run>& runs, json& rec) {
                      " <= " + fmt(tol, 3) +
                      (check.contains("spread_max") ? ", spread <= " + fmt(check["spread_max"].get<double>(), 3) : "");
   rec["verdict"] = (complete && worst <= tol && spread_ok) ? "PASS" : "FAIL";
+}
+
+// "grid_convergence": event times and the like on three or more grids converge if they change
+// monotonically with the grid, or if the GCI of the target run (from the target and its
+// coarser and finer neighbours; of the two coarser if it is the finest) is below gci_max.
+void evaluate_grid_convergence(const json& check, const std::vector<const Run*>& selected, json& rec) {
+  const std::string metric = check.value("metric", "");
+  const std::string param = check.at("parameter");
+  const std::string target = check.at("target");
+  const double gci_max = check.at("gci_max").get<double>();
+  std::vector<std::pair<double, double>> nv;  // (parameter, value), finite values only
+  json table = json::array();
+  bool complete = !selected.empty();
+  for (const Run* r : selected) {
+    const double val = metric_of(*r, metric), p = parameter_of(*r, param);
+    table.push_back({{"run", r->label}, {"value", val}});
+    if (std::isnan(val) || !(p > 0)) complete = false;
+    else nv.emplace_back(p, val);
+  }
+  std::sort(nv.begin(), nv.end());
+  bool monotone = complete && nv.size() >= 3;
+  for (std::size_t i = 2; monotone && i < nv.size(); ++i)
+    monotone = (nv[i].second - nv[i - 1].second) * (nv[i - 1].second - nv[i - 2].second) > 0;
+  double p_target = NAN;
+  for (const Run* r : selected)
+    if (r->label == target) p_target = parameter_of(*r, param);
+  std::size_t k = nv.size();
+  for (std::size_t i = 0; i < nv.size(); ++i)
+    if (nv[i].first == p_target) k = i;
+  GciResult g;
+  double gci = NAN;
+  if (complete && nv.size() >= 3 && k < nv.size()) {
+    const std::size_t mid = std::clamp<std::size_t>(k, 1, nv.size() - 2);
+    std::vector<double> h, f;
+    for (std::size_t i = mid - 1; i <= mid + 1; ++i) h.push_back(1.0 / nv[i].first), f.push_back(nv[i].second);
+    g = grid_convergence_index(h, f, check.value("safety_factor", 1.25));
+    gci = k == mid ? g.gci_medium : g.gci_fine;
+  }
+  rec["value"] = gci;
+  rec["table"] = table;
+  rec["parameter"] = param;
+  rec["monotone"] = monotone;
+  rec["order"] = g.order;
+  rec["extrapolated"] = g.extrapolated;
+  rec["gci_target"] = gci;
+  rec["reference"] = gci_max;
+  rec["reference_source"] = "largest admitted GCI of " + target;
+  rec["tolerance"] = "monotone in " + param + " (" + (monotone ? "yes" : "no") + ") or GCI of " + target + " < " +
+                     fmt(100 * gci_max, 3) + " % (GCI " + fmt(100 * gci, 3) + " %, observed order " + fmt(g.order, 3) +
+                     ", f_ext = " + fmt(g.extrapolated, 6) + ")";
+  rec["verdict"] = (monotone || (complete && gci < gci_max)) ? "PASS" : "FAIL";
+}
+
+// "linear_fit": least-squares fit metric = a + b x, x = ln(the parameter or the run metric
+// "x_metric") ("x_scale": "log", the default) or the value itself ("linear"); gates R^2 >= min_r2
+// and optionally the slope's range. With x = ln(offset) of a linear instability of growth rate
+// s, an event time is ln(amplitude/offset)/s: the slope is -1/s.
+void evaluate_linear_fit(const json& check, const std::vector<const Run*>& selected, json& rec) {
+  const std::string metric = check.value("metric", "");
+  const bool from_metric = check.contains("x_metric");
+  const std::string xname = from_metric ? check.at("x_metric").get<std::string>() : check.at("parameter").get<std::string>();
+  const bool log_x = check.value("x_scale", "log") == "log";
+  std::vector<double> xs, ys;
+  json table = json::array();
+  bool complete = !selected.empty();
+  for (const Run* r : selected) {
+    const double raw = from_metric ? metric_of(*r, xname) : parameter_of(*r, xname);
+    const double x = log_x ? (raw > 0 ? std::log(raw) : NAN) : raw, y = metric_of(*r, metric);
+    table.push_back({{"run", r->label}, {"x", raw}, {"fit_x", x}, {"value", y}});
+    if (std::isnan(x) || std::isnan(y)) complete = false;
+    else xs.push_back(x), ys.push_back(y);
+  }
+  const int n = static_cast<int>(xs.size());
+  double a = NAN, b = NAN, r2 = NAN;
+  if (complete && n >= 3) {
+    const LineFit f = fit_line(xs, ys);
+    a = f.intercept, b = f.slope;
+    double mean = 0.0, ss_res = 0.0, ss_tot = 0.0;
+    for (double y : ys) mean += y / n;
+    for (int i = 0; i < n; ++i) {
+      ss_res += (ys[i] - a - b * xs[i]) * (ys[i] - a - b * xs[i]);
+      ss_tot += (ys[i] - mean) * (ys[i] - mean);
+    }
+    r2 = ss_tot > 0 ? 1.0 - ss_res / ss_tot : NAN;
+    for (int i = 0, j = 0; i < static_cast<int>(table.size()); ++i)
+      if (table[i]["fit_x"].is_number() && table[i]["value"].is_number()) table[i]["fitted"] = a + b * xs[j++];
+  }
+  const double r2_min = check.at("min_r2").get<double>();
+  bool pass = complete && n >= 3 && r2 >= r2_min;
+  std::string text = "R^2 >= " + fmt(r2_min, 3);
+  if (check.contains("slope_max")) {
+    pass = pass && b <= check["slope_max"].get<double>();
+    text += ", slope <= " + fmt(check["slope_max"].get<double>(), 4);
+  }
+  if (check.contains("slope_min")) {
+    pass = pass && b >= check["slope_min"].get<double>();
+    text += ", slope >= " + fmt(check["slope_min"].get<double>(), 4);
+  }
+  rec["value"] = r2;
+  rec["table"] = table;
+  rec["x"] = xname;
+  rec["x_scale"] = log_x ? "log" : "linear";
+  rec["slope"] = b;
+  rec["intercept"] = a;
+  rec["r2"] = r2;
+  rec["growth_rate"] = std::abs(b) > 0 ? 1.0 / std::abs(b) : NAN;
+  rec["reference"] = r2_min;
+  rec["reference_source"] = "required R^2 of the fit";
+  rec["tolerance"] = text + " (fit " + metric + " = " + fmt(a, 5) + (b < 0 ? " - " : " + ") + fmt(std::abs(b), 5) +
+                     (log_x ? " ln(" : " (") + xname +
+                     "); 1/|slope| = " + fmt(std::abs(b) > 0 ? 1.0 / std::abs(b) : NAN, 4) + ")";
+  rec["claim"] = check.value("claim", "");
+  rec["verdict"] = pass ? "PASS" : "FAIL";
 }
 
 std::vector<json> evaluate_check(const json& check, const std::vector<Run>& runs, ReferenceStore& refs) {
@@ -512,113 +629,12 @@ std::vector<json> evaluate_check(const json& check, const std::vector<Run>& runs
     rec["claim"] = check.value("claim", "");
     rec["verdict"] = pass ? "PASS" : "FAIL";
   } else if (type == "grid_convergence") {
-    // Event times and the like on three or more grids: they converge if they change
-    // monotonically with the grid, or if the GCI of the target run (from the target and its
-    // coarser and finer neighbours; of the two coarser if it is the finest) is below gci_max.
-    const std::string param = check.at("parameter");
-    const std::string target = check.at("target");
-    const double gci_max = check.at("gci_max").get<double>();
-    std::vector<std::pair<double, double>> nv;  // (parameter, value), finite values only
-    json table = json::array();
-    bool complete = !selected.empty();
-    for (const Run* r : selected) {
-      const double val = metric_of(*r, metric), p = parameter_of(*r, param);
-      table.push_back({{"run", r->label}, {"value", val}});
-      if (std::isnan(val) || !(p > 0)) complete = false;
-      else nv.emplace_back(p, val);
-    }
-    std::sort(nv.begin(), nv.end());
-    bool monotone = complete && nv.size() >= 3;
-    for (std::size_t i = 2; monotone && i < nv.size(); ++i)
-      monotone = (nv[i].second - nv[i - 1].second) * (nv[i - 1].second - nv[i - 2].second) > 0;
-    double p_target = NAN;
-    for (const Run* r : selected)
-      if (r->label == target) p_target = parameter_of(*r, param);
-    std::size_t k = nv.size();
-    for (std::size_t i = 0; i < nv.size(); ++i)
-      if (nv[i].first == p_target) k = i;
-    GciResult g;
-    double gci = NAN;
-    if (complete && nv.size() >= 3 && k < nv.size()) {
-      const std::size_t mid = std::clamp<std::size_t>(k, 1, nv.size() - 2);
-      std::vector<double> h, f;
-      for (std::size_t i = mid - 1; i <= mid + 1; ++i) h.push_back(1.0 / nv[i].first), f.push_back(nv[i].second);
-      g = grid_convergence_index(h, f, check.value("safety_factor", 1.25));
-      gci = k == mid ? g.gci_medium : g.gci_fine;
-    }
-    rec["value"] = gci;
-    rec["table"] = table;
-    rec["parameter"] = param;
-    rec["monotone"] = monotone;
-    rec["order"] = g.order;
-    rec["extrapolated"] = g.extrapolated;
-    rec["gci_target"] = gci;
-    rec["reference"] = gci_max;
-    rec["reference_source"] = "largest admitted GCI of " + target;
-    rec["tolerance"] = "monotone in " + param + " (" + (monotone ? "yes" : "no") + ") or GCI of " + target + " < " +
-                       fmt(100 * gci_max, 3) + " % (GCI " + fmt(100 * gci, 3) + " %, observed order " + fmt(g.order, 3) +
-                       ", f_ext = " + fmt(g.extrapolated, 6) + ")";
-    rec["verdict"] = (monotone || (complete && gci < gci_max)) ? "PASS" : "FAIL";
+    evaluate_grid_convergence(check, selected, rec);
   } else if (type == "linear_fit") {
-    // Least-squares fit metric = a + b x, x = ln(the parameter or the run metric "x_metric")
-    // ("x_scale": "log", the default) or the value itself ("linear"); gates R^2 >= min_r2 and
-    // optionally the slope's range.  With x = ln(offset) of a linear instability of growth rate
-    // s, an event time is ln(amplitude/offset)/s: the slope is -1/s.
-    const bool from_metric = check.contains("x_metric");
-    const std::string xname = from_metric ? check.at("x_metric").get<std::string>() : check.at("parameter").get<std::string>();
-    const bool log_x = check.value("x_scale", "log") == "log";
-    std::vector<double> xs, ys;
-    json table = json::array();
-    bool complete = !selected.empty();
-    for (const Run* r : selected) {
-      const double raw = from_metric ? metric_of(*r, xname) : parameter_of(*r, xname);
-      const double x = log_x ? (raw > 0 ? std::log(raw) : NAN) : raw, y = metric_of(*r, metric);
-      table.push_back({{"run", r->label}, {"x", raw}, {"fit_x", x}, {"value", y}});
-      if (std::isnan(x) || std::isnan(y)) complete = false;
-      else xs.push_back(x), ys.push_back(y);
-    }
-    const int n = static_cast<int>(xs.size());
-    double a = NAN, b = NAN, r2 = NAN;
-    if (complete && n >= 3) {
-      Eigen::MatrixXd m(n, 2);
-      Eigen::VectorXd y(n);
-      for (int i = 0; i < n; ++i) m(i, 0) = 1.0, m(i, 1) = xs[i], y(i) = ys[i];
-      const Eigen::VectorXd c = m.colPivHouseholderQr().solve(y);
-      a = c(0), b = c(1);
-      const double ss_res = (y - m * c).squaredNorm(), ss_tot = (y.array() - y.mean()).matrix().squaredNorm();
-      r2 = ss_tot > 0 ? 1.0 - ss_res / ss_tot : NAN;
-      for (int i = 0, j = 0; i < static_cast<int>(table.size()); ++i)
-        if (table[i]["fit_x"].is_number() && table[i]["value"].is_number()) table[i]["fitted"] = a + b * xs[j++];
-    }
-    const double r2_min = check.at("min_r2").get<double>();
-    bool pass = complete && n >= 3 && r2 >= r2_min;
-    std::string text = "R^2 >= " + fmt(r2_min, 3);
-    if (check.contains("slope_max")) {
-      pass = pass && b <= check["slope_max"].get<double>();
-      text += ", slope <= " + fmt(check["slope_max"].get<double>(), 4);
-    }
-    if (check.contains("slope_min")) {
-      pass = pass && b >= check["slope_min"].get<double>();
-      text += ", slope >= " + fmt(check["slope_min"].get<double>(), 4);
-    }
-    rec["value"] = r2;
-    rec["table"] = table;
-    rec["x"] = xname;
-    rec["x_scale"] = log_x ? "log" : "linear";
-    rec["slope"] = b;
-    rec["intercept"] = a;
-    rec["r2"] = r2;
-    rec["growth_rate"] = std::abs(b) > 0 ? 1.0 / std::abs(b) : NAN;
-    rec["reference"] = r2_min;
-    rec["reference_source"] = "required R^2 of the fit";
-    rec["tolerance"] = text + " (fit " + metric + " = " + fmt(a, 5) + (b < 0 ? " - " : " + ") + fmt(std::abs(b), 5) +
-                       (log_x ? " ln(" : " (") + xname +
-                       "); 1/|slope| = " + fmt(std::abs(b) > 0 ? 1.0 / std::abs(b) : NAN, 4) + ")";
-    rec["claim"] = check.value("claim", "");
-    rec["verdict"] = pass ? "PASS" : "FAIL";
+    evaluate_linear_fit(check, selected, rec);
   } else {
     throw InputError("checks." + check.value("id", "?") + ".type",
-                     "is \"" + type + "\", allowed: scalar, bound, range, order, relation, tune, gci, grid_convergence, linear_fit");
+                     "is \"" + type + "\", allowed: scalar, bound, range, order, relation, tune, gci, root, grid_convergence, linear_fit");
   }
   return {rec};
 }
