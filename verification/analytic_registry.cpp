@@ -27,6 +27,22 @@ const std::map<std::string, std::pair<AnalyticFunction, std::string>>& analytic_
           return tg.decay_rate();
         },
         "nu (kx^2 + ky^2)"};
+    r["poiseuille_bounce_back_slip"] = {
+        [](const json& c) {
+          const Vec2 g(at(c, "fluid.body_force.0"), at(c, "fluid.body_force.1"));
+          const json* pd = find_path(c, "domain.periodic");
+          bool px = false, py = false;
+          if (pd && pd->is_array())
+            for (const auto& a : *pd) (a == "x" ? px : py) = true;
+          const auto p = analytic::poiseuille_for_case(at(c, "domain.width"), at(c, "domain.height"), px, py, g,
+                                                       at(c, "fluid.kinematic_viscosity"));
+          const double tau = at(c, "fluid.tau");
+          const json* rel = find_path(c, "fluid.relaxation");
+          const bool trt = rel && *rel == "trt";
+          const double magic = trt ? at(c, "fluid.magic", 3.0 / 16.0) : (tau - 0.5) * (tau - 0.5);
+          return p.bounce_back_slip(at(c, "domain.width") / at(c, "domain.cells_across_width", 1.0), magic);
+        },
+        "g dx^2 (16 Lambda - 3) / (24 nu), Lambda = (tau - 1/2)^2 for BGK (halfway bounce-back)"};
     r["circular_couette_inner_torque"] = {
         [](const json& c) {
           // particles.0 and particles.1 are the two circles, in either order.

@@ -147,7 +147,8 @@ DomainSpec parse_domain(const json& d) {
 
 FluidSpec parse_fluid(const json& f) {
   require_known_keys(f, "fluid", {"density", "kinematic_viscosity", "tau", "body_force", "initial",
-                                  "initial_amplitude", "collision", "inlet", "outlet_density"});
+                                  "initial_amplitude", "collision", "relaxation", "magic", "inlet",
+                                  "outlet_density"});
   FluidSpec s;
   s.density = number_or(f, "fluid", "density", positive(), 1.0);
   s.kinematic_viscosity = number_at(f, "fluid", "kinematic_viscosity", positive());
@@ -160,6 +161,14 @@ FluidSpec parse_fluid(const json& f) {
   s.initial_amplitude = number_or(f, "fluid", "initial_amplitude", non_negative(), 0.0);
   if (f.contains("collision"))
     s.collision = string_in(f["collision"], "fluid.collision", {"fused", "reference"});
+  // Both kernel paths (fused, reference) implement both collision operators.
+  if (f.contains("relaxation")) s.relaxation = string_in(f["relaxation"], "fluid.relaxation", {"bgk", "trt"});
+  if (f.contains("magic")) {
+    if (s.relaxation != "trt")
+      throw InputError("fluid.magic", "is the TRT magic parameter; it needs fluid.relaxation = \"trt\" (allowed > 0, "
+                                      "e.g. 3/16 = 0.1875 or 1/4)");
+    s.magic = number(f["magic"], "fluid.magic", positive());
+  }
   if (f.contains("inlet") && !f["inlet"].is_null()) {
     const json& in = f["inlet"];
     require_known_keys(in, "fluid.inlet", {"type", "max_velocity", "ramp_time"});
@@ -298,7 +307,7 @@ CaseSpec parse_case(const json& doc, std::vector<std::string>* warnings) {
   if (doc.contains("ib")) c.ib = parse_ib(doc["ib"]);
   // The recommended scheme's retraction for this kernel and tau (bodies in a fluid only).
   if (c.ib.retraction_mode == "calibrated" && c.fluid && !c.particles.empty())
-    c.ib.retraction = calibrated_retraction(c.ib.kernel, c.fluid->tau, c.ib.iterations, warnings);
+    c.ib.retraction = calibrated_retraction(c.ib.kernel, c.fluid->tau, c.ib.iterations, warnings, c.fluid->relaxation);
   if (!doc.contains("run")) throw InputError("run", "is required (with end_time)");
   c.run = parse_run(doc["run"], c.dry());
   if (doc["run"].contains("analysis")) {

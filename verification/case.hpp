@@ -52,6 +52,8 @@ struct FluidSpec {
   std::string initial = "rest";  // "rest" or "taylor_green"
   double initial_amplitude = 0.0;  // velocity scale of the initial field
   std::string collision = "fused";  // "fused" or "reference" kernel path
+  std::string relaxation = "bgk";   // collision operator: "bgk" or "trt" (solver/lbm/lattice.hpp)
+  double magic = 3.0 / 16.0;        // TRT magic parameter Lambda = (tau - 1/2)(tau- - 1/2), > 0
   std::optional<InletSpec> inlet;   // required when a side is a velocity_inlet
   std::optional<double> outlet_density;  // on pressure_outlet sides; default: density
 };

@@ -257,8 +257,7 @@ RunOutput run_coupled(const CaseSpec& c, Progress& progress, const Checkpointing
   }
 
   // Lattice.
-  lbm::Lattice lat(g, f.tau, lbm::BoundarySpec::from_grid(g));
-  lat.set_kernel(f.collision == "reference" ? lbm::StepKernel::reference : lbm::StepKernel::fused);
+  lbm::Lattice lat = make_lattice(s, lbm::BoundarySpec::from_grid(g));
   lat.initialise_uniform(1.0, 0.0, 0.0);
   lat.set_body_force_density(u.acceleration_to_lu(f.body_force.x()), u.acceleration_to_lu(f.body_force.y()));
 

@@ -53,7 +53,16 @@ FluidSetup make_fluid_setup(const CaseSpec& c) {
                        ? std::max(1L, static_cast<long>(std::llround(std::min(c.run.output_interval / s.units.dt(),
                                                                    static_cast<double>(s.steps)))))
                        : s.steps;
+  s.collision.relaxation = f.relaxation == "trt" ? lbm::Relaxation::trt : lbm::Relaxation::bgk;
+  s.collision.magic = f.magic;
+  s.kernel = f.collision == "reference" ? lbm::StepKernel::reference : lbm::StepKernel::fused;
   return s;
+}
+
+lbm::Lattice make_lattice(const FluidSetup& s, const lbm::BoundarySpec& sides) {
+  lbm::Lattice lat(s.grid, s.units.tau(), sides, s.collision);
+  lat.set_kernel(s.kernel);
+  return lat;
 }
 
 void check_mach(const CaseSpec& c, const LatticeUnits& u, double velocity_scale, const char* what) {
@@ -93,8 +102,15 @@ void check_lattice_health(const lbm::Lattice& lat, const LatticeUnits& u, long s
 }
 
 json lattice_summary(const FluidSetup& s, long steps) {
-  return {{"dx", s.units.dx()}, {"dt", s.units.dt()}, {"tau", s.units.tau()}, {"nx", s.grid.nx},
-          {"ny", s.grid.ny},    {"steps", steps},     {"viscosity_lu", s.units.viscosity_lu()}};
+  json j = {{"dx", s.units.dx()}, {"dt", s.units.dt()}, {"tau", s.units.tau()}, {"nx", s.grid.nx},
+            {"ny", s.grid.ny},    {"steps", steps},     {"viscosity_lu", s.units.viscosity_lu()}};
+  const bool trt = s.collision.relaxation == lbm::Relaxation::trt;
+  j["relaxation"] = trt ? "trt" : "bgk";
+  if (trt) {
+    j["magic"] = s.collision.magic;
+    j["tau_minus"] = s.collision.tau_minus(s.units.tau());
+  }
+  return j;
 }
 
 dem::ContactModel lattice_contact_model(const ContactSpec& contact, const LatticeUnits& u, double impact_velocity) {
@@ -161,8 +177,7 @@ RunOutput run_fluid(const CaseSpec& c, Progress& progress) {
   const LatticeUnits& u = s.units;
   const Grid& g = s.grid;
 
-  lbm::Lattice lat(g, f.tau, lbm::BoundarySpec::from_grid(g));
-  lat.set_kernel(f.collision == "reference" ? lbm::StepKernel::reference : lbm::StepKernel::fused);
+  lbm::Lattice lat = make_lattice(s, lbm::BoundarySpec::from_grid(g));
   // Force density f = rho_f * acceleration (lattice density 1).
   lat.set_body_force_density(u.acceleration_to_lu(f.body_force.x()), u.acceleration_to_lu(f.body_force.y()));
 
@@ -222,7 +237,7 @@ RunOutput run_fluid(const CaseSpec& c, Progress& progress) {
   if (c.analysis == "poiseuille" || c.analysis == "taylor_green") {
     const auto p = analytic::poiseuille_for_case(c.domain.width, c.domain.height, c.domain.periodic_x,
                                                  c.domain.periodic_y, f.body_force, f.kinematic_viscosity);
-    double num = 0.0, den = 0.0, linf = 0.0;
+    double num = 0.0, den = 0.0, linf = 0.0, along = 0.0;
     for (int y = 0; y < g.ny; ++y)
       for (int x = 0; x < g.nx; ++x) {
         const double X = u.length_to_phys(Grid::node_position(x));
@@ -233,11 +248,21 @@ RunOutput run_fluid(const CaseSpec& c, Progress& progress) {
         num += (ours - exact).squaredNorm();
         den += exact.squaredNorm();
         linf = std::max(linf, (ours - exact).norm());
+        along += p.flow_along_y ? ours.y() - exact.y() : ours.x() - exact.x();
       }
     metrics["l2_error_velocity"] = std::sqrt(num / den);
     metrics["max_error_velocity"] = linf;
     if (c.analysis == "poiseuille") {
       metrics["centreline_velocity_analytic"] = p.centreline_velocity();
+      // The mean deviation along the flow: the wall slip, since the lattice profile is the
+      // parabola plus a constant (analytic::Poiseuille::bounce_back_slip).
+      const double slip = along / static_cast<double>(g.cells());
+      const double magic = s.collision.relaxation == lbm::Relaxation::trt ? s.collision.magic
+                                                                         : (f.tau - 0.5) * (f.tau - 0.5);
+      metrics["wall_slip_velocity"] = slip;
+      metrics["wall_slip_velocity_analytic"] = p.bounce_back_slip(u.dx(), magic);
+      metrics["wall_slip_over_centreline"] = slip / p.centreline_velocity();
+      metrics["magic_parameter"] = magic;
     } else {
       // Velocity decay rate from a least-squares fit of ln KE = c - 2 r t over the series.
       double st = 0, se = 0, stt = 0, ste = 0;

@@ -6,6 +6,7 @@
 #include "solver/core/units.hpp"
 #include "solver/dem/contact_model.hpp"
 #include "solver/ib/direct_forcing.hpp"
+#include "solver/lbm/lattice.hpp"
 #include "verification/case.hpp"
 #include "verification/json_io.hpp"
 #include "verification/runner.hpp"
@@ -13,18 +14,19 @@
 
 namespace ibdem {
 
-namespace lbm {
-class Lattice;
-}
-
 struct FluidSetup {
   LatticeUnits units;
   Grid grid;
   long steps = 0;
   long output_every = 1;
+  lbm::Collision collision;  // fluid.relaxation and fluid.magic
+  lbm::StepKernel kernel = lbm::StepKernel::fused;  // fluid.collision
 };
 
 FluidSetup make_fluid_setup(const CaseSpec& c);
+// The case's lattice at rest (density 1): grid, tau, collision operator and kernel path of the
+// set-up, with the given sides.
+lbm::Lattice make_lattice(const FluidSetup& s, const lbm::BoundarySpec& sides);
 // Refuses (exit 2) a case whose expected velocity scale exceeds the lattice Mach limit.
 void check_mach(const CaseSpec& c, const LatticeUnits& u, double velocity_scale, const char* what);
 // Throws Divergence (exit 3) on NaN, density outside (0.5, 1.5) or Mach above the limit.

@@ -16,10 +16,16 @@ std::filesystem::path source_dir() {
 }
 
 double calibrated_retraction(const json& table, const std::string& kernel, double tau, int iterations,
-                             std::vector<std::string>* warnings) {
+                             std::vector<std::string>* warnings, const std::string& relaxation) {
   const std::string file = "reference_data/ib_calibration.json";
   if (!table.contains(kernel)) throw InputError("ib.retraction", "\"calibrated\": " + file + " has no entry for kernel " + kernel);
   const json* entry = &table[kernel];
+  if (relaxation == "trt") {
+    if (entry->contains("trt"))
+      entry = &entry->at("trt");
+    else if (warnings)
+      warnings->push_back("ib.retraction: " + kernel + " is calibrated for BGK only; fluid.relaxation = trt uses the BGK value");
+  }
   if (iterations > 1) {
     const std::string n = std::to_string(iterations);
     static const json none = json::object();
@@ -54,11 +60,12 @@ double calibrated_retraction(const json& table, const std::string& kernel, doubl
   return gsl_interp_eval(in.get(), taus.data(), rd.data(), tau, nullptr);
 }
 
-double calibrated_retraction(const std::string& kernel, double tau, int iterations, std::vector<std::string>* warnings) {
+double calibrated_retraction(const std::string& kernel, double tau, int iterations, std::vector<std::string>* warnings,
+                             const std::string& relaxation) {
   static std::once_flag once;
   static json table;
   std::call_once(once, [] { table = read_json_file(source_dir() / "reference_data" / "ib_calibration.json").at("values"); });
-  return calibrated_retraction(table, kernel, tau, iterations, warnings);
+  return calibrated_retraction(table, kernel, tau, iterations, warnings, relaxation);
 }
 
 }  // namespace ibdem

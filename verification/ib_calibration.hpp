@@ -20,12 +20,14 @@ std::filesystem::path source_dir();
 // interpolated linearly in tau between the calibrated values (GSL); outside the calibrated tau
 // range the nearest end's value is used, and a pass count without a calibration of its own
 // (entry "multi_direct": {"5": {...}}) uses the one-pass value; a warning says so. `table` is the
-// "values" object of ib_calibration.json.
+// "values" object of ib_calibration.json.  relaxation "trt" takes the kernel's "trt" entry
+// (calibrated at one magic parameter, with its own "multi_direct" entries); a kernel without one
+// uses its BGK values, and a warning says so.
 double calibrated_retraction(const json& table, const std::string& kernel, double tau, int iterations = 1,
-                             std::vector<std::string>* warnings = nullptr);
+                             std::vector<std::string>* warnings = nullptr, const std::string& relaxation = "bgk");
 
 // The same with the table read (once) from source_dir()/reference_data/ib_calibration.json.
 double calibrated_retraction(const std::string& kernel, double tau, int iterations = 1,
-                             std::vector<std::string>* warnings = nullptr);
+                             std::vector<std::string>* warnings = nullptr, const std::string& relaxation = "bgk");
 
 }  // namespace ibdem

@@ -224,8 +224,7 @@ RunOutput run_periodic_array(const CaseSpec& c, Progress& progress) {
   const double u_expected = load * k_exact / (4.0 * std::numbers::pi * f.density * f.kinematic_viscosity);
   check_mach(c, u, u_expected, "expected superficial velocity");
 
-  lbm::Lattice lat(g, f.tau, boundary_spec(c.domain.boundaries));
-  lat.set_kernel(f.collision == "reference" ? lbm::StepKernel::reference : lbm::StepKernel::fused);
+  lbm::Lattice lat = make_lattice(s, boundary_spec(c.domain.boundaries));
   lat.initialise_uniform(1.0, 0.0, 0.0);
   lat.set_body_force_density(u.acceleration_to_lu(f.body_force.x()), 0.0);
   FixedBody fb = fixed_body_solver(c, u, std::move(lat), u_expected);
@@ -296,8 +295,7 @@ RunOutput run_cylinder_drag(const CaseSpec& c, Progress& progress) {
   const double u_mean = mean_over_max(in) * in.max_velocity;
   const double t_conv = body.diameter / u_mean;  // convective time D / U_mean
 
-  lbm::Lattice lat(g, f.tau, boundary_spec(c.domain.boundaries));
-  lat.set_kernel(f.collision == "reference" ? lbm::StepKernel::reference : lbm::StepKernel::fused);
+  lbm::Lattice lat = make_lattice(s, boundary_spec(c.domain.boundaries));
   lat.initialise_uniform(1.0, 0.0, 0.0);
   const double rho_out = u.density_to_lu(f.outlet_density ? *f.outlet_density : f.density);
   set_outflow(lat, rho_out);
@@ -561,8 +559,7 @@ RunOutput run_circular_couette(const CaseSpec& c, Progress& progress) {
   check_mach(c, u, u_wall, "cylinder surface velocity");
   if (!(u_wall > 0.0)) throw InputError("particles.0.angular_velocity", "one of the circles must turn (non-zero)");
 
-  lbm::Lattice lat(g, f.tau, boundary_spec(c.domain.boundaries));
-  lat.set_kernel(f.collision == "reference" ? lbm::StepKernel::reference : lbm::StepKernel::fused);
+  lbm::Lattice lat = make_lattice(s, boundary_spec(c.domain.boundaries));
   lat.initialise_uniform(1.0, 0.0, 0.0);
   set_outflow(lat, u.density_to_lu(f.outlet_density ? *f.outlet_density : f.density));
   if (f.inlet) set_inflow(lat, *f.inlet, u.velocity_to_lu(f.inlet->max_velocity), 1.0);

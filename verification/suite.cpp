@@ -275,8 +275,10 @@ void evaluate_root(const json& check, const std::vector<Run>& runs, json& rec) {
     if (any) {
       const json* kernel = find_path(any->case_doc, "ib.kernel");
       const double passes = parameter_of(*any, "ib.iterations");
+      const json* relaxation = find_path(any->case_doc, "fluid.relaxation");
       ref = calibrated_retraction(kernel && kernel->is_string() ? kernel->get<std::string>() : "peskin4",
-                                  parameter_of(*any, "fluid.tau"), std::isnan(passes) ? 1 : static_cast<int>(passes));
+                                  parameter_of(*any, "fluid.tau"), std::isnan(passes) ? 1 : static_cast<int>(passes),
+                                  nullptr, relaxation && relaxation->is_string() ? relaxation->get<std::string>() : "bgk");
       if (!extrapolate.empty()) resolution.push_back(parameter_of(*any, extrapolate));
     }
     if (std::isnan(root) || std::isnan(ref)) complete = false;

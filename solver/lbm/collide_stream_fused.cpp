@@ -1,4 +1,5 @@
-// Fused collide-and-stream sweep (METHOD.md §1 stages 2-4 in one pass), the run-time hot spot.
+// Fused collide-and-stream sweep (METHOD.md §1 stages 2-4 in one pass), the run-time hot spot,
+// for both collision operators (BGK, TRT: lattice.hpp, Collision).
 //
 // Push scheme on the structure-of-arrays layout: a node's nine pre-collision populations are
 // read from nine contiguous arrays and its post-collision values written to the neighbours,
@@ -28,15 +29,22 @@ struct RowStreams {
   double* d[d2q9::Q];
 };
 
-struct Relaxation {
+// Rates of one collision (lattice.hpp, Collision).  BGK uses omega for every population; TRT
+// uses the same numbers for the symmetric parts and the *_minus ones for the antisymmetric parts.
+struct Rates {
   double omega;
   double keep;           // 1 - omega
   double ow0, ow1, ow5;  // omega w_i for rest, axis and diagonal directions
   double gw0, gw1, gw5;  // 3 (1 - omega/2) w_i: the Guo prefactor of Eq. 4 times the 3 of 3 (e_i - u)
+  double half;           // omega/2: relaxation of the pair sum f_i + f_i' (TRT)
+  double half_minus;     // omega-/2: relaxation of the pair difference f_i - f_i' (TRT)
+  double sw1, sw5;       // 3 omega- w_i: the antisymmetric equilibrium 3 w_i rho (e_i.u) relaxed
+  double mw1, mw5;       // 3 (1 - omega-/2) w_i: the antisymmetric Guo source 3 w_i e_i.f weighted
 };
 
-Relaxation relaxation(double omega) {
+Rates rates(double omega, double omega_minus) {
   const double g = 3.0 * (1.0 - 0.5 * omega);
+  const double gm = 3.0 * (1.0 - 0.5 * omega_minus);
   return {omega,
           1.0 - omega,
           omega * d2q9::w[0],
@@ -44,63 +52,29 @@ Relaxation relaxation(double omega) {
           omega * d2q9::w[5],
           g * d2q9::w[0],
           g * d2q9::w[1],
-          g * d2q9::w[5]};
+          g * d2q9::w[5],
+          0.5 * omega,
+          0.5 * omega_minus,
+          3.0 * omega_minus * d2q9::w[1],
+          3.0 * omega_minus * d2q9::w[5],
+          gm * d2q9::w[1],
+          gm * d2q9::w[5]};
 }
 
-// BGK collision without force (Eqs. 3, 9), nodes [x0, x1) of one row.
-void run_unforced(const RowStreams& p, const Relaxation& r, int x0, int x1) {
-  const double* __restrict s0 = p.s[0];
-  const double* __restrict s1 = p.s[1];
-  const double* __restrict s2 = p.s[2];
-  const double* __restrict s3 = p.s[3];
-  const double* __restrict s4 = p.s[4];
-  const double* __restrict s5 = p.s[5];
-  const double* __restrict s6 = p.s[6];
-  const double* __restrict s7 = p.s[7];
-  const double* __restrict s8 = p.s[8];
-  double* __restrict d0 = p.d[0];
-  double* __restrict d1 = p.d[1];
-  double* __restrict d2 = p.d[2];
-  double* __restrict d3 = p.d[3];
-  double* __restrict d4 = p.d[4];
-  double* __restrict d5 = p.d[5];
-  double* __restrict d6 = p.d[6];
-  double* __restrict d7 = p.d[7];
-  double* __restrict d8 = p.d[8];
-  const double keep = r.keep, ow0 = r.ow0, ow1 = r.ow1, ow5 = r.ow5;
-#pragma omp simd
-  for (int x = x0; x < x1; ++x) {
-    const double f0 = s0[x], f1 = s1[x], f2 = s2[x], f3 = s3[x], f4 = s4[x];
-    const double f5 = s5[x], f6 = s6[x], f7 = s7[x], f8 = s8[x];
-    const double rho = f0 + f1 + f2 + f3 + f4 + f5 + f6 + f7 + f8;
-    const double inv_rho = 1.0 / rho;
-    const double ux = (f1 - f3 + f5 - f6 - f7 + f8) * inv_rho;
-    const double uy = (f2 - f4 + f5 + f6 - f7 - f8) * inv_rho;
-    const double ud = ux + uy;  // e_5 . u = -e_7 . u
-    const double ua = uy - ux;  // e_6 . u = -e_8 . u
-    // f_i^eq / (w_i rho) = base + 4.5 (e_i.u)^2 +- 3 |e_i.u|, Eq. 3
-    const double base = 1.0 - 1.5 * (ux * ux + uy * uy);
-    const double bx = base + 4.5 * ux * ux;
-    const double by = base + 4.5 * uy * uy;
-    const double bd = base + 4.5 * ud * ud;
-    const double ba = base + 4.5 * ua * ua;
-    const double r0 = ow0 * rho, r1 = ow1 * rho, r5 = ow5 * rho;
-    d0[x] = keep * f0 + r0 * base;
-    d1[x] = keep * f1 + r1 * (bx + 3.0 * ux);
-    d2[x] = keep * f2 + r1 * (by + 3.0 * uy);
-    d3[x] = keep * f3 + r1 * (bx - 3.0 * ux);
-    d4[x] = keep * f4 + r1 * (by - 3.0 * uy);
-    d5[x] = keep * f5 + r5 * (bd + 3.0 * ud);
-    d6[x] = keep * f6 + r5 * (ba + 3.0 * ua);
-    d7[x] = keep * f7 + r5 * (bd - 3.0 * ud);
-    d8[x] = keep * f8 + r5 * (ba - 3.0 * ua);
-  }
-}
-
-// BGK collision with the split Guo force (Eqs. 4, 8-10), nodes [x0, x1) of one row.
-// fxr, fyr: the row of the force density field; body_x, body_y: the uniform body force density.
-void run_forced(const RowStreams& p, const Relaxation& r, const double* fxr, const double* fyr,
-                double body_x, double body_y, int x0, int x1) {
+// One collision of nodes [x0, x1) of one row: BGK or TRT (Trt), with the split Guo force (Eqs. 4,
+// 8-10) or without it (Forced).  fxr, fyr: the row of the force density field; body_x, body_y: the
+// uniform body force density (unused unless Forced).
+//
+// Per pair of opposite directions (a, b) with e_a.u = c and e_a.f = F, BGK writes
+//   d_a = (1 - omega) f_a + omega w rho (b_eq + 3 c) + 3 (1 - omega/2) w (g + F),  d_b likewise with
+// -c and -F, where b_eq is the even equilibrium and g the even Guo term; TRT writes
+//   even = omega w rho b_eq - omega/2 (f_a + f_b) + 3 (1 - omega/2) w g,
+//   odd  = 3 omega- w rho c - omega-/2 (f_a - f_b) + 3 (1 - omega-/2) w F,
+//   d_a = f_a + even + odd,  d_b = f_b + even - odd,
+// which is the BGK line when omega- = omega.
+template <bool Forced, bool Trt>
+void collide_nodes(const RowStreams& p, const Rates& r, const double* fxr, const double* fyr,
+                   double body_x, double body_y, int x0, int x1) {
   const double* __restrict s0 = p.s[0];
   const double* __restrict s1 = p.s[1];
   const double* __restrict s2 = p.s[2];
@@ -123,21 +97,29 @@ void run_forced(const RowStreams& p, const Relaxation& r, const double* fxr, con
   double* __restrict d8 = p.d[8];
   const double keep = r.keep, ow0 = r.ow0, ow1 = r.ow1, ow5 = r.ow5;
   const double gw0 = r.gw0, gw1 = r.gw1, gw5 = r.gw5;
+  const double hp = r.half, hm = r.half_minus, sw1 = r.sw1, sw5 = r.sw5, mw1 = r.mw1, mw5 = r.mw5;
 #pragma omp simd
   for (int x = x0; x < x1; ++x) {
     const double f0 = s0[x], f1 = s1[x], f2 = s2[x], f3 = s3[x], f4 = s4[x];
     const double f5 = s5[x], f6 = s6[x], f7 = s7[x], f8 = s8[x];
-    const double Fx = gx_row[x] + body_x;
-    const double Fy = gy_row[x] + body_y;
     const double rho = f0 + f1 + f2 + f3 + f4 + f5 + f6 + f7 + f8;
     const double inv_rho = 1.0 / rho;
-    // Stage 1 (Eq. 8): rho u = sum e_i f_i + f/2
-    const double ux = (f1 - f3 + f5 - f6 - f7 + f8 + 0.5 * Fx) * inv_rho;
-    const double uy = (f2 - f4 + f5 + f6 - f7 - f8 + 0.5 * Fy) * inv_rho;
-    const double ud = ux + uy;  // e_5 . u
-    const double ua = uy - ux;  // e_6 . u
+    double jx = f1 - f3 + f5 - f6 - f7 + f8;
+    double jy = f2 - f4 + f5 + f6 - f7 - f8;
+    double Fx = 0.0, Fy = 0.0;
+    if constexpr (Forced) {
+      Fx = gx_row[x] + body_x;
+      Fy = gy_row[x] + body_y;
+      jx += 0.5 * Fx;  // Stage 1 (Eq. 8): rho u = sum e_i f_i + f/2
+      jy += 0.5 * Fy;
+    }
+    const double ux = jx * inv_rho;
+    const double uy = jy * inv_rho;
+    const double ud = ux + uy;  // e_5 . u = -e_7 . u
+    const double ua = uy - ux;  // e_6 . u = -e_8 . u
     const double Fd = Fx + Fy;  // e_5 . f
     const double Fa = Fy - Fx;  // e_6 . f
+    // f_i^eq / (w_i rho) = base + 4.5 (e_i.u)^2 +- 3 |e_i.u|, Eq. 3
     const double base = 1.0 - 1.5 * (ux * ux + uy * uy);
     const double bx = base + 4.5 * ux * ux;
     const double by = base + 4.5 * uy * uy;
@@ -150,15 +132,51 @@ void run_forced(const RowStreams& p, const Relaxation& r, const double* fxr, con
     const double gy = 3.0 * uy * Fy - uF;
     const double gd = 3.0 * ud * Fd - uF;
     const double ga = 3.0 * ua * Fa - uF;
-    d0[x] = keep * f0 + r0 * base - gw0 * uF;
-    d1[x] = keep * f1 + r1 * (bx + 3.0 * ux) + gw1 * (gx + Fx);
-    d2[x] = keep * f2 + r1 * (by + 3.0 * uy) + gw1 * (gy + Fy);
-    d3[x] = keep * f3 + r1 * (bx - 3.0 * ux) + gw1 * (gx - Fx);
-    d4[x] = keep * f4 + r1 * (by - 3.0 * uy) + gw1 * (gy - Fy);
-    d5[x] = keep * f5 + r5 * (bd + 3.0 * ud) + gw5 * (gd + Fd);
-    d6[x] = keep * f6 + r5 * (ba + 3.0 * ua) + gw5 * (ga + Fa);
-    d7[x] = keep * f7 + r5 * (bd - 3.0 * ud) + gw5 * (gd - Fd);
-    d8[x] = keep * f8 + r5 * (ba - 3.0 * ua) + gw5 * (ga - Fa);
+    if constexpr (!Trt && !Forced) {
+      d0[x] = keep * f0 + r0 * base;
+      d1[x] = keep * f1 + r1 * (bx + 3.0 * ux);
+      d2[x] = keep * f2 + r1 * (by + 3.0 * uy);
+      d3[x] = keep * f3 + r1 * (bx - 3.0 * ux);
+      d4[x] = keep * f4 + r1 * (by - 3.0 * uy);
+      d5[x] = keep * f5 + r5 * (bd + 3.0 * ud);
+      d6[x] = keep * f6 + r5 * (ba + 3.0 * ua);
+      d7[x] = keep * f7 + r5 * (bd - 3.0 * ud);
+      d8[x] = keep * f8 + r5 * (ba - 3.0 * ua);
+    } else if constexpr (!Trt) {
+      d0[x] = keep * f0 + r0 * base - gw0 * uF;
+      d1[x] = keep * f1 + r1 * (bx + 3.0 * ux) + gw1 * (gx + Fx);
+      d2[x] = keep * f2 + r1 * (by + 3.0 * uy) + gw1 * (gy + Fy);
+      d3[x] = keep * f3 + r1 * (bx - 3.0 * ux) + gw1 * (gx - Fx);
+      d4[x] = keep * f4 + r1 * (by - 3.0 * uy) + gw1 * (gy - Fy);
+      d5[x] = keep * f5 + r5 * (bd + 3.0 * ud) + gw5 * (gd + Fd);
+      d6[x] = keep * f6 + r5 * (ba + 3.0 * ua) + gw5 * (ga + Fa);
+      d7[x] = keep * f7 + r5 * (bd - 3.0 * ud) + gw5 * (gd - Fd);
+      d8[x] = keep * f8 + r5 * (ba - 3.0 * ua) + gw5 * (ga - Fa);
+    } else {
+      const double m1 = sw1 * rho, m5 = sw5 * rho;
+      // Even and odd parts of the pairs (1, 3), (2, 4), (5, 7), (6, 8).
+      double e13 = r1 * bx - hp * (f1 + f3), o13 = m1 * ux - hm * (f1 - f3);
+      double e24 = r1 * by - hp * (f2 + f4), o24 = m1 * uy - hm * (f2 - f4);
+      double e57 = r5 * bd - hp * (f5 + f7), o57 = m5 * ud - hm * (f5 - f7);
+      double e68 = r5 * ba - hp * (f6 + f8), o68 = m5 * ua - hm * (f6 - f8);
+      double e0 = keep * f0 + r0 * base;
+      if constexpr (Forced) {
+        e0 -= gw0 * uF;
+        e13 += gw1 * gx, o13 += mw1 * Fx;
+        e24 += gw1 * gy, o24 += mw1 * Fy;
+        e57 += gw5 * gd, o57 += mw5 * Fd;
+        e68 += gw5 * ga, o68 += mw5 * Fa;
+      }
+      d0[x] = e0;
+      d1[x] = f1 + e13 + o13;
+      d3[x] = f3 + e13 - o13;
+      d2[x] = f2 + e24 + o24;
+      d4[x] = f4 + e24 - o24;
+      d5[x] = f5 + e57 + o57;
+      d7[x] = f7 + e57 - o57;
+      d6[x] = f6 + e68 + o68;
+      d8[x] = f8 + e68 - o68;
+    }
   }
 }
 
@@ -192,24 +210,33 @@ void Lattice::plan_streams() {
 
 void Lattice::fused_row(const double* in, double* out, int y) const {
   const int nx = grid_.nx;
-  const Relaxation r = relaxation(omega_);
+  const Rates r = rates(omega_, omega_minus_);
+  const bool trt = collision_.relaxation == Relaxation::trt;
   const double* fxr = fx_.data() + grid_.index(0, y);
   const double* fyr = fy_.data() + grid_.index(0, y);
   const bool body = body_x_ != 0.0 || body_y_ != 0.0;
   // Nodes [x0, x1) of this row with one set of row pointers, forced only where needed.
+  auto forced = [&](const RowStreams& p, double bx, double by, int x0, int x1) {
+    if (trt) collide_nodes<true, true>(p, r, fxr, fyr, bx, by, x0, x1);
+    else collide_nodes<true, false>(p, r, fxr, fyr, bx, by, x0, x1);
+  };
+  auto unforced = [&](const RowStreams& p, int x0, int x1) {
+    if (trt) collide_nodes<false, true>(p, r, nullptr, nullptr, 0.0, 0.0, x0, x1);
+    else collide_nodes<false, false>(p, r, nullptr, nullptr, 0.0, 0.0, x0, x1);
+  };
   auto sweep = [&](const RowStreams& p, int x0, int x1) {
     if (body) {
-      run_forced(p, r, fxr, fyr, body_x_, body_y_, x0, x1);
+      forced(p, body_x_, body_y_, x0, x1);
       return;
     }
     const int lo = std::max(x0, forced_lo_[y]);
     const int hi = std::min(x1 - 1, forced_hi_[y]);
     if (lo > hi) {
-      run_unforced(p, r, x0, x1);
+      unforced(p, x0, x1);
     } else {
-      run_unforced(p, r, x0, lo);
-      run_forced(p, r, fxr, fyr, 0.0, 0.0, lo, hi + 1);
-      run_unforced(p, r, hi + 1, x1);
+      unforced(p, x0, lo);
+      forced(p, 0.0, 0.0, lo, hi + 1);
+      unforced(p, hi + 1, x1);
     }
   };
   RowStreams p;

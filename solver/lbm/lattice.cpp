@@ -70,10 +70,18 @@ Lattice::Buffer Lattice::allocate(std::size_t n) {
   return Buffer(static_cast<double*>(p));
 }
 
-Lattice::Lattice(const Grid& grid, double tau, const BoundarySpec& sides)
-    : grid_(grid), tau_(tau), omega_(1.0 / tau), sides_(sides), cells_(grid.cells()) {
+Lattice::Lattice(const Grid& grid, double tau, const BoundarySpec& sides, const Collision& collision)
+    : grid_(grid),
+      tau_(tau),
+      collision_(collision),
+      omega_(1.0 / tau),
+      omega_minus_(1.0 / collision.tau_minus(tau)),
+      sides_(sides),
+      cells_(grid.cells()) {
   if (grid.nx < 1 || grid.ny < 1) throw std::invalid_argument("lattice: grid must be at least 1 x 1");
   if (!(tau > 0.5)) throw std::invalid_argument("lattice: tau must be > 1/2 (Eq. 7)");
+  if (collision.relaxation == Relaxation::trt && !(collision.magic > 0.0 && std::isfinite(collision.magic)))
+    throw std::invalid_argument("lattice: the TRT magic parameter must be > 0");
   const auto check_axis = [](BoundaryKind a, BoundaryKind b, bool periodic, const char* axis) {
     const bool pa = a == BoundaryKind::periodic;
     const bool pb = b == BoundaryKind::periodic;
@@ -104,7 +112,9 @@ Lattice::Lattice(const Grid& grid, double tau, const BoundarySpec& sides)
 Lattice::Lattice(const Lattice& o)
     : grid_(o.grid_),
       tau_(o.tau_),
+      collision_(o.collision_),
       omega_(o.omega_),
+      omega_minus_(o.omega_minus_),
       sides_(o.sides_),
       cells_(o.cells_),
       kernel_(o.kernel_),
@@ -255,16 +265,37 @@ void Lattice::collide_node(const double* fin, double fx, double fy, double* fout
   const double ux = (jx + 0.5 * fx) / rho;  // stage 1, Eq. 8
   const double uy = (jy + 0.5 * fy) / rho;
   const double usq = ux * ux + uy * uy;
-  const double guo = 1.0 - 0.5 * omega_;
+  m = {rho, ux, uy};
+  if (collision_.relaxation == Relaxation::bgk) {
+    const double guo = 1.0 - 0.5 * omega_;
+    for (int q = 0; q < Q; ++q) {
+      const double eu = ex[q] * ux + ey[q] * uy;
+      const double feq = w[q] * rho * (1.0 + 3.0 * eu + 4.5 * eu * eu - 1.5 * usq);  // Eq. 3
+      const double ef = ex[q] * fx + ey[q] * fy;
+      const double force =
+          guo * w[q] * (3.0 * ((ex[q] - ux) * fx + (ey[q] - uy) * fy) + 9.0 * eu * ef);  // Eq. 4
+      fout[q] = fin[q] - omega_ * (fin[q] - feq) + force;  // stages 2-3, Eqs. 9-10
+    }
+    return;
+  }
+  // TRT (lattice.hpp, Collision): each direction with its opposite, symmetric and antisymmetric
+  // parts of f, f^eq and the unscaled Guo source S_i relaxed and weighted at their own rates.
+  double feq[Q], src[Q];
   for (int q = 0; q < Q; ++q) {
     const double eu = ex[q] * ux + ey[q] * uy;
-    const double feq = w[q] * rho * (1.0 + 3.0 * eu + 4.5 * eu * eu - 1.5 * usq);  // Eq. 3
     const double ef = ex[q] * fx + ey[q] * fy;
-    const double force =
-        guo * w[q] * (3.0 * ((ex[q] - ux) * fx + (ey[q] - uy) * fy) + 9.0 * eu * ef);  // Eq. 4
-    fout[q] = fin[q] - omega_ * (fin[q] - feq) + force;  // stages 2-3, Eqs. 9-10
+    feq[q] = w[q] * rho * (1.0 + 3.0 * eu + 4.5 * eu * eu - 1.5 * usq);  // Eq. 3
+    src[q] = w[q] * (3.0 * ((ex[q] - ux) * fx + (ey[q] - uy) * fy) + 9.0 * eu * ef);  // Eq. 4 / (1 - omega/2)
   }
-  m = {rho, ux, uy};
+  const double guo_plus = 1.0 - 0.5 * omega_, guo_minus = 1.0 - 0.5 * omega_minus_;
+  for (int q = 0; q < Q; ++q) {
+    const int o = opposite[q];
+    const double f_plus = 0.5 * (fin[q] + fin[o]), f_minus = 0.5 * (fin[q] - fin[o]);
+    const double eq_plus = 0.5 * (feq[q] + feq[o]), eq_minus = 0.5 * (feq[q] - feq[o]);
+    const double s_plus = 0.5 * (src[q] + src[o]), s_minus = 0.5 * (src[q] - src[o]);
+    fout[q] = fin[q] - omega_ * (f_plus - eq_plus) - omega_minus_ * (f_minus - eq_minus) +
+              guo_plus * s_plus + guo_minus * s_minus;
+  }
 }
 
 std::optional<std::size_t> Lattice::neighbour(int q, int x, int y) const {
@@ -454,7 +485,8 @@ std::optional<HealthIssue> Lattice::check_health(double rho_min, double rho_max)
 namespace {
 
 constexpr const char* lattice_section = "lbm.Lattice";
-constexpr int lattice_section_version = 1;
+// Version 2: the collision operator (relaxation, magic parameter) after tau.
+constexpr int lattice_section_version = 2;
 
 }  // namespace
 
@@ -465,6 +497,8 @@ void Lattice::save(Archive& out) const {
   out.put(grid_.periodic_x);
   out.put(grid_.periodic_y);
   out.put(tau_);
+  out.put(static_cast<int>(collision_.relaxation));
+  out.put(collision_.magic);
   for (Side s : {Side::left, Side::right, Side::bottom, Side::top}) out.put(static_cast<int>(sides_.of(s)));
   out.put(static_cast<int>(kernel_));
   out.put(cur_.get(), Q * cells_);
@@ -505,6 +539,16 @@ void Lattice::load(Reader& in) {
   const double tau = in.get_double();
   // Bitwise: any other tau gives another trajectory.
   check(tau == tau_, "tau", exact_digits(tau), exact_digits(tau_));
+  const int relaxation = in.get_int();
+  const double magic = in.get_double();
+  const auto relaxation_name = [](int r) {
+    return r == static_cast<int>(Relaxation::bgk) ? std::string("bgk")
+           : r == static_cast<int>(Relaxation::trt) ? std::string("trt")
+                                                     : "unknown (" + std::to_string(r) + ")";
+  };
+  check(relaxation == static_cast<int>(collision_.relaxation), "relaxation", relaxation_name(relaxation),
+        relaxation_name(static_cast<int>(collision_.relaxation)));
+  check(collision_.relaxation == Relaxation::bgk || magic == collision_.magic, "TRT magic parameter", exact_digits(magic), exact_digits(collision_.magic));
   for (Side s : {Side::left, Side::right, Side::bottom, Side::top}) {
     const int k = in.get_int();
     check(k == static_cast<int>(sides_.of(s)), std::string("boundary kind on the ") + side_name(s) +

@@ -1,5 +1,6 @@
 #pragma once
-// D2Q9 BGK lattice with Guo forcing in the paper's split form (METHOD.md §1, Eqs. 2-11).
+// D2Q9 lattice with Guo forcing in the paper's split form (METHOD.md §1, Eqs. 2-11), with the
+// paper's single relaxation time (BGK) or two relaxation times (TRT, see Collision below).
 //
 // State between steps: the pre-collision populations f_i(x, t), so that the moments the immersed
 // boundary needs (rho, u^nof, METHOD.md §5 step 1) are read straight from the current buffer.
@@ -53,6 +54,33 @@ struct BoundarySpec {
   BoundaryKind of(Side s) const;
 };
 
+// Collision operator.  BGK relaxes every population at 1/tau (the paper's Eq. 9).  TRT
+// (Ginzburg, Verhaeghe & d'Humieres 2008) splits each pair of opposite directions i, i' into its
+// symmetric and antisymmetric parts, f_i^+- = (f_i +- f_i')/2 (likewise f^eq and the Guo source
+// S_i), and relaxes them at omega+ = 1/tau (which sets the viscosity) and omega- = 1/tau-, with
+//   Lambda = (tau - 1/2)(tau- - 1/2)       (the "magic" parameter, fixed, so tau- follows tau):
+//   f_i* = f_i - omega+ (f_i^+ - f_i^eq+) - omega- (f_i^- - f_i^eq-)
+//              + (1 - omega+/2) S_i^+ + (1 - omega-/2) S_i^-,
+//   S_i^+ = w_i [9 (e_i.u)(e_i.f) - 3 u.f],   S_i^- = 3 w_i e_i.f      (S_i of Eq. 4 = S^+ + S^-).
+// Why the two prefactors: the first moment of the collision is sum e_i f_i* = j - omega- (j -
+// rho u) + (1 - omega-/2) f = j + f with rho u = j + f/2 (Eq. 6), so a step adds exactly f of
+// momentum for every omega-; the second moment sees (1 - omega+/2)(u f + f u), Guo's correction
+// of the stress, which belongs to the even part.  BGK is the case omega- = omega+, i.e.
+// Lambda = (tau - 1/2)^2.  Steady solutions of TRT depend on tau only through Lambda: with
+// Lambda = 3/16 a halfway bounce-back wall sits exactly half way for every tau and a parabolic
+// profile is reproduced exactly; Lambda = 1/4 is the stability optimum.
+enum class Relaxation { bgk, trt };
+
+struct Collision {
+  Relaxation relaxation = Relaxation::bgk;
+  double magic = 3.0 / 16.0;  // Lambda, used by trt only; must be > 0
+
+  // tau- for a given tau (BGK: tau itself).
+  double tau_minus(double tau) const {
+    return relaxation == Relaxation::bgk ? tau : 0.5 + magic / (tau - 0.5);
+  }
+};
+
 enum class StepKernel {
   fused,     // hand-unrolled collide-and-stream sweep, OpenMP over rows
   reference  // generic q-loop: moments, collide, stream, boundaries as separate passes
@@ -68,9 +96,9 @@ struct HealthIssue {
 
 class Lattice {
  public:
-  // Throws std::invalid_argument if tau <= 1/2, the grid is empty, or the periodic sides do not
-  // match the grid's periodic flags on both sides of an axis.
-  Lattice(const Grid& grid, double tau, const BoundarySpec& sides);
+  // Throws std::invalid_argument if tau <= 1/2, the grid is empty, the periodic sides do not
+  // match the grid's periodic flags on both sides of an axis, or a TRT magic parameter is not > 0.
+  Lattice(const Grid& grid, double tau, const BoundarySpec& sides, const Collision& collision = {});
   // Copies are deep (both population buffers, force field, boundary data).
   Lattice(const Lattice& other);
   Lattice& operator=(const Lattice& other);
@@ -79,6 +107,8 @@ class Lattice {
 
   const Grid& grid() const { return grid_; }
   double tau() const { return tau_; }
+  const Collision& collision() const { return collision_; }
+  double tau_minus() const { return 1.0 / omega_minus_; }
   std::size_t cells() const { return cells_; }
   const BoundarySpec& sides() const { return sides_; }
 
@@ -117,7 +147,8 @@ class Lattice {
   //
   // What a step does with the total force density f at a node (METHOD.md §1 stages 1-4):
   //   u = (sum_i e_i f_i + f/2) / rho; f_i+ = f_i - (f_i - f_i^eq(rho, u)) / tau;
-  //   f_i++ = f_i+ + (1 - 1/(2 tau)) w_i [3 (e_i - u) + 9 (e_i . u) e_i] . f; stream f_i++.
+  //   f_i++ = f_i+ + (1 - 1/(2 tau)) w_i [3 (e_i - u) + 9 (e_i . u) e_i] . f; stream f_i++
+  // (BGK; TRT relaxes and forces the two parts of each pair at their own rates, see Collision).
   // The momentum sum_i e_i f_i therefore grows by exactly f per step (one delta_t).
   void clear_force_density();
   void add_force_density(int x, int y, double fx, double fy);
@@ -154,7 +185,7 @@ class Lattice {
   // Checkpoint (solver/core/archive.hpp): the current populations, the force density field
   // within its per-row forced ranges, the body force, inlet velocities, outlet densities and the
   // step kernel.  The second buffer is not state: a step writes every entry of it.  load()
-  // throws ArchiveError, leaving the lattice unchanged, unless grid, tau and sides match.
+  // throws ArchiveError, leaving the lattice unchanged, unless grid, tau, collision and sides match.
   void save(Archive& out) const;
   void load(Reader& in);
 
@@ -196,7 +227,9 @@ class Lattice {
 
   Grid grid_;
   double tau_;
-  double omega_;
+  Collision collision_;
+  double omega_;        // 1/tau: every population (BGK), the symmetric parts (TRT)
+  double omega_minus_;  // 1/tau-: the antisymmetric parts (TRT); omega_ for BGK
   BoundarySpec sides_;
   std::size_t cells_;
   StepKernel kernel_ = StepKernel::fused;

@@ -4,7 +4,8 @@
 // straight through.  The lattices have walls, a velocity inlet, a pressure outlet at a density
 // other than the default, a body force, and a force density field (immersed-boundary-like:
 // added before each step, cleared after) that is non-empty at the moment of saving, for both
-// step kernels.  Loading into another grid, tau or set of sides throws.
+// step kernels and both collision operators.  Loading into another grid, tau, collision or set of
+// sides throws.
 
 #include <gtest/gtest.h>
 
@@ -29,6 +30,7 @@ struct Scenario {
   Grid grid;
   BoundarySpec sides;
   StepKernel kernel;
+  Collision collision = {};
 };
 
 BoundarySpec channel_sides() {
@@ -48,16 +50,19 @@ BoundarySpec lid_sides() {  // periodic in x, wall below, tangentially moving li
 void PrintTo(const Scenario& s, std::ostream* os) { *os << s.name; }
 
 std::vector<Scenario> setups() {
+  const Collision trt{Relaxation::trt, 0.25};
   return {{"channel_fused", {24, 13, false, false}, channel_sides(), StepKernel::fused},
           {"channel_reference", {24, 13, false, false}, channel_sides(), StepKernel::reference},
           {"lid_fused", {20, 11, true, false}, lid_sides(), StepKernel::fused},
-          {"lid_reference", {20, 11, true, false}, lid_sides(), StepKernel::reference}};
+          {"lid_reference", {20, 11, true, false}, lid_sides(), StepKernel::reference},
+          {"channel_fused_trt", {24, 13, false, false}, channel_sides(), StepKernel::fused, trt},
+          {"lid_reference_trt", {20, 11, true, false}, lid_sides(), StepKernel::reference, trt}};
 }
 
 // What a case would configure once: the fresh lattice of a resumed run gets only grid, tau
 // and sides (and not even the kernel), so everything else must come from the checkpoint.
 Lattice configured(const Scenario& s) {
-  Lattice lat(s.grid, kTau, s.sides);
+  Lattice lat(s.grid, kTau, s.sides, s.collision);
   lat.set_kernel(s.kernel);
   testing::randomise(lat, 11);
   lat.set_body_force_density(2e-6, -1e-6);
@@ -128,7 +133,7 @@ TEST_P(LatticeCheckpoint, ResumedRunIsBitIdenticalToStraightRun) {
   add_forcing(first, half);
   const std::string bytes = checkpoint_of(first);
 
-  Lattice resumed(s.grid, kTau, s.sides);
+  Lattice resumed(s.grid, kTau, s.sides, s.collision);
   Reader in(bytes);
   resumed.load(in);
   in.expect_end();
@@ -205,6 +210,12 @@ TEST(LatticeCheckpointErrors, OtherGridTauOrSidesThrowAndLeaveTheLatticeUnchange
 
   Lattice periodic(Grid{24, 13, true, false}, kTau, lid_sides());
   expect_load_error(periodic, bytes, "periodicity");
+
+  Lattice trt(s.grid, kTau, s.sides, Collision{Relaxation::trt, 3.0 / 16.0});
+  expect_load_error(trt, bytes, "relaxation bgk in the checkpoint, trt here");
+  const std::string trt_bytes = checkpoint_of(trt);
+  Lattice other_magic(s.grid, kTau, s.sides, Collision{Relaxation::trt, 0.25});
+  expect_load_error(other_magic, trt_bytes, "TRT magic parameter");
 }
 
 TEST(LatticeCheckpointErrors, AnotherObjectsArchiveIsRejected) {

@@ -1,12 +1,16 @@
-// Collision and forcing properties (METHOD.md §1): BGK conserves mass and momentum, the
-// equilibrium is its fixed point, and the split Guo force adds exactly f dt of momentum per step.
-// Each property is checked for both kernels.  In a fully periodic box streaming only permutes
+// Collision and forcing properties (METHOD.md §1): the collision conserves mass and momentum, the
+// equilibrium is its fixed point, the symmetric and antisymmetric non-equilibrium parts relax at
+// 1/tau and 1/tau-, and the split Guo force adds exactly f dt of momentum per step.  Each property
+// is checked for both kernels and both collision operators (BGK, TRT).  In a fully periodic box streaming only permutes
 // populations, so every global sum below isolates the collision.
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
+#include <string>
+#include <tuple>
+#include <utility>
 
 #include "solver/lbm/lattice.hpp"
 #include "tests/lbm/random_state.hpp"
@@ -17,16 +21,19 @@ using ibdem::Grid;
 using ibdem::Vec2;
 using ibdem::lbm::BoundarySpec;
 using ibdem::lbm::Lattice;
+using ibdem::lbm::Relaxation;
 using ibdem::lbm::StepKernel;
+using Param = std::tuple<StepKernel, Relaxation>;
 
 constexpr double eps = std::numeric_limits<double>::epsilon();
 
-class Collision : public ::testing::TestWithParam<StepKernel> {};
+class Collision : public ::testing::TestWithParam<Param> {};
 
-Lattice periodic_box(int nx, int ny, double tau, StepKernel k) {
+// TRT at the magic parameter 1/4 (not 3/16, so that tau- = tau at no tau used here).
+Lattice periodic_box(int nx, int ny, double tau, const Param& p) {
   const Grid g{nx, ny, true, true};
-  Lattice lat(g, tau, BoundarySpec::from_grid(g));
-  lat.set_kernel(k);
+  Lattice lat(g, tau, BoundarySpec::from_grid(g), ibdem::lbm::Collision{std::get<1>(p), 0.25});
+  lat.set_kernel(std::get<0>(p));
   return lat;
 }
 
@@ -78,6 +85,25 @@ TEST_P(Collision, NonEquilibriumRelaxesByOneOverTau) {
   lat.step();
   EXPECT_NEAR(lat.population(1, 0, 0) - eq.population(1, 0, 0), (1 - 1 / tau) * 1e-3, 1e-15);
   EXPECT_NEAR(lat.population(0, 0, 0) - eq.population(0, 0, 0), -(1 - 1 / tau) * 2e-3, 1e-15);
+}
+
+TEST_P(Collision, AntisymmetricNonEquilibriumRelaxesByOneOverTauMinus) {
+  // An odd perturbation (f_i - f_i' of the pairs 1-3, 2-4, 5-7) with zero mass and momentum is
+  // a pure antisymmetric non-equilibrium: it decays by (1 - 1/tau-), with tau- = tau for BGK and
+  // 1/2 + Lambda/(tau - 1/2) = 1.125 for TRT at tau = 0.7, Lambda = 1/4.
+  const double tau = 0.7;
+  Lattice lat = periodic_box(1, 1, tau, GetParam());
+  const double tau_minus = std::get<1>(GetParam()) == Relaxation::bgk ? tau : 0.5 + 0.25 / (tau - 0.5);
+  EXPECT_NEAR(lat.tau_minus(), tau_minus, 1e-15);
+  lat.initialise_uniform(1.0, 0.02, -0.01);
+  Lattice eq = lat;
+  const double d = 1e-3;
+  for (const auto& [q, sign] : {std::pair{1, 1.0}, {3, -1.0}, {2, 1.0}, {4, -1.0}, {5, -1.0}, {7, 1.0}})
+    lat.set_population(q, 0, 0, lat.population(q, 0, 0) + sign * d);
+  lat.step();
+  EXPECT_NEAR(lat.population(1, 0, 0) - eq.population(1, 0, 0), (1 - 1 / tau_minus) * d, 1e-15);
+  EXPECT_NEAR(lat.population(7, 0, 0) - eq.population(7, 0, 0), (1 - 1 / tau_minus) * d, 1e-15);
+  EXPECT_NEAR(lat.population(0, 0, 0) - eq.population(0, 0, 0), 0.0, 1e-15);
 }
 
 TEST_P(Collision, GuoForceAddsExactlyFDtOfMomentumPerStep) {
@@ -161,9 +187,11 @@ TEST(ForceField, ClearResetsEveryTouchedNode) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Kernels, Collision,
-                         ::testing::Values(StepKernel::fused, StepKernel::reference),
+                         ::testing::Combine(::testing::Values(StepKernel::fused, StepKernel::reference),
+                                            ::testing::Values(Relaxation::bgk, Relaxation::trt)),
                          [](const auto& info) {
-                           return info.param == StepKernel::fused ? "fused" : "reference";
+                           return std::string(std::get<0>(info.param) == StepKernel::fused ? "fused" : "reference") +
+                                  (std::get<1>(info.param) == Relaxation::trt ? "_trt" : "_bgk");
                          });
 
 }  // namespace

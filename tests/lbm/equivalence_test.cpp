@@ -1,6 +1,7 @@
 // The fused sweep against the reference q-loop (STYLE.md "fast path, reference path"): both start
 // from one random near-equilibrium state, get the same random force density field each step and
-// must agree to a few ulps, on every boundary kind and at every corner combination used.
+// must agree to a few ulps, on every boundary kind and at every corner combination used, with
+// either collision operator (BGK, and TRT at the magic parameter 3/16 with tau- far from tau).
 
 #include <gtest/gtest.h>
 
@@ -8,6 +9,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <tuple>
 #include <utility>
 
 #include "solver/lbm/lattice.hpp"
@@ -19,6 +21,8 @@ using ibdem::Grid;
 using ibdem::Vec2;
 using ibdem::lbm::BoundaryKind;
 using ibdem::lbm::BoundarySpec;
+using ibdem::lbm::Collision;
+using ibdem::lbm::Relaxation;
 using ibdem::lbm::Lattice;
 using ibdem::lbm::Side;
 using ibdem::lbm::StepKernel;
@@ -58,13 +62,14 @@ void set_boundary_data(Lattice& lat) {
   }
 }
 
-class Equivalence : public ::testing::TestWithParam<Config> {};
+class Equivalence : public ::testing::TestWithParam<std::tuple<Config, Relaxation>> {};
 
 // Steps fused and reference kernels from the same random state on grid nx x ny and checks the
-// largest difference after each step.
-void expect_equivalent(const Config& c, int nx, int ny) {
+// largest difference after each step.  tau = 0.62: TRT's tau- = 1/2 + (3/16)/0.12 = 2.06, so the
+// two rates differ by a factor of 3.3 and a part relaxed at the wrong rate cannot hide.
+void expect_equivalent(const Config& c, Relaxation relaxation, int nx, int ny) {
   const Grid g{nx, ny, c.sides.left == P, c.sides.bottom == P};
-  Lattice fused(g, 0.62, c.sides);
+  Lattice fused(g, 0.62, c.sides, Collision{relaxation, 3.0 / 16.0});
   ibdem::lbm::testing::randomise(fused, 7);
   set_boundary_data(fused);
   if (c.body_force) fused.set_body_force_density(2e-5, -1e-5);
@@ -92,28 +97,34 @@ void expect_equivalent(const Config& c, int nx, int ny) {
   }
 }
 
-TEST_P(Equivalence, FusedMatchesReferenceToAFewUlps) { expect_equivalent(GetParam(), 23, 17); }
+TEST_P(Equivalence, FusedMatchesReferenceToAFewUlps) {
+  expect_equivalent(std::get<0>(GetParam()), std::get<1>(GetParam()), 23, 17);
+}
 
 // Rows of one, two and three nodes: the fused sweep's end nodes coincide with, or border, the
 // inside of the row, and a one-node-wide axis wraps onto itself.
 TEST_P(Equivalence, ThinLatticesMatchReference) {
   for (const auto& [nx, ny] : {std::pair{1, 6}, {2, 6}, {3, 5}, {6, 1}, {6, 2}, {6, 3}})
-    expect_equivalent(GetParam(), nx, ny);
+    expect_equivalent(std::get<0>(GetParam()), std::get<1>(GetParam()), nx, ny);
 }
 
 INSTANTIATE_TEST_SUITE_P(
     Boundaries, Equivalence,
-    ::testing::Values(Config{"periodic", {P, P, P, P}, false},
-                      Config{"periodic_body_force", {P, P, P, P}, true},
-                      Config{"walls", {W, W, W, W}, false},
-                      Config{"walls_body_force", {W, W, W, W}, true},
-                      Config{"channel_x", {P, P, W, W}, true},
-                      Config{"channel_y", {W, W, P, P}, false},
-                      Config{"inlet_outlet_x", {I, O, W, W}, false},
-                      Config{"inlet_outlet_y", {W, W, I, O}, false},
-                      Config{"outlet_inlet_lid", {O, I, W, I}, false},
-                      Config{"inlet_outlet_periodic_y", {I, O, P, P}, true},
-                      Config{"outlets_all_round", {O, O, O, O}, false}),
-    [](const auto& info) { return info.param.name; });
+    ::testing::Combine(
+        ::testing::Values(Config{"periodic", {P, P, P, P}, false},
+                          Config{"periodic_body_force", {P, P, P, P}, true},
+                          Config{"walls", {W, W, W, W}, false},
+                          Config{"walls_body_force", {W, W, W, W}, true},
+                          Config{"channel_x", {P, P, W, W}, true},
+                          Config{"channel_y", {W, W, P, P}, false},
+                          Config{"inlet_outlet_x", {I, O, W, W}, false},
+                          Config{"inlet_outlet_y", {W, W, I, O}, false},
+                          Config{"outlet_inlet_lid", {O, I, W, I}, false},
+                          Config{"inlet_outlet_periodic_y", {I, O, P, P}, true},
+                          Config{"outlets_all_round", {O, O, O, O}, false}),
+        ::testing::Values(Relaxation::bgk, Relaxation::trt)),
+    [](const auto& info) {
+      return std::get<0>(info.param).name + (std::get<1>(info.param) == Relaxation::trt ? "_trt" : "_bgk");
+    });
 
 }  // namespace

@@ -1,6 +1,10 @@
 // Throughput of the fused collide-and-stream step in million lattice updates per second.
 // Set-up of the paper's sedimentation runs: walls on all four sides, no body force, and one
 // disk-sized patch (~25 x 25 nodes, D = 25 dx) carrying an immersed-boundary force density.
+// Each size and thread count runs with BGK and with TRT (magic parameter 3/16) one after the
+// other, so that their ratio is measured side by side:
+//   build/tests/ibdem_perf --benchmark_filter=FusedStep --benchmark_repetitions=5
+//     --benchmark_report_aggregates_only=true
 
 #include <benchmark/benchmark.h>
 #include <omp.h>
@@ -13,7 +17,9 @@ namespace {
 
 using ibdem::Grid;
 using ibdem::lbm::BoundarySpec;
+using ibdem::lbm::Collision;
 using ibdem::lbm::Lattice;
+using ibdem::lbm::Relaxation;
 
 void fill_patch(Lattice& lat) {
   const int cx = lat.grid().nx / 2, cy = lat.grid().ny / 2;
@@ -25,9 +31,10 @@ void BM_FusedStep(benchmark::State& state) {
   const int nx = static_cast<int>(state.range(0));
   const int ny = static_cast<int>(state.range(1));
   const int threads = static_cast<int>(state.range(2));
+  const Relaxation relaxation = state.range(3) == 0 ? Relaxation::bgk : Relaxation::trt;
   omp_set_num_threads(threads);
   Grid g{nx, ny, false, false};
-  Lattice lat(g, 0.65, BoundarySpec::from_grid(g));
+  Lattice lat(g, 0.65, BoundarySpec::from_grid(g), Collision{relaxation, 3.0 / 16.0});
   lat.initialise_uniform(1.0, 0.0, 0.0);
   fill_patch(lat);
   for (int i = 0; i < 3; ++i) lat.step_fused();
@@ -38,16 +45,15 @@ void BM_FusedStep(benchmark::State& state) {
   state.counters["MLUPS"] = benchmark::Counter(static_cast<double>(g.cells()) * 1e-6,
                                                benchmark::Counter::kIsIterationInvariantRate);
   state.counters["threads"] = threads;
+  state.SetLabel(relaxation == Relaxation::bgk ? "bgk" : "trt");
 }
 
 }  // namespace
 
 BENCHMARK(BM_FusedStep)
-    ->ArgNames({"nx", "ny", "threads"})
-    ->Args({201, 801, 1})
-    ->Args({201, 801, 2})
-    ->Args({1000, 1000, 1})
-    ->Args({1000, 1000, 2})
+    ->ArgNames({"nx", "ny", "threads", "trt"})
+    ->ArgsProduct({{201}, {801}, {1, 2}, {0, 1}})
+    ->ArgsProduct({{1000}, {1000}, {1, 2}, {0, 1}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

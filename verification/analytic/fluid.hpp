@@ -17,6 +17,17 @@ struct Poiseuille {
   bool flow_along_y = true;   // walls at x = 0, x = gap
 
   double profile(double s) const { return acceleration * s * (gap - s) / (2.0 * viscosity); }
+  // The slip of the lattice solution between halfway bounce-back walls at spacing dx: the steady
+  // state of the scheme is exactly profile(s) + slip at every node, with
+  //   slip = g dx^2 (16 Lambda - 3) / (24 nu),
+  // Lambda = (tau+ - 1/2)(tau- - 1/2): (tau - 1/2)^2 for BGK, the magic parameter for TRT.  The
+  // bulk reproduces a parabola exactly (its third derivative vanishes, so the Chapman-Enskog
+  // expansion of the populations terminates); the bounce-back closure at the wall adds the
+  // constant, which vanishes at Lambda = 3/16 (Ginzburg & d'Humieres 2003, Phys. Rev. E 68,
+  // 066614; He, Zou, Luo & Dembo 1997, J. Stat. Phys. 87, 115, for BGK).
+  double bounce_back_slip(double dx, double magic) const {
+    return acceleration * dx * dx * (16.0 * magic - 3.0) / (24.0 * viscosity);
+  }
   double centreline_velocity() const { return std::abs(acceleration) * gap * gap / (8.0 * viscosity); }
   Vec2 velocity(double x, double y) const {
     return flow_along_y ? Vec2(0.0, profile(x)) : Vec2(profile(y), 0.0);
