@@ -155,6 +155,14 @@ std::vector<BadInput> rows() {
                "ib.retraction", "is 1.5, allowed [0, 1]"});
   r.push_back({"ib_retraction_unknown_mode", with(b(), [](json& j) { j["ib"] = {{"retraction", "auto"}}; }), {},
                "ib.retraction", "is \"auto\", allowed: calibrated"});
+  r.push_back({"relaxation_unknown", b().dump(), {"--set", "fluid.relaxation=\"mrt\""}, "fluid.relaxation",
+               "is \"mrt\", allowed: bgk, trt"});
+  r.push_back({"trt_magic_zero", b().dump(), {"--set", "fluid.relaxation=\"trt\"", "--set", "fluid.magic=0"},
+               "fluid.magic", "is 0, allowed > 0"});
+  r.push_back({"trt_magic_negative", b().dump(), {"--set", "fluid.relaxation=\"trt\"", "--set", "fluid.magic=-0.1875"},
+               "fluid.magic", "allowed > 0"});
+  r.push_back({"magic_without_trt", b().dump(), {"--set", "fluid.magic=0.25"}, "fluid.magic",
+               "needs fluid.relaxation = \"trt\""});
   r.push_back({"dry_case_without_particles", dry_case().dump(), {"--set", "particles=[]"}, "particles",
                "at least one particle"});
   r.push_back({"particle_outside_domain", dry_case().dump(), {"--set", "particles.0.position=[50, 5]"},

@@ -100,6 +100,15 @@ TEST(CaseLoader, TypesAndRanges) {
   expect_case_error(edit([](json& d) { d["fluid"]["tau"] = "0.8"; }), "fluid.tau", "must be a number");
   expect_case_error(edit([](json& d) { d["fluid"]["tau"] = true; }), "fluid.tau", "must be a number");
   expect_case_error(edit([](json& d) { d["fluid"]["kinematic_viscosity"] = 0; }), "fluid.kinematic_viscosity", "> 0");
+  expect_case_error(edit([](json& d) { d["fluid"]["relaxation"] = "mrt"; }), "fluid.relaxation", "allowed: bgk, trt");
+  expect_case_error(edit([](json& d) { d["fluid"]["relaxation"] = "trt"; d["fluid"]["magic"] = 0; }), "fluid.magic",
+                    "allowed > 0");
+  expect_case_error(edit([](json& d) { d["fluid"]["relaxation"] = "trt"; d["fluid"]["magic"] = -0.1875; }),
+                    "fluid.magic", "allowed > 0");
+  expect_case_error(edit([](json& d) { d["fluid"]["magic"] = 0.25; }), "fluid.magic", "needs fluid.relaxation");
+  EXPECT_EQ(parse_case(edit([](json& d) { d["fluid"]["relaxation"] = "trt"; })).fluid->magic, 3.0 / 16.0);
+  EXPECT_EQ(parse_case(edit([](json& d) { d["fluid"]["relaxation"] = "trt"; d["fluid"]["magic"] = 0.25; }))
+                .fluid->magic, 0.25);
   expect_case_error(edit([](json& d) { d["domain"]["width"] = -1; }), "domain.width", "> 0");
   expect_case_error(edit([](json& d) { d["domain"]["cells_across_width"] = 3; }), "domain.cells_across_width",
                     "[4, 100000]");

@@ -43,6 +43,21 @@ TEST(CalibratedRetraction, MultiDirectForcingHasItsOwnCalibrationWhereMeasured) 
   EXPECT_NE(w[0].find("uses the one-pass value"), std::string::npos);
 }
 
+TEST(CalibratedRetraction, TrtHasItsOwnCalibrationAndFallsBackToBgkWithAWarning) {
+  json t = table();
+  t["peskin4"]["trt"] = json::parse(R"({ "magic": 0.1875, "tau": [0.6, 1.0], "retraction": [0.3, 0.3] })");
+  std::vector<std::string> w;
+  EXPECT_DOUBLE_EQ(calibrated_retraction(t, "peskin4", 0.7, 1, &w, "trt"), 0.3);
+  EXPECT_TRUE(w.empty());
+  EXPECT_NEAR(calibrated_retraction(t, "peskin4", 0.7, 1, &w, "bgk"), 0.45, 1e-12) << "BGK ignores the trt entry";
+  EXPECT_DOUBLE_EQ(calibrated_retraction(t, "peskin4", 0.8, 5, &w, "trt"), 0.3) << "no five-pass TRT entry";
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("uses the one-pass value"), std::string::npos);
+  EXPECT_DOUBLE_EQ(calibrated_retraction(table(), "peskin4", 0.8, 1, &w, "trt"), 0.4);
+  ASSERT_EQ(w.size(), 2u);
+  EXPECT_NE(w[1].find("calibrated for BGK only"), std::string::npos);
+}
+
 TEST(CalibratedRetraction, UnknownKernelNamesTheKey) {
   try {
     calibrated_retraction(table(), "roma3", 0.8);
@@ -74,6 +89,11 @@ TEST(CalibratedRetraction, IsTheDefaultOfEveryKernelInTheShippedTable) {
       EXPECT_GT(c.ib.retraction, 0.0) << "the recommended scheme retracts the markers";
       doc["ib"]["retraction"] = "calibrated";
       EXPECT_DOUBLE_EQ(parse_case(doc).ib.retraction, c.ib.retraction) << "explicit \"calibrated\" is the default";
+      doc["fluid"]["relaxation"] = "trt";
+      std::vector<std::string> w;
+      EXPECT_DOUBLE_EQ(parse_case(doc, &w).ib.retraction, calibrated_retraction(kernel, tau, 1, nullptr, "trt"))
+          << kernel << " tau " << tau << ", TRT";
+      for (const auto& m : w) EXPECT_EQ(m.find("calibrated for BGK only"), std::string::npos) << m;
     }
 }
 
