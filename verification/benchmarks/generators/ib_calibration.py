@@ -44,30 +44,28 @@ ver += [run("couette", "peskin4 TRT", 0.8, n, rd) for n in (32, 64) for rd in rd
 M = "metrics.effective_radius_shift_inner_torque"
 MA = "metrics.effective_radius_shift"
 def group(flow, k, t, n): return {"label": f"{flow} {k} tau={t} N={n}", "runs": [lab(flow, k, t, n, rd) for rd in rds]}
+def calibrated(cid, config, t, verification, description, reason):
+    """A root check: the zero-shift retraction of `config` at tau t from N = 32 and 64, extrapolated
+    to fine grids, against the calibrated default."""
+    return {"id": cid, "type": "root", "metric": M, "parameter": "ib.retraction",
+            "labels": ["acceptance", "verification"] if verification else ["acceptance"],
+            "groups": [group("couette", config, t, n) for n in (32, 64)], "extrapolate": "domain.cells_across_width",
+            "tolerance": {"abs": 0.02}, "description": description, "reason": reason}
 checks = []
 for k in kernels:
     for t in taus:
-        checks.append({"id": f"calibrated_{k}_tau{t}", "type": "root", "metric": M, "parameter": "ib.retraction",
-            "labels": ["acceptance", "verification"] if (k, t) == ("peskin4", 0.8) else ["acceptance"],
-            "groups": [group("couette", k, t, n) for n in (32, 64)], "extrapolate": "domain.cells_across_width",
-            "tolerance": {"abs": 0.02},
-            "description": f"{k}, tau = {t}: the retraction at which the Couette inner circle acts at its true radius (torque), at N = 32 and 64, extrapolated to fine grids (r_inf + beta / N), against the default of ib.retraction",
-            "reason": "the default of ib.retraction must be what this benchmark measures; it is stored to 0.001, and 0.02 spacings (half the spread over resolutions) would move c_D at 40 cells per diameter by about 0.1 %."})
+        checks.append(calibrated(f"calibrated_{k}_tau{t}", k, t, (k, t) == ("peskin4", 0.8),
+            f"{k}, tau = {t}: the retraction at which the Couette inner circle acts at its true radius (torque), at N = 32 and 64, extrapolated to fine grids (r_inf + beta / N), against the default of ib.retraction",
+            "the default of ib.retraction must be what this benchmark measures; it is stored to 0.001, and 0.02 spacings (half the spread over resolutions) would move c_D at 40 cells per diameter by about 0.1 %."))
 for t in taus:
-    checks.append({"id": f"calibrated_peskin4_mdf5_tau{t}", "type": "root", "metric": M, "parameter": "ib.retraction",
-        "labels": ["acceptance"],
-        "groups": [group("couette", "peskin4 MDF5", t, n) for n in (32, 64)], "extrapolate": "domain.cells_across_width",
-        "tolerance": {"abs": 0.02},
-        "description": f"peskin4 with five forcing passes, tau = {t}: the zero-shift retraction at N = 32 and 64 extrapolated to fine grids, against the default of ib.retraction for ib.iterations = 5",
-        "reason": "multi-direct forcing imposes the marker velocity more strictly and so moves the effective surface outwards; the calibration of the scheme with five passes is its own, held to what this benchmark measures as the one-pass value is."})
+    checks.append(calibrated(f"calibrated_peskin4_mdf5_tau{t}", "peskin4 MDF5", t, False,
+        f"peskin4 with five forcing passes, tau = {t}: the zero-shift retraction at N = 32 and 64 extrapolated to fine grids, against the default of ib.retraction for ib.iterations = 5",
+        "multi-direct forcing imposes the marker velocity more strictly and so moves the effective surface outwards; the calibration of the scheme with five passes is its own, held to what this benchmark measures as the one-pass value is."))
 for k in kernels:
     for t in taus:
-        checks.append({"id": f"calibrated_{k}_trt_tau{t}", "type": "root", "metric": M, "parameter": "ib.retraction",
-            "labels": ["acceptance", "verification"] if (k, t) == ("peskin4", 0.8) else ["acceptance"],
-            "groups": [group("couette", k + " TRT", t, n) for n in (32, 64)], "extrapolate": "domain.cells_across_width",
-            "tolerance": {"abs": 0.02},
-            "description": f"{k} with TRT (Lambda = 3/16), tau = {t}: the zero-shift retraction (Couette torque) at N = 32 and 64 extrapolated to fine grids, against the default of ib.retraction for fluid.relaxation = trt",
-            "reason": "the TRT calibration is its own (the collision changes how the diffuse interface slips); held to what this benchmark measures as the BGK one is."})
+        checks.append(calibrated(f"calibrated_{k}_trt_tau{t}", k + " TRT", t, (k, t) == ("peskin4", 0.8),
+            f"{k} with TRT (Lambda = 3/16), tau = {t}: the zero-shift retraction (Couette torque) at N = 32 and 64 extrapolated to fine grids, against the default of ib.retraction for fluid.relaxation = trt",
+            "the TRT calibration is its own (the collision changes how the diffuse interface slips); held to what this benchmark measures as the BGK one is."))
 for k, ns in grid.items():
     checks.append({"id": f"grid_{k}", "type": "root", "metric": M, "parameter": "ib.retraction",
         "labels": ["acceptance"], "groups": [group("couette", k, 0.8, n) for n in ns], "extrapolate": "domain.cells_across_width",
@@ -90,12 +88,9 @@ for k in kernels:
         "description": f"{k}: spread of the zero-shift retraction over tau = 0.55 ... 1.0 (N = 64)",
         "reason": "informative: were it below 0.05 spacings one value per kernel would do; where it is not (with BGK the interface's slip changes with tau) the calibration is a function of tau, interpolated linearly between the four values."})
 for t in taus:
-    checks.append({"id": f"calibrated_peskin4_mdf5_trt_tau{t}", "type": "root", "metric": M, "parameter": "ib.retraction",
-        "labels": ["acceptance"],
-        "groups": [group("couette", "peskin4 MDF5 TRT", t, n) for n in (32, 64)], "extrapolate": "domain.cells_across_width",
-        "tolerance": {"abs": 0.02},
-        "description": f"peskin4 with five forcing passes and TRT (Lambda = 3/16), tau = {t}: the zero-shift retraction at N = 32 and 64 extrapolated to fine grids, against the default for ib.iterations = 5, fluid.relaxation = trt",
-        "reason": "as calibrated_peskin4_mdf5_tau*, for the TRT collision."})
+    checks.append(calibrated(f"calibrated_peskin4_mdf5_trt_tau{t}", "peskin4 MDF5 TRT", t, False,
+        f"peskin4 with five forcing passes and TRT (Lambda = 3/16), tau = {t}: the zero-shift retraction at N = 32 and 64 extrapolated to fine grids, against the default for ib.iterations = 5, fluid.relaxation = trt",
+        "as calibrated_peskin4_mdf5_tau*, for the TRT collision."))
 for k in kernels + ["peskin4 MDF5"]:
     name = k.replace(" MDF5", "_mdf5")
     if k.endswith("MDF5"):
