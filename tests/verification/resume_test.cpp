@@ -140,6 +140,22 @@ void expect_refused(const RunResult& r, const fs::path& out, const std::string& 
   EXPECT_FALSE(fs::exists(out / "summary.json"));
 }
 
+TEST(Resume, TrtRunResumesToTheStraightRunAndAnotherCollisionIsRefused) {
+  TempDir tmp;
+  json c = two_disk_case(0.2, 0.05);
+  c["fluid"]["relaxation"] = "trt";
+  write_text(tmp / "case.json", c.dump(1));
+  const RunResult straight = run_ibdem(run_args("straight"), tmp.path());
+  ASSERT_EQ(straight.status.code, 0) << straight.err;
+  ASSERT_EQ(json::parse(read_text(tmp / "straight" / "summary.json"))["lattice"]["relaxation"], "trt");
+  ASSERT_EQ(run_stopping_at(3, run_args("parts"), tmp.path()).status.code, 4);
+  expect_refused(run_ibdem(run_args("parts", {"--resume", "--set", "fluid.relaxation=bgk"}), tmp.path()),
+                 tmp / "parts", "fluid.relaxation: the case differs");
+  const RunResult rest = run_ibdem(run_args("parts", {"--resume"}), tmp.path());
+  ASSERT_EQ(rest.status.code, 0) << rest.err;
+  expect_same_outputs(tmp / "straight", tmp / "parts");
+}
+
 TEST(Resume, AnotherCaseIsRefusedNamingTheKeyButTheCheckpointIntervalMayChange) {
   TempDir tmp;
   write_text(tmp / "case.json", two_disk_case(0.2, 0.05).dump(1));
