@@ -739,11 +739,15 @@ json parameter_series(const json& spec, const json& s, bool inverse, const std::
   json xs = json::array(), ys = json::array();
   if (s.contains("samples") && s.contains("reference") && !runs.empty()) {
     // A reference drawn as a curve: evaluated on "count" parameter values in [from, to] of
-    // the first run's case (e.g. the analytical T_c(e_n) beside the measured points).
+    // the case of the run named by "run" (default: the first run), e.g. the analytical T_c(e_n)
+    // beside the measured points.
     const json& sm = s["samples"];
     const double lo = sm.at("from").get<double>(), hi = sm.at("to").get<double>();
     const int count = std::max(2, sm.value("count", 50));
-    json doc = runs.front().case_doc;
+    const Run* base = &runs.front();
+    for (const auto& r : runs)
+      if (sm.contains("run") && r.label == sm["run"].get<std::string>()) base = &r;
+    json doc = base->case_doc;
     for (int k = 0; k < count; ++k) {
       const double p = lo + (hi - lo) * k / (count - 1);
       try {

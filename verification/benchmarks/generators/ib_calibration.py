@@ -125,9 +125,12 @@ def series(flow, k, t, n, label, metric=M, style="linepoints"):
 figs.append({"type": "metric_vs_parameter", "title": "B5: effective-radius shift of the Couette inner circle against r_d (peskin4, N = 64); a line's zero is that tau's calibration",
     "xlabel": "marker retraction r_d [spacings]", "ylabel": "R_eff - R [spacings]", "parameter": "ib.retraction",
     "series": [series("couette", "peskin4", t, 64, f"tau = {t}") for t in taus]})
-figs.append({"type": "metric_vs_parameter", "title": "B5: the same with TRT (Lambda = 3/16): the lines of the four tau nearly coincide",
+figs.append({"type": "metric_vs_parameter", "title": "B5: the same with TRT (Lambda = 3/16): the spread of the zeros over tau halves",
     "xlabel": "marker retraction r_d [spacings]", "ylabel": "R_eff - R [spacings]", "parameter": "ib.retraction",
     "series": [series("couette", "peskin4 TRT", t, 64, f"tau = {t}, TRT") for t in taus]})
+figs.append({"type": "metric_vs_parameter", "title": "B5: TRT with five forcing passes: the four tau give one line (zeros within 0.006)",
+    "xlabel": "marker retraction r_d [spacings]", "ylabel": "R_eff - R [spacings]", "parameter": "ib.retraction",
+    "series": [series("couette", "peskin4 MDF5 TRT", t, 64, f"tau = {t}, TRT, 5 passes") for t in taus]})
 figs.append({"type": "metric_vs_parameter", "title": "B5: effective-radius shift against r_d per kernel (tau = 0.8, N = 64): Couette torque (lines), periodic array (points)",
     "xlabel": "marker retraction r_d [spacings]", "ylabel": "R_eff - R [spacings]", "parameter": "ib.retraction",
     "series": [series("couette", k, 0.8, 64, f"{k}, Couette") for k in kernels] +
