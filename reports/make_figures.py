@@ -186,13 +186,15 @@ def read_vti(path, name):
     raise KeyError(f"{path}: no field {name}")
 
 
-def draw_fields(fig_spec, out_dir):
-    """Panels of a field (vorticity by default) at several times, with the disks outlined."""
-    panels = [p for p in fig_spec.get("panels", []) if os.path.exists(p["vti"])]
+def draw_fields(fig_spec, out_dir, base_dir):
+    """Panels of a field (vorticity by default) at several times, with the disks outlined.
+
+    A panel's file is relative to base_dir, the directory of results.json."""
+    panels = [p for p in fig_spec.get("panels", []) if os.path.exists(os.path.join(base_dir, p["vti"]))]
     if not panels:
         return
     field = fig_spec.get("field", "vorticity")
-    data = [read_vti(p["vti"], field) for p in panels]
+    data = [read_vti(os.path.join(base_dir, p["vti"]), field) for p in panels]
     vmax = fig_spec.get("vmax")
     if vmax is None:
         # Symmetric colour range from the 99th percentile of |w| over all panels, so that the
@@ -230,7 +232,7 @@ def main():
     for bench in results.get("benchmarks", []):
         for spec in bench.get("figures", []):
             if spec.get("kind") == "fields":
-                draw_fields(spec, out_dir)
+                draw_fields(spec, out_dir, os.path.dirname(os.path.abspath(sys.argv[1])))
             else:
                 draw(spec, out_dir)
     return 0

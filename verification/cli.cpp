@@ -5,7 +5,9 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <algorithm>
 #include <cstdlib>
+#include <initializer_list>
 #include <filesystem>
 #include <iostream>
 #include <string>
@@ -13,6 +15,7 @@
 
 #include "verification/case.hpp"
 #include "verification/errors.hpp"
+#include "verification/plan.hpp"
 #include "verification/runner.hpp"
 #include "verification/suite.hpp"
 #include "verification/tune.hpp"
@@ -30,6 +33,10 @@ const char* kUsage =
     "  ibdem tune CASE.json --param KEY --values V1,V2,... [--metric NAME[:TOL]]... [--out DIR]\n"
     "             [--reference V] [--tolerance TOL] [--prefer largest|smallest] [--jobs N]\n"
     "             [--set KEY=VALUE]... [--threads N] [--quiet]\n"
+    "  ibdem verify|tune ... --plan DIR [--partition P] [--account A] [--time-factor F]\n"
+    "             [--max-parallel N] [--cpus-per-task N] [--sbatch OPTION]...\n"
+    "  ibdem collect DIR [--out REPORTDIR] [--partial]\n"
+    "  ibdem run-plan DIR [--jobs N] [--threads N] [--quiet]\n"
     "  ibdem --help | --version\n"
     "\n"
     "run     simulate one case; writes DIR/summary.json and DIR/timeseries.csv\n"
@@ -43,14 +50,25 @@ const char* kUsage =
     "        value within tolerance; exit 1 if no value other than the reference meets it.\n"
     "        NAME is a dotted path into summary.json (particles.0.terminal_velocity) or\n"
     "        series:COLUMN of timeseries.csv (series:x_1); TOL relative (default --tolerance 0.01)\n"
+    "--plan DIR  (verify, tune) run nothing: write one job per run (DIR/runs/K/case.json, the case\n"
+    "        after every override), the manifest DIR/plan.json with each job's estimated node\n"
+    "        updates and memory, and DIR/submit.sbatch, a Slurm job array of one task per job\n"
+    "        (submit: sbatch DIR/submit.sbatch). --time-factor F: --time is F times the longest\n"
+    "        job's estimate (default 3); --max-parallel N: at most N tasks at once (the array's\n"
+    "        %N); --cpus-per-task N (default 1); --sbatch OPTION: one more #SBATCH line\n"
+    "collect read the finished jobs of a plan and write what the local verify or tune writes, into\n"
+    "        REPORTDIR (default DIR/report); name every job without a result and write\n"
+    "        DIR/resubmit.sbatch for exactly those; exit 1 then, and no report unless --partial\n"
+    "        (the report then marks them MISSING); a job whose case.json was edited is refused\n"
+    "run-plan  run the jobs of a plan on this machine with the local pool, instead of Slurm\n"
     "\n"
     "--set KEY=VALUE   override one value of the case; KEY is a dotted path (particles.0.density),\n"
     "                  VALUE is JSON; an unknown KEY is an error\n"
     "--threads N       OpenMP threads in all (default: all cores)\n"
     "--jobs N          runs at once (verify: the runs of every selected benchmark from one queue,\n"
-    "                  longest first; tune: the values), at most --threads of them, sharing\n"
-    "                  --threads; once the queue is empty the threads of an idle job go to the\n"
-    "                  runs still going (default: one per thread)\n"
+    "                  longest first; tune: the values; run-plan: the jobs), at most --threads of\n"
+    "                  them, sharing --threads; once the queue is empty the threads of an idle job\n"
+    "                  go to the runs still going (default: one per thread)\n"
     "--quiet           no progress bar (verify: nor the line per finished run)\n"
     "--resume          (run) continue from DIR/checkpoint.bin, written every run.checkpoint_interval\n"
     "                  of simulated time (case key, 0 or absent: no checkpoints) and when SIGINT or\n"
@@ -58,8 +76,9 @@ const char* kUsage =
     "                  refused, exit 2); the outputs equal those of a run straight through (cases\n"
     "                  with particles in a fluid only)\n"
     "\n"
-    "exit codes: 0 success, 1 a check failed, 2 bad input, 3 the run diverged, 4 interrupted\n"
-    "            (SIGINT or SIGTERM; a second signal kills at once; no summary is written)\n"
+    "exit codes: 0 success, 1 a check failed (collect: or a job has no result), 2 bad input,\n"
+    "            3 the run diverged, 4 interrupted (SIGINT or SIGTERM; a second signal kills at\n"
+    "            once; no summary is written)\n"
     "environment: IBDEM_SOURCE_DIR (cases, benchmarks, reference data; default: the source tree of\n"
     "             this build), IBDEM_PYTHON (interpreter with matplotlib for report figures)\n";
 
@@ -74,6 +93,11 @@ struct Args {
   int jobs = 0;  // 0: one per thread
   bool quiet = false;
   bool resume = false;
+  bool partial = false;
+  std::string plan;              // --plan DIR
+  SlurmOptions slurm;
+  std::vector<std::string> plan_flags;  // the options of --plan given, to refuse them elsewhere
+  std::vector<std::string> given;       // every option given, in order
 };
 
 int parse_threads(const std::string& v) {
@@ -92,10 +116,37 @@ int parse_count(const char* flag, const std::string& v, long max) {
   return static_cast<int>(n);
 }
 
+double parse_factor(const char* flag, const std::string& v) {
+  char* end = nullptr;
+  const double x = std::strtod(v.c_str(), &end);
+  if (v.empty() || *end != '\0' || !(x > 0.0) || !std::isfinite(x) || x > 1000.0)
+    throw InputError(flag, "is \"" + v + "\", allowed a number in (0, 1000]");
+  return x;
+}
+
+// The options of --plan; true if `s` was one.
+template <class Value>
+bool parse_plan_option(Args& a, const std::string& s, Value&& value) {
+  if (s == "--partition") a.slurm.partition = value("--partition");
+  else if (s == "--account") a.slurm.account = value("--account");
+  else if (s == "--time-factor") a.slurm.time_factor = parse_factor("--time-factor", value("--time-factor"));
+  else if (s == "--max-parallel") a.slurm.max_parallel = parse_count("--max-parallel", value("--max-parallel"), 100000);
+  else if (s == "--cpus-per-task") a.slurm.cpus_per_task = parse_count("--cpus-per-task", value("--cpus-per-task"), 1024);
+  else if (s == "--sbatch") {
+    a.slurm.extra.push_back(value("--sbatch"));
+    check_sbatch_option(a.slurm.extra.back());
+  } else return false;
+  for (const std::string* v : {&a.slurm.partition, &a.slurm.account})
+    if (v->find_first_of(" \t\n\r'\"") != std::string::npos)
+      throw InputError(s, "is \"" + *v + "\", allowed: a name without blanks or quotes");
+  return true;
+}
+
 Args parse_args(int argc, char** argv, int first) {
   Args a;
   for (int i = first; i < argc; ++i) {
     const std::string s = argv[i];
+    if (s.rfind("--", 0) == 0) a.given.push_back(s);
     auto value = [&](const char* flag) -> std::string {
       if (i + 1 >= argc) throw InputError(flag, "needs a value");
       return argv[++i];
@@ -113,6 +164,9 @@ Args parse_args(int argc, char** argv, int first) {
     else if (s == "--reference") a.reference = value("--reference");
     else if (s == "--prefer") a.prefer = value("--prefer");
     else if (s == "--jobs") a.jobs = parse_count("--jobs", value("--jobs"), 64);
+    else if (s == "--plan") a.plan = value("--plan");
+    else if (s == "--partial") a.partial = true;
+    else if (parse_plan_option(a, s, value)) a.plan_flags.push_back(s);
     else if (s == "--tolerance") {
       const std::string v = value("--tolerance");
       char* end = nullptr;
@@ -161,9 +215,55 @@ int jobs_or_default(const Args& a) {
   return a.threads > 0 ? a.threads : omp_get_num_procs();
 }
 
+bool given(const Args& a, const std::string& flag) {
+  return std::find(a.given.begin(), a.given.end(), flag) != a.given.end();
+}
+
+// Refuses the first of `flags` given, with `reason`.
+void refuse(const Args& a, std::initializer_list<const char*> flags, const std::string& reason) {
+  for (const char* f : flags)
+    if (given(a, f)) throw InputError(f, reason);
+}
+
+// The options that only some commands take.
+void check_command_options(const Args& a, const std::string& cmd) {
+  const bool planning = (cmd == "verify" || cmd == "tune") && given(a, "--plan");
+  if (!planning && !a.plan_flags.empty())
+    throw InputError(a.plan_flags.front(), "is an option of --plan (ibdem verify|tune ... --plan DIR)");
+  if (cmd != "verify" && cmd != "tune") refuse(a, {"--plan"}, "is an option of ibdem verify and ibdem tune");
+  if (cmd != "collect") refuse(a, {"--partial"}, "is an option of ibdem collect");
+  if (cmd != "run") refuse(a, {"--resume"}, "is an option of ibdem run only");
+  if (planning) {
+    refuse(a, {"--jobs", "--threads"},
+           "has no effect with --plan (each run is one job of the array: --cpus-per-task, --max-parallel)");
+    refuse(a, {"--out"}, "has no effect with --plan (the report is written by ibdem collect DIR --out REPORTDIR)");
+  }
+  if (cmd == "collect") refuse(a, {"--jobs", "--threads", "--quiet"}, "is no option of ibdem collect");
+}
+
+void report_plan(const char* cmd, const json& plan) {
+  const std::string dir = plan["directory"];
+  const json& s = plan["slurm"];
+  std::cerr << "ibdem " << cmd << ": planned " << plan["jobs"].size() << " job(s) in " << dir << " (sbatch --array="
+            << s["array"].get<std::string>() << " --time=" << s["time_minutes"] << " --mem=" << s["mem_mb"] << "M"
+            << "); submit with: sbatch " << dir << "/submit.sbatch; then: ibdem collect " << dir << "\n";
+}
+
+int plan_verify(const Args& a, const SuiteOptions& opt) {
+  SuiteRuns suite(opt);
+  std::vector<PlanJob> jobs;
+  json not_run = json::array();
+  for (const SuiteRuns::Entry& e : suite.entries()) {
+    if (e.spec) jobs.push_back(plan_job(e.benchmark, e.run->label, e.run->case_doc, *e.spec));
+    else not_run.push_back({{"benchmark", e.benchmark}, {"run", e.run->label}, {"error", e.run->error}});
+  }
+  const json command = {{"command", "verify"}, {"label", opt.label}, {"only", opt.only}};
+  report_plan("verify", write_plan(a.plan, command, std::move(jobs), a.slurm, not_run));
+  return exit_code::ok;
+}
+
 int cmd_verify(const Args& a) {
   if (!a.positional.empty()) throw InputError(a.positional[0], "verify takes no positional argument");
-  if (a.resume) throw InputError("--resume", "is an option of ibdem run only");
   if (a.label != "verification" && a.label != "acceptance")
     throw InputError("--label", "is \"" + a.label + "\", allowed: verification, acceptance");
   SuiteOptions opt;
@@ -175,6 +275,7 @@ int cmd_verify(const Args& a) {
   opt.jobs = jobs_or_default(a);
   opt.progress = show_progress(a.quiet);
   opt.log_runs = !a.quiet;
+  if (!a.plan.empty()) return plan_verify(a, opt);
   const json results = run_suite(opt);
   int pass = 0, fail = 0;
   for (const auto& b : results["benchmarks"])
@@ -185,9 +286,8 @@ int cmd_verify(const Args& a) {
   return results["passed"].get<bool>() ? exit_code::ok : exit_code::check_failed;
 }
 
-int cmd_tune(const Args& a) {
+TuneOptions tune_options(const Args& a) {
   if (a.positional.size() != 1) throw InputError("tune", "needs exactly one CASE.json");
-  if (a.resume) throw InputError("--resume", "is an option of ibdem run only");
   if (a.param.empty()) throw InputError("--param", "is required: the dotted key to sweep");
   if (a.values.empty()) throw InputError("--values", "is required: a comma-separated list of numbers");
   if (a.prefer != "largest" && a.prefer != "smallest")
@@ -207,13 +307,53 @@ int cmd_tune(const Args& a) {
   opt.prefer_largest = a.prefer == "largest";
   for (const auto& m : a.metrics) opt.metrics.push_back(parse_tune_metric(m, a.tolerance));
   if (opt.metrics.empty()) throw InputError("--metric", "is required: at least one summary path or series:COLUMN");
-  const CaseSpec probe = load_case(opt.case_file.string(), a.sets);
-  opt.out_dir = a.out.empty() ? fs::path("results") / ("tune-" + probe.name) : fs::path(a.out);
   opt.source_dir = source_dir();
   opt.threads = a.threads;
   opt.jobs = jobs_or_default(a);
   opt.progress = show_progress(a.quiet);
+  return opt;
+}
+
+int plan_tune(const Args& a, const TuneOptions& opt) {
+  const std::vector<CaseSpec> cases = tune_cases(opt);
+  std::vector<PlanJob> jobs;
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    jobs.push_back(plan_job(cases[i].name, tune_run_label(opt, i), cases[i].raw, cases[i]));
+    jobs.back().extra = {{"value", opt.values[i]}, {"value_index", i}};
+  }
+  json metrics = json::array();
+  for (const auto& m : opt.metrics) metrics.push_back({{"name", m.name}, {"tolerance", m.tolerance}});
+  const json command = {{"command", "tune"},        {"case_file", opt.case_file.string()},
+                        {"overrides", opt.overrides}, {"param", opt.param},
+                        {"values", opt.values},     {"reference", opt.reference_value},
+                        {"prefer", opt.prefer_largest ? "largest" : "smallest"}, {"metrics", metrics}};
+  report_plan("tune", write_plan(a.plan, command, std::move(jobs), a.slurm, json::array()));
+  return exit_code::ok;
+}
+
+int cmd_tune(const Args& a) {
+  TuneOptions opt = tune_options(a);
+  if (!a.plan.empty()) return plan_tune(a, opt);
+  const CaseSpec probe = load_case(opt.case_file.string(), a.sets);
+  opt.out_dir = a.out.empty() ? fs::path("results") / ("tune-" + probe.name) : fs::path(a.out);
   return run_tune(opt);
+}
+
+int cmd_collect(const Args& a) {
+  if (a.positional.size() != 1) throw InputError("collect", "needs exactly one plan directory");
+  CollectOptions opt;
+  opt.plan_dir = a.positional[0];
+  opt.out_dir = a.out;
+  opt.source_dir = source_dir();
+  opt.partial = a.partial;
+  return collect_plan(opt);
+}
+
+int cmd_run_plan(const Args& a) {
+  if (a.positional.size() != 1) throw InputError("run-plan", "needs exactly one plan directory");
+  refuse(a, {"--out"}, "is no option of ibdem run-plan (the jobs write into the plan; ibdem collect --out)");
+  if (a.threads > 0) omp_set_num_threads(a.threads);
+  return run_plan_locally(a.positional[0], jobs_or_default(a), a.threads, show_progress(a.quiet));
 }
 
 // Every message is one line on stderr (a key or value from the command line may hold a newline).
@@ -241,10 +381,15 @@ int main(int argc, char** argv) {
       std::cout << "ibdem " << IBDEM_VERSION << "\n";
       return exit_code::ok;
     }
-    if (cmd == "run") return cmd_run(parse_args(argc, argv, 2));
-    if (cmd == "verify") return cmd_verify(parse_args(argc, argv, 2));
-    if (cmd == "tune") return cmd_tune(parse_args(argc, argv, 2));
-    throw InputError(cmd, "unknown command (allowed: run, verify, tune, --help, --version)");
+    const std::vector<std::pair<std::string, int (*)(const Args&)>> commands = {
+        {"run", cmd_run}, {"verify", cmd_verify}, {"tune", cmd_tune}, {"collect", cmd_collect}, {"run-plan", cmd_run_plan}};
+    for (const auto& [name, fn] : commands)
+      if (cmd == name) {
+        const Args a = parse_args(argc, argv, 2);
+        check_command_options(a, cmd);
+        return fn(a);
+      }
+    throw InputError(cmd, "unknown command (allowed: run, verify, tune, collect, run-plan, --help, --version)");
   } catch (const InputError& e) {
     std::cerr << "ibdem: error: " << one_line(e.what()) << "\n";
     return exit_code::bad_input;

@@ -44,6 +44,10 @@ std::string fmt_g(double v) {
   return buf;
 }
 
+// Two population buffers of 9 doubles, the force and moment fields: about 200 bytes a node
+// (the estimate of make_fluid_setup).
+constexpr double kBytesPerNode = 200.0;
+
 double machine_memory_bytes() {
   const long pages = ::sysconf(_SC_PHYS_PAGES);
   const long page = ::sysconf(_SC_PAGESIZE);
@@ -105,10 +109,7 @@ void check_run_size(const CaseSpec& c) {
   }
   const auto [u, nx, ny, steps] = lattice_size(c);
   const double nodes = nx * ny;
-  // Two population buffers of 9 doubles, the force and moment fields: about 200 bytes a node
-  // (the estimate of make_fluid_setup).
-  constexpr double bytes_per_node = 200.0;
-  const double need = bytes_per_node * nodes;
+  const double need = kBytesPerNode * nodes;
   const double have = machine_memory_bytes();
   if (!(ny >= 1) || ny > INT_MAX || !(need <= have)) {
     // An elongated domain is most likely a mistyped height; otherwise the resolution is too fine.
@@ -116,7 +117,7 @@ void check_run_size(const CaseSpec& c) {
     throw InputError(key, "the lattice " + fmt_g(nx) + " x " + fmt_g(ny) + " (" + fmt_g(nodes) +
                               " nodes) needs about " + fmt_g(need / 1e9) + " GB of memory, more than the " +
                               fmt_g(have / 1e9) + " GB of this machine (allowed: at most " +
-                              fmt_g(std::floor(have / bytes_per_node)) + " nodes)");
+                              fmt_g(std::floor(have / kBytesPerNode)) + " nodes)");
   }
   if (!(steps <= max_steps))
     throw InputError("run.end_time", "is " + fmt_g(c.run.end_time) + ", " + fmt_g(steps) +
@@ -136,6 +137,17 @@ void check_run_size(const CaseSpec& c) {
                                                   fmt_g(rows) + " rows of output; allowed at most " +
                                                   fmt_g(max_rows) + " (output_interval >= " +
                                                   fmt_g(c.run.end_time / max_rows) + ", or 0 for the end only)");
+  }
+}
+
+double estimated_lattice_bytes(const CaseSpec& c) {
+  if (c.dry()) return 0.0;
+  try {
+    const LatticeSize s = lattice_size(c);
+    const double bytes = kBytesPerNode * s.nx * s.ny;
+    return std::isfinite(bytes) ? bytes : 0.0;
+  } catch (const std::exception&) {
+    return 0.0;
   }
 }
 

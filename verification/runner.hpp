@@ -77,6 +77,9 @@ void check_run_size(const CaseSpec& c);
 // dry case (a few node updates each, so dry runs come last). What a pool of runs orders its queue
 // by, longest first. Never throws: a case that check_run_size() refuses gets 0.
 double estimated_work(const CaseSpec& c);
+// Bytes the lattice of a fluid case takes (about 200 a node, the size check's estimate); 0 for a
+// dry case or one that check_run_size() refuses.
+double estimated_lattice_bytes(const CaseSpec& c);
 
 // Threads shared by the workers of a pool of runs: `total` threads over `slots` workers (1 <=
 // slots <= total), at least one each, the shares differing by at most one. A worker that takes

@@ -806,8 +806,11 @@ void parameter_figure(json& fig, const json& spec, const std::string& type, cons
   if (spec.contains("gci_check")) fig["gci"] = gci_overlay(spec, runs, checks, inverse);
 }
 
+// `out_dir`: the report's directory; the field files a figure names are given relative to it, so
+// that results.json does not depend on where the report was written (the figure script resolves
+// them against the directory of results.json).
 json figure_data(const json& spec, const std::string& bench, int index, const std::vector<Run>& runs,
-                 const json& checks, ReferenceStore& refs) {
+                 const json& checks, ReferenceStore& refs, const fs::path& out_dir) {
   json fig;
   fig["file"] = bench + "_" + std::to_string(index) + ".png";
   for (const char* k : {"title", "xlabel", "ylabel", "xscale", "yscale", "caption"})
@@ -900,7 +903,7 @@ json figure_data(const json& spec, const std::string& bench, int index, const st
           for (std::size_t p = 0; p < radius.size(); ++p)
             if (best < xs[p].size() && best < ys[p].size()) disks.push_back({xs[p][best], ys[p][best], radius[p]});
         }
-        panels.push_back({{"vti", fs::absolute(vti).string()}, {"time", tk}, {"disks", disks}});
+        panels.push_back({{"vti", fs::relative(vti, out_dir).generic_string()}, {"time", tk}, {"disks", disks}});
       }
     }
     fig["panels"] = panels;
@@ -1003,7 +1006,7 @@ json finish_benchmark(Plan& p, const SuiteOptions& opt, ReferenceStore& refs) {
   json figures = json::array();
   int index = 0;
   for (const auto& spec : b.value("figures", json::array()))
-    figures.push_back(figure_data(spec, name, index++, runs, checks, refs));
+    figures.push_back(figure_data(spec, name, index++, runs, checks, refs, opt.out_dir));
   res["figures"] = figures;
   res["passed"] = passed;
   // The runs of all benchmarks share one pool, so a benchmark has no elapsed time of its own:
@@ -1017,6 +1020,8 @@ std::string trim(std::string s) {
   while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
   return s;
 }
+
+}  // namespace
 
 json run_metadata(const SuiteOptions& opt) {
   json m;
@@ -1048,8 +1053,6 @@ json run_metadata(const SuiteOptions& opt) {
   return m;
 }
 
-}  // namespace
-
 json evaluate_checks(const json& bench, const std::vector<BenchmarkRun>& runs, const std::string& label,
                      ReferenceStore& refs, bool& passed) {
   json checks = json::array();
@@ -1078,11 +1081,21 @@ json evaluate_checks(const json& bench, const std::vector<BenchmarkRun>& runs, c
   return checks;
 }
 
-json run_suite(const SuiteOptions& opt) {
-  if (opt.threads > 0) omp_set_num_threads(opt.threads);
-  const auto start = std::chrono::steady_clock::now();
-  ReferenceStore refs(opt.source_dir / "reference_data");
-  const auto all = load_benchmarks(opt.source_dir);
+// The suite's state between the expansion of its runs and the report: the benchmarks, one Plan
+// per selected benchmark (whose runs and parsed cases keep their addresses), the references.
+struct SuiteRuns::State {
+  SuiteOptions opt;
+  ReferenceStore refs;
+  std::vector<json> all;
+  std::vector<Plan> plans;
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+  json meta;
+  explicit State(const SuiteOptions& o) : opt(o), refs(o.source_dir / "reference_data") {}
+};
+
+SuiteRuns::SuiteRuns(const SuiteOptions& opt) : s_(std::make_unique<State>(opt)) {
+  s_->all = load_benchmarks(opt.source_dir);
+  const auto& all = s_->all;
   for (const auto& want : opt.only) {
     const bool known = std::any_of(all.begin(), all.end(), [&](const json& b) { return b["name"] == want; });
     if (!known) {
@@ -1091,29 +1104,34 @@ json run_suite(const SuiteOptions& opt) {
       throw InputError("--only", "no benchmark named \"" + want + "\" (known: " + list + ")");
     }
   }
-  json results;
-  results["meta"] = run_metadata(opt);
-  results["benchmarks"] = json::array();
-
-  // Every run of every selected benchmark first, then all of them from one pool.
-  std::vector<Plan> plans;
+  s_->meta = run_metadata(opt);
   for (const auto& b : all) {
     const std::string name = b.at("name");
     if (!opt.only.empty() && std::find(opt.only.begin(), opt.only.end(), name) == opt.only.end()) continue;
     if (!b.at("variants").contains(opt.label)) continue;
-    plans.push_back(plan_benchmark(b, opt));
+    s_->plans.push_back(plan_benchmark(b, opt));
   }
-  struct Task {
-    std::size_t plan, run;
-  };
-  std::vector<Task> tasks;
+}
+
+SuiteRuns::~SuiteRuns() = default;
+
+std::vector<SuiteRuns::Entry> SuiteRuns::entries() {
+  std::vector<Entry> out;
+  for (auto& p : s_->plans)
+    for (std::size_t r = 0; r < p.runs.size(); ++r)
+      out.push_back({p.bench->at("name").get<std::string>(), &p.runs[r], p.cases[r] ? &*p.cases[r] : nullptr});
+  return out;
+}
+
+void SuiteRuns::run_local() {
+  const SuiteOptions& opt = s_->opt;
+  std::vector<Entry> tasks;
   std::vector<double> work;
-  for (std::size_t p = 0; p < plans.size(); ++p)
-    for (std::size_t r = 0; r < plans[p].runs.size(); ++r)
-      if (plans[p].cases[r]) {
-        tasks.push_back({p, r});
-        work.push_back(estimated_work(*plans[p].cases[r]));
-      }
+  for (const Entry& e : entries())
+    if (e.spec) {
+      tasks.push_back(e);
+      work.push_back(estimated_work(*e.spec));
+    }
   // Threads in all: --threads, else OpenMP's default (all cores unless OMP_NUM_THREADS says).
   const int total_threads = omp_get_max_threads();
   const int workers = pool_workers(opt.jobs, total_threads, tasks.size());
@@ -1123,14 +1141,13 @@ json run_suite(const SuiteOptions& opt) {
   std::mutex log;
   std::size_t finished = 0;
   run_pool(order, workers, total_threads, [&](std::size_t i, const std::atomic<int>& share) {
-    Plan& p = plans[tasks[i].plan];
-    Run& r = p.runs[tasks[i].run];
-    const std::string& name = p.bench->at("name").get_ref<const std::string&>();
+    const std::string& name = tasks[i].benchmark;
+    Run& r = *tasks[i].run;
     try {
       if (opt.progress && workers == 1) std::cerr << name << " [" << r.label << "]\n";
       RunOptions ro{r.dir, 0, opt.progress && workers == 1};
       ro.thread_share = &share;
-      r.summary = run_case(*p.cases[tasks[i].run], ro);
+      r.summary = run_case(*tasks[i].spec, ro);
     } catch (const InputError& e) {
       r.error = std::string("bad input: ") + e.what();
     } catch (const Divergence& e) {
@@ -1151,18 +1168,32 @@ json run_suite(const SuiteOptions& opt) {
   });
   omp_set_num_threads(total_threads);  // the calling thread ran runs too, following its share
   if (const int sig = stop_signal()) throw Interrupted(sig);
+}
 
+json SuiteRuns::finish(double wall_seconds) {
+  json results;
+  results["meta"] = s_->meta;
+  results["benchmarks"] = json::array();
   bool passed = true;
-  for (auto& p : plans) {
-    json res = finish_benchmark(p, opt, refs);
+  for (auto& p : s_->plans) {
+    json res = finish_benchmark(p, s_->opt, s_->refs);
     passed = passed && res["passed"].get<bool>();
     results["benchmarks"].push_back(res);
   }
   results["passed"] = passed;
-  results["meta"]["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  write_file_atomic(opt.out_dir / "results.json", results.dump(1) + "\n");
-  write_report(results, opt.out_dir, opt.source_dir);
+  results["meta"]["wall_seconds"] =
+      wall_seconds >= 0 ? wall_seconds
+                        : std::chrono::duration<double>(std::chrono::steady_clock::now() - s_->start).count();
+  write_file_atomic(s_->opt.out_dir / "results.json", results.dump(1) + "\n");
+  write_report(results, s_->opt.out_dir, s_->opt.source_dir);
   return results;
+}
+
+json run_suite(const SuiteOptions& opt) {
+  if (opt.threads > 0) omp_set_num_threads(opt.threads);
+  SuiteRuns suite(opt);
+  suite.run_local();
+  return suite.finish();
 }
 
 }  // namespace ibdem

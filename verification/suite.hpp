@@ -5,6 +5,7 @@
 // verdicts and results.json; report.cpp turns results into VALIDATION.md.
 
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -57,6 +58,44 @@ json evaluate_checks(const json& bench, const std::vector<BenchmarkRun>& runs, c
 // disagreement counts as xfail or xpass whether it gates or not; any other record that does not
 // gate counts as informative.
 json verdict_counts(const json& checks);
+
+struct CaseSpec;
+
+// The selected benchmarks expanded into their runs before anything runs: what `ibdem verify`
+// runs in its pool, what `verify --plan` writes out as jobs and what `ibdem collect` fills in
+// from the finished jobs. run_suite() is construction, run_local() and finish().
+class SuiteRuns {
+ public:
+  // Loads the benchmarks of opt.source_dir, refuses an --only that names none (InputError) and
+  // expands the selected ones under opt.label; a run whose overrides or case are invalid gets
+  // its error ("bad input: ...") and no case.
+  explicit SuiteRuns(const SuiteOptions& opt);
+  ~SuiteRuns();
+  SuiteRuns(const SuiteRuns&) = delete;
+  SuiteRuns& operator=(const SuiteRuns&) = delete;
+
+  struct Entry {
+    std::string benchmark;
+    BenchmarkRun* run;     // set run->summary or run->error; run->dir is where its files belong
+    const CaseSpec* spec;  // nullptr for a run refused while expanding
+  };
+  // Every run, benchmark by benchmark in the suite's order, each benchmark's runs in its order.
+  std::vector<Entry> entries();
+  // Runs every run that has a case, all from one local pool (opt.jobs, opt.threads).
+  void run_local();
+  // Evaluates checks and figures of the finished runs, writes out_dir/results.json,
+  // VALIDATION.md and the figures; meta.wall_seconds is `wall_seconds` if >= 0, else the time
+  // since construction.
+  json finish(double wall_seconds = -1.0);
+
+ private:
+  struct State;
+  std::unique_ptr<State> s_;
+};
+
+// What results.json records of the build and machine ("meta"): version, commit and whether the
+// source tree is clean, compiler, build type and flags, threads, machine, cores, date, label.
+json run_metadata(const SuiteOptions& opt);
 
 // Least-squares slope of log(error) against log(h): the observed order of convergence.
 double observed_order(const std::vector<double>& h, const std::vector<double>& error);

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -250,7 +251,7 @@ std::string tune_markdown(const json& a, const std::string& figure_dir) {
   return md.str();
 }
 
-int run_tune(const TuneOptions& opt) {
+std::vector<CaseSpec> tune_cases(const TuneOptions& opt) {
   if (std::find(opt.values.begin(), opt.values.end(), opt.reference_value) == opt.values.end())
     throw InputError("--reference", format_value(opt.reference_value) + " is not one of --values");
   // Every case is validated before anything runs: a bad value is a bad input, not a failed run.
@@ -264,91 +265,77 @@ int run_tune(const TuneOptions& opt) {
       throw InputError(opt.param, "is not a numeric key of the case; tune sweeps numeric keys only");
     cases.push_back(std::move(c));
   }
+  return cases;
+}
 
-  // One pool of runs with a thread budget, as in verify (runner.hpp run_pool): the threads of a
-  // worker that has no more runs go to the runs still going.
-  const int total = opt.threads > 0 ? opt.threads : omp_get_num_procs();
-  const int jobs = pool_workers(opt.jobs, total, cases.size());
-  const int per_job = std::max(1, total / jobs);
-  std::vector<json> summaries(cases.size());
-  std::vector<std::string> series(cases.size()), errors(cases.size());
-  std::vector<double> work;
-  for (const auto& c : cases) work.push_back(estimated_work(c));
-  const std::vector<std::size_t> order = pool_order(work, jobs);
-  std::mutex log;
-  run_pool(order, jobs, total, [&](std::size_t i, const std::atomic<int>& share) {
-    const fs::path dir = opt.out_dir / "runs" / value_dir(opt.param, opt.values[i]);
-    std::error_code ec;
-    fs::remove(dir / "summary.json", ec);
-    try {
-      RunOptions ro{dir, per_job, opt.progress && jobs == 1};
-      ro.thread_share = &share;
-      summaries[i] = run_case(cases[i], ro);
-      std::ifstream in(dir / "timeseries.csv");
-      std::stringstream buf;
-      buf << in.rdbuf();
-      series[i] = buf.str();
-    } catch (const std::exception& e) {
-      errors[i] = e.what();
-    }
-    std::lock_guard<std::mutex> lock(log);
-    std::cerr << "ibdem tune: " << opt.param << " = " << format_value(opt.values[i])
-              << (errors[i].empty() ? " done" : " failed: " + errors[i]) << "\n";
-  });
-  if (const int sig = stop_signal()) throw Interrupted(sig);
+std::string tune_run_label(const TuneOptions& opt, std::size_t i) { return value_dir(opt.param, opt.values[i]); }
 
-  json a = tune_analysis(opt, summaries, series, errors);
-  a["case"] = opt.case_file.string();
-  a["jobs"] = jobs;
-  a["threads_per_job"] = per_job;
+std::string read_series(const fs::path& run_dir) {
+  std::ifstream in(run_dir / "timeseries.csv");
+  std::stringstream buf;
+  buf << in.rdbuf();
+  return buf.str();
+}
 
-  // Figures: the deviation of every metric against the swept value, and each series metric's
-  // curves, one per value.
+namespace {
+
+// The deviation of every metric against the swept value, and each series metric's curves, one
+// per value.
+json tune_figures(const TuneOptions& opt, const json& a, const std::vector<std::string>& series) {
   json figures = json::array();
-  {
-    json f;
-    f["file"] = "tune_deviation.png";
-    f["title"] = "Deviation from the reference run against " + opt.param;
-    f["xlabel"] = opt.param;
-    f["ylabel"] = "relative deviation";
-    f["yscale"] = "log";
-    json ss = json::array();
-    for (std::size_t k = 0; k < opt.metrics.size(); ++k) {
-      json s = {{"label", opt.metrics[k].name}, {"style", "linepoints"}, {"x", json::array()}, {"y", json::array()}};
-      for (const auto& r : a["rows"]) {
-        const json& d = r["deviations"][k];
-        if (!r["reference"].get<bool>() && d["deviation"].is_number() && d["deviation"].get<double>() > 0) {
-          s["x"].push_back(r["value"]);
-          s["y"].push_back(d["deviation"]);
-        }
+  json f;
+  f["file"] = "tune_deviation.png";
+  f["title"] = "Deviation from the reference run against " + opt.param;
+  f["xlabel"] = opt.param;
+  f["ylabel"] = "relative deviation";
+  f["yscale"] = "log";
+  json ss = json::array();
+  const double lo = *std::min_element(opt.values.begin(), opt.values.end());
+  const double hi = *std::max_element(opt.values.begin(), opt.values.end());
+  for (std::size_t k = 0; k < opt.metrics.size(); ++k) {
+    json s = {{"label", opt.metrics[k].name}, {"style", "linepoints"}, {"x", json::array()}, {"y", json::array()}};
+    for (const auto& r : a["rows"]) {
+      const json& d = r["deviations"][k];
+      if (!r["reference"].get<bool>() && d["deviation"].is_number() && d["deviation"].get<double>() > 0) {
+        s["x"].push_back(r["value"]);
+        s["y"].push_back(d["deviation"]);
       }
-      ss.push_back(s);
-      const double lo = *std::min_element(opt.values.begin(), opt.values.end());
-      const double hi = *std::max_element(opt.values.begin(), opt.values.end());
-      ss.push_back({{"label", "tolerance " + opt.metrics[k].name}, {"style", "dotted"},
-                    {"x", {lo, hi}}, {"y", {opt.metrics[k].tolerance, opt.metrics[k].tolerance}}});
     }
-    f["series"] = ss;
-    figures.push_back(f);
+    ss.push_back(s);
+    ss.push_back({{"label", "tolerance " + opt.metrics[k].name}, {"style", "dotted"},
+                  {"x", {lo, hi}}, {"y", {opt.metrics[k].tolerance, opt.metrics[k].tolerance}}});
   }
+  f["series"] = ss;
+  figures.push_back(f);
   for (const auto& m : opt.metrics) {
     if (!m.series) continue;
-    json f;
-    f["file"] = "tune_series_" + m.path + ".png";
-    f["title"] = m.path + " against t for each " + opt.param;
-    f["xlabel"] = "t";
-    f["ylabel"] = m.path;
-    json ss = json::array();
-    for (std::size_t i = 0; i < cases.size(); ++i) {
+    json g;
+    g["file"] = "tune_series_" + m.path + ".png";
+    g["title"] = m.path + " against t for each " + opt.param;
+    g["xlabel"] = "t";
+    g["ylabel"] = m.path;
+    json curves = json::array();
+    for (std::size_t i = 0; i < series.size(); ++i) {
       const Columns c = parse_csv(series[i]);
       const auto* t = c.find("t");
       const auto* y = c.find(m.path);
       if (!t || !y) continue;
-      ss.push_back({{"label", opt.param + " = " + format_value(opt.values[i])}, {"style", "line"}, {"x", *t}, {"y", *y}});
+      curves.push_back({{"label", opt.param + " = " + format_value(opt.values[i])}, {"style", "line"}, {"x", *t}, {"y", *y}});
     }
-    f["series"] = ss;
-    figures.push_back(f);
+    g["series"] = curves;
+    figures.push_back(g);
   }
+  return figures;
+}
+
+}  // namespace
+
+int write_tune(const TuneOptions& opt, const TuneRuns& runs, const json& performance,
+               const std::string& performance_text) {
+  json a = tune_analysis(opt, runs.summaries, runs.series, runs.errors);
+  a["case"] = opt.case_file.string();
+  a["performance"] = performance;
+  const json figures = tune_figures(opt, a, runs.series);
   a["figures"] = figures;
 
   fs::create_directories(opt.out_dir / "figures");
@@ -362,12 +349,50 @@ int run_tune(const TuneOptions& opt) {
     drawn = run_process({python, script.string(), spec.string(), (opt.out_dir / "figures").string()}, false).exit_code == 0;
   }
   std::string md = "# ibdem tune: " + opt.param + "\n\nCase `" + opt.case_file.string() + "`, " +
-                   std::to_string(cases.size()) + " runs, " + std::to_string(jobs) + " at a time.\n\n" +
-                   tune_markdown(a, "figures");
-  if (!drawn) md += "(Figures not drawn: no Python interpreter with matplotlib was found.)\n";
+                   std::to_string(opt.values.size()) + " runs.\n\n" + tune_markdown(a, "figures");
+  if (!drawn) md += "(Figures not drawn: no Python interpreter with matplotlib was found.)\n\n";
+  md += "## Performance\n\n" + performance_text + "\n";
   write_file_atomic(opt.out_dir / "TUNE.md", md);
   std::cerr << "ibdem tune: wrote " << (opt.out_dir / "TUNE.md").string() << "\n";
   return a["recommendation"].is_number() ? exit_code::ok : exit_code::check_failed;
+}
+
+int run_tune(const TuneOptions& opt) {
+  const std::vector<CaseSpec> cases = tune_cases(opt);
+  // One pool of runs with a thread budget, as in verify (runner.hpp run_pool): the threads of a
+  // worker that has no more runs go to the runs still going.
+  const int total = opt.threads > 0 ? opt.threads : omp_get_num_procs();
+  const int jobs = pool_workers(opt.jobs, total, cases.size());
+  const int per_job = std::max(1, total / jobs);
+  TuneRuns runs{std::vector<json>(cases.size()), std::vector<std::string>(cases.size()),
+                std::vector<std::string>(cases.size())};
+  std::vector<double> work;
+  for (const auto& c : cases) work.push_back(estimated_work(c));
+  const std::vector<std::size_t> order = pool_order(work, jobs);
+  std::mutex log;
+  const auto start = std::chrono::steady_clock::now();
+  run_pool(order, jobs, total, [&](std::size_t i, const std::atomic<int>& share) {
+    const fs::path dir = opt.out_dir / "runs" / tune_run_label(opt, i);
+    std::error_code ec;
+    fs::remove(dir / "summary.json", ec);
+    try {
+      RunOptions ro{dir, per_job, opt.progress && jobs == 1};
+      ro.thread_share = &share;
+      runs.summaries[i] = run_case(cases[i], ro);
+      runs.series[i] = read_series(dir);
+    } catch (const std::exception& e) {
+      runs.errors[i] = e.what();
+    }
+    std::lock_guard<std::mutex> lock(log);
+    std::cerr << "ibdem tune: " << opt.param << " = " << format_value(opt.values[i])
+              << (runs.errors[i].empty() ? " done" : " failed: " + runs.errors[i]) << "\n";
+  });
+  if (const int sig = stop_signal()) throw Interrupted(sig);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const json perf = {{"jobs", jobs}, {"threads_per_job", per_job}, {"wall_seconds", wall}};
+  return write_tune(opt, runs, perf,
+                    std::to_string(jobs) + " run(s) at a time, " + std::to_string(per_job) + " thread(s) each; " +
+                        format_value(wall) + " s of wall time.");
 }
 
 }  // namespace ibdem

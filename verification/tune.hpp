@@ -18,6 +18,8 @@
 
 namespace ibdem {
 
+struct CaseSpec;
+
 struct TuneMetric {
   std::string name;   // as given, without the tolerance
   double tolerance;   // relative
@@ -53,7 +55,27 @@ json tune_analysis(const TuneOptions& opt, const std::vector<json>& summaries,
 
 // Runs everything, writes OUT/tune.json, OUT/TUNE.md and OUT/figures/, returns the exit code:
 // 0 if some value other than the reference meets every tolerance, 1 if none does.
+// run_tune() is tune_cases(), the runs in one local pool, and write_tune().
 int run_tune(const TuneOptions& opt);
+
+// The validated case of every value, in the order of opt.values; a bad value or a --reference
+// that is not among them is an InputError before anything runs.
+std::vector<CaseSpec> tune_cases(const TuneOptions& opt);
+// The run of value i: its label and directory name under OUT/runs ("KEY=VALUE", made safe).
+std::string tune_run_label(const TuneOptions& opt, std::size_t i);
+// A run directory's timeseries.csv ("" if there is none).
+std::string read_series(const std::filesystem::path& run_dir);
+
+// The finished runs of a sweep, per value in the order of opt.values: summary (null if the run
+// failed), timeseries.csv text and error message.
+struct TuneRuns {
+  std::vector<json> summaries;
+  std::vector<std::string> series, errors;
+};
+// Writes OUT/tune.json (with `performance` under that key), OUT/TUNE.md (its last section,
+// Performance, is `performance_text`) and the figures; returns the exit code as run_tune().
+int write_tune(const TuneOptions& opt, const TuneRuns& runs, const json& performance,
+               const std::string& performance_text);
 
 // The Markdown section of a tune analysis (also embedded in the validation report).
 std::string tune_markdown(const json& analysis, const std::string& figure_dir);
