@@ -65,3 +65,12 @@ if(IBDEM_BUILD_PERF)
     target_link_libraries(ibdem_perf PRIVATE ibdem_lbm ibdem_dem benchmark::benchmark)
   endif()
 endif()
+
+# Plans through a real Slurm (tests/cluster/run.sh): each scenario starts its own one-node
+# cluster (munged, slurmctld, slurmd on the loopback), so they run one at a time. Root and the
+# Slurm packages are needed; without them each fails with one line naming what is missing.
+foreach(_scenario label tune scancel diverge slurmd-restart)
+  add_test(NAME cluster.${_scenario}
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cluster/run.sh ${_scenario} $<TARGET_FILE:ibdem>)
+  set_tests_properties(cluster.${_scenario} PROPERTIES LABELS cluster RUN_SERIAL TRUE TIMEOUT 900)
+endforeach()

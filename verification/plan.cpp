@@ -217,14 +217,14 @@ std::string sbatch_script(const json& plan, const std::string& array) {
     << "export OMP_NUM_THREADS=\"$cpus\"\n"
     << "start=$(date +%s.%N)\n"
     << "rm -f \"$run/status.json\"\n"
-    << "printf '{\"start\": %s, \"node\": \"%s\", \"job_id\": \"%s\"}\\n' \"$start\" \"$(hostname)\" \"${SLURM_JOB_ID:-}\" "
+    << "printf '{\"start\": %s, \"node\": \"%s\", \"job_id\": \"%s\"}\\n' \"$start\" \"${SLURMD_NODENAME:-$(hostname)}\" \"${SLURM_JOB_ID:-}\" "
        "> \"$run/.started.json.tmp\" && mv -f \"$run/.started.json.tmp\" \"$run/started.json\"\n"
     << shell_quote(id.at("executable"))
     << " run \"$run/case.json\" --out \"$run/out\" --threads \"$cpus\" --quiet 2> \"$run/stderr.txt\"\n"
     << "rc=$?\n"
     << "cat \"$run/stderr.txt\" >&2\n"
     << "printf '{\"exit_code\": %d, \"start\": %s, \"end\": %s, \"node\": \"%s\", \"job_id\": \"%s\", \"runner\": "
-       "\"slurm\"}\\n' \"$rc\" \"$start\" \"$(date +%s.%N)\" \"$(hostname)\" \"${SLURM_JOB_ID:-}\" "
+       "\"slurm\"}\\n' \"$rc\" \"$start\" \"$(date +%s.%N)\" \"${SLURMD_NODENAME:-$(hostname)}\" \"${SLURM_JOB_ID:-}\" "
        "> \"$run/.status.json.tmp\" && mv -f \"$run/.status.json.tmp\" \"$run/status.json\"\n"
     << "exit \"$rc\"\n";
   return o.str();
