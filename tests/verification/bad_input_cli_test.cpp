@@ -172,6 +172,30 @@ std::vector<BadInput> rows() {
   r.push_back({"newline_in_key", b().dump(), {"--set", "fluid.a\nb=1"}, "fluid.a b", "unknown key"});
   r.push_back({"no_case_given", "", {"run"}, "run", "needs exactly one CASE.json"});
   r.push_back({"unknown_command", "", {"simulate"}, "simulate", "unknown command"});
+  // Plans (verify|tune --plan), collect and run-plan.
+  r.push_back({"plan_option_without_plan", "", {"verify", "--partition", "short"}, "--partition",
+               "is an option of --plan"});
+  r.push_back({"plan_time_factor_zero", "", {"verify", "--plan", "p", "--time-factor", "0"}, "--time-factor",
+               "allowed a number in (0, 1000]"});
+  r.push_back({"plan_max_parallel_zero", "", {"verify", "--plan", "p", "--max-parallel", "0"}, "--max-parallel",
+               "an integer in [1, 100000]"});
+  r.push_back({"plan_cpus_per_task_not_a_number", "", {"verify", "--plan", "p", "--cpus-per-task", "two"},
+               "--cpus-per-task", "an integer in [1, 1024]"});
+  r.push_back({"plan_sbatch_array", "", {"verify", "--plan", "p", "--sbatch", "--array=0-3"}, "--sbatch",
+               "written by the plan itself"});
+  r.push_back({"plan_sbatch_not_an_option", "", {"verify", "--plan", "p", "--sbatch", "qos=normal"}, "--sbatch",
+               "allowed: one sbatch option"});
+  r.push_back({"plan_partition_with_blank", "", {"verify", "--plan", "p", "--partition", "a b"}, "--partition",
+               "without blanks or quotes"});
+  r.push_back({"plan_with_jobs", "", {"verify", "--plan", "p", "--jobs", "2"}, "--jobs", "has no effect with --plan"});
+  r.push_back({"plan_with_out", "", {"verify", "--plan", "p", "--out", "r"}, "--out", "ibdem collect DIR --out"});
+  r.push_back({"plan_into_non_empty_directory", "", {"verify", "--plan", "."}, "--plan",
+               "is not an empty directory"});
+  r.push_back({"plan_on_run", "", {"run", "x.json", "--plan", "p"}, "--plan", "is an option of ibdem verify and ibdem tune"});
+  r.push_back({"partial_outside_collect", "", {"verify", "--partial"}, "--partial", "is an option of ibdem collect"});
+  r.push_back({"collect_without_directory", "", {"collect"}, "collect", "needs exactly one plan directory"});
+  r.push_back({"collect_not_a_plan", "", {"collect", "."}, "plan.json", "no such file (not a plan directory"});
+  r.push_back({"run_plan_not_a_plan", "", {"run-plan", "."}, "plan.json", "no such file"});
   return r;
 }
 
