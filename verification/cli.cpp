@@ -225,6 +225,16 @@ void refuse(const Args& a, std::initializer_list<const char*> flags, const std::
     if (given(a, f)) throw InputError(f, reason);
 }
 
+// The commands added with plans take only their own options (the older ones ignore the rest).
+void allow_only(const Args& a, const std::string& cmd, std::initializer_list<const char*> allowed) {
+  for (const auto& f : a.given)
+    if (std::none_of(allowed.begin(), allowed.end(), [&](const char* x) { return f == x; })) {
+      std::string list;
+      for (const char* x : allowed) list += (list.empty() ? "" : ", ") + std::string(x);
+      throw InputError(f, "is no option of ibdem " + cmd + " (allowed: " + list + ")");
+    }
+}
+
 // The options that only some commands take.
 void check_command_options(const Args& a, const std::string& cmd) {
   const bool planning = (cmd == "verify" || cmd == "tune") && given(a, "--plan");
@@ -238,7 +248,8 @@ void check_command_options(const Args& a, const std::string& cmd) {
            "has no effect with --plan (each run is one job of the array: --cpus-per-task, --max-parallel)");
     refuse(a, {"--out"}, "has no effect with --plan (the report is written by ibdem collect DIR --out REPORTDIR)");
   }
-  if (cmd == "collect") refuse(a, {"--jobs", "--threads", "--quiet"}, "is no option of ibdem collect");
+  if (cmd == "collect") allow_only(a, cmd, {"--out", "--partial"});
+  if (cmd == "run-plan") allow_only(a, cmd, {"--jobs", "--threads", "--quiet"});
 }
 
 void report_plan(const char* cmd, const json& plan) {
@@ -351,7 +362,6 @@ int cmd_collect(const Args& a) {
 
 int cmd_run_plan(const Args& a) {
   if (a.positional.size() != 1) throw InputError("run-plan", "needs exactly one plan directory");
-  refuse(a, {"--out"}, "is no option of ibdem run-plan (the jobs write into the plan; ibdem collect --out)");
   if (a.threads > 0) omp_set_num_threads(a.threads);
   return run_plan_locally(a.positional[0], jobs_or_default(a), a.threads, show_progress(a.quiet));
 }

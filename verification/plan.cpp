@@ -1,16 +1,9 @@
 #include "verification/plan.hpp"
 
-#include <omp.h>
-#include <unistd.h>
-
 #include <algorithm>
-#include <atomic>
-#include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <ctime>
-#include <iostream>
-#include <mutex>
 #include <sstream>
 
 #include "verification/case.hpp"

@@ -69,7 +69,7 @@ scenario_label() {
   "$ibdem" verify --label verification --out local-report --quiet || fail "the local verify failed"
   t3=$(now)
   compare local-report slurm-report
-  say "verification label through Slurm: $(elapsed "$t0" "$t1") s from sbatch to its return; local ibdem verify: $(elapsed "$t2" "$t3") s"
+  say "verification label through Slurm: $(elapsed "$t0" "$t1") s from sbatch to its return, then $(elapsed "$t1" "$t2") s of collect; local ibdem verify: $(elapsed "$t2" "$t3") s"
   python3 "$here/task_times.py" plan "$t0"
 }
 
@@ -87,7 +87,7 @@ scenario_tune() {
   (cd "$src" && "$ibdem" tune "${args[@]}" --out "$work/local-report" --quiet) || fail "the local tune failed"
   t3=$(now)
   compare local-report slurm-report
-  say "tune sweep (5 values of delta_max/R, dkt at 150 cells) through Slurm: $(elapsed "$t0" "$t1") s; local ibdem tune: $(elapsed "$t2" "$t3") s"
+  say "tune sweep (5 values of delta_max/R, dkt at 150 cells) through Slurm: $(elapsed "$t0" "$t1") s from sbatch to its return, then $(elapsed "$t1" "$t2") s of collect; local ibdem tune: $(elapsed "$t2" "$t3") s"
   grep -F "Recommendation" slurm-report/TUNE.md || true
   python3 "$here/task_times.py" plan "$t0"
 }

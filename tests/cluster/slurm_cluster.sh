@@ -93,7 +93,7 @@ AccountingStorageType=accounting_storage/none
 MpiDefault=none
 ReturnToService=2
 SlurmdTimeout=300
-# Completed jobs leave the controller after 4 s, which keeps `sbatch --wait` polling every 2 s
+# Completed jobs leave the controller after 4 s, which keeps sbatch --wait polling every 2 s
 # (it polls less often the longer MinJobAge is, up to every 32 s).
 MinJobAge=4
 $node NodeAddr=127.0.0.1 State=UNKNOWN

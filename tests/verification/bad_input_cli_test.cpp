@@ -196,6 +196,8 @@ std::vector<BadInput> rows() {
   r.push_back({"collect_without_directory", "", {"collect"}, "collect", "needs exactly one plan directory"});
   r.push_back({"collect_not_a_plan", "", {"collect", "."}, "plan.json", "no such file (not a plan directory"});
   r.push_back({"run_plan_not_a_plan", "", {"run-plan", "."}, "plan.json", "no such file"});
+  r.push_back({"collect_with_other_option", "", {"collect", ".", "--label", "acceptance"}, "--label",
+               "is no option of ibdem collect (allowed: --out, --partial)"});
   return r;
 }
 
