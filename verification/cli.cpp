@@ -4,11 +4,11 @@
 #include <omp.h>
 #include <unistd.h>
 
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
-#include <initializer_list>
 #include <filesystem>
+#include <initializer_list>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -225,7 +225,7 @@ void refuse(const Args& a, std::initializer_list<const char*> flags, const std::
     if (given(a, f)) throw InputError(f, reason);
 }
 
-// The commands added with plans take only their own options (the older ones ignore the rest).
+// collect and run-plan take only their own options; any other is refused by name.
 void allow_only(const Args& a, const std::string& cmd, std::initializer_list<const char*> allowed) {
   for (const auto& f : a.given)
     if (std::none_of(allowed.begin(), allowed.end(), [&](const char* x) { return f == x; })) {
