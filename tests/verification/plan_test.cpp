@@ -45,7 +45,7 @@ TEST(Plan, WritesOneSelfContainedJobPerRunLongestFirstAndTheArrayScript) {
   ASSERT_EQ(r.status.code, 0) << r.err;
   const json plan = plan_of(tmp / "p");
   const json& jobs = plan["jobs"];
-  ASSERT_EQ(jobs.size(), 2u + 3u);  // dry_elastic 2, taylor_green 3 runs
+  ASSERT_EQ(jobs.size(), 2u + 6u);  // dry_elastic 2, taylor_green 6 runs (3 BGK, 3 TRT)
   double longest = 0.0, previous = INFINITY;
   for (std::size_t k = 0; k < jobs.size(); ++k) {
     EXPECT_EQ(jobs[k]["index"], k);
@@ -61,7 +61,7 @@ TEST(Plan, WritesOneSelfContainedJobPerRunLongestFirstAndTheArrayScript) {
   EXPECT_FALSE(plan["ibdem"]["commit"].get<std::string>().empty());
   const std::string s = read_text(tmp / "p" / "submit.sbatch");
   const std::string dir = plan["directory"];
-  for (const std::string& line : std::vector<std::string>{"#SBATCH --array=0-4%2", "#SBATCH --cpus-per-task=3", "#SBATCH --partition=short", "#SBATCH --account=proj42",
+  for (const std::string& line : std::vector<std::string>{"#SBATCH --array=0-7%2", "#SBATCH --cpus-per-task=3", "#SBATCH --partition=short", "#SBATCH --account=proj42",
         "#SBATCH --qos=normal", "#SBATCH --output=" + dir + "/logs/task-%a.job-%A.out",
         "#SBATCH --error=" + dir + "/logs/task-%a.job-%A.err",
         "#SBATCH --time=" + std::to_string(static_cast<long>(std::ceil(std::max(2.0, 4 * longest / 60)))),
