@@ -5,6 +5,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "solver/coupling/contact_watch.hpp"
 #include "solver/coupling/internal_momentum.hpp"
 
 namespace ibdem::coupling {
@@ -17,9 +18,11 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-// Reach of the patch beyond a disk's radius: the interpolation stencil of a marker on the
-// perimeter extends half_width(kernel) nodes, the covered cells one node; one more for safety.
-int patch_margin(ib::Kernel k) { return static_cast<int>(std::ceil(ib::half_width(k))) + 2; }
+// Reach of the patch beyond a disk's radius, between node centres: a marker (at most on the
+// perimeter) reads the nodes within half_width(kernel) of it along each axis, so within
+// sqrt(2) half_width of it; a covered cell's node is within sqrt(2) / 2 of the perimeter.
+// Half a spacing more for safety.
+double patch_margin(ib::Kernel k) { return std::sqrt(2.0) * ib::half_width(k) + 0.5; }
 
 }  // namespace
 
@@ -101,29 +104,35 @@ void CoupledSolver::set_prescribed_motion(int i, const Vec2& velocity, double an
 void CoupledSolver::build_patch() {
   const Grid& g = lattice_.grid();
   const dem::Particles& p = dem_.particles();
-  const int margin = patch_margin(options_.forcing.transfer.kernel);
+  const double margin = patch_margin(options_.forcing.transfer.kernel);
   patch_.clear();
+  patch_x_.clear();
+  patch_y_.clear();
+  auto wrap = [](int k, int n) { return k >= 0 && k < n ? k : ((k % n) + n) % n; };
   for (int b = 0; b < p.size(); ++b) {
-    const int r = static_cast<int>(std::ceil(p.radius[b])) + margin;
+    const double reach = p.radius[b] + margin;
+    const int r = static_cast<int>(std::ceil(reach));
     const int cx = static_cast<int>(std::floor(p.x[b])), cy = static_cast<int>(std::floor(p.y[b]));
     int y0 = cy - r, y1 = cy + r, x0 = cx - r, x1 = cx + r;
     if (!g.periodic_y) y0 = std::max(y0, 0), y1 = std::min(y1, g.ny - 1);
     if (!g.periodic_x) x0 = std::max(x0, 0), x1 = std::min(x1, g.nx - 1);
     if (g.periodic_y) y1 = std::min(y1, y0 + g.ny - 1);
     if (g.periodic_x) x1 = std::min(x1, x0 + g.nx - 1);
-    // Nodes within r of the centre: the stencils of the perimeter markers and the covered cells.
-    const double r2 = static_cast<double>(r) * r;
+    // Nodes within reach of the centre: the stencils of the markers and the covered cells.
+    const double r2 = reach * reach;
     for (int y = y0; y <= y1; ++y) {
-      const int yw = ((y % g.ny) + g.ny) % g.ny;
+      const int yw = wrap(y, g.ny);
       const double dy = y + 0.5 - p.y[b];
       for (int x = x0; x <= x1; ++x) {
         const double dx = x + 0.5 - p.x[b];
         if (dx * dx + dy * dy > r2) continue;
-        const int xw = ((x % g.nx) + g.nx) % g.nx;
+        const int xw = wrap(x, g.nx);
         const std::size_t n = g.index(xw, yw);
         if (in_patch_[n]) continue;
         in_patch_[n] = 1;
         patch_.push_back(static_cast<std::uint32_t>(n));
+        patch_x_.push_back(xw);
+        patch_y_.push_back(yw);
       }
     }
   }
@@ -131,12 +140,13 @@ void CoupledSolver::build_patch() {
 }
 
 void CoupledSolver::unforced_moments() {
-  const Grid& g = lattice_.grid();
   const Vec2 body = lattice_.body_force_density();
-  // One pass over the populations of each node (Eqs. 5-6 without the IB force).
-  for (std::uint32_t n : patch_) {
-    const int x = static_cast<int>(n % static_cast<std::uint32_t>(g.nx));
-    const int y = static_cast<int>(n / static_cast<std::uint32_t>(g.nx));
+  const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(patch_.size());
+  // One pass over the populations of each node (Eqs. 5-6 without the IB force); nodes are
+  // independent, so the threads do not change a bit.
+#pragma omp parallel for schedule(static) if (count > 4096)
+  for (std::ptrdiff_t k = 0; k < count; ++k) {
+    const int x = patch_x_[k], y = patch_y_[k];
     double rho = 0.0, jx = 0.0, jy = 0.0;
     for (int q = 0; q < d2q9::Q; ++q) {
       const double fq = lattice_.population(q, x, y);
@@ -144,6 +154,7 @@ void CoupledSolver::unforced_moments() {
       jx += d2q9::ex[q] * fq;
       jy += d2q9::ey[q] * fq;
     }
+    const std::uint32_t n = patch_[k];
     rho_[n] = rho;
     ux_[n] = (jx + 0.5 * body.x()) / rho;
     uy_[n] = (jy + 0.5 * body.y()) / rho;
@@ -167,6 +178,8 @@ void CoupledSolver::mask_markers() {
 void CoupledSolver::internal_momentum(const std::vector<double>& ux, const std::vector<double>& uy,
                                       std::vector<Vec2>& mom, std::vector<double>& ang) const {
   const dem::Particles& p = dem_.particles();
+  // Bodies are independent: the threads do not change a bit.
+#pragma omp parallel for schedule(static) if (p.size() > 16)
   for (int b = 0; b < p.size(); ++b) {
     const auto m = fluid_moments_in_disk(lattice_.grid(), Vec2(p.x[b], p.y[b]), p.radius[b], rho_, ux, uy);
     mom[b] = m.momentum;
@@ -176,7 +189,6 @@ void CoupledSolver::internal_momentum(const std::vector<double>& ux, const std::
 
 void CoupledSolver::step() {
   if (bodies() == 0) throw std::logic_error("CoupledSolver::step: no bodies");
-  const Grid& g = lattice_.grid();
   auto t0 = Clock::now();
 
   // 1. Moments near the bodies.
@@ -199,14 +211,14 @@ void CoupledSolver::step() {
   // Velocity with the IB force (what the split forcing will give), the force density handed to
   // the lattice, and the scratch left zero for the next step.
   Vec2 spread = Vec2::Zero();
-  for (std::uint32_t n : patch_) {
+  for (std::size_t k = 0; k < patch_.size(); ++k) {
+    const std::uint32_t n = patch_[k];
     const double fx = fx_[n], fy = fy_[n];
     const double half_over_rho = 0.5 / rho_[n];
     uxf_[n] = ux_[n] + fx * half_over_rho;
     uyf_[n] = uy_[n] + fy * half_over_rho;
     if (fx != 0.0 || fy != 0.0) {
-      lattice_.add_force_density(static_cast<int>(n % static_cast<std::uint32_t>(g.nx)),
-                                 static_cast<int>(n / static_cast<std::uint32_t>(g.nx)), fx, fy);
+      lattice_.add_force_density(patch_x_[k], patch_y_[k], fx, fy);
       spread += Vec2(fx, fy);
       fx_[n] = 0.0;
       fy_[n] = 0.0;
@@ -256,31 +268,7 @@ void CoupledSolver::step() {
 }
 
 bool CoupledSolver::contact_possible() const {
-  if (dem_.active_contacts() > 0) return true;
-  // Without a contact, the held load makes the motion over a step uniformly accelerated, which
-  // one velocity-Verlet step integrates exactly; sub-steps are needed only if two surfaces can
-  // meet within the step.  Reach of body b in one step: |U| + |a| (>= |U| dt + |a| dt^2 / 2),
-  // with a generous factor and a floor for the rotation-free contact arithmetic.
-  const dem::Particles& p = dem_.particles();
-  const dem::Box& box = dem_.box();
-  auto reach = [&](int b) {
-    if (p.prescribed[b]) return 2.0 * std::hypot(p.u[b], p.v[b]) + 1e-3;
-    const double ax = (p.fx_ext[b] + p.fx_contact[b]) / p.mass[b];
-    const double ay = (p.fy_ext[b] + p.fy_contact[b]) / p.mass[b];
-    return 2.0 * (std::hypot(p.u[b], p.v[b]) + std::hypot(ax, ay)) + 1e-3;
-  };
-  for (int a = 0; a < p.size(); ++a) {
-    const double ra = reach(a);
-    const double gaps[4] = {p.x[a] - p.radius[a], box.width - p.x[a] - p.radius[a], p.y[a] - p.radius[a],
-                            box.height - p.y[a] - p.radius[a]};
-    for (dem::Wall w : {dem::Wall::left, dem::Wall::right, dem::Wall::bottom, dem::Wall::top})
-      if (box.has_wall(w) && gaps[static_cast<int>(w)] < ra) return true;
-    for (int b = a + 1; b < p.size(); ++b) {
-      const double gap = box.separation(p.x[a], p.y[a], p.x[b], p.y[b]).norm() - p.radius[a] - p.radius[b];
-      if (gap < ra + reach(b)) return true;
-    }
-  }
-  return false;
+  return dem_.active_contacts() > 0 || surfaces_may_meet(dem_.particles(), dem_.box());
 }
 
 std::optional<std::string> CoupledSolver::check_bodies() const {

@@ -168,6 +168,7 @@ class CoupledSolver {
   // Grid-sized work arrays; only the entries on the patch are meaningful.
   std::vector<double> rho_, ux_, uy_, fx_, fy_, uxf_, uyf_;
   std::vector<std::uint32_t> patch_;  // grid indices near the bodies, each once
+  std::vector<int> patch_x_, patch_y_;  // their lattice coordinates
   std::vector<std::uint8_t> in_patch_;
 
   std::vector<Vec2> momentum_prev_, momentum_;

@@ -18,10 +18,14 @@ DirectForcing::DirectForcing(const Grid& grid, const ForcingOptions& options)
   ib_fy_.assign(grid.cells(), 0.0);
 }
 
+// Markers are independent: the threads do not change a bit.
 void DirectForcing::corrected_velocity(const Markers& m, std::span<const double> rho,
                                        std::span<const double> ux, std::span<const double> uy) {
   const int nn = stencils_.nodes_per_marker;
-  for (std::size_t b = 0; b < m.size(); ++b) {
+  const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(m.size());
+#pragma omp parallel for schedule(static) if (count > 1024)
+  for (std::ptrdiff_t i = 0; i < count; ++i) {
+    const std::size_t b = static_cast<std::size_t>(i);
     if (!m.active[b]) continue;
     const std::uint32_t* node = stencils_.node.data() + b * nn;
     const double* weight = stencils_.weight.data() + b * nn;

@@ -5,6 +5,9 @@
 #include <numbers>
 #include <stdexcept>
 #include <string>
+#include <vector>
+
+#include "solver/core/point_bins.hpp"
 
 namespace ibdem::ib {
 
@@ -65,24 +68,58 @@ void move_markers(Markers& m, std::span<const RigidMotion> bodies) {
   if (static_cast<std::size_t>(m.owners()) > bodies.size())
     throw std::invalid_argument("move_markers: " + std::to_string(m.owners()) +
                                 " owners but " + std::to_string(bodies.size()) + " bodies");
-  for (std::size_t b = 0; b < m.size(); ++b) {
-    const RigidMotion& body = bodies[m.owner[b]];
-    place(m, b, body, std::cos(body.angle), std::sin(body.angle));
+  // One rotation per body, not per marker.
+  std::vector<double> c(bodies.size()), s(bodies.size());
+  for (std::size_t k = 0; k < bodies.size(); ++k) c[k] = std::cos(bodies[k].angle), s[k] = std::sin(bodies[k].angle);
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(m.size());
+#pragma omp parallel for schedule(static) if (n > 2048)
+  for (std::ptrdiff_t b = 0; b < n; ++b) {
+    const int k = m.owner[b];
+    place(m, static_cast<std::size_t>(b), bodies[k], c[k], s[k]);
   }
 }
 
+namespace {
+
+double min_image(double d, bool periodic, int n) { return periodic ? d - n * std::round(d / n) : d; }
+
+// Marker b lies strictly inside disk k (k not its owner).
+bool inside_other(const Markers& m, std::size_t b, std::span<const Disk> disks, std::size_t k, const Grid& grid) {
+  if (static_cast<int>(k) == m.owner[b]) return false;
+  const double dx = min_image(m.x[b] - disks[k].centre.x(), grid.periodic_x, grid.nx);
+  const double dy = min_image(m.y[b] - disks[k].centre.y(), grid.periodic_y, grid.ny);
+  return dx * dx + dy * dy < disks[k].radius * disks[k].radius;
+}
+
+}  // namespace
+
 void mask_markers_inside_disks(Markers& m, std::span<const Disk> disks, const Grid& grid) {
-  auto min_image = [](double d, bool periodic, int n) {
-    return periodic ? d - n * std::round(d / n) : d;
-  };
+  // A disk that contains a marker has its centre within its radius of it: bin the centres on
+  // cells no narrower than the largest radius and look at the 3 x 3 cells around each marker.
+  std::vector<double> cx(disks.size()), cy(disks.size());
+  double r_max = 0.0;
+  for (std::size_t k = 0; k < disks.size(); ++k) {
+    cx[k] = disks[k].centre.x(), cy[k] = disks[k].centre.y();
+    r_max = std::max(r_max, disks[k].radius);
+  }
+  PointBins bins;
+  bins.build(cx, cy, grid.nx, grid.ny, grid.periodic_x, grid.periodic_y, r_max);
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(m.size());
+#pragma omp parallel for schedule(static) if (n > 2048)
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
+    const std::size_t b = static_cast<std::size_t>(i);
+    bool inside = false;
+    bins.for_each_near(m.x[b], m.y[b], [&](int k) {
+      inside = inside || inside_other(m, b, disks, static_cast<std::size_t>(k), grid);
+    });
+    m.active[b] = inside ? 0 : 1;
+  }
+}
+
+void mask_markers_inside_disks_reference(Markers& m, std::span<const Disk> disks, const Grid& grid) {
   for (std::size_t b = 0; b < m.size(); ++b) {
     bool inside = false;
-    for (std::size_t k = 0; k < disks.size() && !inside; ++k) {
-      if (static_cast<int>(k) == m.owner[b]) continue;
-      const double dx = min_image(m.x[b] - disks[k].centre.x(), grid.periodic_x, grid.nx);
-      const double dy = min_image(m.y[b] - disks[k].centre.y(), grid.periodic_y, grid.ny);
-      inside = dx * dx + dy * dy < disks[k].radius * disks[k].radius;
-    }
+    for (std::size_t k = 0; k < disks.size() && !inside; ++k) inside = inside_other(m, b, disks, k, grid);
     m.active[b] = inside ? 0 : 1;
   }
 }

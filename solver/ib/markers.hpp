@@ -57,6 +57,9 @@ void move_markers(Markers& m, std::span<const RigidMotion> bodies);
 // Leaves out markers that lie strictly inside a disk other than their own (the overlap zone of
 // two particles in contact, paper §2.5 step 1); every other marker is made active. disks[k] is
 // the disk of owner k. Distances use the minimum image along periodic axes of `grid`.
+// Cost O(markers + disks): the disk centres are binned (solver/core/point_bins.hpp).
 void mask_markers_inside_disks(Markers& m, std::span<const Disk> disks, const Grid& grid);
+// Plain twin: every marker against every disk, O(markers x disks).
+void mask_markers_inside_disks_reference(Markers& m, std::span<const Disk> disks, const Grid& grid);
 
 }  // namespace ibdem::ib

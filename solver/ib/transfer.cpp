@@ -55,9 +55,13 @@ void build_stencils(const Grid& grid, const TransferOptions& options, std::span<
   out.nodes_per_marker = nn;
   out.node.resize(x.size() * nn);
   out.weight.resize(x.size() * nn);
-  std::array<int, max_stencil_size> ix{}, iy{};
-  std::array<double, max_stencil_size> wx{}, wy{};
-  for (std::size_t b = 0; b < x.size(); ++b) {
+  // Markers are independent: the threads do not change a bit.
+  const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(x.size());
+#pragma omp parallel for schedule(static) if (count > 1024)
+  for (std::ptrdiff_t i = 0; i < count; ++i) {
+    const std::size_t b = static_cast<std::size_t>(i);
+    std::array<int, max_stencil_size> ix{}, iy{};
+    std::array<double, max_stencil_size> wx{}, wy{};
     axis_stencil(options, x[b], grid.nx, grid.periodic_x, ix, wx);
     axis_stencil(options, y[b], grid.ny, grid.periodic_y, iy, wy);
     std::uint32_t* node = out.node.data() + b * nn;
@@ -73,7 +77,11 @@ void build_stencils(const Grid& grid, const TransferOptions& options, std::span<
 void interpolate(const Stencils& s, std::span<const double> field, std::span<double> at_markers) {
   require_size(at_markers.size(), s.markers(), "interpolate: marker values");
   const int nn = s.nodes_per_marker;
-  for (std::size_t b = 0; b < at_markers.size(); ++b) {
+  // Markers are independent: the threads do not change a bit.
+  const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(at_markers.size());
+#pragma omp parallel for schedule(static) if (count > 1024)
+  for (std::ptrdiff_t i = 0; i < count; ++i) {
+    const std::size_t b = static_cast<std::size_t>(i);
     const std::uint32_t* node = s.node.data() + b * nn;
     const double* weight = s.weight.data() + b * nn;
     double acc = 0.0;

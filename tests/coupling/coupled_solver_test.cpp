@@ -1,6 +1,7 @@
 #include "solver/coupling/coupled_solver.hpp"
 
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <cmath>
 #include <numbers>
@@ -296,6 +297,45 @@ TEST(CoupledSolver, RetractingTheMarkersLowersTheDragOfAFixedDisk) {
 // A heavy disk dropped onto the bottom wall comes to rest on it through the DEM contact: the
 // wall contact is logged, its overlap stays of the order of the calibrated delta_max, and the
 // disk never leaves the domain.  Sub-steps are taken only around the contact.
+// Many bodies (enough markers and patch nodes for every threaded loop), some in contact with
+// each other and with the bottom wall: one and two threads follow the same trajectory bit for bit.
+TEST(CoupledSolver, ManyBodiesFollowTheSameTrajectoryOnOneAndTwoThreads) {
+  const Grid g{100, 100, false, false};
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  std::vector<BodySpec> specs;
+  for (int k = 0; k < 36; ++k) {
+    BodySpec b;
+    b.radius = 5.0;
+    b.density = 1.5;
+    b.markers = 63;
+    // Pitch 16, jittered; the first row rests on the wall and the first pair almost touches.
+    b.position = Vec2(10.0 + 16.0 * (k % 6) + uni(rng), k < 6 ? 5.0 : 10.0 + 16.0 * (k / 6) + uni(rng));
+    if (k == 7) b.position = specs[6].position + Vec2(10.02, 0.0);
+    b.velocity = Vec2(0.01 * uni(rng), 0.01 * uni(rng));
+    specs.push_back(b);
+  }
+  CouplingOptions opt;
+  opt.gravity = Vec2(0.0, -2e-4);
+  std::vector<std::vector<double>> states;
+  for (int threads : {1, 2}) {
+    omp_set_num_threads(threads);
+    CoupledSolver s = make_solver(g, 0.7, opt);
+    for (const BodySpec& b : specs) s.add_body(b);
+    for (int n = 0; n < 40; ++n) s.step();
+    const dem::Particles& p = s.dem().particles();
+    std::vector<double> state;
+    for (const auto* v : {&p.x, &p.y, &p.u, &p.v, &p.omega}) state.insert(state.end(), v->begin(), v->end());
+    for (const HydroLoad& h : s.loads()) state.insert(state.end(), {h.force.x(), h.force.y(), h.torque});
+    for (int y = 0; y < g.ny; ++y)
+      for (int x = 0; x < g.nx; ++x) state.push_back(s.lattice().velocity(x, y).x());
+    EXPECT_GT(s.dem().active_contacts(), 0);
+    states.push_back(std::move(state));
+  }
+  omp_set_num_threads(1);
+  EXPECT_EQ(states[0], states[1]);
+}
+
 TEST(CoupledSolver, DiskDroppedOnWallIsStoppedByTheContact) {
   const Grid g{40, 40, false, false};
   CouplingOptions opt;

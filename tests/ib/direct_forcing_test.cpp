@@ -1,10 +1,12 @@
 #include "solver/ib/direct_forcing.hpp"
 
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <chrono>
 #include <cmath>
 #include <iostream>
+#include <limits>
 #include <numbers>
 #include <random>
 #include <stdexcept>
@@ -206,6 +208,94 @@ TEST(DirectForcing, AddsToTheCallersForceDensityAndConservesItNearAWall) {
   const ForcingResult r2 = ib.apply(m, fl2.rho, fl2.ux, fl2.uy, fl2.fx, fl2.fy);
   EXPECT_NEAR((r2.force_on_fluid[0] - r.force_on_fluid[0]).norm(), 0.0, 1e-15);
   EXPECT_NEAR(sum(fl2.fy), r.force_on_fluid[0].y(), 1e-12);
+}
+
+// A random, non-uniform fluid state: rho near 1, velocities of a few hundredths.
+void randomise(Fluid& fl, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  for (std::size_t n = 0; n < fl.rho.size(); ++n) {
+    fl.rho[n] = 1.0 + 0.02 * uni(rng);
+    fl.ux[n] = 0.03 * uni(rng);
+    fl.uy[n] = 0.03 * uni(rng);
+  }
+}
+
+// Disks of radius 6 on a square array of pitch 14, jittered, so that the stencils of
+// neighbouring disks share nodes; random rigid motions.
+Markers disk_array(std::mt19937_64& rng, int per_side, int markers_each) {
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  Markers m;
+  for (int k = 0; k < per_side * per_side; ++k) {
+    const Vec2 c(5.0 + 14.0 * (k % per_side) + uni(rng), 5.0 + 14.0 * (k / per_side) + uni(rng));
+    add_disk_markers(m, k, 6.0, markers_each,
+                     RigidMotion{c, uni(rng), Vec2(0.01 * uni(rng), 0.01 * uni(rng)), 1e-3 * uni(rng)});
+  }
+  return m;
+}
+
+// One pass over the markers of all bodies gives the force field of one pass per body, summed:
+// the marker forces bit for bit (one pass interpolates before it spreads), the field to round-off
+// where the stencils of several bodies overlap (the order of the additions differs there).
+TEST(DirectForcing, OnePassOverAllBodiesEqualsOnePassPerBody) {
+  const Grid g{70, 70, true, false};
+  std::mt19937_64 rng(5);
+  Fluid fl(g);
+  randomise(fl, rng);
+  const Markers all = disk_array(rng, 5, 40);
+  DirectForcing ib(g, {});
+  const ForcingResult r = ib.apply(all, fl.rho, fl.ux, fl.uy, fl.fx, fl.fy);
+  std::vector<double> fx(g.cells(), 0.0), fy(g.cells(), 0.0);
+  int shared = 0;
+  for (int k = 0; k < all.owners(); ++k) {
+    Markers one = all;
+    for (std::size_t b = 0; b < one.size(); ++b) one.active[b] = one.owner[b] == k;
+    std::vector<double> gx(g.cells(), 0.0), gy(g.cells(), 0.0);
+    const ForcingResult rk = ib.apply(one, fl.rho, fl.ux, fl.uy, gx, gy);
+    for (std::size_t b = 0; b < all.size(); ++b)
+      if (all.owner[b] == k) {
+        ASSERT_EQ(rk.marker_fx[b], r.marker_fx[b]);
+        ASSERT_EQ(rk.marker_fy[b], r.marker_fy[b]);
+      }
+    EXPECT_EQ(rk.force_on_fluid[k], r.force_on_fluid[k]);
+    for (std::size_t n = 0; n < g.cells(); ++n) {
+      shared += (gx[n] != 0.0 && fx[n] != 0.0);
+      fx[n] += gx[n];
+      fy[n] += gy[n];
+    }
+  }
+  ASSERT_GT(shared, 100);  // the bodies' stencils do overlap
+  double scale = 0.0;
+  for (std::size_t n = 0; n < g.cells(); ++n) scale = std::max({scale, std::abs(fx[n]), std::abs(fy[n])});
+  const double tol = 8.0 * std::numeric_limits<double>::epsilon() * scale;
+  for (std::size_t n = 0; n < g.cells(); ++n) {
+    ASSERT_NEAR(fl.fx[n], fx[n], tol) << "node " << n;
+    ASSERT_NEAR(fl.fy[n], fy[n], tol) << "node " << n;
+  }
+}
+
+// Enough markers for the threaded loops: one and two threads give the same bits.
+TEST(DirectForcing, ResultDoesNotDependOnTheThreadCount) {
+  const Grid g{130, 130, false, true};
+  std::mt19937_64 rng(8);
+  Fluid base(g);
+  randomise(base, rng);
+  const Markers m = disk_array(rng, 9, 40);
+  ASSERT_GT(m.size(), 2048u);
+  std::vector<ForcingResult> results;
+  std::vector<Fluid> fluids;
+  for (int threads : {1, 2}) {
+    omp_set_num_threads(threads);
+    DirectForcing ib(g, {TransferOptions{}, 2});
+    fluids.push_back(base);
+    results.push_back(ib.apply(m, fluids.back().rho, fluids.back().ux, fluids.back().uy, fluids.back().fx,
+                               fluids.back().fy));
+  }
+  omp_set_num_threads(1);
+  EXPECT_EQ(results[0].marker_fx, results[1].marker_fx);
+  EXPECT_EQ(results[0].marker_fy, results[1].marker_fy);
+  EXPECT_EQ(results[0].max_slip, results[1].max_slip);
+  EXPECT_EQ(fluids[0].fx, fluids[1].fx);
+  EXPECT_EQ(fluids[0].fy, fluids[1].fy);
 }
 
 TEST(DirectForcing, RejectsBadInput) {

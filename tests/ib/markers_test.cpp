@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <random>
 #include <stdexcept>
 #include <vector>
 
@@ -115,6 +116,37 @@ TEST(Markers, MaskUsesMinimumImageAcrossPeriodicSeam) {
   int masked = 0;
   for (auto a : m.active) masked += a == 0;
   EXPECT_GT(masked, 0);  // centres 14 apart through the seam, radii sum 16
+}
+
+// The binned mask must leave out exactly the markers its all-pairs twin leaves out (STYLE.md:
+// fast path, reference path, equivalence test): random polydisperse disks, many overlapping,
+// in walled and periodic grids, some pressed beyond a wall, with retracted markers.
+TEST(Markers, BinnedMaskEqualsAllPairsMask) {
+  std::mt19937_64 rng(2024);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  const Grid grids[] = {{120, 90, false, false}, {120, 90, true, false}, {90, 120, true, true},
+                        {40, 40, true, true}, {400, 300, false, false}};
+  int masked_total = 0;
+  for (const Grid& g : grids) {
+    for (int rep = 0; rep < 4; ++rep) {
+      const int n = g.nx == 400 ? 12 : 60;
+      std::vector<Disk> disks;
+      Markers m;
+      for (int k = 0; k < n; ++k) {
+        const double r = 2.0 + 6.0 * uni(rng);
+        const Vec2 c(-2.0 + (g.nx + 4.0) * uni(rng), -2.0 + (g.ny + 4.0) * uni(rng));
+        disks.push_back({c, r});
+        add_disk_markers(m, k, r - 0.4 * uni(rng), 8 + static_cast<int>(40 * uni(rng)),
+                         RigidMotion{c, 6.0 * uni(rng), Vec2::Zero(), 0.0});
+      }
+      Markers fast = m, plain = m;
+      mask_markers_inside_disks(fast, disks, g);
+      mask_markers_inside_disks_reference(plain, disks, g);
+      ASSERT_EQ(fast.active, plain.active) << "grid " << g.nx << " x " << g.ny << ", repetition " << rep;
+      for (auto a : plain.active) masked_total += a == 0;
+    }
+  }
+  EXPECT_GT(masked_total, 500);  // the configurations overlap enough to test the mask
 }
 
 }  // namespace

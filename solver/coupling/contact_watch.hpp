@@ -1,0 +1,21 @@
+#pragma once
+// Whether a contact can start within the coming fluid step, which decides if the DEM sub-cycles
+// (METHOD.md §4).  Without a contact the held load makes the motion over a step uniformly
+// accelerated, which one velocity-Verlet step integrates exactly; sub-steps are needed only if
+// two surfaces (or a surface and a wall) can meet within the step.  Reach of body b in one step:
+// 2 (|U| + |a|) + 1e-3 (>= |U| dt + |a| dt^2 / 2 with dt = 1, a generous factor and a floor for
+// the rotation-free contact arithmetic); 2 |U| + 1e-3 for a prescribed body.
+
+#include "solver/dem/particles.hpp"
+
+namespace ibdem::coupling {
+
+double step_reach(const dem::Particles& p, int b);
+
+// True if some body is closer to a wall, or some pair closer to each other, than their reaches.
+// Pairs are found on a cell list (solver/core/point_bins.hpp), O(bodies).
+bool surfaces_may_meet(const dem::Particles& p, const dem::Box& box);
+// Plain twin: every pair, O(bodies^2).
+bool surfaces_may_meet_reference(const dem::Particles& p, const dem::Box& box);
+
+}  // namespace ibdem::coupling
