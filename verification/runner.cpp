@@ -1,6 +1,7 @@
 #include "verification/runner.hpp"
 
 #include <omp.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -9,6 +10,7 @@
 #include <climits>
 #include <cmath>
 #include <csignal>
+#include <cstdint>
 #include <cstdio>
 #include <exception>
 #include <sstream>
@@ -288,6 +290,10 @@ json run_case(const CaseSpec& c, const RunOptions& opt) {
   // at which lattice (or DEM) step it changed to how many.
   perf["threads"] = threads.max_threads();
   if (!threads.changes().empty()) perf["thread_changes"] = threads.changes();
+  // Peak resident set size of the process so far (getrusage; Linux reports kilobytes).  A
+  // verify process that runs several cases reports the peak over all its runs up to this one.
+  struct rusage usage {};
+  if (getrusage(RUSAGE_SELF, &usage) == 0) perf["peak_rss_bytes"] = static_cast<std::int64_t>(usage.ru_maxrss) * 1024;
   if (s.contains("lattice") && s["lattice"].contains("nx")) {
     const double cells = s["lattice"]["nx"].get<double>() * s["lattice"]["ny"].get<double>();
     perf["mlups"] = wall > 0 ? cells * s["lattice"]["steps"].get<double>() / wall / 1e6 : 0.0;

@@ -37,7 +37,6 @@ CoupledSolver::CoupledSolver(lbm::Lattice lattice, dem::System dem, const Coupli
     throw std::invalid_argument("CoupledSolver: add the bodies through add_body()");
   const std::size_t n = lattice_.grid().cells();
   for (auto* v : {&rho_, &ux_, &uy_, &fx_, &fy_, &uxf_, &uyf_}) v->assign(n, 0.0);
-  in_patch_.assign(n, 0);
 }
 
 int CoupledSolver::add_body(const BodySpec& s) {
@@ -101,42 +100,60 @@ void CoupledSolver::set_prescribed_motion(int i, const Vec2& velocity, double an
   ib::move_markers(markers_, i, rigid_motion(i));
 }
 
-void CoupledSolver::build_patch() {
+void CoupledSolver::add_patch_rows(int b) {
   const Grid& g = lattice_.grid();
   const dem::Particles& p = dem_.particles();
-  const double margin = patch_margin(options_.forcing.transfer.kernel);
+  const double reach = p.radius[b] + patch_margin(options_.forcing.transfer.kernel);
+  const int r = static_cast<int>(std::ceil(reach));
+  const int cy = static_cast<int>(std::floor(p.y[b]));
+  int y0 = cy - r, y1 = cy + r;
+  if (!g.periodic_y) y0 = std::max(y0, 0), y1 = std::min(y1, g.ny - 1);
+  if (g.periodic_y) y1 = std::min(y1, y0 + g.ny - 1);
+  auto wrap = [](int k, int n) { return k >= 0 && k < n ? k : ((k % n) + n) % n; };
+  // Row y: the nodes x + 1/2 within reach of the centre (a superset by at most one node a side).
+  for (int y = y0; y <= y1; ++y) {
+    const double dy = y + 0.5 - p.y[b];
+    const double half = std::sqrt(std::max(0.0, reach * reach - dy * dy));
+    int x0 = static_cast<int>(std::floor(p.x[b] - 0.5 - half)), x1 = static_cast<int>(std::ceil(p.x[b] - 0.5 + half));
+    const int yw = wrap(y, g.ny);
+    if (!g.periodic_x) {
+      x0 = std::max(x0, 0), x1 = std::min(x1, g.nx - 1);
+      if (x0 <= x1) spans_.push_back({yw, x0, x1});
+    } else if (x1 - x0 + 1 >= g.nx) {
+      spans_.push_back({yw, 0, g.nx - 1});
+    } else {
+      const int a = wrap(x0, g.nx), e = a + (x1 - x0);
+      if (e < g.nx) spans_.push_back({yw, a, e});
+      else spans_.push_back({yw, a, g.nx - 1}), spans_.push_back({yw, 0, e - g.nx});
+    }
+  }
+}
+
+void CoupledSolver::build_patch() {
+  // Rows of nodes near every body, merged where bodies share them and in lattice order, so that
+  // the passes over the patch run along memory.
+  spans_.clear();
+  for (int b = 0; b < bodies(); ++b) add_patch_rows(b);
+  std::sort(spans_.begin(), spans_.end(),
+            [](const Span& a, const Span& b) { return a.y != b.y ? a.y < b.y : a.x0 < b.x0; });
+  std::size_t kept = 0;
+  for (const Span& sp : spans_) {
+    if (kept > 0 && spans_[kept - 1].y == sp.y && sp.x0 <= spans_[kept - 1].x1 + 1)
+      spans_[kept - 1].x1 = std::max(spans_[kept - 1].x1, sp.x1);
+    else
+      spans_[kept++] = sp;
+  }
+  spans_.resize(kept);
+  const Grid& g = lattice_.grid();
   patch_.clear();
   patch_x_.clear();
   patch_y_.clear();
-  auto wrap = [](int k, int n) { return k >= 0 && k < n ? k : ((k % n) + n) % n; };
-  for (int b = 0; b < p.size(); ++b) {
-    const double reach = p.radius[b] + margin;
-    const int r = static_cast<int>(std::ceil(reach));
-    const int cx = static_cast<int>(std::floor(p.x[b])), cy = static_cast<int>(std::floor(p.y[b]));
-    int y0 = cy - r, y1 = cy + r, x0 = cx - r, x1 = cx + r;
-    if (!g.periodic_y) y0 = std::max(y0, 0), y1 = std::min(y1, g.ny - 1);
-    if (!g.periodic_x) x0 = std::max(x0, 0), x1 = std::min(x1, g.nx - 1);
-    if (g.periodic_y) y1 = std::min(y1, y0 + g.ny - 1);
-    if (g.periodic_x) x1 = std::min(x1, x0 + g.nx - 1);
-    // Nodes within reach of the centre: the stencils of the markers and the covered cells.
-    const double r2 = reach * reach;
-    for (int y = y0; y <= y1; ++y) {
-      const int yw = wrap(y, g.ny);
-      const double dy = y + 0.5 - p.y[b];
-      for (int x = x0; x <= x1; ++x) {
-        const double dx = x + 0.5 - p.x[b];
-        if (dx * dx + dy * dy > r2) continue;
-        const int xw = wrap(x, g.nx);
-        const std::size_t n = g.index(xw, yw);
-        if (in_patch_[n]) continue;
-        in_patch_[n] = 1;
-        patch_.push_back(static_cast<std::uint32_t>(n));
-        patch_x_.push_back(xw);
-        patch_y_.push_back(yw);
-      }
+  for (const Span& sp : spans_)
+    for (int x = sp.x0; x <= sp.x1; ++x) {
+      patch_.push_back(static_cast<std::uint32_t>(g.index(x, sp.y)));
+      patch_x_.push_back(x);
+      patch_y_.push_back(sp.y);
     }
-  }
-  for (std::uint32_t n : patch_) in_patch_[n] = 0;
 }
 
 void CoupledSolver::unforced_moments() {

@@ -149,6 +149,8 @@ class CoupledSolver {
   // Fills rho_, ux_, uy_ (u^nof with half the body force) on the nodes of `patch_`.
   void unforced_moments();
   void build_patch();
+  // Appends the rows of nodes near body b to spans_.
+  void add_patch_rows(int b);
   // True if a contact is active or two surfaces (or a surface and a wall) could meet within
   // the coming step.
   bool contact_possible() const;
@@ -167,9 +169,12 @@ class CoupledSolver {
 
   // Grid-sized work arrays; only the entries on the patch are meaningful.
   std::vector<double> rho_, ux_, uy_, fx_, fy_, uxf_, uyf_;
-  std::vector<std::uint32_t> patch_;  // grid indices near the bodies, each once
+  struct Span {
+    int y, x0, x1;  // nodes x0 .. x1 of row y
+  };
+  std::vector<Span> spans_;
+  std::vector<std::uint32_t> patch_;  // grid indices near the bodies, each once, ascending
   std::vector<int> patch_x_, patch_y_;  // their lattice coordinates
-  std::vector<std::uint8_t> in_patch_;
 
   std::vector<Vec2> momentum_prev_, momentum_;
   std::vector<double> angular_prev_, angular_;
