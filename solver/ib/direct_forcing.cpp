@@ -19,7 +19,7 @@ DirectForcing::DirectForcing(const Grid& grid, const ForcingOptions& options)
 }
 
 // Markers are independent: the threads do not change a bit.
-void DirectForcing::corrected_velocity(const Markers& m, std::span<const double> rho,
+void DirectForcing::corrected_velocity(const Markers& m,
                                        std::span<const double> ux, std::span<const double> uy) {
   const int nn = stencils_.nodes_per_marker;
   const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(m.size());
@@ -29,12 +29,12 @@ void DirectForcing::corrected_velocity(const Markers& m, std::span<const double>
     if (!m.active[b]) continue;
     const std::uint32_t* node = stencils_.node.data() + b * nn;
     const double* weight = stencils_.weight.data() + b * nn;
+    const double* half_over_rho = half_over_rho_.data() + b * nn;
     double u = 0.0, v = 0.0;
     for (int k = 0; k < nn; ++k) {
       const std::uint32_t n = node[k];
-      const double half_over_rho = 0.5 / rho[n];
-      u += weight[k] * (ux[n] + ib_fx_[n] * half_over_rho);
-      v += weight[k] * (uy[n] + ib_fy_[n] * half_over_rho);
+      u += weight[k] * (ux[n] + ib_fx_[n] * half_over_rho[k]);
+      v += weight[k] * (uy[n] + ib_fy_[n] * half_over_rho[k]);
     }
     u_b_[b] = u;
     v_b_[b] = v;
@@ -58,6 +58,11 @@ ForcingResult DirectForcing::apply(const Markers& m, std::span<const double> rho
   r.marker_fx.assign(nm, 0.0);
   r.marker_fy.assign(nm, 0.0);
   interpolate(stencils_, rho, rho_b_);
+  // 1 / (2 rho) at every stencil node, once per pass instead of once per interpolation.
+  half_over_rho_.resize(stencils_.node.size());
+  const std::ptrdiff_t entries = static_cast<std::ptrdiff_t>(stencils_.node.size());
+#pragma omp parallel for schedule(static) if (entries > 16384)
+  for (std::ptrdiff_t k = 0; k < entries; ++k) half_over_rho_[k] = 0.5 / rho[stencils_.node[k]];
   for (std::size_t b = 0; b < nm; ++b)
     if (m.active[b]) {
       ds_active_[b] = m.ds[b];
@@ -65,7 +70,7 @@ ForcingResult DirectForcing::apply(const Markers& m, std::span<const double> rho
     }
 
   for (int it = 0; it < options_.iterations; ++it) {
-    corrected_velocity(m, rho, ux_nof, uy_nof);
+    corrected_velocity(m, ux_nof, uy_nof);
     for (std::size_t b = 0; b < nm; ++b) {
       if (!m.active[b]) continue;
       // Eq. 12 with dt = 1.
@@ -78,7 +83,7 @@ ForcingResult DirectForcing::apply(const Markers& m, std::span<const double> rho
     spread(stencils_, dfy_, ds_active_, ib_fy_);
   }
 
-  corrected_velocity(m, rho, ux_nof, uy_nof);
+  corrected_velocity(m, ux_nof, uy_nof);
   double sum_sq = 0.0;
   for (std::size_t b = 0; b < nm; ++b) {
     if (!m.active[b]) continue;

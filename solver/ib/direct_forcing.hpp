@@ -64,14 +64,14 @@ class DirectForcing {
 
  private:
   // Interpolates u^nof + f_ib / (2 rho) to the active markers.
-  void corrected_velocity(const Markers& m, std::span<const double> rho,
-                          std::span<const double> ux, std::span<const double> uy);
+  void corrected_velocity(const Markers& m, std::span<const double> ux, std::span<const double> uy);
 
   Grid grid_;
   ForcingOptions options_;
   Stencils stencils_;
   std::vector<double> ib_fx_, ib_fy_;  // f_ib of this pass; zero between calls
   std::vector<double> rho_b_, u_b_, v_b_, dfx_, dfy_, ds_active_;
+  std::vector<double> half_over_rho_;  // 1 / (2 rho) per stencil entry of this pass
 };
 
 }  // namespace ibdem::ib
