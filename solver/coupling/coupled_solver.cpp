@@ -5,6 +5,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "solver/core/parallel.hpp"
 #include "solver/coupling/contact_watch.hpp"
 #include "solver/coupling/internal_momentum.hpp"
 
@@ -161,7 +162,7 @@ void CoupledSolver::unforced_moments() {
   const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(patch_.size());
   // One pass over the populations of each node (Eqs. 5-6 without the IB force); nodes are
   // independent, so the threads do not change a bit.
-#pragma omp parallel for schedule(static) if (count > 4096)
+#pragma omp parallel for schedule(static) if (count >= parallel_min_nodes)
   for (std::ptrdiff_t k = 0; k < count; ++k) {
     const int x = patch_x_[k], y = patch_y_[k];
     double rho = 0.0, jx = 0.0, jy = 0.0;
@@ -196,7 +197,7 @@ void CoupledSolver::internal_momentum(const std::vector<double>& ux, const std::
                                       std::vector<Vec2>& mom, std::vector<double>& ang) const {
   const dem::Particles& p = dem_.particles();
   // Bodies are independent: the threads do not change a bit.
-#pragma omp parallel for schedule(static) if (p.size() > 16)
+#pragma omp parallel for schedule(static) if (p.size() >= parallel_min_bodies)
   for (int b = 0; b < p.size(); ++b) {
     const auto m = fluid_moments_in_disk(lattice_.grid(), Vec2(p.x[b], p.y[b]), p.radius[b], rho_, ux, uy);
     mom[b] = m.momentum;

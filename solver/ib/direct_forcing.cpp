@@ -6,6 +6,8 @@
 #include <string>
 #include <utility>
 
+#include "solver/core/parallel.hpp"
+
 namespace ibdem::ib {
 
 DirectForcing::DirectForcing(const Grid& grid, const ForcingOptions& options)
@@ -23,7 +25,7 @@ void DirectForcing::corrected_velocity(const Markers& m,
                                        std::span<const double> ux, std::span<const double> uy) {
   const int nn = stencils_.nodes_per_marker;
   const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(m.size());
-#pragma omp parallel for schedule(static) if (count > 1024)
+#pragma omp parallel for schedule(static) if (count >= parallel_min_markers)
   for (std::ptrdiff_t i = 0; i < count; ++i) {
     const std::size_t b = static_cast<std::size_t>(i);
     if (!m.active[b]) continue;
@@ -61,7 +63,7 @@ ForcingResult DirectForcing::apply(const Markers& m, std::span<const double> rho
   // 1 / (2 rho) at every stencil node, once per pass instead of once per interpolation.
   half_over_rho_.resize(stencils_.node.size());
   const std::ptrdiff_t entries = static_cast<std::ptrdiff_t>(stencils_.node.size());
-#pragma omp parallel for schedule(static) if (entries > 16384)
+#pragma omp parallel for schedule(static) if (entries >= 16 * parallel_min_markers)
   for (std::ptrdiff_t k = 0; k < entries; ++k) half_over_rho_[k] = 0.5 / rho[stencils_.node[k]];
   for (std::size_t b = 0; b < nm; ++b)
     if (m.active[b]) {

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "solver/core/parallel.hpp"
 #include "solver/core/point_bins.hpp"
 
 namespace ibdem::ib {
@@ -72,7 +73,7 @@ void move_markers(Markers& m, std::span<const RigidMotion> bodies) {
   std::vector<double> c(bodies.size()), s(bodies.size());
   for (std::size_t k = 0; k < bodies.size(); ++k) c[k] = std::cos(bodies[k].angle), s[k] = std::sin(bodies[k].angle);
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(m.size());
-#pragma omp parallel for schedule(static) if (n > 2048)
+#pragma omp parallel for schedule(static) if (n >= parallel_min_markers)
   for (std::ptrdiff_t b = 0; b < n; ++b) {
     const int k = m.owner[b];
     place(m, static_cast<std::size_t>(b), bodies[k], c[k], s[k]);
@@ -105,7 +106,7 @@ void mask_markers_inside_disks(Markers& m, std::span<const Disk> disks, const Gr
   PointBins bins;
   bins.build(cx, cy, grid.nx, grid.ny, grid.periodic_x, grid.periodic_y, r_max);
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(m.size());
-#pragma omp parallel for schedule(static) if (n > 2048)
+#pragma omp parallel for schedule(static) if (n >= parallel_min_markers)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
     const std::size_t b = static_cast<std::size_t>(i);
     bool inside = false;

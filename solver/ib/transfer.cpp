@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "solver/core/parallel.hpp"
+
 namespace ibdem::ib {
 
 namespace {
@@ -57,7 +59,7 @@ void build_stencils(const Grid& grid, const TransferOptions& options, std::span<
   out.weight.resize(x.size() * nn);
   // Markers are independent: the threads do not change a bit.
   const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(x.size());
-#pragma omp parallel for schedule(static) if (count > 1024)
+#pragma omp parallel for schedule(static) if (count >= parallel_min_markers)
   for (std::ptrdiff_t i = 0; i < count; ++i) {
     const std::size_t b = static_cast<std::size_t>(i);
     std::array<int, max_stencil_size> ix{}, iy{};
@@ -79,7 +81,7 @@ void interpolate(const Stencils& s, std::span<const double> field, std::span<dou
   const int nn = s.nodes_per_marker;
   // Markers are independent: the threads do not change a bit.
   const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(at_markers.size());
-#pragma omp parallel for schedule(static) if (count > 1024)
+#pragma omp parallel for schedule(static) if (count >= parallel_min_markers)
   for (std::ptrdiff_t i = 0; i < count; ++i) {
     const std::size_t b = static_cast<std::size_t>(i);
     const std::uint32_t* node = s.node.data() + b * nn;

@@ -8,6 +8,7 @@
 #include <random>
 #include <vector>
 
+#include "solver/core/parallel.hpp"
 #include "solver/coupling/internal_momentum.hpp"
 #include "solver/ib/solid_fraction.hpp"
 
@@ -297,24 +298,29 @@ TEST(CoupledSolver, RetractingTheMarkersLowersTheDragOfAFixedDisk) {
 // A heavy disk dropped onto the bottom wall comes to rest on it through the DEM contact: the
 // wall contact is logged, its overlap stays of the order of the calibrated delta_max, and the
 // disk never leaves the domain.  Sub-steps are taken only around the contact.
-// Many bodies (enough markers and patch nodes for every threaded loop), some in contact with
-// each other and with the bottom wall: one and two threads follow the same trajectory bit for bit.
+// Many bodies (enough markers, bodies and patch nodes for every threaded loop), some in contact
+// with each other and with the bottom wall: one and two threads follow the same trajectory bit for
+// bit.
 TEST(CoupledSolver, ManyBodiesFollowTheSameTrajectoryOnOneAndTwoThreads) {
-  const Grid g{100, 100, false, false};
+  constexpr int per_side = 17;
+  const Grid g{280, 280, false, false};
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> uni(-1.0, 1.0);
   std::vector<BodySpec> specs;
-  for (int k = 0; k < 36; ++k) {
+  for (int k = 0; k < per_side * per_side; ++k) {
     BodySpec b;
-    b.radius = 5.0;
+    b.radius = 6.0;
     b.density = 1.5;
     b.markers = 63;
-    // Pitch 16, jittered; the first row rests on the wall and the first pair almost touches.
-    b.position = Vec2(10.0 + 16.0 * (k % 6) + uni(rng), k < 6 ? 5.0 : 10.0 + 16.0 * (k / 6) + uni(rng));
-    if (k == 7) b.position = specs[6].position + Vec2(10.02, 0.0);
+    // Pitch 16, jittered; the first row rests on the wall and one pair almost touches.
+    const int i = k % per_side, j = k / per_side;
+    b.position = Vec2(12.0 + 16.0 * i + uni(rng), j == 0 ? 6.0 : 12.0 + 16.0 * j + uni(rng));
+    if (k == per_side + 1) b.position = specs[per_side].position + Vec2(12.02, 0.0);
     b.velocity = Vec2(0.01 * uni(rng), 0.01 * uni(rng));
     specs.push_back(b);
   }
+  ASSERT_GE(static_cast<std::ptrdiff_t>(specs.size()) * 63, parallel_min_markers);
+  ASSERT_GE(static_cast<int>(specs.size()), parallel_min_bodies);
   CouplingOptions opt;
   opt.gravity = Vec2(0.0, -2e-4);
   std::vector<std::vector<double>> states;
@@ -322,7 +328,7 @@ TEST(CoupledSolver, ManyBodiesFollowTheSameTrajectoryOnOneAndTwoThreads) {
     omp_set_num_threads(threads);
     CoupledSolver s = make_solver(g, 0.7, opt);
     for (const BodySpec& b : specs) s.add_body(b);
-    for (int n = 0; n < 40; ++n) s.step();
+    for (int n = 0; n < 20; ++n) s.step();
     const dem::Particles& p = s.dem().particles();
     std::vector<double> state;
     for (const auto* v : {&p.x, &p.y, &p.u, &p.v, &p.omega}) state.insert(state.end(), v->begin(), v->end());

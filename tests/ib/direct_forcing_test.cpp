@@ -12,6 +12,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "solver/core/parallel.hpp"
+
 namespace ibdem::ib {
 namespace {
 
@@ -275,12 +277,12 @@ TEST(DirectForcing, OnePassOverAllBodiesEqualsOnePassPerBody) {
 
 // Enough markers for the threaded loops: one and two threads give the same bits.
 TEST(DirectForcing, ResultDoesNotDependOnTheThreadCount) {
-  const Grid g{130, 130, false, true};
+  const Grid g{310, 310, false, true};
   std::mt19937_64 rng(8);
   Fluid base(g);
   randomise(base, rng);
-  const Markers m = disk_array(rng, 9, 40);
-  ASSERT_GT(m.size(), 2048u);
+  const Markers m = disk_array(rng, 21, 40);
+  ASSERT_GE(static_cast<std::ptrdiff_t>(m.size()), parallel_min_markers);
   std::vector<ForcingResult> results;
   std::vector<Fluid> fluids;
   for (int threads : {1, 2}) {
