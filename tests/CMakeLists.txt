@@ -62,7 +62,7 @@ if(IBDEM_BUILD_PERF)
   file(GLOB _perf CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/perf/*.cpp)
   if(_perf)
     add_executable(ibdem_perf ${_perf})
-    target_link_libraries(ibdem_perf PRIVATE ibdem_lbm ibdem_dem benchmark::benchmark)
+    target_link_libraries(ibdem_perf PRIVATE ibdem_lbm ibdem_dem ibdem_coupling benchmark::benchmark)
   endif()
 endif()
 
