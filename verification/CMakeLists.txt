@@ -12,8 +12,10 @@ if(_analytic_src)
   target_include_directories(ibdem_analytic PUBLIC ${PROJECT_SOURCE_DIR})
 endif()
 
-file(GLOB _harness_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-list(REMOVE_ITEM _harness_src ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
+# The harness: run/ (one run of a case), suite/ (benchmarks, checks, report), app/ (the CLI).
+file(GLOB _harness_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/run/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/suite/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
+list(REMOVE_ITEM _harness_src ${CMAKE_CURRENT_SOURCE_DIR}/app/main.cpp)
 add_library(ibdem_harness STATIC ${_harness_src})
 target_include_directories(ibdem_harness PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ibdem_harness PUBLIC ibdem_coupling ibdem_analytic nlohmann_json::nlohmann_json GSL::gsl)
@@ -30,5 +32,5 @@ target_compile_definitions(ibdem_harness PRIVATE
   IBDEM_BUILD_TYPE="${CMAKE_BUILD_TYPE}"
   IBDEM_FLAGS="${_flags}")
 
-add_executable(ibdem main.cpp)
+add_executable(ibdem app/main.cpp)
 target_link_libraries(ibdem PRIVATE ibdem_harness)

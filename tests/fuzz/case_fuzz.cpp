@@ -17,10 +17,10 @@
 #include <string>
 #include <vector>
 
-#include "verification/case.hpp"
-#include "verification/errors.hpp"
-#include "verification/json_io.hpp"
-#include "verification/runner.hpp"
+#include "verification/run/case.hpp"
+#include "verification/run/errors.hpp"
+#include "verification/run/json_io.hpp"
+#include "verification/run/runner.hpp"
 
 namespace {
 

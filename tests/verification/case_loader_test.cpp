@@ -8,10 +8,10 @@
 #include <fstream>
 #include <sstream>
 
-#include "verification/case.hpp"
-#include "verification/errors.hpp"
-#include "verification/json_io.hpp"
-#include "verification/runner.hpp"
+#include "verification/run/case.hpp"
+#include "verification/run/errors.hpp"
+#include "verification/run/json_io.hpp"
+#include "verification/run/runner.hpp"
 
 namespace ibdem {
 namespace {

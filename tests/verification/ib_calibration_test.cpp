@@ -1,13 +1,13 @@
-// The calibrated marker retraction (verification/ib_calibration.hpp) and how a case resolves
+// The calibrated marker retraction (verification/run/ib_calibration.hpp) and how a case resolves
 // ib.retraction: interpolation in tau, the ends of the calibrated range, unknown kernels, and the
 // default of the case loader being the value of reference_data/ib_calibration.json.
 
-#include "verification/ib_calibration.hpp"
+#include "verification/run/ib_calibration.hpp"
 
 #include <gtest/gtest.h>
 
-#include "verification/case.hpp"
-#include "verification/errors.hpp"
+#include "verification/run/case.hpp"
+#include "verification/run/errors.hpp"
 
 namespace ibdem {
 namespace {

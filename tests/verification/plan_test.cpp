@@ -12,8 +12,8 @@
 #include <vector>
 
 #include "tests/verification/cli_process.hpp"
-#include "verification/plan.hpp"
-#include "verification/process.hpp"
+#include "verification/suite/plan.hpp"
+#include "verification/suite/process.hpp"
 
 namespace ibdem::test {
 namespace {

@@ -1,5 +1,5 @@
-// One pool of runs for the whole suite (verification/runner.hpp run_pool, ThreadBudget,
-// ThreadFollower; verification/suite.cpp run_suite): every task runs exactly once, never more
+// One pool of runs for the whole suite (verification/run/runner.hpp run_pool, ThreadBudget,
+// ThreadFollower; verification/suite/suite.cpp run_suite): every task runs exactly once, never more
 // threads than the budget are handed out, the threads of a worker that has run out of tasks go to
 // the runs still going, and neither the number of jobs nor a thread count that changes during a
 // run changes a result.
@@ -18,9 +18,10 @@
 
 #include "tests/verification/cli_process.hpp"
 #include "tests/verification/two_disk_case.hpp"
-#include "verification/case.hpp"
-#include "verification/runner.hpp"
-#include "verification/suite.hpp"
+#include "verification/run/case.hpp"
+#include "verification/run/runner.hpp"
+#include "verification/suite/pool.hpp"
+#include "verification/suite/suite.hpp"
 
 namespace ibdem::test {
 namespace {

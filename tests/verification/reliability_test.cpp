@@ -9,11 +9,11 @@
 #include <set>
 
 #include "tests/verification/cli_process.hpp"
-#include "verification/case.hpp"
-#include "verification/errors.hpp"
-#include "verification/json_io.hpp"
-#include "verification/process.hpp"
-#include "verification/runner.hpp"
+#include "verification/run/case.hpp"
+#include "verification/run/errors.hpp"
+#include "verification/run/json_io.hpp"
+#include "verification/suite/process.hpp"
+#include "verification/run/runner.hpp"
 
 namespace ibdem::test {
 namespace {

@@ -1,4 +1,4 @@
-// Restart of a run (run.checkpoint_interval, ibdem run --resume; verification/coupled_run.cpp):
+// Restart of a run (run.checkpoint_interval, ibdem run --resume; verification/run/coupled_run.cpp):
 // a coupled two-disk run stopped part-way and resumed writes the same timeseries.csv, field
 // snapshots and summary.json (apart from wall-clock timings) as one that ran straight through,
 // stopped during an active contact and after it; SIGTERM keeps a checkpoint to resume from; a

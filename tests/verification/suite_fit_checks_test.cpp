@@ -1,4 +1,4 @@
-// The check types "linear_fit" and "grid_convergence" of verification/suite.cpp, on dry
+// The check types "linear_fit" and "grid_convergence" of verification/suite/suite.cpp, on dry
 // head-on collisions whose contact duration is known in closed form: with e_n = 1 the linear
 // spring is set so that the peak overlap at the calibration speed U_0 is delta_max, so
 // T_c = pi delta_max / U_0 = pi R (delta_max/R) / U_0 (METHOD.md §4; R = 10 in dry_head_on).
@@ -10,7 +10,7 @@
 #include <numbers>
 
 #include "tests/verification/cli_process.hpp"
-#include "verification/suite.hpp"
+#include "verification/suite/suite.hpp"
 
 namespace ibdem::test {
 namespace {

@@ -12,8 +12,8 @@
 #include <iostream>
 #include <sstream>
 
-#include "verification/errors.hpp"
-#include "verification/suite.hpp"
+#include "verification/run/errors.hpp"
+#include "verification/suite/suite.hpp"
 
 namespace {
 

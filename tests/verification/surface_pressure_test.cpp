@@ -6,7 +6,7 @@
 #include <cmath>
 #include <vector>
 
-#include "verification/surface_pressure.hpp"
+#include "verification/run/surface_pressure.hpp"
 
 namespace {
 

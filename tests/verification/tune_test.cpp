@@ -3,8 +3,8 @@
 
 #include <gtest/gtest.h>
 
-#include "verification/errors.hpp"
-#include "verification/tune.hpp"
+#include "verification/run/errors.hpp"
+#include "verification/suite/tune.hpp"
 
 namespace {
 

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "verification/two_disk_metrics.hpp"
+#include "verification/run/two_disk_metrics.hpp"
 
 namespace {
 

@@ -1,4 +1,0 @@
-#pragma once
-namespace ibdem::cli {
-int main(int argc, char** argv);
-}

@@ -1,3 +1,0 @@
-#include "verification/cli.hpp"
-
-int main(int argc, char** argv) { return ibdem::cli::main(argc, argv); }

@@ -1,0 +1,608 @@
+// Coupled runs: fluid with immersed disks (METHOD.md §5, paper §2.5). The case's physical
+// inputs are converted once through LatticeUnits; solver/coupling does the step in lattice
+// units; everything written out is converted back.
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <numbers>
+#include <optional>
+#include <set>
+#include <sstream>
+
+#include "solver/core/archive.hpp"
+#include "solver/coupling/coupled_solver.hpp"
+#include "solver/dem/contact_model.hpp"
+#include "solver/ib/solid_fraction.hpp"
+#include "solver/lbm/lattice.hpp"
+#include "verification/run/errors.hpp"
+#include "verification/run/fluid_setup.hpp"
+#include "verification/run/progress.hpp"
+#include "verification/run/runner.hpp"
+#include "verification/run/vtk.hpp"
+
+namespace ibdem {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Marker spacing pi D / N_L in lattice spacings: the usual rule is about one spacing; far below
+// it markers crowd the same nodes (the forcing system becomes ill conditioned), far above it
+// fluid leaks between markers (METHOD.md §2).
+constexpr double spacing_warn_lo = 0.5, spacing_warn_hi = 2.0;
+constexpr double spacing_refuse_lo = 0.25, spacing_refuse_hi = 4.0;
+// BGK relaxation times accepted for coupled runs: below 0.51 BGK is at the edge of stability
+// for the particle Reynolds numbers of these cases; above 2 the viscosity-dependent wall slip
+// of halfway bounce-back and of the diffuse direct forcing (both grow with tau) dominate.
+constexpr double tau_lo = 0.51, tau_hi = 2.0;
+
+std::string fmt(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+// Settling speed scale of a disk from a drag balance with C_D = 1 per unit depth:
+// (rho_p - rho_f) pi D^2/4 g = 1/2 rho_f U^2 D  ->  U = sqrt(pi/2 |rho_p/rho_f - 1| g D).
+// At the Reynolds numbers of these cases C_D exceeds 1, so this errs high (a safe Mach bound).
+double settling_speed_estimate(double density_ratio, double gravity, double diameter) {
+  return std::sqrt(0.5 * std::numbers::pi * std::abs(density_ratio - 1.0) * gravity * diameter);
+}
+
+// The settling speed once it has levelled off (INTERFACE.md "terminal_velocity").  The speed
+// of a disk resolved by a few tens of spacings fluctuates by about a per cent as it crosses the
+// grid, so it is first smoothed by a centred moving average over `window` (5 % of the run: many
+// grid-crossing periods, short against the approach to the terminal speed).  The terminal
+// velocity is the peak of the smoothed speed, accepted only on a plateau: the smoothed speed
+// stays within `band` of its peak for at least `min_fraction` of the time it took to get there,
+// and either falls away before the end (the bottom wall) or is still level at the end.
+struct Terminal {
+  std::optional<double> speed;
+  double t_peak = 0.0;
+  double plateau_start = 0.0, plateau_end = 0.0;
+  double plateau_mean = 0.0;
+};
+
+Terminal terminal_speed(const std::vector<double>& t, const std::vector<double>& s, double band = 0.01,
+                        double min_fraction = 0.2) {
+  Terminal r;
+  const std::size_t n = s.size();
+  if (n < 5) return r;
+  const double window = 0.05 * (t.back() - t.front());
+  const double dt = (t.back() - t.front()) / static_cast<double>(n - 1);
+  const std::size_t half = std::max<std::size_t>(1, static_cast<std::size_t>(0.5 * window / dt));
+  std::vector<double> prefix(n + 1, 0.0), sm(n);
+  for (std::size_t i = 0; i < n; ++i) prefix[i + 1] = prefix[i] + s[i];
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t lo = i >= half ? i - half : 0, hi = std::min(n - 1, i + half);
+    sm[i] = (prefix[hi + 1] - prefix[lo]) / static_cast<double>(hi - lo + 1);
+  }
+  const std::size_t k = static_cast<std::size_t>(std::max_element(sm.begin(), sm.end()) - sm.begin());
+  const double peak = sm[k];
+  if (!(peak > 0.0)) return r;
+  std::size_t a = k, b = k;
+  while (a > 0 && sm[a - 1] >= (1.0 - band) * peak) --a;
+  while (b + 1 < n && sm[b + 1] >= (1.0 - band) * peak) ++b;
+  r.t_peak = t[k];
+  r.plateau_start = t[a];
+  r.plateau_end = t[b];
+  r.plateau_mean = (prefix[b + 1] - prefix[a]) / static_cast<double>(b - a + 1);
+  const bool long_enough = t[b] - t[a] >= min_fraction * (t[a] - t.front());
+  // Still level at the end: the smoothed speed changed by less than band / 4 over the last window.
+  const std::size_t back = std::min(n - 1, 2 * half);
+  const bool level_at_end = b + 1 < n || std::abs(sm[n - 1] - sm[n - 1 - back]) < 0.25 * band * peak;
+  if (long_enough && level_at_end) r.speed = peak;
+  return r;
+}
+
+json number_or_null(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
+
+json body_id(int b) { return dem::is_wall(b) ? json(dem::body_name(b)) : json(b); }
+
+// Checkpoint file of a coupled run (OUT/checkpoint.bin, solver/core/archive.hpp): section
+// "ibdem::run_coupled", the case document after overrides (without run.checkpoint_interval,
+// which may change between the parts of a run), the last completed step, the solver
+// (CoupledSolver::save: lattice, DEM, coupling state) and everything the loop accumulates for
+// summary.json, timeseries.csv and the field snapshots.
+constexpr const char* run_section = "ibdem::run_coupled";
+constexpr int run_section_version = 1;
+
+json checkpointed_case(const CaseSpec& c) {
+  json doc = c.raw;
+  if (doc.contains("run") && doc["run"].is_object()) doc["run"].erase("checkpoint_interval");
+  return doc;
+}
+
+std::string short_dump(const json& v) {
+  std::string s = v.dump();
+  if (s.size() > 60) s = s.substr(0, 57) + "...";
+  return s;
+}
+
+// Dotted path of the first place where two case documents differ ("" if equal).
+std::string first_difference(const json& a, const json& b, const std::string& path) {
+  const auto join = [&](const std::string& k) { return path.empty() ? k : path + "." + k; };
+  if (a.is_object() && b.is_object()) {
+    std::set<std::string> keys;
+    for (auto it = a.begin(); it != a.end(); ++it) keys.insert(it.key());
+    for (auto it = b.begin(); it != b.end(); ++it) keys.insert(it.key());
+    for (const auto& k : keys) {
+      if (!a.contains(k) || !b.contains(k)) return join(k);
+      const std::string d = first_difference(a[k], b[k], join(k));
+      if (!d.empty()) return d;
+    }
+    return "";
+  }
+  if (a.is_array() && b.is_array()) {
+    for (std::size_t i = 0; i < std::min(a.size(), b.size()); ++i) {
+      const std::string d = first_difference(a[i], b[i], join(std::to_string(i)));
+      if (!d.empty()) return d;
+    }
+    return a.size() == b.size() ? "" : join(std::to_string(std::min(a.size(), b.size())));
+  }
+  return a == b ? "" : (path.empty() ? "case" : path);
+}
+
+// The value at a dotted path, or null.
+json at_path(const json& doc, const std::string& path) {
+  const json* v = &doc;
+  std::stringstream ss(path);
+  for (std::string k; std::getline(ss, k, '.');) {
+    if (v->is_object() && v->contains(k)) v = &(*v)[k];
+    else if (v->is_array() && !k.empty() && k.find_first_not_of("0123456789") == std::string::npos &&
+             std::stoul(k) < v->size())
+      v = &(*v)[std::stoul(k)];
+    else return json("(absent)");
+  }
+  return *v;
+}
+
+std::string read_checkpoint_file(const std::filesystem::path& file) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec)) {
+    const std::string dir = file.parent_path().empty() ? std::string(".") : file.parent_path().string();
+    throw InputError("--resume", "no checkpoint in " + dir + " (expected " + file.string() +
+                                     "; run with run.checkpoint_interval > 0 first)");
+  }
+  std::ifstream in(file, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  if (!in && !in.eof()) throw InputError(file.string(), "cannot be read");
+  return ss.str();
+}
+
+}  // namespace
+
+RunOutput run_coupled(const CaseSpec& c, Progress& progress) { return run_coupled(c, progress, Checkpointing{}); }
+
+RunOutput run_coupled(const CaseSpec& c, Progress& progress, const Checkpointing& ckpt) {
+  const FluidSpec& f = *c.fluid;
+  if (f.tau < tau_lo || f.tau > tau_hi)
+    throw InputError("fluid.tau", "is " + fmt(f.tau) + ", allowed [" + fmt(tau_lo) + ", " + fmt(tau_hi) +
+                                      "] for cases with particles");
+  if (f.initial != "rest") throw InputError("fluid.initial", "must be \"rest\" for cases with particles");
+  const FluidSetup s = make_fluid_setup(c);
+  const LatticeUnits& u = s.units;
+  const Grid& g = s.grid;
+  std::vector<std::string> warnings;
+
+  // Resume: the checkpoint's case is compared with this one before anything is built; the
+  // solver and the accumulators are read once they exist (below).  A checkpoint that does not
+  // read (ArchiveError) is bad input, named by its file.
+  std::string ckpt_bytes;
+  std::optional<Reader> ckpt_in;
+  long resume_step = 0;
+  const auto archive_failure = [&](const ArchiveError& e) { return InputError(ckpt.file.string(), e.what()); };
+  if (ckpt.resume) {
+    ckpt_bytes = read_checkpoint_file(ckpt.file);
+    try {
+      ckpt_in.emplace(ckpt_bytes);
+      ckpt_in->section(run_section, run_section_version);
+      const std::string doc = ckpt_in->get_string();
+      json saved;
+      try {
+        saved = json::parse(doc);
+      } catch (const json::exception&) {
+        ckpt_in->fail("the stored case document is not JSON");
+      }
+      const json now = checkpointed_case(c);
+      if (const std::string key = first_difference(saved, now, ""); !key.empty())
+        throw InputError(key, "the case differs from the checkpointed one in " + ckpt.file.string() +
+                                  " (checkpoint: " + short_dump(at_path(saved, key)) + ", now: " +
+                                  short_dump(at_path(now, key)) + "); resume with the same case and --set overrides");
+      resume_step = static_cast<long>(ckpt_in->get_int64());
+      if (resume_step < 0 || resume_step > s.steps)
+        ckpt_in->fail("step " + std::to_string(resume_step) + " outside the run's [0, " + std::to_string(s.steps) + "]");
+    } catch (const ArchiveError& e) {
+      throw archive_failure(e);
+    }
+  }
+
+  // Velocity scale for the Mach check: settling estimate plus any initial motion.
+  const double g_mag = c.gravity.norm();
+  double u_scale = 0.0;
+  for (const auto& p : c.particles) {
+    const double ratio = *p.density / f.density;
+    u_scale = std::max(u_scale, settling_speed_estimate(ratio, g_mag, p.diameter));
+    u_scale = std::max(u_scale, p.velocity.norm() + std::abs(p.angular_velocity) * p.diameter / 2);
+  }
+  check_mach(c, u, u_scale, "particle velocity scale (settling estimate or initial motion)");
+
+  // Markers.
+  std::vector<int> markers(c.particles.size());
+  for (std::size_t i = 0; i < c.particles.size(); ++i) {
+    const auto& p = c.particles[i];
+    const double d_lu = u.length_to_lu(p.diameter);
+    if (d_lu < 2.0)
+      throw InputError("particles." + std::to_string(i) + ".diameter",
+                       "is " + fmt(d_lu) + " lattice spacings, allowed >= 2 (refine domain.cells_across_width)");
+    markers[i] = p.markers > 0 ? p.markers : std::max(3, static_cast<int>(std::lround(std::numbers::pi * d_lu)));
+    const double spacing = std::numbers::pi * d_lu / markers[i];
+    const std::string key = "particles." + std::to_string(i) + ".markers";
+    if (spacing < spacing_refuse_lo || spacing > spacing_refuse_hi)
+      throw InputError(key, "gives a marker spacing of " + fmt(spacing) + " lattice spacings, allowed [" +
+                                fmt(spacing_refuse_lo) + ", " + fmt(spacing_refuse_hi) + "] (pi D / N_L = " +
+                                fmt(std::numbers::pi * d_lu) + " / N_L)");
+    if (spacing < spacing_warn_lo || spacing > spacing_warn_hi)
+      warnings.push_back(key + " = " + std::to_string(markers[i]) + " gives a marker spacing of " + fmt(spacing) +
+                         " lattice spacings, outside the recommended " + fmt(spacing_warn_lo) + "-" +
+                         fmt(spacing_warn_hi));
+  }
+
+  // Lattice.
+  lbm::Lattice lat = make_lattice(s, lbm::BoundarySpec::from_grid(g));
+  lat.initialise_uniform(1.0, 0.0, 0.0);
+  lat.set_body_force_density(u.acceleration_to_lu(f.body_force.x()), u.acceleration_to_lu(f.body_force.y()));
+
+  // Contact model in lattice units.
+  const double u0_phys = c.contact.impact_velocity ? *c.contact.impact_velocity : u_scale;
+  if (!c.contact.impact_velocity) {
+    if (!(u0_phys > 0.0))
+      throw InputError("contact.impact_velocity",
+                       "\"auto\" needs gravity and a density different from the fluid's; give a value > 0");
+  }
+  const std::optional<dem::ContactModel> model = lattice_contact_model(c.contact, u, u0_phys);
+  for (const auto& w : model->warnings()) warnings.push_back(w);
+  const dem::Box box = dem::Box::closed(g.nx, g.ny, g.periodic_x, g.periodic_y);
+
+  coupling::CouplingOptions opt;
+  opt.forcing = forcing_options(c);
+  opt.marker_retraction = c.ib.retraction;
+  opt.gravity = Vec2(u.acceleration_to_lu(c.gravity.x()), u.acceleration_to_lu(c.gravity.y()));
+  opt.steps_per_contact = c.run.steps_per_contact;
+
+  coupling::CoupledSolver solver(std::move(lat), dem::System(*model, box), opt);
+  for (std::size_t i = 0; i < c.particles.size(); ++i) {
+    const auto& p = c.particles[i];
+    coupling::BodySpec b;
+    b.position = Vec2(u.length_to_lu(p.position.x()), u.length_to_lu(p.position.y()));
+    b.velocity = Vec2(u.velocity_to_lu(p.velocity.x()), u.velocity_to_lu(p.velocity.y()));
+    b.angular_velocity = u.angular_velocity_to_lu(p.angular_velocity);
+    b.radius = u.length_to_lu(p.diameter / 2);
+    b.density = *p.density / f.density;
+    b.markers = markers[i];
+    b.motion = p.fixed ? coupling::Motion::fixed : p.prescribed ? coupling::Motion::prescribed : coupling::Motion::free;
+    solver.add_body(b);
+  }
+  for (const auto& w : warnings) std::cerr << "ibdem: warning: " << w << "\n";
+
+  const int np = solver.bodies();
+  const dem::Particles& P = solver.dem().particles();
+
+  // Contact pairs that get an overlap column: every particle pair and every particle-wall pair.
+  std::vector<std::pair<int, int>> pairs;
+  for (int a = 0; a < np; ++a) {
+    for (int b = a + 1; b < np; ++b) pairs.emplace_back(a, b);
+    for (dem::Wall w : {dem::Wall::left, dem::Wall::right, dem::Wall::bottom, dem::Wall::top})
+      if (box.has_wall(w)) pairs.emplace_back(a, dem::wall_body(w));
+  }
+
+  RunOutput out;
+  out.series.columns = {"t"};
+  for (int a = 0; a < np; ++a)
+    for (const char* col : {"x", "y", "u", "v", "omega", "fx", "fy"})
+      out.series.columns.push_back(std::string(col) + "_" + std::to_string(a));
+  for (const auto& [a, b] : pairs) out.series.columns.push_back("overlap_" + std::to_string(a) + "_" + dem::body_name(b));
+  out.series.columns.push_back("ib_max_slip");
+
+  auto record = [&](long step) {
+    std::vector<double> row{u.time_to_phys(static_cast<double>(step))};
+    for (int a = 0; a < np; ++a) {
+      const auto& h = solver.loads()[a];
+      row.insert(row.end(), {u.length_to_phys(P.x[a]), u.length_to_phys(P.y[a]), u.velocity_to_phys(P.u[a]),
+                             u.velocity_to_phys(P.v[a]), u.angular_velocity_to_phys(P.omega[a]),
+                             u.force_to_phys(h.force.x()), u.force_to_phys(h.force.y())});
+    }
+    for (const auto& [a, b] : pairs) row.push_back(u.length_to_phys(solver.dem().overlap(a, b)));
+    row.push_back(u.velocity_to_phys(solver.diagnostics().max_slip));
+    out.series.rows.push_back(std::move(row));
+  };
+
+  // Field output steps.
+  std::set<long> field_steps;
+  for (double t : c.run.field_output) field_steps.insert(std::min(s.steps, static_cast<long>(std::llround(t / u.dt()))));
+  std::vector<std::pair<double, std::string>> snapshots;
+  auto write_fields = [&](long step) {
+    vtk::Image im = fluid_image(solver.lattice(), u, u.time_to_phys(static_cast<double>(step)));
+    vtk::Field solid{"solid_fraction", 1, std::vector<double>(g.cells(), 0.0)};
+    for (int a = 0; a < np; ++a) ib::add_disk_solid_fraction(g, Vec2(P.x[a], P.y[a]), P.radius[a], solid.values);
+    im.fields.push_back(std::move(solid));
+    char name[64];
+    std::snprintf(name, sizeof name, "field_%04zu.vti", snapshots.size());
+    out.files.emplace_back(std::string("fields/") + name, vtk::image_data(im));
+    snapshots.emplace_back(im.time, name);
+  };
+
+  // Per-step records of each particle for the terminal velocity and the extremes.
+  std::vector<std::vector<double>> speed(np);
+  std::vector<double> times;
+  times.reserve(static_cast<std::size_t>(s.steps) + 1);
+  std::vector<double> max_speed(np, 0.0), x_start(np), max_drift(np, 0.0);
+  for (int a = 0; a < np; ++a) x_start[a] = P.x[a];
+  double max_fluid_mach = 0.0, max_particle_mach = 0.0, max_slip = 0.0, rms_slip_sum = 0.0, max_slip_rel = 0.0;
+  auto track = [&](long step) {
+    times.push_back(u.time_to_phys(static_cast<double>(step)));
+    for (int a = 0; a < np; ++a) {
+      const double sp = std::hypot(P.u[a], P.v[a]);
+      speed[a].push_back(u.velocity_to_phys(sp));
+      max_speed[a] = std::max(max_speed[a], sp);
+      max_particle_mach = std::max(max_particle_mach, sp / std::sqrt(d2q9::cs2));
+      max_drift[a] = std::max(max_drift[a], std::abs(P.x[a] - x_start[a]));
+    }
+  };
+  auto fluid_mach = [&]() {
+    const lbm::Lattice& L = solver.lattice();
+    double umax = 0.0;
+    for (int y = 0; y < g.ny; ++y)
+      for (int x = 0; x < g.nx; ++x) umax = std::max(umax, L.velocity(x, y).norm());
+    return umax / std::sqrt(d2q9::cs2);
+  };
+
+  double output_seconds = 0.0;
+  double loop_seconds_before = 0.0;  // wall time of the loop in the earlier parts of a resumed run
+  const auto loop_start = Clock::now();
+  constexpr const char* accumulators_section = "ibdem::run_coupled::accumulators";
+  constexpr int accumulators_version = 1;
+
+  auto save_checkpoint = [&](long step) {
+    Archive ar;
+    ar.section(run_section, run_section_version);
+    ar.put(checkpointed_case(c).dump());
+    ar.put(static_cast<std::int64_t>(step));
+    solver.save(ar);
+    ar.section(accumulators_section, accumulators_version);
+    std::vector<double> flat;
+    flat.reserve(out.series.rows.size() * out.series.columns.size());
+    for (const auto& row : out.series.rows) flat.insert(flat.end(), row.begin(), row.end());
+    ar.put(static_cast<std::uint64_t>(out.series.rows.size()));
+    ar.put(flat);
+    ar.put(times);
+    for (int a = 0; a < np; ++a) ar.put(speed[a]);
+    ar.put(max_speed);
+    ar.put(x_start);
+    ar.put(max_drift);
+    for (double v : {max_fluid_mach, max_particle_mach, max_slip, rms_slip_sum, max_slip_rel, output_seconds,
+                     loop_seconds_before + std::chrono::duration<double>(Clock::now() - loop_start).count()})
+      ar.put(v);
+    ar.put(static_cast<std::uint64_t>(snapshots.size()));
+    for (const auto& [t, name] : snapshots) {
+      ar.put(t);
+      ar.put(name);
+    }
+    ar.put(static_cast<std::uint64_t>(out.files.size()));
+    for (const auto& [path, content] : out.files) {
+      ar.put(path);
+      ar.put(content);
+    }
+    write_file_atomic(ckpt.file, ar.finish());
+  };
+
+  auto load_checkpoint = [&](Reader& in) {
+    solver.load(in);
+    in.section(accumulators_section, accumulators_version);
+    const std::size_t width = out.series.columns.size();
+    const std::uint64_t nrows = in.get_uint64();
+    if (nrows > static_cast<std::uint64_t>(s.steps) + 1) in.fail(std::to_string(nrows) + " time-series rows");
+    const std::vector<double> flat = in.get_doubles(static_cast<std::size_t>(nrows) * width);
+    std::vector<std::vector<double>> rows(static_cast<std::size_t>(nrows));
+    for (std::size_t i = 0; i < rows.size(); ++i)
+      rows[i].assign(flat.begin() + static_cast<std::ptrdiff_t>(i * width),
+                     flat.begin() + static_cast<std::ptrdiff_t>((i + 1) * width));
+    const std::size_t n_track = static_cast<std::size_t>(resume_step) + 1;  // steps 0..resume_step
+    std::vector<double> times_in = in.get_doubles(n_track);
+    std::vector<std::vector<double>> speed_in(np);
+    for (int a = 0; a < np; ++a) speed_in[a] = in.get_doubles(n_track);
+    const std::size_t nb = static_cast<std::size_t>(np);
+    std::vector<double> max_speed_in = in.get_doubles(nb), x_start_in = in.get_doubles(nb),
+                        max_drift_in = in.get_doubles(nb);
+    double scalars[7];
+    for (double& v : scalars) v = in.get_double();
+    std::vector<std::pair<double, std::string>> snapshots_in(static_cast<std::size_t>(in.get_uint64()));
+    for (auto& [t, name] : snapshots_in) {
+      t = in.get_double();
+      name = in.get_string();
+    }
+    const std::uint64_t nfiles = in.get_uint64();
+    if (nfiles > snapshots_in.size()) in.fail(std::to_string(nfiles) + " output files for " +
+                                              std::to_string(snapshots_in.size()) + " snapshots");
+    std::vector<std::pair<std::string, std::string>> files_in(static_cast<std::size_t>(nfiles));
+    for (auto& [path, content] : files_in) {
+      path = in.get_string();
+      content = in.get_string();
+    }
+    in.expect_end();
+    out.series.rows = std::move(rows);
+    times = std::move(times_in);
+    speed = std::move(speed_in);
+    max_speed = std::move(max_speed_in);
+    x_start = std::move(x_start_in);
+    max_drift = std::move(max_drift_in);
+    max_fluid_mach = scalars[0];
+    max_particle_mach = scalars[1];
+    max_slip = scalars[2];
+    rms_slip_sum = scalars[3];
+    max_slip_rel = scalars[4];
+    output_seconds = scalars[5];
+    loop_seconds_before = scalars[6];
+    snapshots = std::move(snapshots_in);
+    out.files = std::move(files_in);
+  };
+
+  if (ckpt_in) {
+    try {
+      load_checkpoint(*ckpt_in);
+    } catch (const ArchiveError& e) {
+      throw archive_failure(e);
+    }
+  } else {
+    track(0);
+    record(0);
+    if (field_steps.count(0)) write_fields(0);
+  }
+  const long health_every = 200;
+  // Steps between checkpoints (0: none).
+  const long ckpt_every = ckpt.interval > 0 && !ckpt.file.empty()
+                              ? std::max(1L, static_cast<long>(std::llround(ckpt.interval / u.dt())))
+                              : 0;
+  // Test hook (tests/verification/resume_test.cpp): IBDEM_STOP_AT_STEP=K acts as if SIGTERM
+  // arrived during step K, so that a test can stop a run at a chosen step.
+  long stop_at_step = -1;
+  if (const char* e = std::getenv("IBDEM_STOP_AT_STEP")) stop_at_step = std::atol(e);
+  for (long step = resume_step + 1; step <= s.steps; ++step) {
+    solver.step();
+    if (auto issue = solver.check_bodies())
+      throw Divergence(step, u.time_to_phys(static_cast<double>(step)), *issue);
+    const auto& d = solver.diagnostics();
+    max_slip = std::max(max_slip, d.max_slip);
+    rms_slip_sum += d.rms_slip;
+    track(step);
+    for (int a = 0; a < np; ++a) {
+      const double sp = std::hypot(P.u[a], P.v[a]);
+      if (sp > 0.0) max_slip_rel = std::max(max_slip_rel, d.max_slip / sp);
+    }
+    const auto t_out = Clock::now();
+    if (step % health_every == 0 || step == s.steps) {
+      check_lattice_health(solver.lattice(), u, step, c.run.mach_limit);
+      max_fluid_mach = std::max(max_fluid_mach, fluid_mach());
+    }
+    if (step % s.output_every == 0 || step == s.steps) record(step);
+    if (field_steps.count(step)) write_fields(step);
+    output_seconds += std::chrono::duration<double>(Clock::now() - t_out).count();
+    if (step == stop_at_step) request_stop(SIGTERM);
+    // A checkpoint holds the state after this step and everything recorded up to it.
+    const bool saved = ckpt_every > 0 && step % ckpt_every == 0 && step < s.steps;
+    if (saved) save_checkpoint(step);
+    try {
+      progress.update(u.time_to_phys(static_cast<double>(step)), step);  // throws Interrupted on a stop request
+    } catch (const Interrupted&) {
+      if (ckpt_every > 0) {
+        if (!saved) save_checkpoint(step);
+        std::cerr << "ibdem: checkpoint of step " << step << " (t = " << u.time_to_phys(static_cast<double>(step))
+                  << ") written to " << ckpt.file.string() << "; continue with ibdem run ... --resume\n";
+      }
+      throw;
+    }
+  }
+  const double loop_seconds =
+      loop_seconds_before + std::chrono::duration<double>(Clock::now() - loop_start).count();
+  if (!snapshots.empty()) out.files.emplace_back("fields/fields.pvd", vtk::collection(snapshots));
+
+  // Summary.
+  json& sum = out.summary;
+  sum["lattice"] = lattice_summary(s, s.steps);
+  sum["lattice"]["dem_substeps"] = solver.substeps();
+  sum["lattice"]["kernel"] = c.ib.kernel;
+  sum["lattice"]["ib_iterations"] = c.ib.iterations;
+  sum["lattice"]["ib_retraction"] = c.ib.retraction;
+  sum["particles"] = json::array();
+  for (int a = 0; a < np; ++a) {
+    const auto& p = c.particles[a];
+    const Terminal term = terminal_speed(times, speed[a]);
+    const double vmax = u.velocity_to_phys(max_speed[a]);
+    json pj;
+    pj["final_position"] = {u.length_to_phys(P.x[a]), u.length_to_phys(P.y[a])};
+    pj["final_velocity"] = {u.velocity_to_phys(P.u[a]), u.velocity_to_phys(P.v[a])};
+    pj["final_angular_velocity"] = u.angular_velocity_to_phys(P.omega[a]);
+    pj["max_speed"] = vmax;
+    pj["max_reynolds"] = vmax * p.diameter / f.kinematic_viscosity;
+    pj["terminal_velocity"] = number_or_null(term.speed);
+    pj["time_of_max_speed"] = term.t_peak;
+    pj["plateau"] = {{"start", term.plateau_start}, {"end", term.plateau_end}, {"mean_speed", term.plateau_mean}};
+    pj["max_lateral_drift"] = u.length_to_phys(max_drift[a]);
+    pj["markers"] = markers[a];
+    pj["marker_spacing_lu"] = std::numbers::pi * u.length_to_lu(p.diameter) / markers[a];
+    pj["diameter_lu"] = u.length_to_lu(p.diameter);
+    sum["particles"].push_back(pj);
+  }
+  sum["contacts"] = json::array();
+  for (const auto& r : solver.dem().contact_log()) {
+    json cj;
+    cj["bodies"] = {body_id(r.body_a), body_id(r.body_b)};
+    cj["first_time"] = u.time_to_phys(r.first_time);
+    cj["last_time"] = u.time_to_phys(r.last_time);
+    cj["duration"] = u.time_to_phys(r.duration);
+    cj["count"] = r.count;
+    cj["max_overlap"] = u.length_to_phys(r.max_overlap);
+    cj["max_overlap_over_radius"] = r.max_overlap_over_radius;
+    auto finite = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+    cj["normal_velocity_before"] = finite(u.velocity_to_phys(r.normal_velocity_before));
+    cj["normal_velocity_after"] = finite(u.velocity_to_phys(r.normal_velocity_after));
+    cj["restitution"] = finite(r.restitution);
+    sum["contacts"].push_back(cj);
+  }
+
+  const coupling::Timings& tm = solver.timings();
+  const double steps_d = static_cast<double>(std::max(1L, tm.steps));
+  json timing;
+  timing["loop_seconds"] = loop_seconds;
+  timing["per_step_seconds"] = {{"lattice", tm.lattice / steps_d}, {"ib", tm.ib / steps_d}, {"dem", tm.dem / steps_d},
+                                {"output", output_seconds / steps_d}};
+  timing["lattice_share"] = tm.lattice / loop_seconds;
+  timing["ib_share"] = tm.ib / loop_seconds;
+  timing["dem_share"] = tm.dem / loop_seconds;
+  timing["ib_dem_share"] = (tm.ib + tm.dem) / loop_seconds;
+  timing["output_share"] = output_seconds / loop_seconds;
+  // MLUPS of the collide-and-stream sweeps alone: what the same lattice would do without bodies.
+  timing["lattice_only_mlups"] = tm.lattice > 0 ? static_cast<double>(g.cells()) * steps_d / tm.lattice / 1e6 : 0.0;
+  timing["coupled_mlups"] = loop_seconds > 0 ? static_cast<double>(g.cells()) * steps_d / loop_seconds / 1e6 : 0.0;
+  timing["coupled_over_lattice_mlups"] = timing["lattice_only_mlups"].get<double>() > 0
+                                             ? timing["coupled_mlups"].get<double>() / timing["lattice_only_mlups"].get<double>()
+                                             : 0.0;
+  // Wall-clock measurements: run_case files them under "performance", apart from the results.
+  sum["timing"] = timing;
+
+  json m = json::object();
+  m["end_time"] = u.time_to_phys(static_cast<double>(s.steps));
+  m["max_mach"] = std::max(max_fluid_mach, max_particle_mach);
+  m["max_fluid_mach"] = max_fluid_mach;
+  m["max_particle_mach"] = max_particle_mach;
+  m["velocity_scale_estimate"] = u_scale;
+  m["dem_substeps"] = solver.substeps();
+  m["ib_max_slip"] = u.velocity_to_phys(max_slip);
+  m["ib_mean_rms_slip"] = u.velocity_to_phys(rms_slip_sum / steps_d);
+  m["ib_max_slip_over_speed"] = max_slip_rel;
+  if (np > 0) {
+    const json& p0 = sum["particles"][0];
+    m["terminal_velocity"] = p0["terminal_velocity"];
+    m["max_speed"] = p0["max_speed"];
+    m["max_reynolds"] = p0["max_reynolds"];
+    m["terminal_reynolds"] = p0["terminal_velocity"].is_number()
+                                 ? json(p0["terminal_velocity"].get<double>() * c.particles[0].diameter / f.kinematic_viscosity)
+                                 : json(nullptr);
+    m["time_of_max_speed"] = p0["time_of_max_speed"];
+    m["lateral_drift_over_diameter"] = p0["max_lateral_drift"].get<double>() / c.particles[0].diameter;
+  }
+  m["contact_impact_velocity"] = u0_phys;  // U_0 of the calibration ("auto": the settling estimate)
+  sum["metrics"] = m;
+  sum["warnings"] = warnings;
+  return out;
+}
+
+}  // namespace ibdem

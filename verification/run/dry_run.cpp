@@ -1,0 +1,553 @@
+// Dry DEM runs: particles and walls without fluid (BENCHMARKS.md A1–A6).  The case is in its own
+// units (the paper's dry tests are in "lattice units", M = 20, R = 10) and is handed to the DEM
+// unchanged: a dry case has no lattice to convert to.
+//
+// Impact velocity "auto" (contact.impact_velocity, U_0 of the calibration, METHOD.md §4): the
+// largest normal speed at which any contact of the case can start, estimated from the initial
+// state as the largest of
+//   - |U_i − U_j| for every pair of free or prescribed particles (the closing speed if they
+//     head for each other),
+//   - sqrt(|U_i|² + 2 |g| h_i) for every particle, h_i the distance it can fall along gravity
+//     before it touches a wall (its speed on reaching that wall if it fell freely),
+// and, if all of these vanish (everything at rest, no gravity pulling anything), an error.  A
+// disk resting on a wall under gravity gives h_i = 0 and U_0 = |U_i|; if that is zero too the
+// estimate is sqrt(|g| δ_max), the speed for which the calibrated contact holds the disk's weight
+// at a static overlap of δ_max (k_n δ_s = m g with k_n = m ω_0², ω_0 ≈ U_0/δ_max).
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <numbers>
+#include <set>
+#include <sstream>
+
+#include "solver/dem/diagnostics.hpp"
+#include "solver/dem/system.hpp"
+#include "verification/analytic/collision.hpp"
+#include "verification/run/errors.hpp"
+#include "verification/run/progress.hpp"
+#include "verification/suite/references.hpp"
+#include "verification/run/runner.hpp"
+
+namespace ibdem {
+
+namespace {
+
+constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+
+std::string fmt(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+double particle_mass(const ParticleSpec& p) {
+  const double r = p.diameter / 2;
+  return p.mass ? *p.mass : *p.density * std::numbers::pi * r * r;
+}
+
+// Distance particle p can fall along gravity before touching a wall (infinite if none).
+double fall_height(const CaseSpec& c, const ParticleSpec& p) {
+  const double g = c.gravity.norm();
+  if (g == 0.0) return 0.0;
+  const Vec2 dir = c.gravity / g;
+  const double r = p.diameter / 2;
+  double h = std::numeric_limits<double>::infinity();
+  if (!c.domain.periodic_x) {
+    if (dir.x() < 0) h = std::min(h, (p.position.x() - r) / -dir.x());
+    if (dir.x() > 0) h = std::min(h, (c.domain.width - p.position.x() - r) / dir.x());
+  }
+  if (!c.domain.periodic_y) {
+    if (dir.y() < 0) h = std::min(h, (p.position.y() - r) / -dir.y());
+    if (dir.y() > 0) h = std::min(h, (c.domain.height - p.position.y() - r) / dir.y());
+  }
+  return std::isfinite(h) ? std::max(0.0, h) : 0.0;
+}
+
+}  // namespace
+
+// The U_0 that "auto" stands for (see the file comment).  Throws InputError if it cannot be
+// estimated.
+double estimate_impact_velocity(const CaseSpec& c) {
+  double u0 = 0.0;
+  const double g = c.gravity.norm();
+  for (std::size_t i = 0; i < c.particles.size(); ++i) {
+    const auto& p = c.particles[i];
+    for (std::size_t j = 0; j < i; ++j) u0 = std::max(u0, (p.velocity - c.particles[j].velocity).norm());
+    if (!p.fixed) u0 = std::max(u0, std::sqrt(p.velocity.squaredNorm() + 2.0 * g * fall_height(c, p)));
+  }
+  if (u0 == 0.0 && g > 0.0) {
+    double r_min = std::numeric_limits<double>::infinity();
+    for (const auto& p : c.particles) r_min = std::min(r_min, p.diameter / 2);
+    u0 = std::sqrt(g * c.contact.delta_max_over_radius * r_min);
+  }
+  if (!(u0 > 0.0))
+    throw InputError("contact.impact_velocity",
+                     "\"auto\" cannot estimate an impact speed (nothing moves and no gravity); give a number > 0");
+  return u0;
+}
+
+namespace {
+
+dem::ContactParameters contact_parameters(const CaseSpec& c) {
+  dem::ContactParameters p;
+  p.delta_max_over_radius = c.contact.delta_max_over_radius;
+  p.restitution = c.contact.restitution;
+  p.friction = c.contact.friction;
+  p.impact_velocity = c.contact.impact_velocity ? *c.contact.impact_velocity : estimate_impact_velocity(c);
+  p.tangential_stiffness_ratio = c.contact.tangential_stiffness_ratio;
+  p.tangential_damping = c.contact.tangential_damping;
+  return p;
+}
+
+dem::ContactModel make_model(const CaseSpec& c) {
+  try {
+    return dem::ContactModel(contact_parameters(c));
+  } catch (const dem::ParameterError& e) {
+    throw InputError(e.key(), "is " + fmt(e.value()) + ", allowed " + e.allowed());
+  }
+}
+
+dem::Box make_box(const CaseSpec& c) {
+  return dem::Box::closed(c.domain.width, c.domain.height, c.domain.periodic_x, c.domain.periodic_y);
+}
+
+json body_json(int body) {
+  return dem::is_wall(body) ? json(dem::body_name(body)) : json(body);
+}
+
+json number_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+std::uint64_t pair_key(int a, int b) {
+  return (static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b + 4);
+}
+
+// Unit normal from a disk into a wall and the tangent e_z × n (contact_kernel.hpp convention).
+Vec2 wall_normal(int body) {
+  switch (dem::wall_of(body)) {
+    case dem::Wall::left: return Vec2(-1, 0);
+    case dem::Wall::right: return Vec2(1, 0);
+    case dem::Wall::bottom: return Vec2(0, -1);
+    case dem::Wall::top: return Vec2(0, 1);
+  }
+  return Vec2::Zero();
+}
+
+}  // namespace
+
+RunOutput run_dry(const CaseSpec& c, Progress& progress) {
+  if (c.particles.empty()) throw InputError("particles", "a dry case needs at least one particle");
+  dem::ContactModel model = make_model(c);
+  dem::System sys(model, make_box(c));
+
+  for (std::size_t i = 0; i < c.particles.size(); ++i) {
+    const auto& ps = c.particles[i];
+    const std::string key = "particles." + std::to_string(i);
+    const double r = ps.diameter / 2;
+    const double m = particle_mass(ps);
+    if (!(m > 0.0) || !std::isfinite(m)) throw InputError(key + ".mass", "is " + fmt(m) + ", allowed > 0");
+    // The disk itself, not only its centre, must lie in the box (up to the tolerated overlap).
+    const double tol = model.max_overlap(r);
+    const auto outside = [&](double lo_gap, double hi_gap) { return lo_gap < -tol || hi_gap < -tol; };
+    if ((!c.domain.periodic_x && outside(ps.position.x() - r, c.domain.width - ps.position.x() - r)) ||
+        (!c.domain.periodic_y && outside(ps.position.y() - r, c.domain.height - ps.position.y() - r)))
+      throw InputError(key + ".position", "puts the disk outside the domain [0, " + fmt(c.domain.width) + "] x [0, " +
+                                              fmt(c.domain.height) + "] by more than delta_max = " + fmt(tol));
+    dem::ParticleSpec s;
+    s.position = ps.position;
+    s.velocity = ps.velocity;
+    s.angular_velocity = ps.angular_velocity;
+    s.radius = r;
+    s.mass = m;
+    s.prescribed = ps.fixed;
+    sys.add_particle(s);
+  }
+  // Initial overlaps between disks deeper than the calibrated maximum of that pair.
+  for (int i = 0; i < sys.particles().size(); ++i)
+    for (int j = 0; j < i; ++j) {
+      const double d = sys.overlap(j, i);
+      const double limit = sys.max_overlap_target(j, i);
+      if (d > limit * (1 + 1e-12))
+        throw InputError("particles." + std::to_string(i) + ".position",
+                         "overlaps particles." + std::to_string(j) + " by " + fmt(d) +
+                             " (allowed: at most the calibrated delta_max = " + fmt(limit) + "; touching is fine)");
+    }
+
+  auto& P = sys.particles();
+  const int n = P.size();
+  for (int i = 0; i < n; ++i) sys.set_external_load(i, P.mass[i] * c.gravity, 0.0);
+
+  const double tc = sys.shortest_contact_duration();
+  const double dt = c.run.dt ? *c.run.dt : sys.time_step(c.run.steps_per_contact);
+  const double steps_d = std::ceil(c.run.end_time / dt * (1.0 - 1e-12));
+  if (steps_d > 2e9)
+    throw InputError("run.end_time", "needs " + fmt(steps_d) + " DEM steps of " + fmt(dt) + ", allowed at most 2e9");
+  const long steps = std::max(1L, static_cast<long>(steps_d));
+  const long output_every =
+      c.run.output_interval > 0 ? std::max(1L, static_cast<long>(std::llround(c.run.output_interval / dt))) : 1;
+
+  // Rows: t and the particle columns now; the overlap columns once we know which pairs touched.
+  std::vector<std::vector<double>> rows;
+  std::vector<std::map<std::uint64_t, double>> row_overlaps;
+  std::set<std::uint64_t> touched;
+  std::vector<double> max_speed(n, 0.0);
+  auto record = [&]() {
+    std::vector<double> row{sys.time()};
+    for (int i = 0; i < n; ++i) {
+      row.insert(row.end(), {P.x[i], P.y[i], P.u[i], P.v[i], P.omega[i], 0.0, 0.0});
+    }
+    std::map<std::uint64_t, double> ov;
+    for (const auto& o : sys.overlaps()) {
+      ov[pair_key(o.body_a, o.body_b)] = o.overlap;
+      touched.insert(pair_key(o.body_a, o.body_b));
+    }
+    rows.push_back(std::move(row));
+    row_overlaps.push_back(std::move(ov));
+  };
+
+  // Per-step probes of the analyses that need more than the output rows.
+  const bool rolling = c.analysis == "rolling";
+  double slip_prev = nan, t_prev = 0.0, u_prev = 0.0, w_prev = 0.0;
+  double t_roll = nan, u_roll = nan, w_roll = nan;
+  double u_sum = 0.0, w_sum = 0.0;
+  long n_sum = 0;
+  const int bottom = dem::wall_body(dem::Wall::bottom);
+  auto probe_rolling = [&]() {
+    const double d = sys.overlap(0, bottom);
+    const double slip = P.u[0] + P.omega[0] * (P.radius[0] - 0.5 * d);
+    if (std::isnan(t_roll) && !std::isnan(slip_prev) && slip_prev != 0.0 && slip * slip_prev <= 0.0) {
+      // First zero of the contact-point slip (either sign), linearly interpolated within the step.
+      const double s = slip_prev / (slip_prev - slip);
+      t_roll = t_prev + s * (sys.time() - t_prev);
+      u_roll = u_prev + s * (P.u[0] - u_prev);
+      w_roll = w_prev + s * (P.omega[0] - w_prev);
+    }
+    // Mean over the last fifth of the run: the stuck tangential spring (γ_t = 0) keeps oscillating
+    // about the rolling state with amplitude μ g/ω_t, which the rigid-disk solution does not have.
+    if (sys.time() >= 0.8 * c.run.end_time && !std::isnan(t_roll)) {
+      u_sum += P.u[0];
+      w_sum += P.omega[0];
+      ++n_sum;
+    }
+    slip_prev = slip;
+    t_prev = sys.time();
+    u_prev = P.u[0];
+    w_prev = P.omega[0];
+  };
+
+  // Oblique impacts: how many of the steps in contact with a wall ended sliding (Eq. 26).
+  const bool oblique = c.analysis == "oblique";
+  long contact_steps = 0, sliding_steps = 0;
+
+  const double ke0 = dem::kinetic_energy(P);
+  record();
+  if (rolling) probe_rolling();
+  for (long step = 1; step <= steps; ++step) {
+    sys.step(dt);
+    for (int i = 0; i < n; ++i) {
+      const double sp = std::hypot(P.u[i], P.v[i]);
+      if (!std::isfinite(sp) || !std::isfinite(P.omega[i]) || !std::isfinite(P.x[i]) || !std::isfinite(P.y[i]))
+        throw Divergence(step, sys.time(), "particle " + std::to_string(i) + " has a non-finite state");
+      const double r = P.radius[i];
+      if ((!c.domain.periodic_x && (P.x[i] < -r || P.x[i] > c.domain.width + r)) ||
+          (!c.domain.periodic_y && (P.y[i] < -r || P.y[i] > c.domain.height + r)))
+        throw Divergence(step, sys.time(),
+                         "particle " + std::to_string(i) + " left the domain; likely cause: the impact is much faster "
+                         "than contact.impact_velocity, so the contacts are too soft or under-resolved");
+      max_speed[i] = std::max(max_speed[i], sp);
+    }
+    if (rolling) probe_rolling();
+    if (oblique)
+      for (const auto& k : sys.contacts())
+        if (k.body_a == 0 && dem::is_wall(k.body_b)) {
+          ++contact_steps;
+          if (k.sliding) ++sliding_steps;
+        }
+    if (step % output_every == 0 || step == steps) record();
+    progress.update(sys.time(), step);
+  }
+
+  // Overlap columns: every particle pair (small systems) and every pair that ever touched.
+  if (n <= 10)
+    for (int i = 0; i < n; ++i)
+      for (int j = i + 1; j < n; ++j) touched.insert(pair_key(i, j));
+  RunOutput out;
+  auto& cols = out.series.columns;
+  cols.push_back("t");
+  for (int i = 0; i < n; ++i)
+    for (const char* q : {"x_", "y_", "u_", "v_", "omega_", "fx_", "fy_"}) cols.push_back(q + std::to_string(i));
+  std::vector<std::uint64_t> keys(touched.begin(), touched.end());
+  for (auto k : keys) {
+    const int a = static_cast<int>(k >> 32), b = static_cast<int>(k & 0xffffffffu) - 4;
+    cols.push_back("overlap_" + std::to_string(a) + "_" + dem::body_name(b));
+  }
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    for (auto k : keys) {
+      auto it = row_overlaps[r].find(k);
+      rows[r].push_back(it == row_overlaps[r].end() ? 0.0 : it->second);
+    }
+  }
+
+  json& sum = out.summary;
+  const dem::ContactParameters& cp = model.parameters();
+  sum["lattice"] = {{"dt", dt}, {"steps", steps}};
+  sum["dem"] = {{"dt", dt},
+                {"steps", steps},
+                {"steps_per_contact", tc / dt},
+                {"contact_duration", tc},
+                {"impact_velocity", cp.impact_velocity},
+                {"impact_velocity_estimated", !c.contact.impact_velocity.has_value()},
+                {"damping_ratio", model.damping_ratio()},
+                {"warnings", model.warnings()}};
+  if (tc / dt < 10.0)  // METHOD.md §4: the paper asks 10-50 steps per contact at least
+    sum["dem"]["warnings"].push_back("run.dt = " + fmt(dt) + " resolves the shortest contact (T_c = " + fmt(tc) +
+                                     ") with " + fmt(tc / dt) + " steps, fewer than the 10 the paper asks");
+  if (n >= 2) {
+    const auto k = sys.coefficients(0, 1);
+    sum["dem"]["pair_0_1"] = {{"k_n", k.k_n}, {"gamma_n", k.gamma_n}, {"k_t", k.k_t}, {"m_eff", k.m_eff},
+                              {"contact_duration", sys.contact_duration(0, 1)},
+                              {"max_overlap_target", sys.max_overlap_target(0, 1)}};
+  }
+  {
+    const auto k = sys.coefficients(0, bottom);
+    sum["dem"]["pair_0_wall"] = {{"k_n", k.k_n}, {"gamma_n", k.gamma_n}, {"k_t", k.k_t}, {"m_eff", k.m_eff},
+                                 {"contact_duration", sys.contact_duration(0, bottom)},
+                                 {"max_overlap_target", sys.max_overlap_target(0, bottom)}};
+  }
+
+  json particles = json::array();
+  for (int i = 0; i < n; ++i)
+    particles.push_back({{"final_position", {P.x[i], P.y[i]}},
+                         {"final_velocity", {P.u[i], P.v[i]}},
+                         {"final_angular_velocity", P.omega[i]},
+                         {"max_speed", max_speed[i]},
+                         {"max_reynolds", nullptr},      // no fluid
+                         {"terminal_velocity", nullptr}});  // no settling in a dry case
+  sum["particles"] = particles;
+
+  const auto log = sys.contact_log();
+  json contacts = json::array();
+  for (const auto& r : log)
+    contacts.push_back({{"bodies", {body_json(r.body_a), body_json(r.body_b)}},
+                        {"first_time", number_or_null(r.first_time)},
+                        {"last_time", number_or_null(r.last_time)},
+                        {"duration", r.duration},
+                        {"count", r.count},
+                        {"max_overlap", r.max_overlap},
+                        {"max_overlap_over_radius", r.max_overlap_over_radius},
+                        {"normal_velocity_before", number_or_null(r.normal_velocity_before)},
+                        {"normal_velocity_after", number_or_null(r.normal_velocity_after)},
+                        {"restitution", number_or_null(r.restitution)},
+                        {"ongoing", r.ongoing}});
+  sum["contacts"] = contacts;
+
+  json metrics = json::object();
+  metrics["end_time"] = sys.time();
+  const double ke1 = dem::kinetic_energy(P);
+  metrics["kinetic_energy_before"] = ke0;
+  metrics["kinetic_energy_after"] = ke1;
+  if (ke0 > 0) metrics["relative_energy_change"] = (ke1 - ke0) / ke0;
+
+  auto find_record = [&](int a, int b) -> const dem::ContactRecord* {
+    for (const auto& r : log)
+      if (r.body_a == a && r.body_b == b) return &r;
+    return nullptr;
+  };
+
+  if (c.analysis == "head_on") {
+    if (n != 2) throw InputError("run.analysis", "\"head_on\" needs exactly two particles, the case has " + std::to_string(n));
+    const auto* r = find_record(0, 1);
+    const double v1 = c.particles[0].velocity.x(), v2 = c.particles[1].velocity.x();
+    const double v1a = P.u[0], v2a = P.u[1];
+    const double e_calib = cp.restitution;
+    const analytic::HeadOnImpact law{P.mass[0], P.mass[1], v1, v2, e_calib};
+    metrics["velocity_1_after"] = v1a;
+    metrics["velocity_2_after"] = v2a;
+    // (V'_2 − V'_1)/(V_1 − V_2): the paper's restitution column (Tables 1–2).
+    metrics["restitution"] = (v2a - v1a) / (v1 - v2);
+    metrics["energy_loss"] = ke0 > 0 ? (ke0 - ke1) / ke0 : nan;
+    metrics["energy_error"] = ke0 > 0 ? std::abs(ke1 - ke0) / ke0 : nan;
+    metrics["restitution_error"] = std::abs((v2a - v1a) / (v1 - v2) - e_calib);
+    metrics["velocity_2_after_relative_error"] = std::abs(v2a - law.u2_after()) / std::abs(law.u2_after());
+    metrics["energy_loss_error"] = std::abs((ke0 - ke1) / ke0 - law.relative_energy_loss());
+    const bool done = r && !r->ongoing && r->count == 1;
+    metrics["collision_complete"] = done;
+    if (r) {
+      metrics["contact_time"] = r->duration;
+      metrics["max_overlap"] = r->max_overlap;
+      metrics["max_overlap_over_radius"] = r->max_overlap_over_radius;
+      // Eq. 31 with the calibration of the case (computed independently of solver/dem) and the
+      // measured approach speed, started at the interpolated first touch.
+      const double r_eq = sys.equivalent_radius(0, 1);
+      analytic::SpringDashpot eq = analytic::SpringDashpot::calibrated(cp.delta_max_over_radius * r_eq,
+                                                                       cp.restitution, cp.impact_velocity);
+      eq.u0 = r->normal_velocity_before;
+      const double delta_max = eq.max_overlap();
+      metrics["contact_time_analytic"] = eq.contact_time();
+      metrics["contact_time_relative_error"] = std::abs(r->duration - eq.contact_time()) / eq.contact_time();
+      metrics["max_overlap_analytic"] = delta_max;
+      metrics["time_of_max_analytic"] = eq.time_of_max();
+      cols.push_back("overlap_0_1_eq31");
+      double dev = 0.0, t_peak = nan, peak = 0.0;
+      const std::size_t ov_col = std::find(cols.begin(), cols.end(), "overlap_0_1") - cols.begin();
+      for (auto& row : rows) {
+        const double tau = row[0] - r->first_time;
+        const double an = (tau > 0 && tau < eq.contact_time()) ? eq.overlap(tau) : 0.0;
+        row.push_back(an);
+        dev = std::max(dev, std::abs(row[ov_col] - an));
+        if (row[ov_col] > peak) {
+          peak = row[ov_col];
+          t_peak = tau;
+        }
+      }
+      metrics["overlap_max_deviation_over_delta_max"] = dev / delta_max;
+      metrics["time_of_max_overlap"] = t_peak;
+    }
+  } else if (c.analysis == "rolling") {
+    metrics["rolling_time"] = t_roll;
+    metrics["velocity_at_rolling"] = u_roll;
+    metrics["angular_velocity_at_rolling"] = w_roll;
+    metrics["velocity_after"] = P.u[0];
+    metrics["angular_velocity_after"] = P.omega[0];
+    metrics["mean_velocity_after"] = n_sum ? u_sum / n_sum : nan;
+    metrics["mean_angular_velocity_after"] = n_sum ? w_sum / n_sum : nan;
+    metrics["slip_after"] = P.u[0] + P.omega[0] * (P.radius[0] - 0.5 * sys.overlap(0, bottom));
+  } else if (c.analysis == "oblique") {
+    // First wall that particle 0 touched; velocities after in its (n, t) frame.
+    const dem::ContactRecord* r = nullptr;
+    for (const auto& rec : log)
+      if (rec.body_a == 0 && dem::is_wall(rec.body_b) && (!r || rec.first_time < r->first_time)) r = &rec;
+    if (r) {
+      const Vec2 nn = wall_normal(r->body_b), tt(-nn.y(), nn.x());
+      const Vec2 u(P.u[0], P.v[0]);
+      metrics["wall"] = dem::body_name(r->body_b);
+      metrics["normal_velocity_after"] = u.dot(nn);  // negative: leaving the wall
+      metrics["tangential_velocity_after"] = u.dot(tt);
+      metrics["angular_velocity_after"] = P.omega[0];
+      metrics["restitution"] = number_or_null(r->restitution);
+      metrics["contact_time"] = r->duration;
+      metrics["collision_complete"] = !r->ongoing && r->count == 1;
+      metrics["sliding_fraction"] = contact_steps ? static_cast<double>(sliding_steps) / contact_steps : nan;
+    }
+  }
+  sum["metrics"] = metrics;
+  out.series.rows = std::move(rows);
+  return out;
+}
+
+// ----- analytical references of the dry benchmarks ---------------------------------------------
+
+namespace {
+
+double num_at(const json& c, const std::string& path, double fallback = nan) {
+  const json* v = find_path(c, path);
+  return v && v->is_number() ? v->get<double>() : fallback;
+}
+
+// The calibrated normal contact of the pair (0, 1), or of particle 0 and a wall if there is one
+// particle, with the case's δ_max/R, e_n and U_0 ("auto" resolved as the run resolves it).
+analytic::SpringDashpot case_contact(const json& doc, double* r_eq_out = nullptr) {
+  const CaseSpec c = parse_case(doc);
+  const double r0 = c.particles.at(0).diameter / 2;
+  const double r_eq = c.particles.size() >= 2 ? std::min(r0, c.particles[1].diameter / 2) : r0;
+  const double u0 = c.contact.impact_velocity ? *c.contact.impact_velocity : estimate_impact_velocity(c);
+  if (r_eq_out) *r_eq_out = r_eq;
+  return analytic::SpringDashpot::calibrated(c.contact.delta_max_over_radius * r_eq, c.contact.restitution, u0);
+}
+
+double case_mass(const json& doc, int i) {
+  const std::string p = "particles." + std::to_string(i);
+  const double m = num_at(doc, p + ".mass");
+  if (!std::isnan(m)) return m;
+  const double r = num_at(doc, p + ".diameter") / 2;
+  return num_at(doc, p + ".density") * std::numbers::pi * r * r;
+}
+
+analytic::HeadOnImpact head_on(const json& doc) {
+  return {case_mass(doc, 0), case_mass(doc, 1), num_at(doc, "particles.0.velocity.0"),
+          num_at(doc, "particles.1.velocity.0"), num_at(doc, "contact.restitution", 1.0)};
+}
+
+// Particle 0 against the bottom wall: u_n = −v, u_t = u (n = (0, −1), t = (1, 0)).
+analytic::ObliqueImpact oblique(const json& doc) {
+  analytic::ObliqueImpact im;
+  im.u_n = -num_at(doc, "particles.0.velocity.1");
+  im.u_t = num_at(doc, "particles.0.velocity.0");
+  im.omega = num_at(doc, "particles.0.angular_velocity", 0.0);
+  im.radius = num_at(doc, "particles.0.diameter") / 2;
+  im.inertia_ratio = 0.5;
+  im.e = num_at(doc, "contact.restitution", 1.0);
+  im.mu = num_at(doc, "contact.friction", 0.0);
+  return im;
+}
+
+analytic::StickingImpact sticking(const json& doc) {
+  analytic::StickingImpact st;
+  st.impact = oblique(doc);
+  analytic::SpringDashpot c = case_contact(doc);
+  st.omega0 = c.omega0;
+  st.gamma_n = c.gamma;
+  st.stiffness_ratio = num_at(doc, "contact.tangential_stiffness_ratio", 1.0);
+  st.gamma_t = num_at(doc, "contact.tangential_damping", 0.0);
+  return st;
+}
+
+analytic::SlidingToRolling rolling_disk(const json& doc) {
+  analytic::SlidingToRolling s;
+  s.u0 = num_at(doc, "particles.0.velocity.0");
+  s.omega0 = num_at(doc, "particles.0.angular_velocity", 0.0);
+  s.radius = num_at(doc, "particles.0.diameter") / 2;
+  s.mu = num_at(doc, "contact.friction", 0.0);
+  s.g = std::hypot(num_at(doc, "gravity.0", 0.0), num_at(doc, "gravity.1", 0.0));
+  s.inertia_ratio = 0.5;
+  return s;
+}
+
+}  // namespace
+
+void register_collision_references(std::map<std::string, std::pair<AnalyticFunction, std::string>>& reg) {
+  const std::string impact = "rigid-body impact law, paper Eqs. 41-43";
+  reg["head_on_restitution"] = {[](const json& d) { return num_at(d, "contact.restitution", 1.0); },
+                                "e_n of the case, " + impact};
+  reg["head_on_velocity_1_after"] = {[](const json& d) { return head_on(d).u1_after(); }, "V'_1x, " + impact};
+  reg["head_on_velocity_2_after"] = {[](const json& d) { return head_on(d).u2_after(); }, "V'_2x, " + impact};
+  reg["head_on_energy_loss"] = {[](const json& d) { return head_on(d).relative_energy_loss(); },
+                                "(1 - e_n^2)/2, " + impact};
+  reg["calibrated_contact_time"] = {[](const json& d) { return case_contact(d).contact_time(); },
+                                    "T_c = pi/omega_d, Eq. 32 with the calibration of paper 2.4"};
+  reg["calibrated_time_of_max"] = {[](const json& d) { return case_contact(d).time_of_max(); },
+                                   "T_max, Eq. 33 with the calibration of paper 2.4"};
+  reg["calibrated_max_overlap_over_radius"] = {
+      [](const json& d) {
+        double r_eq = 1.0;
+        analytic::SpringDashpot c = case_contact(d, &r_eq);
+        c.u0 = std::abs(num_at(d, "particles.0.velocity.0") - num_at(d, "particles.1.velocity.0", 0.0));
+        return c.max_overlap() / r_eq;
+      },
+      "delta_max/R of Eq. 34 at the approach speed (the calibration target when U_0 = V_1x)"};
+  reg["rolling_time"] = {[](const json& d) { return rolling_disk(d).rolling_time(); },
+                         "t = |u_0 + omega_0 R|/(3 mu g): rigid disk sliding on a wall, Coulomb friction"};
+  reg["rolling_velocity"] = {[](const json& d) { return rolling_disk(d).rolling_velocity(); },
+                             "u(t_roll) = u_0 - sgn(s_0) mu g t_roll (2 u_0/3 without spin): rigid disk, Coulomb friction"};
+  reg["rolling_angular_velocity"] = {[](const json& d) { return rolling_disk(d).rolling_angular_velocity(); },
+                                     "omega(t_roll) = -u(t_roll)/R: rigid disk, Coulomb friction"};
+  reg["oblique_normal_velocity_after"] = {[](const json& d) { return oblique(d).normal_velocity_after(); },
+                                          "-e_n u_n, impact law"};
+  reg["oblique_sliding_tangential_velocity_after"] = {
+      [](const json& d) { return oblique(d).sliding_tangential_velocity_after(); },
+      "u_t - mu (1 + e_n) u_n, gross-sliding impulse (Stronge 2000 ch. 5)"};
+  reg["oblique_sliding_angular_velocity_after"] = {
+      [](const json& d) { return oblique(d).sliding_angular_velocity_after(); },
+      "omega - 2 mu (1 + e_n) u_n / R, gross-sliding impulse (Stronge 2000 ch. 5)"};
+  reg["oblique_sticking_tangential_velocity_after"] = {
+      [](const json& d) { return sticking(d).tangential_velocity_after(); },
+      "stuck tangential spring-dashpot (METHOD 4, Eqs. 22-25), closed form"};
+  reg["oblique_sticking_angular_velocity_after"] = {
+      [](const json& d) { return sticking(d).angular_velocity_after(); },
+      "stuck tangential spring-dashpot (METHOD 4, Eqs. 22-25), closed form"};
+  reg["oblique_sticking_friction_needed"] = {[](const json& d) { return sticking(d).friction_needed(); },
+                                             "max k_t|eps|/(k_n delta) of the stuck contact"};
+}
+
+}  // namespace ibdem

@@ -1,0 +1,50 @@
+#pragma once
+// What every fluid run derives from its case before it starts: units, grid, step counts, and the
+// checks of the lattice's health shared by the fluid-only and the coupled runners.
+
+#include "solver/core/grid.hpp"
+#include "solver/core/units.hpp"
+#include "solver/dem/contact_model.hpp"
+#include "solver/ib/direct_forcing.hpp"
+#include "solver/lbm/lattice.hpp"
+#include "verification/run/case.hpp"
+#include "verification/run/json_io.hpp"
+#include "verification/run/runner.hpp"
+#include "verification/run/vtk.hpp"
+
+namespace ibdem {
+
+struct FluidSetup {
+  LatticeUnits units;
+  Grid grid;
+  long steps = 0;
+  long output_every = 1;
+  lbm::Collision collision;  // fluid.relaxation and fluid.magic
+  lbm::StepKernel kernel = lbm::StepKernel::fused;  // fluid.collision
+};
+
+FluidSetup make_fluid_setup(const CaseSpec& c);
+// The case's lattice at rest (density 1): grid, tau, collision operator and kernel path of the
+// set-up, with the given sides.
+lbm::Lattice make_lattice(const FluidSetup& s, const lbm::BoundarySpec& sides);
+// Refuses (exit 2) a case whose expected velocity scale exceeds the lattice Mach limit.
+void check_mach(const CaseSpec& c, const LatticeUnits& u, double velocity_scale, const char* what);
+// Throws Divergence (exit 3) on NaN, density outside (0.5, 1.5) or Mach above the limit.
+void check_lattice_health(const lbm::Lattice& lat, const LatticeUnits& u, long step, double mach_limit);
+json lattice_summary(const FluidSetup& s, long steps);
+
+// The contact model of a fluid case in lattice units, with U_0 in the case's units; a parameter
+// outside its range is an InputError naming its key.
+dem::ContactModel lattice_contact_model(const ContactSpec& contact, const LatticeUnits& u, double impact_velocity);
+// The direct forcing of the case's ib section (kernel, wall treatment, iterations); an unknown
+// kernel is an InputError naming ib.kernel.
+ib::ForcingOptions forcing_options(const CaseSpec& c);
+
+// The lattice's density, velocity and vorticity in physical units as a VTK image at `time`;
+// callers append fields of their own (solid fraction, pressure).  rho_lu receives the lattice
+// densities for such further fields.
+vtk::Image fluid_image(const lbm::Lattice& lat, const LatticeUnits& u, double time, std::vector<double>* rho_lu = nullptr);
+
+RunOutput run_coupled(const CaseSpec& c, class Progress& progress);
+
+}  // namespace ibdem

@@ -1,0 +1,754 @@
+// Fixed and prescribed bodies in a flow (BENCHMARKS.md B3 circular_couette, B4 cylinder_drag).
+// Physical inputs are converted once through LatticeUnits; the core runs in lattice units; every
+// metric is converted back.
+//
+// Why B3 drives the immersed boundary itself instead of going through CoupledSolver: the
+// coupled step leaves out the markers of a body that lie inside another body (the overlap zone
+// of a contact, paper §2.5 step 1), so the whole inner circle of a Couette cell would be left
+// out, and it offers no hook to add a second forcing before the lattice step.  The Couette cell
+// therefore calls ib::DirectForcing on the markers of both circles at once (so that
+// multi-direct forcing corrects them together) and steps the lattice; this is the same sequence
+// as METHOD.md §5 steps 1-3 without the particle update, which a body of prescribed motion does
+// not need.
+
+#include "verification/run/obstacle_run.hpp"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <numbers>
+
+#include <Eigen/Dense>
+
+#include "solver/coupling/coupled_solver.hpp"
+#include "solver/dem/contact_model.hpp"
+#include "solver/ib/direct_forcing.hpp"
+#include "solver/ib/markers.hpp"
+#include "solver/lbm/lattice.hpp"
+#include "verification/analytic/couette.hpp"
+#include "verification/analytic/periodic_array.hpp"
+#include "verification/run/errors.hpp"
+#include "verification/run/fluid_setup.hpp"
+#include "verification/run/progress.hpp"
+#include "verification/run/surface_pressure.hpp"
+#include "verification/run/vtk.hpp"
+
+namespace ibdem {
+
+namespace {
+
+// Same accepted range as the coupled runner: BGK near 1/2 is at the edge of stability, far
+// above 1 the tau-dependent slip of halfway bounce-back and of the diffuse forcing dominate.
+constexpr double tau_lo = 0.51, tau_hi = 2.0;
+
+std::string fmt(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+lbm::BoundaryKind kind_of(const std::string& s) {
+  if (s == "periodic") return lbm::BoundaryKind::periodic;
+  if (s == "velocity_inlet") return lbm::BoundaryKind::velocity_inlet;
+  if (s == "pressure_outlet") return lbm::BoundaryKind::pressure_outlet;
+  return lbm::BoundaryKind::wall;
+}
+
+lbm::BoundarySpec boundary_spec(const BoundariesSpec& b) {
+  lbm::BoundarySpec s;
+  s.left = kind_of(b.left);
+  s.right = kind_of(b.right);
+  s.bottom = kind_of(b.bottom);
+  s.top = kind_of(b.top);
+  return s;
+}
+
+constexpr lbm::Side all_sides[] = {lbm::Side::left, lbm::Side::right, lbm::Side::bottom, lbm::Side::top};
+
+// Mean over the side of the inlet profile, as a fraction of its peak: 2/3 for the parabola.
+double mean_over_max(const InletSpec& in) { return in.type == "parabolic" ? 2.0 / 3.0 : 1.0; }
+
+// Inflow factor of a smooth start: sin^2(pi t / (2 T)) for t < T, then 1 (no jump in the
+// velocity or its rate at either end, so the start sends no pressure pulse down the channel).
+double ramp(double t, double t_ramp) {
+  if (t_ramp <= 0.0 || t >= t_ramp) return 1.0;
+  const double s = std::sin(0.5 * std::numbers::pi * t / t_ramp);
+  return s * s;
+}
+
+// Sets the velocity of every velocity_inlet side: normal to the side, inwards, `scale` times the
+// profile (lattice units).
+void set_inflow(lbm::Lattice& lat, const InletSpec& in, double u_max_lu, double scale) {
+  const Grid& g = lat.grid();
+  for (lbm::Side side : all_sides) {
+    const lbm::BoundarySpec s = lat.sides();
+    if (s.of(side) != lbm::BoundaryKind::velocity_inlet) continue;
+    const bool vertical = side == lbm::Side::left || side == lbm::Side::right;
+    const double length = vertical ? g.ny : g.nx;
+    const double sign = (side == lbm::Side::left || side == lbm::Side::bottom) ? 1.0 : -1.0;
+    lat.set_inlet_velocity(side, [&](double s_lu) {
+      const double shape = in.type == "parabolic" ? 4.0 * s_lu * (length - s_lu) / (length * length) : 1.0;
+      const double un = sign * scale * u_max_lu * shape;
+      return vertical ? Vec2(un, 0.0) : Vec2(0.0, un);
+    });
+  }
+}
+
+void set_outflow(lbm::Lattice& lat, double rho_lu) {
+  for (lbm::Side side : all_sides)
+    if (lat.sides().of(side) == lbm::BoundaryKind::pressure_outlet) lat.set_outlet_density(side, rho_lu);
+}
+
+// Bilinear interpolation of a lattice field (f(i, j) at node (i, j)) at lattice coordinates
+// (X, Y); nodes sit at i + 1/2.
+template <class Field>
+double bilinear(const Grid& g, const Field& f, double X, double Y) {
+  const double fx = std::clamp(X - 0.5, 0.0, g.nx - 1.000001), fy = std::clamp(Y - 0.5, 0.0, g.ny - 1.000001);
+  const int i = static_cast<int>(fx), j = static_cast<int>(fy);
+  const double a = fx - i, b = fy - j;
+  return (1 - a) * (1 - b) * f(i, j) + a * (1 - b) * f(i + 1, j) + (1 - a) * b * f(i, j + 1) + a * b * f(i + 1, j + 1);
+}
+
+double fluid_mach(const lbm::Lattice& L) {
+  const Grid& g = L.grid();
+  double umax = 0.0;
+  for (int y = 0; y < g.ny; ++y)
+    for (int x = 0; x < g.nx; ++x) umax = std::max(umax, L.velocity(x, y).norm());
+  return umax / std::sqrt(d2q9::cs2);
+}
+
+// Relative change of column `col` of a time series (column 0 is t) between its last row and the
+// last row at or before 0.9 of the end time: what is left of the start-up transient.
+double change_over_last_tenth(const std::vector<std::vector<double>>& rows, std::size_t col) {
+  const double last = rows.back()[col];
+  for (auto it = rows.rbegin(); it != rows.rend(); ++it)
+    if ((*it)[0] <= 0.9 * rows.back()[0]) return std::abs(last - (*it)[col]) / std::abs(last);
+  return NAN;
+}
+
+int marker_count(const ParticleSpec& p, const LatticeUnits& u, std::size_t i) {
+  const double d_lu = u.length_to_lu(p.diameter);
+  if (d_lu < 4.0)
+    throw InputError("particles." + std::to_string(i) + ".diameter",
+                     "is " + fmt(d_lu) + " lattice spacings, allowed >= 4 (refine domain.cells_across_width)");
+  // Marker spacing about one lattice spacing (METHOD.md §2).
+  const int n = p.markers > 0 ? p.markers : static_cast<int>(std::lround(std::numbers::pi * d_lu));
+  const double spacing = std::numbers::pi * d_lu / n;
+  if (spacing < 0.25 || spacing > 4.0)
+    throw InputError("particles." + std::to_string(i) + ".markers",
+                     "gives a marker spacing of " + fmt(spacing) + " lattice spacings, allowed [0.25, 4]");
+  return n;
+}
+
+void check_tau(const FluidSpec& f) {
+  if (f.tau < tau_lo || f.tau > tau_hi)
+    throw InputError("fluid.tau", "is " + fmt(f.tau) + ", allowed [" + fmt(tau_lo) + ", " + fmt(tau_hi) +
+                                      "] for cases with immersed bodies");
+}
+
+json particle_summary(const LatticeUnits& u, const ParticleSpec& p, int markers) {
+  json pj;
+  pj["final_position"] = {p.position.x(), p.position.y()};
+  pj["final_velocity"] = {p.velocity.x(), p.velocity.y()};
+  pj["final_angular_velocity"] = p.angular_velocity;
+  pj["max_speed"] = p.velocity.norm();
+  pj["max_reynolds"] = nullptr;
+  pj["terminal_velocity"] = nullptr;
+  pj["markers"] = markers;
+  pj["diameter_lu"] = u.length_to_lu(p.diameter);
+  pj["marker_spacing_lu"] = std::numbers::pi * u.length_to_lu(p.diameter) / markers;
+  return pj;
+}
+
+// One fixed disk, held by the coupled solver (which computes its hydrodynamic load), in the
+// case's lattice; the DEM only holds the body (infinite mass, no motion), so contacts cannot
+// occur, but the system needs a calibrated model: U_0 defaults to `velocity_scale`.
+struct FixedBody {
+  coupling::CoupledSolver solver;
+  coupling::BodySpec spec;
+};
+
+FixedBody fixed_body_solver(const CaseSpec& c, const LatticeUnits& u, lbm::Lattice lat, double velocity_scale) {
+  const Grid& g = lat.grid();
+  const ParticleSpec& body = c.particles[0];
+  const dem::ContactModel model =
+      lattice_contact_model(c.contact, u, c.contact.impact_velocity ? *c.contact.impact_velocity : velocity_scale);
+  dem::Box box = dem::Box::closed(g.nx, g.ny, g.periodic_x, g.periodic_y);
+  const auto& bs = c.domain.boundaries;
+  box.wall_left = bs.left == "wall";
+  box.wall_right = bs.right == "wall";
+  box.wall_bottom = bs.bottom == "wall";
+  box.wall_top = bs.top == "wall";
+  coupling::CouplingOptions opt;
+  opt.forcing = forcing_options(c);
+  opt.marker_retraction = c.ib.retraction;
+  opt.steps_per_contact = c.run.steps_per_contact;
+  FixedBody fb{coupling::CoupledSolver(std::move(lat), dem::System(model, box), opt), {}};
+  fb.spec.position = Vec2(u.length_to_lu(body.position.x()), u.length_to_lu(body.position.y()));
+  fb.spec.radius = u.length_to_lu(body.diameter / 2);
+  fb.spec.density = body.density.value_or(c.fluid->density) / c.fluid->density;
+  fb.spec.markers = marker_count(body, u, 0);
+  fb.spec.motion = coupling::Motion::fixed;
+  fb.solver.add_body(fb.spec);
+  return fb;
+}
+
+json ib_summary(const CaseSpec& c) {
+  return {{"kernel", c.ib.kernel}, {"ib_iterations", c.ib.iterations}, {"ib_retraction", c.ib.retraction}};
+}
+
+// ---------------------------------------------------------------------------------------------
+// B5: a fixed disk in a square periodic cell, the fluid driven through the array by the body
+// force fluid.body_force (x component). Steady Stokes flow: the superficial velocity U (flux
+// per unit width through the cell's edge, the column of nodes farthest from the disk) against
+// Sangani & Acrivos's drag law gives the radius at which the disk acts hydrodynamically.
+
+RunOutput run_periodic_array(const CaseSpec& c, Progress& progress) {
+  const FluidSpec& f = *c.fluid;
+  check_tau(f);
+  if (c.particles.size() != 1 || !c.particles[0].fixed)
+    throw InputError("particles", "\"periodic_array\" needs exactly one particle with \"fixed\": true");
+  if (!c.domain.periodic_x || !c.domain.periodic_y || c.domain.width != c.domain.height)
+    throw InputError("domain", "\"periodic_array\" needs a square cell periodic along both axes");
+  if (!(f.body_force.x() > 0.0) || f.body_force.y() != 0.0)
+    throw InputError("fluid.body_force", "\"periodic_array\" needs a body force [> 0, 0]");
+  const FluidSetup s = make_fluid_setup(c);
+  const LatticeUnits& u = s.units;
+  const Grid& g = s.grid;
+  const double cell = c.domain.width, a = c.particles[0].diameter / 2;
+  const double load = f.density * f.body_force.x() * cell * cell;  // per cell and unit depth
+  const double k_exact = analytic::square_array_resistance(std::numbers::pi * a * a / (cell * cell));
+  const double u_expected = load * k_exact / (4.0 * std::numbers::pi * f.density * f.kinematic_viscosity);
+  check_mach(c, u, u_expected, "expected superficial velocity");
+
+  lbm::Lattice lat = make_lattice(s, boundary_spec(c.domain.boundaries));
+  lat.initialise_uniform(1.0, 0.0, 0.0);
+  lat.set_body_force_density(u.acceleration_to_lu(f.body_force.x()), 0.0);
+  FixedBody fb = fixed_body_solver(c, u, std::move(lat), u_expected);
+  const int edge = static_cast<int>(std::lround(u.length_to_lu(c.particles[0].position.x() + 0.5 * cell))) % g.nx;
+  auto superficial_velocity = [&]() {
+    double q = 0.0;
+    for (int y = 0; y < g.ny; ++y) q += fb.solver.lattice().velocity(edge, y).x();
+    return u.velocity_to_phys(q / g.ny);
+  };
+
+  RunOutput out;
+  out.series.columns = {"t", "superficial_velocity", "ib_max_slip"};
+  for (long step = 1; step <= s.steps; ++step) {
+    fb.solver.step();
+    if (step % 200 == 0 || step == s.steps) check_lattice_health(fb.solver.lattice(), u, step, c.run.mach_limit);
+    if (step % s.output_every == 0 || step == s.steps)
+      out.series.rows.push_back({u.time_to_phys(static_cast<double>(step)), superficial_velocity(),
+                                 u.velocity_to_phys(fb.solver.diagnostics().max_slip)});
+    progress.update(u.time_to_phys(static_cast<double>(step)), step);
+  }
+  const double U = superficial_velocity();
+  const double k_measured = 4.0 * std::numbers::pi * f.density * f.kinematic_viscosity * U / load;
+  const double change = change_over_last_tenth(out.series.rows, 1);  // of U
+
+  json& sum = out.summary;
+  sum["lattice"] = lattice_summary(s, s.steps);
+  sum["lattice"].update(ib_summary(c));
+  sum["particles"] = json::array({particle_summary(u, c.particles[0], fb.spec.markers)});
+  sum["contacts"] = json::array();
+  json m = json::object();
+  m["superficial_velocity"] = U;
+  m["superficial_velocity_analytic"] = u_expected;
+  m["resistance_measured"] = k_measured;
+  m["resistance_analytic"] = k_exact;
+  double a_eff = NAN;
+  try {
+    a_eff = analytic::square_array_radius(k_measured, cell);
+  } catch (const std::domain_error&) {
+  }
+  m["effective_radius_shift"] = (a_eff - a) / u.dx();
+  m["superficial_velocity_change_last_tenth"] = change;
+  m["reynolds"] = U * 2.0 * a / f.kinematic_viscosity;
+  m["solid_fraction"] = std::numbers::pi * a * a / (cell * cell);
+  m["radius_cells"] = u.length_to_lu(a);
+  m["max_mach"] = fluid_mach(fb.solver.lattice());
+  m["end_time"] = u.time_to_phys(static_cast<double>(s.steps));
+  sum["metrics"] = m;
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// B4: one fixed disk in a channel (Schäfer & Turek 1996, 2D-1).
+
+RunOutput run_cylinder_drag(const CaseSpec& c, Progress& progress) {
+  const FluidSpec& f = *c.fluid;
+  check_tau(f);
+  if (c.particles.size() != 1 || !(c.particles[0].fixed || c.particles[0].prescribed))
+    throw InputError("particles", "\"cylinder_drag\" needs exactly one particle with \"fixed\": true");
+  if (!f.inlet) throw InputError("fluid.inlet", "\"cylinder_drag\" needs a velocity_inlet side and fluid.inlet");
+  const InletSpec& in = *f.inlet;
+  const ParticleSpec& body = c.particles[0];
+  const FluidSetup s = make_fluid_setup(c);
+  const LatticeUnits& u = s.units;
+  const Grid& g = s.grid;
+  std::vector<std::string> warnings;
+
+  check_mach(c, u, in.max_velocity, "inlet peak velocity");
+  const double u_mean = mean_over_max(in) * in.max_velocity;
+  const double t_conv = body.diameter / u_mean;  // convective time D / U_mean
+
+  lbm::Lattice lat = make_lattice(s, boundary_spec(c.domain.boundaries));
+  lat.initialise_uniform(1.0, 0.0, 0.0);
+  const double rho_out = u.density_to_lu(f.outlet_density ? *f.outlet_density : f.density);
+  set_outflow(lat, rho_out);
+  const double u_max_lu = u.velocity_to_lu(in.max_velocity);
+  set_inflow(lat, in, u_max_lu, ramp(0.0, in.ramp_time));
+
+  FixedBody fb = fixed_body_solver(c, u, std::move(lat), in.max_velocity);
+  coupling::CoupledSolver& solver = fb.solver;
+  const coupling::BodySpec& b = fb.spec;
+  for (const auto& w : warnings) std::cerr << "ibdem: warning: " << w << "\n";
+
+  // Coefficients from the hydrodynamic load (per unit depth): c = 2 F / (rho U_mean^2 D).
+  const double coef = 2.0 / (f.density * u_mean * u_mean * body.diameter);
+  // Pressure difference between the front and the rear of the disk on its horizontal axis
+  // (Schäfer & Turek: p(0.15, 0.2) - p(0.25, 0.2) for the disk of radius 0.05 at (0.2, 0.2)).
+  // The density inside the kernel's band is a blend of the flow outside and the fluid at rest
+  // inside the body, so the surface pressure is extrapolated along the normal (here the x axis)
+  // from the nodes outside the band (extrapolate_to_surface).  The band's outer edge: markers at
+  // R - r_d, support half-width w, so w - r_d beyond the surface.  Extrapolated to r = R, where
+  // Schäfer & Turek define Delta p and where the body is (not to the wider effective surface of
+  // the diffuse interface: that error belongs to the method, and the retraction addresses it).
+  // Primary: quadratic through the three nearest node columns outside the band; alternative:
+  // the same one column further out, so their difference shows the extrapolation's own error.
+  const double r_lu = b.radius;
+  const double band = ib::half_width(forcing_options(c).transfer.kernel) - c.ib.retraction;
+  struct PressureDifferences {
+    double extrapolated = 0.0, alternative = 0.0, at_surface_nodes = 0.0;
+    PressureDifferences& operator+=(const PressureDifferences& o) {
+      extrapolated += o.extrapolated;
+      alternative += o.alternative;
+      at_surface_nodes += o.at_surface_nodes;
+      return *this;
+    }
+  };
+  // Reads a few nodes only, so it is cheap enough to average over each window like c_D (a single
+  // sample would carry the channel's acoustic ringing, ~0.5 % of Delta p at the end of a run).
+  auto pressure_difference = [&]() {
+    const auto density = [&](int i, int j) { return solver.lattice().density(i, j); };
+    const double cx = b.position.x(), cy = b.position.y();
+    auto dp = [&](int skip) {
+      return u.pressure_to_phys(d2q9::cs2 * (extrapolate_to_surface(g, density, cx, cy, r_lu, -1, band, 2, skip) -
+                                             extrapolate_to_surface(g, density, cx, cy, r_lu, +1, band, 2, skip)));
+    };
+    const double at_nodes = bilinear(g, density, cx - r_lu, cy) - bilinear(g, density, cx + r_lu, cy);
+    return PressureDifferences{dp(0), dp(1), u.pressure_to_phys(d2q9::cs2 * at_nodes)};
+  };
+
+  RunOutput out;
+  out.series.columns = {"t",         "x_0",        "y_0",     "u_0",         "v_0",        "omega_0",
+                        "fx_0",      "fy_0",       "drag_coefficient", "lift_coefficient", "pressure_difference",
+                        "ib_max_slip", "inflow_factor"};
+  double cd = 0.0, cl = 0.0;
+  auto loads = [&]() {
+    const auto& h = solver.loads()[0];
+    cd = coef * u.force_to_phys(h.force.x());
+    cl = coef * u.force_to_phys(h.force.y());
+  };
+  auto record = [&](long step, double factor) {
+    const double t = u.time_to_phys(static_cast<double>(step));
+    const auto& h = solver.loads()[0];
+    out.series.rows.push_back({t, body.position.x(), body.position.y(), 0.0, 0.0, 0.0, u.force_to_phys(h.force.x()),
+                               u.force_to_phys(h.force.y()), cd, cl, pressure_difference().extrapolated,
+                               u.velocity_to_phys(solver.diagnostics().max_slip), factor});
+  };
+  record(0, ramp(0.0, in.ramp_time));
+
+  // Steady state: the mean of c_D over consecutive windows, compared window to window after the
+  // ramp, the change scaled to one convective time D / U_mean; steady once two successive
+  // changes are below run.steady_tolerance.  The inlet (a velocity condition) and the outlet (a
+  // pressure condition) both reflect sound, so the start-up leaves the channel ringing in its
+  // quarter-wave mode, period P = 4 L / c_s, which only the wall boundary layers damp (decay
+  // times of ~10 s here); a window of one period P cancels it in the mean, while a window of
+  // D / U_mean (shorter than P at these Mach numbers) would read the ringing as unsteadiness.
+  const auto& bs = c.domain.boundaries;
+  const bool along_x = bs.left == "velocity_inlet" || bs.right == "velocity_inlet";
+  const double period_lu = 4.0 * (along_x ? g.nx : g.ny) / std::sqrt(d2q9::cs2);
+  const long conv_steps = std::max(1L, static_cast<long>(std::llround(t_conv / u.dt())));
+  const long window = std::max(conv_steps, static_cast<long>(std::llround(period_lu)));
+  const double per_convective_time = static_cast<double>(conv_steps) / window;
+  const long ramp_steps = static_cast<long>(std::ceil(in.ramp_time / u.dt()));
+  double sum_cd = 0.0, sum_cl = 0.0, prev_mean = NAN, last_change = NAN;
+  PressureDifferences sum_dp;
+  double mean_cd = NAN, mean_cl = NAN;
+  PressureDifferences mean_dp{NAN, NAN, NAN};
+  long in_window = 0, steady_step = -1, steps_done = 0;
+  int calm = 0;
+  double max_mach = 0.0, max_slip = 0.0, rms_slip_sum = 0.0;
+  const long health_every = 200;
+  const auto loop_start = std::chrono::steady_clock::now();
+  for (long step = 1; step <= s.steps; ++step) {
+    const double factor = ramp(u.time_to_phys(static_cast<double>(step)), in.ramp_time);
+    if (step <= ramp_steps + 1) set_inflow(solver.lattice(), in, u_max_lu, factor);
+    solver.step();
+    steps_done = step;
+    loads();
+    const auto& d = solver.diagnostics();
+    max_slip = std::max(max_slip, d.max_slip);
+    rms_slip_sum += d.rms_slip;
+    if (step % health_every == 0 || step == s.steps) {
+      check_lattice_health(solver.lattice(), u, step, c.run.mach_limit);
+      max_mach = std::max(max_mach, fluid_mach(solver.lattice()));
+    }
+    if (step > ramp_steps) {
+      sum_cd += cd;
+      sum_cl += cl;
+      sum_dp += pressure_difference();
+      ++in_window;
+      if (in_window == window) {
+        mean_cd = sum_cd / window;
+        mean_cl = sum_cl / window;
+        mean_dp = {sum_dp.extrapolated / window, sum_dp.alternative / window, sum_dp.at_surface_nodes / window};
+        sum_dp = {};
+        if (!std::isnan(prev_mean)) {
+          last_change = std::abs(mean_cd - prev_mean) / std::abs(mean_cd) * per_convective_time;
+          calm = (c.run.steady_tolerance && last_change < *c.run.steady_tolerance) ? calm + 1 : 0;
+        }
+        prev_mean = mean_cd;
+        sum_cd = sum_cl = 0.0;
+        in_window = 0;
+      }
+    }
+    const bool steady = calm >= 2;
+    if (step % s.output_every == 0 || step == s.steps || steady) record(step, factor);
+    progress.update(u.time_to_phys(static_cast<double>(step)), step);
+    if (steady) {
+      steady_step = step;
+      break;
+    }
+  }
+  const double loop_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();
+
+  // The last state (steady, or at end_time) as a VTK snapshot for the wake figure and for
+  // ParaView: density, pressure relative to the outlet, velocity and vorticity.
+  {
+    std::vector<double> rho;
+    vtk::Image im = fluid_image(solver.lattice(), u, u.time_to_phys(static_cast<double>(steps_done)), &rho);
+    vtk::Field pressure{"pressure", 1, std::vector<double>(rho.size())};
+    for (std::size_t i = 0; i < rho.size(); ++i) pressure.values[i] = u.pressure_to_phys(d2q9::cs2 * (rho[i] - rho_out));
+    im.fields.insert(im.fields.begin() + 1, std::move(pressure));
+    out.files.emplace_back("fields/field_0000.vti", vtk::image_data(im));
+    out.files.emplace_back("fields/fields.pvd", vtk::collection({{im.time, "field_0000.vti"}}));
+  }
+
+  json& sum = out.summary;
+  sum["lattice"] = lattice_summary(s, steps_done);
+  sum["lattice"]["kernel"] = c.ib.kernel;
+  sum["lattice"]["ib_iterations"] = c.ib.iterations;
+  sum["lattice"]["ib_retraction"] = c.ib.retraction;
+  sum["particles"] = json::array({particle_summary(u, body, b.markers)});
+  sum["contacts"] = json::array();
+  const coupling::Timings& tm = solver.timings();
+  sum["timing"] = {{"loop_seconds", loop_seconds},
+                   {"lattice_share", loop_seconds > 0 ? tm.lattice / loop_seconds : 0.0},
+                   {"ib_share", loop_seconds > 0 ? tm.ib / loop_seconds : 0.0}};
+  json m = json::object();
+  m["drag_coefficient"] = mean_cd;
+  m["lift_coefficient"] = mean_cl;
+  m["pressure_difference"] = mean_dp.extrapolated;
+  m["pressure_difference_alt"] = mean_dp.alternative;
+  m["pressure_difference_at_surface_nodes"] = mean_dp.at_surface_nodes;
+  m["drag_coefficient_last_step"] = cd;
+  m["drag_change_per_convective_time"] = std::isnan(last_change) ? json(nullptr) : json(last_change);
+  m["steady"] = steady_step > 0 ? 1 : 0;
+  const double t_end = u.time_to_phys(static_cast<double>(steps_done));
+  m["steady_time"] = steady_step > 0 ? json(t_end) : json(nullptr);
+  m["steady_convective_times"] = steady_step > 0 ? json(t_end / t_conv) : json(nullptr);
+  m["end_time"] = t_end;
+  m["convective_time"] = t_conv;
+  m["averaging_window"] = u.time_to_phys(static_cast<double>(window));
+  m["reynolds"] = u_mean * body.diameter / f.kinematic_viscosity;
+  m["mean_velocity"] = u_mean;
+  m["cells_per_diameter"] = u.length_to_lu(body.diameter);
+  m["inlet_mach"] = u_max_lu / std::sqrt(d2q9::cs2);
+  m["max_mach"] = max_mach;
+  m["ib_max_slip"] = u.velocity_to_phys(max_slip);
+  m["ib_final_max_slip_over_mean_velocity"] = u.velocity_to_phys(solver.diagnostics().max_slip) / u_mean;
+  m["ib_final_rms_slip_over_mean_velocity"] = u.velocity_to_phys(solver.diagnostics().rms_slip) / u_mean;
+  m["ib_mean_rms_slip"] = u.velocity_to_phys(rms_slip_sum / std::max(1L, steps_done));
+  sum["metrics"] = m;
+  sum["warnings"] = warnings;
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// B3: circular Couette flow between two immersed circles.
+
+// Where the two circles act hydrodynamically (BENCHMARKS.md B5). Beyond the kernel's reach from
+// both circles the steady flow is the unforced Couette solution u_theta = A r + B / r of circles
+// at the effective radii R1', R2', whatever the interface does: fit A and B to the nodes there
+// (least squares), then u_theta(R1') = omega1 R1' and u_theta(R2') = omega2 R2' give
+// R1'^2 = B / (omega1 - A) and R2'^2 = B / (omega2 - A). The torque on the inner circle,
+// -4 pi rho nu B, gives B independently: R1' again from it and the fitted A.
+struct EffectiveRadii {
+  double inner_shift = NAN;         // (R1' - R1) / dx from the profile
+  double inner_shift_torque = NAN;  // (R1' - R1) / dx from the torque and the fitted A
+  double outer_shift = NAN;         // (R2 - R2') / dx from the profile
+  int nodes = 0;
+};
+
+EffectiveRadii effective_radii(const lbm::Lattice& lat, const LatticeUnits& u, const analytic::CircularCouette& exact,
+                               const Vec2& centre, double support, double torque, double dynamic_viscosity) {
+  const Grid& g = lat.grid();
+  std::vector<std::array<double, 2>> rows;
+  std::vector<double> rhs;
+  for (int y = 0; y < g.ny; ++y)
+    for (int x = 0; x < g.nx; ++x) {
+      const Vec2 d(u.length_to_phys(Grid::node_position(x)) - centre.x(),
+                   u.length_to_phys(Grid::node_position(y)) - centre.y());
+      const double r = d.norm();
+      if (r <= exact.r1 + support || r >= exact.r2 - support) continue;
+      const Vec2 v = lat.velocity(x, y);
+      rows.push_back({r, 1.0 / r});
+      rhs.push_back(u.velocity_to_phys((-v.x() * d.y() + v.y() * d.x()) / r));
+    }
+  EffectiveRadii e;
+  e.nodes = static_cast<int>(rows.size());
+  if (e.nodes < 2) return e;
+  Eigen::MatrixXd a(e.nodes, 2);
+  Eigen::VectorXd b(e.nodes);
+  for (int i = 0; i < e.nodes; ++i) {
+    a(i, 0) = rows[i][0];
+    a(i, 1) = rows[i][1];
+    b(i) = rhs[i];
+  }
+  const Eigen::Vector2d ab = a.colPivHouseholderQr().solve(b);
+  const double dx = u.dx();
+  auto radius = [](double bb, double omega, double aa) { return std::sqrt(bb / (omega - aa)); };
+  e.inner_shift = (radius(ab(1), exact.omega1, ab(0)) - exact.r1) / dx;
+  e.outer_shift = (exact.r2 - radius(ab(1), exact.omega2, ab(0))) / dx;
+  const double b_torque = -torque / (4.0 * std::numbers::pi * dynamic_viscosity);
+  e.inner_shift_torque = (radius(b_torque, exact.omega1, ab(0)) - exact.r1) / dx;
+  return e;
+}
+
+RunOutput run_circular_couette(const CaseSpec& c, Progress& progress) {
+  const FluidSpec& f = *c.fluid;
+  check_tau(f);
+  if (c.particles.size() != 2)
+    throw InputError("particles", "\"circular_couette\" needs exactly two particles: the inner and the outer circle");
+  for (std::size_t i = 0; i < 2; ++i) {
+    const auto& p = c.particles[i];
+    const std::string key = "particles." + std::to_string(i);
+    if (!(p.fixed || p.prescribed)) throw InputError(key + ".fixed", "both circles must be fixed or prescribed");
+    if (p.velocity.norm() != 0.0) throw InputError(key + ".velocity", "must be [0, 0]: the circles only turn");
+  }
+  const bool first_inner = c.particles[0].diameter < c.particles[1].diameter;
+  const ParticleSpec& inner = c.particles[first_inner ? 0 : 1];
+  const ParticleSpec& outer = c.particles[first_inner ? 1 : 0];
+  if ((inner.position - outer.position).norm() > 1e-9 * outer.diameter)
+    throw InputError("particles.1.position", "the two circles must be concentric");
+  if (inner.diameter >= outer.diameter)
+    throw InputError("particles.1.diameter", "the circles must have different diameters");
+
+  const FluidSetup s = make_fluid_setup(c);
+  const LatticeUnits& u = s.units;
+  const Grid& g = s.grid;
+  const analytic::CircularCouette exact{inner.diameter / 2, outer.diameter / 2, inner.angular_velocity,
+                                        outer.angular_velocity};
+  const double u_wall = std::max(std::abs(inner.angular_velocity) * inner.diameter / 2,
+                                 std::abs(outer.angular_velocity) * outer.diameter / 2);
+  check_mach(c, u, u_wall, "cylinder surface velocity");
+  if (!(u_wall > 0.0)) throw InputError("particles.0.angular_velocity", "one of the circles must turn (non-zero)");
+
+  lbm::Lattice lat = make_lattice(s, boundary_spec(c.domain.boundaries));
+  lat.initialise_uniform(1.0, 0.0, 0.0);
+  set_outflow(lat, u.density_to_lu(f.outlet_density ? *f.outlet_density : f.density));
+  if (f.inlet) set_inflow(lat, *f.inlet, u.velocity_to_lu(f.inlet->max_velocity), 1.0);
+
+  const Vec2 centre(u.length_to_lu(inner.position.x()), u.length_to_lu(inner.position.y()));
+  ib::Markers mk;
+  const int n_inner = marker_count(inner, u, first_inner ? 0 : 1);
+  const int n_outer = marker_count(outer, u, first_inner ? 1 : 0);
+  ib::RigidMotion mi, mo;
+  mi.position = mo.position = centre;
+  mi.angular_velocity = u.angular_velocity_to_lu(inner.angular_velocity);
+  mo.angular_velocity = u.angular_velocity_to_lu(outer.angular_velocity);
+  // A retraction moves each circle of markers into its solid: the inner one inwards, the outer
+  // one (whose solid lies outside it) outwards.
+  ib::add_disk_markers(mk, 0, u.length_to_lu(inner.diameter / 2) - c.ib.retraction, n_inner, mi);
+  ib::add_disk_markers(mk, 1, u.length_to_lu(outer.diameter / 2) + c.ib.retraction, n_outer, mo);
+  ib::DirectForcing forcing(g, forcing_options(c));
+
+  // Nodes that the forcing can read or write: the bounding box of the outer circle plus the
+  // kernel's reach.
+  const double reach = u.length_to_lu(outer.diameter / 2) + std::ceil(ib::half_width(forcing.options().transfer.kernel)) + 2;
+  const int x0 = std::max(0, static_cast<int>(std::floor(centre.x() - reach)));
+  const int x1 = std::min(g.nx - 1, static_cast<int>(std::ceil(centre.x() + reach)));
+  const int y0 = std::max(0, static_cast<int>(std::floor(centre.y() - reach)));
+  const int y1 = std::min(g.ny - 1, static_cast<int>(std::ceil(centre.y() + reach)));
+  const std::size_t n = g.cells();
+  std::vector<double> rho(n, 1.0), ux(n, 0.0), uy(n, 0.0), fx(n, 0.0), fy(n, 0.0);
+  ib::ForcingResult last;
+  // Moments, forcing and the force density handed to the lattice (METHOD.md §5 steps 1-2).
+  auto force = [&]() {
+    lbm::Lattice& L = lat;
+    L.clear_force_density();
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) {
+        const std::size_t i = g.index(x, y);
+        rho[i] = L.density(x, y);
+        const Vec2 v = L.unforced_velocity(x, y);
+        ux[i] = v.x();
+        uy[i] = v.y();
+      }
+    last = forcing.apply(mk, rho, ux, uy, fx, fy);
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) {
+        const std::size_t i = g.index(x, y);
+        if (fx[i] != 0.0 || fy[i] != 0.0) L.add_force_density(x, y, fx[i], fy[i]);
+        fx[i] = fy[i] = 0.0;
+      }
+  };
+
+  // Errors of the velocity field against u_theta = A r + B / r over the nodes of the gap
+  // r1 <= r <= r2 ("gap"), and over the nodes more than the kernel's reach from either circle
+  // ("core", where the diffuse interface does not act directly).
+  const double support = u.length_to_phys(ib::half_width(forcing.options().transfer.kernel));
+  struct Errors {
+    double l2 = 0.0, linf = 0.0, l2_core = 0.0;
+  };
+  auto errors = [&]() {
+    Errors e;
+    double num = 0, den = 0, num_c = 0, den_c = 0;
+    for (int y = 0; y < g.ny; ++y)
+      for (int x = 0; x < g.nx; ++x) {
+        const Vec2 d(u.length_to_phys(Grid::node_position(x)) - inner.position.x(),
+                     u.length_to_phys(Grid::node_position(y)) - inner.position.y());
+        const double r = d.norm();
+        if (r < exact.r1 || r > exact.r2) continue;
+        const Vec2 ex = exact.velocity(d);
+        const Vec2 v = lat.velocity(x, y);
+        const Vec2 err = Vec2(u.velocity_to_phys(v.x()), u.velocity_to_phys(v.y())) - ex;
+        num += err.squaredNorm();
+        den += ex.squaredNorm();
+        e.linf = std::max(e.linf, err.norm());
+        if (r > exact.r1 + support && r < exact.r2 - support) {
+          num_c += err.squaredNorm();
+          den_c += ex.squaredNorm();
+        }
+      }
+    e.l2 = den > 0 ? std::sqrt(num / den) : NAN;
+    e.l2_core = den_c > 0 ? std::sqrt(num_c / den_c) : NAN;
+    e.linf /= u_wall;
+    return e;
+  };
+
+  RunOutput out;
+  out.series.columns = {"t", "l2_error_velocity", "ib_max_slip", "ib_rms_slip", "inner_torque"};
+  const double slip_scale = u.velocity_to_lu(u_wall);
+  auto torque_on_inner = [&]() {
+    // The fluid's torque on the inner circle: minus the markers' torque on the fluid (steady, so
+    // the rate of the enclosed fluid's angular momentum is zero).
+    const int owner = 0;
+    return owner < static_cast<int>(last.torque_on_fluid.size()) ? -u.torque_to_phys(last.torque_on_fluid[owner]) : NAN;
+  };
+  auto record = [&](long step) {
+    const Errors e = errors();
+    out.series.rows.push_back({u.time_to_phys(static_cast<double>(step)), e.l2, last.max_slip / slip_scale,
+                               last.rms_slip / slip_scale, torque_on_inner()});
+  };
+
+  const long health_every = 200;
+  for (long step = 1; step <= s.steps; ++step) {
+    force();
+    lat.step();
+    if (step % health_every == 0 || step == s.steps) check_lattice_health(lat, u, step, c.run.mach_limit);
+    if (step % s.output_every == 0 && step != s.steps) {
+      force();  // the velocity with this state's own IB force, as the markers see it
+      record(step);
+    }
+    progress.update(u.time_to_phys(static_cast<double>(step)), step);
+  }
+  // Final state: force once more without stepping, so that the measured velocity
+  // (sum e_i f_i + f / 2) / rho carries the IB force of the populations it is computed from.
+  force();
+  record(s.steps);
+  const Errors e = errors();
+
+  // Azimuthal profile: node values binned by radius (bins one lattice spacing wide).
+  {
+    const double r_max = std::min({inner.position.x(), c.domain.width - inner.position.x(), inner.position.y(),
+                                   c.domain.height - inner.position.y()});
+    const int bins = std::max(1, static_cast<int>(std::floor(r_max / u.dx())));
+    std::vector<double> sum_r(bins, 0.0), sum_u(bins, 0.0);
+    std::vector<int> count(bins, 0);
+    for (int y = 0; y < g.ny; ++y)
+      for (int x = 0; x < g.nx; ++x) {
+        const Vec2 d(u.length_to_phys(Grid::node_position(x)) - inner.position.x(),
+                     u.length_to_phys(Grid::node_position(y)) - inner.position.y());
+        const double r = d.norm();
+        const int k = static_cast<int>(r / u.dx());
+        if (k >= bins || r == 0.0) continue;
+        const Vec2 v = lat.velocity(x, y);
+        sum_r[k] += r;
+        sum_u[k] += u.velocity_to_phys(-v.x() * d.y() / r + v.y() * d.x() / r);
+        ++count[k];
+      }
+    std::string csv = "r,u_theta,u_theta_exact,nodes\n";
+    for (int k = 0; k < bins; ++k) {
+      if (!count[k]) continue;
+      const double r = sum_r[k] / count[k];
+      char line[160];
+      std::snprintf(line, sizeof line, "%.9g,%.9g,%.9g,%d\n", r, sum_u[k] / count[k], exact.azimuthal_velocity(r),
+                    count[k]);
+      csv += line;
+    }
+    out.files.emplace_back("profile.csv", csv);
+  }
+
+  const EffectiveRadii eff = effective_radii(lat, u, exact, inner.position, support, torque_on_inner(),
+                                              f.density * f.kinematic_viscosity);
+
+  // Transient left at the end: change of the L2 error over the last tenth of the run.
+  const double change = change_over_last_tenth(out.series.rows, 1);
+
+  json& sum = out.summary;
+  sum["lattice"] = lattice_summary(s, s.steps);
+  sum["lattice"]["kernel"] = c.ib.kernel;
+  sum["lattice"]["ib_iterations"] = c.ib.iterations;
+  sum["lattice"]["ib_retraction"] = c.ib.retraction;
+  sum["particles"] = json::array({particle_summary(u, c.particles[0], first_inner ? n_inner : n_outer),
+                                  particle_summary(u, c.particles[1], first_inner ? n_outer : n_inner)});
+  sum["contacts"] = json::array();
+  json m = json::object();
+  m["l2_error_velocity"] = e.l2;
+  m["l2_error_velocity_core"] = e.l2_core;
+  m["max_error_velocity_over_wall_speed"] = e.linf;
+  m["l2_error_change_last_tenth"] = change;
+  m["ib_max_slip_over_wall_speed"] = last.max_slip / slip_scale;
+  m["ib_rms_slip_over_wall_speed"] = last.rms_slip / slip_scale;
+  m["inner_torque"] = torque_on_inner();
+  m["inner_torque_analytic"] = exact.inner_torque(f.density, f.kinematic_viscosity);
+  // Hydrodynamic radii of the two circles (lattice spacings beyond the true surface, > 0 when a
+  // circle acts larger than it is, i.e. reaches further into the gap).
+  m["effective_radius_shift_inner"] = eff.inner_shift;
+  m["effective_radius_shift_inner_torque"] = eff.inner_shift_torque;
+  m["effective_radius_shift_outer"] = eff.outer_shift;
+  m["profile_fit_nodes"] = eff.nodes;
+  m["gap_cells"] = u.length_to_lu(exact.r2 - exact.r1);
+  m["reynolds"] = u_wall * (exact.r2 - exact.r1) / f.kinematic_viscosity;
+  m["max_mach"] = fluid_mach(lat);
+  m["end_time"] = u.time_to_phys(static_cast<double>(s.steps));
+  sum["metrics"] = m;
+  return out;
+}
+
+}  // namespace
+
+RunOutput run_obstacle(const CaseSpec& c, Progress& progress) {
+  if (c.analysis == "cylinder_drag") return run_cylinder_drag(c, progress);
+  if (c.analysis == "circular_couette") return run_circular_couette(c, progress);
+  if (c.analysis == "periodic_array") return run_periodic_array(c, progress);
+  throw InputError("run.analysis", "\"" + c.analysis + "\" is not a fixed-body flow");
+}
+
+}  // namespace ibdem

@@ -1,0 +1,257 @@
+// VALIDATION.md: the summary table of every check first, then one section per benchmark with its
+// requirement, set-up, checks, convergence tables and figures (BENCHMARKS.md §E).
+
+#include <cmath>
+#include <cstdlib>
+#include <iostream>
+#include <set>
+#include <sstream>
+
+#include "verification/run/json_io.hpp"
+#include "verification/suite/process.hpp"
+#include "verification/suite/suite.hpp"
+#include "verification/suite/tune.hpp"
+
+namespace ibdem {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string num(const json& v, int prec = 4) {
+  if (v.is_null()) return "—";
+  if (v.is_string()) return v.get<std::string>();
+  if (!v.is_number()) return v.dump();
+  const double x = v.get<double>();
+  if (std::isnan(x)) return "n/a";
+  std::ostringstream ss;
+  const double ax = std::abs(x);
+  if (ax != 0.0 && (ax < 1e-3 || ax >= 1e5)) {
+    ss.precision(prec - 1);
+    ss << std::scientific << x;
+  } else {
+    ss.precision(prec + 1);
+    ss << x;
+  }
+  return ss.str();
+}
+
+std::string anchor(const std::string& s) {
+  std::string a;
+  for (char c : s) {
+    if (std::isalnum(static_cast<unsigned char>(c))) a += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    else if (c == ' ' || c == '-' || c == '_') a += c == ' ' ? '-' : c;
+  }
+  return a;
+}
+
+std::string escape_cell(std::string s) {
+  for (std::size_t p = 0; (p = s.find('|', p)) != std::string::npos; p += 2) s.replace(p, 1, "\\|");
+  for (auto& c : s)
+    if (c == '\n') c = ' ';
+  return s;
+}
+
+bool draw_figures(const fs::path& results_file, const fs::path& fig_dir, const fs::path& source_dir) {
+  std::string python = IBDEM_PYTHON;
+  if (const char* env = std::getenv("IBDEM_PYTHON")) python = env;
+  if (python.empty()) return false;
+  const fs::path script = source_dir / "reports" / "make_figures.py";
+  if (!fs::exists(script)) return false;
+  const auto r = run_process({python, script.string(), results_file.string(), fig_dir.string()}, false);
+  return r.exit_code == 0;
+}
+
+// The verdict of a check record as the tables show it: PASS plain, every other verdict in bold;
+// a record that does not gate is "info (...)"; a known disagreement names itself.
+std::string verdict_cell(const json& c) {
+  std::string v = c["verdict"].get<std::string>();
+  if (v == "XFAIL") v = "XFAIL (known disagreement)";
+  if (v == "XPASS") v = "XPASS (claim reproduced: re-examine the finding)";
+  if (!c["gating"].get<bool>()) v = "info (" + v + ")";
+  return v == "PASS" ? v : "**" + v + "**";
+}
+
+std::string claim_outcome(const json& c) {
+  const std::string v = c["verdict"];
+  if (v == "XFAIL") return "NOT reproduced, a known disagreement: see Findings";
+  if (v == "XPASS") return "reproduced although marked as a known disagreement: re-examine the finding";
+  return v == "PASS" ? "reproduced" : "NOT reproduced";
+}
+
+// What a check measured, for the findings: its value and, for a sweep, the value of each run.
+std::string measured(const json& c) {
+  std::string text = "`" + c.value("metric", "") + "` " + num(c.value("value", json()));
+  if (c["type"] == "relation") text = "`" + c.value("metric", "") + "` per run: ";
+  if (c["type"] == "relation" && c.contains("table")) {
+    std::string rows;
+    for (const auto& row : c["table"]) rows += (rows.empty() ? "" : ", ") + row["run"].get<std::string>() + ": " + num(row["value"]);
+    text += rows + " (" + c.value("tolerance", "") + " required; largest relative change " + num(c["value"], 3) + ")";
+  }
+  return text;
+}
+
+// The known disagreements at the top of the report (BENCHMARKS.md "Known disagreements"): each
+// XFAIL or XPASS check with what was measured and the finding that explains it.
+void findings_section(std::ostringstream& md, const json& results) {
+  std::ostringstream items;
+  for (const auto& b : results["benchmarks"])
+    for (const auto& c : b["checks"]) {
+      if (c["verdict"] != "XFAIL" && c["verdict"] != "XPASS") continue;
+      items << "- **" << b.value("id", "") << " " << b["name"].get<std::string>() << " / " << c["id"].get<std::string>()
+            << "** — " << c["verdict"].get<std::string>()
+            << (c["verdict"] == "XPASS" ? " (the claim was reproduced: the finding must be re-examined; fails the run)"
+                                        : " (not reproduced, as the finding says; does not fail the run)")
+            << (c["gating"].get<bool>() ? "" : ", not gated under this label") << ".\n";
+      items << "  *Claim:* " << c.value("claim", "") << ". *Measured:* " << measured(c) << ".\n";
+      items << "  *Finding:* " << c.value("finding", "") << "\n";
+    }
+  if (items.str().empty()) return;
+  md << "## Findings: claims of the paper not reproduced\n\n" << items.str() << "\n";
+}
+
+// One row per benchmark: the checks by verdict, with the known disagreements in their own columns.
+void benchmark_summary(std::ostringstream& md, const json& results) {
+  md << "| benchmark | pass | fail | informative | XFAIL | XPASS | verdict |\n|---|---|---|---|---|---|---|\n";
+  for (const auto& b : results["benchmarks"]) {
+    const json n = verdict_counts(b["checks"]);
+    const std::string title = b.value("id", "") + " " + b["name"].get<std::string>();
+    md << "| [" << title << "](#" << anchor(title) << ") | " << n["pass"] << " | " << n["fail"] << " | " << n["informative"]
+       << " | " << n["xfail"] << " | " << n["xpass"] << " | " << (b["passed"].get<bool>() ? "PASS" : "**FAIL**") << " |\n";
+  }
+  md << "\n";
+}
+
+}  // namespace
+
+void write_report(const json& results, const fs::path& out_dir, const fs::path& source_dir) {
+  const fs::path fig_dir = out_dir / "figures";
+  fs::create_directories(fig_dir);
+  const bool figures_ok = draw_figures(out_dir / "results.json", fig_dir, source_dir);
+
+  const json& meta = results["meta"];
+  std::ostringstream md;
+  md << "# ibdem validation report\n\n";
+  md << "Generated by `ibdem verify --label " << meta.value("label", "") << "`; do not edit by hand.\n\n";
+  int n_pass = 0, n_fail = 0, n_info = 0, n_xfail = 0, n_xpass = 0;
+  for (const auto& b : results["benchmarks"]) {
+    const json n = verdict_counts(b["checks"]);
+    n_pass += n["pass"].get<int>();
+    n_fail += n["fail"].get<int>();
+    n_info += n["informative"].get<int>();
+    n_xfail += n["xfail"].get<int>();
+    n_xpass += n["xpass"].get<int>();
+  }
+  const char* verdict = !results["passed"].get<bool>() ? "SOME CHECKS FAIL"
+                        : n_xfail ? "every check passed but the known disagreements"
+                                  : "every check passed";
+  md << "**Verdict: " << verdict << "** — "
+     << n_pass << " passed, " << n_fail << " failed";
+  if (n_info) md << ", " << n_info << " informative (reported, not gated)";
+  if (n_xfail) md << ", " << n_xfail << " known disagreement(s) with the paper (XFAIL)";
+  if (n_xpass) md << ", " << n_xpass << " known disagreement(s) now reproduced (XPASS, fails the run)";
+  md << ".\n\n";
+  md << "| | |\n|---|---|\n";
+  md << "| commit | `" << meta.value("commit", "") << "`" << (meta.value("working_tree_clean", false) ? "" : " (uncommitted changes)") << " |\n";
+  md << "| version | " << meta.value("version", "") << " |\n";
+  md << "| compiler | " << meta.value("compiler", "") << " |\n";
+  md << "| build type, flags | " << meta.value("build_type", "") << ", `" << meta.value("flags", "") << "` |\n";
+  md << "| machine | " << meta.value("machine", "") << " (" << meta.value("cores", 0) << " cores) |\n";
+  md << "| threads | " << meta.value("threads", 0) << " |\n";
+  md << "| date | " << meta.value("date", "") << " |\n";
+  md << "| total wall time | " << num(meta.value("wall_seconds", 0.0), 4) << " s |\n\n";
+
+  findings_section(md, results);
+  md << "## Summary by benchmark\n\n";
+  benchmark_summary(md, results);
+  md << "## Summary of every check\n\n";
+  md << "| benchmark | check | run | ours | reference | tolerance | verdict |\n|---|---|---|---|---|---|---|\n";
+  for (const auto& b : results["benchmarks"])
+    for (const auto& c : b["checks"]) {
+      md << "| [" << b.value("id", "") << " " << b["name"].get<std::string>() << "](#"
+         << anchor(b.value("id", "") + " " + b["name"].get<std::string>()) << ") | " << c["id"].get<std::string>()
+         << " | " << c.value("run", "") << " | " << num(c.value("value", json())) << " | "
+         << num(c.value("reference", json())) << " | " << escape_cell(c.value("tolerance", "")) << " | "
+         << verdict_cell(c) << " |\n";
+    }
+  md << "\n";
+
+  for (const auto& b : results["benchmarks"]) {
+    const std::string title = b.value("id", "") + " " + b["name"].get<std::string>();
+    md << "## " << title << "\n\n";
+    if (b.contains("title")) md << "**" << b["title"].get<std::string>() << "**\n\n";
+    if (b.contains("requirement")) md << "*Requirement:* " << b["requirement"].get<std::string>() << "\n\n";
+    if (b.contains("setup")) md << "*Set-up:* " << b["setup"].get<std::string>() << "\n\n";
+    md << "Case `verification/cases/" << b["case"].get<std::string>() << "`, label `" << b["label"].get<std::string>()
+       << "`; " << b["runs"].size() << " run(s), "
+       << num(b.value("run_seconds", b.value("wall_seconds", json())), 3) << " s of run time (sum over its runs)";
+    if (!b["mean_mlups"].is_null()) md << ", mean " << num(b["mean_mlups"], 3) << " MLUPS";
+    md << ". Verdict: **" << (b["passed"].get<bool>() ? "PASS" : "FAIL") << "**.\n\n";
+
+    // Lattice parameters of each run (physical and lattice units side by side).
+    bool any_lattice = false;
+    for (const auto& r : b["runs"]) any_lattice = any_lattice || (r.contains("summary") && r["summary"].contains("lattice") && r["summary"]["lattice"].contains("nx"));
+    if (any_lattice) {
+      md << "| run | nx × ny | dx | dt | tau | steps | wall s | MLUPS |\n|---|---|---|---|---|---|---|---|\n";
+      for (const auto& r : b["runs"]) {
+        if (!r.contains("summary")) continue;
+        const auto& l = r["summary"]["lattice"];
+        const auto& p = r["summary"]["performance"];
+        md << "| " << r["label"].get<std::string>() << " | " << num(l.value("nx", json())) << " × " << num(l.value("ny", json()))
+           << " | " << num(l.value("dx", json())) << " | " << num(l.value("dt", json())) << " | " << num(l.value("tau", json()))
+           << " | " << num(l.value("steps", json())) << " | " << num(p.value("wall_seconds", json()), 3) << " | "
+           << num(p.value("mlups", json()), 3) << " |\n";
+      }
+      md << "\n";
+    }
+    for (const auto& r : b["runs"])
+      if (r.contains("error")) md << "- run `" << r["label"].get<std::string>() << "` failed: " << r["error"].get<std::string>() << "\n";
+
+    md << "| check | run | metric | ours | reference (source) | paper | tolerance | verdict |\n|---|---|---|---|---|---|---|---|\n";
+    for (const auto& c : b["checks"]) {
+      std::string ref = num(c.value("reference", json()));
+      if (c.contains("reference_source")) ref += " (" + c["reference_source"].get<std::string>() + (c.contains("tag") ? ", [" + c["tag"].get<std::string>() + "]" : "") + ")";
+      std::string paper = c.contains("paper") ? num(c["paper"]) : "—";
+      if (c.contains("error_ratio")) paper += " (our error / paper's: " + num(c["error_ratio"], 2) + ")";
+      md << "| " << c["id"].get<std::string>() << " | " << c.value("run", "") << " | `" << c.value("metric", "") << "` | "
+         << num(c.value("value", json()))
+         << (c.contains("error") && c["error"].is_number() ? " (error " + num(c["error"], 2) + ")" : std::string())
+         << " | " << escape_cell(ref) << " | " << escape_cell(paper) << " | "
+         << escape_cell(c.value("tolerance", "")) << " | " << verdict_cell(c) << " |\n";
+    }
+    md << "\n";
+    std::set<std::string> explained;
+    for (const auto& c : b["checks"]) {
+      if ((!c.value("reason", "").empty() || !c.value("claim", "").empty()) &&
+          explained.insert(c["id"].get<std::string>()).second) {
+        md << "- **" << c["id"].get<std::string>() << "** ";
+        if (!c.value("claim", "").empty()) md << "(claim: " << c["claim"].get<std::string>() << "; " << claim_outcome(c) << ") ";
+        md << c.value("reason", "") << "\n";
+        if (c.contains("finding")) md << "  *Finding (known disagreement):* " << c["finding"].get<std::string>() << "\n";
+      }
+      if (c.contains("table")) {
+        const bool order = c["type"] == "order";
+        md << "\n| run | " << (order ? "h | error | local order" : "value") << " |\n|---|" << (order ? "---|---|---|" : "---|") << "\n";
+        for (const auto& row : c["table"]) {
+          md << "| " << row["run"].get<std::string>() << " | ";
+          if (order) md << num(row["h"]) << " | " << num(row["error"]) << " | " << num(row.value("local_order", json()), 3) << " |\n";
+          else md << num(row["value"]) << " |\n";
+        }
+        if (order) md << "\nObserved order (least-squares slope of log error against log h): **" << num(c["value"], 3) << "**.\n";
+        md << "\n";
+      }
+      if (c.contains("tune")) md << "\n" << tune_markdown(c["tune"], "figures");
+    }
+    if (b.contains("notes")) md << "\n" << b["notes"].get<std::string>() << "\n\n";
+    for (const auto& f : b["figures"]) {
+      if (figures_ok && fs::exists(fig_dir / f["file"].get<std::string>()))
+        md << "![" << f.value("title", "") << "](figures/" << f["file"].get<std::string>() << ")\n\n";
+      else
+        md << "*(figure " << f["file"].get<std::string>() << " not drawn: no Python with matplotlib)*\n\n";
+      if (f.contains("caption")) md << "*" << f["caption"].get<std::string>() << "*\n\n";
+    }
+  }
+  write_file_atomic(out_dir / "VALIDATION.md", md.str());
+}
+
+}  // namespace ibdem
