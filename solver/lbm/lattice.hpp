@@ -79,6 +79,11 @@ struct Collision {
   double tau_minus(double tau) const {
     return relaxation == Relaxation::bgk ? tau : 0.5 + magic / (tau - 0.5);
   }
+  // The product (tau - 1/2)(tau- - 1/2) that sets the wall slip: Lambda for TRT, (tau - 1/2)^2
+  // for BGK.
+  double effective_magic(double tau) const {
+    return relaxation == Relaxation::trt ? magic : (tau - 0.5) * (tau - 0.5);
+  }
 };
 
 enum class StepKernel {

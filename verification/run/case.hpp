@@ -3,8 +3,10 @@
 // Everything here is in the case's own physical units; conversion to lattice units happens in
 // the runners through LatticeUnits.
 
+#include <initializer_list>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "solver/core/vec2.hpp"
@@ -120,6 +122,14 @@ struct CaseSpec {
   json raw;              // the case after overrides, as written into results
 
   bool dry() const { return !fluid.has_value(); }
+  bool has_analysis(std::string_view a) const { return analysis == a; }
+  // The first selected analysis that is not in `allowed` ("" if there is none).
+  std::string analysis_outside(std::initializer_list<std::string_view> allowed) const {
+    if (analysis.empty()) return "";
+    for (std::string_view a : allowed)
+      if (analysis == a) return "";
+    return analysis;
+  }
 };
 
 // True if the case's runner writes checkpoints and resumes from them (run.checkpoint_interval,

@@ -23,6 +23,8 @@
 #include "solver/lbm/lattice.hpp"
 #include "verification/run/errors.hpp"
 #include "verification/run/fluid_setup.hpp"
+#include "verification/run/loop.hpp"
+#include "verification/run/observers.hpp"
 #include "verification/run/progress.hpp"
 #include "verification/run/runner.hpp"
 #include "verification/run/vtk.hpp"
@@ -178,64 +180,67 @@ std::string read_checkpoint_file(const std::filesystem::path& file) {
   return ss.str();
 }
 
-}  // namespace
 
-RunOutput run_coupled(const CaseSpec& c, Progress& progress) { return run_coupled(c, progress, Checkpointing{}); }
-
-RunOutput run_coupled(const CaseSpec& c, Progress& progress, const Checkpointing& ckpt) {
+void check_coupled_case(const CaseSpec& c) {
   const FluidSpec& f = *c.fluid;
   if (f.tau < tau_lo || f.tau > tau_hi)
     throw InputError("fluid.tau", "is " + fmt(f.tau) + ", allowed [" + fmt(tau_lo) + ", " + fmt(tau_hi) +
                                       "] for cases with particles");
   if (f.initial != "rest") throw InputError("fluid.initial", "must be \"rest\" for cases with particles");
-  const FluidSetup s = make_fluid_setup(c);
-  const LatticeUnits& u = s.units;
-  const Grid& g = s.grid;
-  std::vector<std::string> warnings;
+  require_analyses(c, {"dkt"}, "a case with free particles");
+}
 
-  // Resume: the checkpoint's case is compared with this one before anything is built; the
-  // solver and the accumulators are read once they exist (below).  A checkpoint that does not
-  // read (ArchiveError) is bad input, named by its file.
-  std::string ckpt_bytes;
-  std::optional<Reader> ckpt_in;
-  long resume_step = 0;
-  const auto archive_failure = [&](const ArchiveError& e) { return InputError(ckpt.file.string(), e.what()); };
-  if (ckpt.resume) {
-    ckpt_bytes = read_checkpoint_file(ckpt.file);
+// Where a resumed run starts: the checkpoint, its case compared with this one, and its step.
+// A checkpoint that does not read (ArchiveError) is bad input, named by its file.
+struct ResumePoint {
+  std::string bytes;
+  std::optional<Reader> in;
+  long step = 0;
+};
+
+InputError archive_failure(const Checkpointing& ckpt, const ArchiveError& e) {
+  return InputError(ckpt.file.string(), e.what());
+}
+
+void open_checkpoint(const CaseSpec& c, const Checkpointing& ckpt, long steps, ResumePoint& r) {
+  r.bytes = read_checkpoint_file(ckpt.file);
+  try {
+    r.in.emplace(r.bytes);
+    r.in->section(run_section, run_section_version);
+    const std::string doc = r.in->get_string();
+    json saved;
     try {
-      ckpt_in.emplace(ckpt_bytes);
-      ckpt_in->section(run_section, run_section_version);
-      const std::string doc = ckpt_in->get_string();
-      json saved;
-      try {
-        saved = json::parse(doc);
-      } catch (const json::exception&) {
-        ckpt_in->fail("the stored case document is not JSON");
-      }
-      const json now = checkpointed_case(c);
-      if (const std::string key = first_difference(saved, now, ""); !key.empty())
-        throw InputError(key, "the case differs from the checkpointed one in " + ckpt.file.string() +
-                                  " (checkpoint: " + short_dump(at_path(saved, key)) + ", now: " +
-                                  short_dump(at_path(now, key)) + "); resume with the same case and --set overrides");
-      resume_step = static_cast<long>(ckpt_in->get_int64());
-      if (resume_step < 0 || resume_step > s.steps)
-        ckpt_in->fail("step " + std::to_string(resume_step) + " outside the run's [0, " + std::to_string(s.steps) + "]");
-    } catch (const ArchiveError& e) {
-      throw archive_failure(e);
+      saved = json::parse(doc);
+    } catch (const json::exception&) {
+      r.in->fail("the stored case document is not JSON");
     }
+    const json now = checkpointed_case(c);
+    if (const std::string key = first_difference(saved, now, ""); !key.empty())
+      throw InputError(key, "the case differs from the checkpointed one in " + ckpt.file.string() +
+                                " (checkpoint: " + short_dump(at_path(saved, key)) + ", now: " +
+                                short_dump(at_path(now, key)) + "); resume with the same case and --set overrides");
+    r.step = static_cast<long>(r.in->get_int64());
+    if (r.step < 0 || r.step > steps)
+      r.in->fail("step " + std::to_string(r.step) + " outside the run's [0, " + std::to_string(steps) + "]");
+  } catch (const ArchiveError& e) {
+    throw archive_failure(ckpt, e);
   }
+}
 
-  // Velocity scale for the Mach check: settling estimate plus any initial motion.
+// Velocity scale for the Mach check: settling estimate plus any initial motion.
+double particle_velocity_scale(const CaseSpec& c) {
   const double g_mag = c.gravity.norm();
   double u_scale = 0.0;
   for (const auto& p : c.particles) {
-    const double ratio = *p.density / f.density;
+    const double ratio = *p.density / c.fluid->density;
     u_scale = std::max(u_scale, settling_speed_estimate(ratio, g_mag, p.diameter));
     u_scale = std::max(u_scale, p.velocity.norm() + std::abs(p.angular_velocity) * p.diameter / 2);
   }
-  check_mach(c, u, u_scale, "particle velocity scale (settling estimate or initial motion)");
+  return u_scale;
+}
 
-  // Markers.
+// Markers of each disk: particles.N.markers or about one per lattice spacing.
+std::vector<int> marker_counts(const CaseSpec& c, const LatticeUnits& u, std::vector<std::string>& warnings) {
   std::vector<int> markers(c.particles.size());
   for (std::size_t i = 0; i < c.particles.size(); ++i) {
     const auto& p = c.particles[i];
@@ -255,30 +260,27 @@ RunOutput run_coupled(const CaseSpec& c, Progress& progress, const Checkpointing
                          " lattice spacings, outside the recommended " + fmt(spacing_warn_lo) + "-" +
                          fmt(spacing_warn_hi));
   }
+  return markers;
+}
 
-  // Lattice.
+// The case's lattice, contact model (U_0 in the case's units) and bodies in one solver.
+coupling::CoupledSolver make_solver(const CaseSpec& c, const FluidSetup& s, double u0_phys,
+                                    const std::vector<int>& markers, std::vector<std::string>& warnings) {
+  const FluidSpec& f = *c.fluid;
+  const LatticeUnits& u = s.units;
+  const Grid& g = s.grid;
   lbm::Lattice lat = make_lattice(s, lbm::BoundarySpec::from_grid(g));
   lat.initialise_uniform(1.0, 0.0, 0.0);
   lat.set_body_force_density(u.acceleration_to_lu(f.body_force.x()), u.acceleration_to_lu(f.body_force.y()));
-
-  // Contact model in lattice units.
-  const double u0_phys = c.contact.impact_velocity ? *c.contact.impact_velocity : u_scale;
-  if (!c.contact.impact_velocity) {
-    if (!(u0_phys > 0.0))
-      throw InputError("contact.impact_velocity",
-                       "\"auto\" needs gravity and a density different from the fluid's; give a value > 0");
-  }
-  const std::optional<dem::ContactModel> model = lattice_contact_model(c.contact, u, u0_phys);
-  for (const auto& w : model->warnings()) warnings.push_back(w);
+  const dem::ContactModel model = lattice_contact_model(c.contact, u, u0_phys);
+  for (const auto& w : model.warnings()) warnings.push_back(w);
   const dem::Box box = dem::Box::closed(g.nx, g.ny, g.periodic_x, g.periodic_y);
-
   coupling::CouplingOptions opt;
   opt.forcing = forcing_options(c);
   opt.marker_retraction = c.ib.retraction;
   opt.gravity = Vec2(u.acceleration_to_lu(c.gravity.x()), u.acceleration_to_lu(c.gravity.y()));
   opt.steps_per_contact = c.run.steps_per_contact;
-
-  coupling::CoupledSolver solver(std::move(lat), dem::System(*model, box), opt);
+  coupling::CoupledSolver solver(std::move(lat), dem::System(model, box), opt);
   for (std::size_t i = 0; i < c.particles.size(); ++i) {
     const auto& p = c.particles[i];
     coupling::BodySpec b;
@@ -291,257 +293,287 @@ RunOutput run_coupled(const CaseSpec& c, Progress& progress, const Checkpointing
     b.motion = p.fixed ? coupling::Motion::fixed : p.prescribed ? coupling::Motion::prescribed : coupling::Motion::free;
     solver.add_body(b);
   }
-  for (const auto& w : warnings) std::cerr << "ibdem: warning: " << w << "\n";
+  return solver;
+}
 
-  const int np = solver.bodies();
-  const dem::Particles& P = solver.dem().particles();
-
-  // Contact pairs that get an overlap column: every particle pair and every particle-wall pair.
-  std::vector<std::pair<int, int>> pairs;
-  for (int a = 0; a < np; ++a) {
-    for (int b = a + 1; b < np; ++b) pairs.emplace_back(a, b);
-    for (dem::Wall w : {dem::Wall::left, dem::Wall::right, dem::Wall::bottom, dem::Wall::top})
-      if (box.has_wall(w)) pairs.emplace_back(a, dem::wall_body(w));
+class CoupledSimulation : public Simulation {
+ public:
+  CoupledSimulation(coupling::CoupledSolver& solver, const LatticeUnits& u) : solver_(solver), u_(u) {}
+  void advance(long step) override {
+    solver_.step();
+    if (auto issue = solver_.check_bodies()) throw Divergence(step, time(step), *issue);
   }
+  double time(long step) const override { return u_.time_to_phys(static_cast<double>(step)); }
 
-  RunOutput out;
-  out.series.columns = {"t"};
-  for (int a = 0; a < np; ++a)
-    for (const char* col : {"x", "y", "u", "v", "omega", "fx", "fy"})
-      out.series.columns.push_back(std::string(col) + "_" + std::to_string(a));
-  for (const auto& [a, b] : pairs) out.series.columns.push_back("overlap_" + std::to_string(a) + "_" + dem::body_name(b));
-  out.series.columns.push_back("ib_max_slip");
+ private:
+  coupling::CoupledSolver& solver_;
+  const LatticeUnits& u_;
+};
 
-  auto record = [&](long step) {
-    std::vector<double> row{u.time_to_phys(static_cast<double>(step))};
-    for (int a = 0; a < np; ++a) {
-      const auto& h = solver.loads()[a];
-      row.insert(row.end(), {u.length_to_phys(P.x[a]), u.length_to_phys(P.y[a]), u.velocity_to_phys(P.u[a]),
-                             u.velocity_to_phys(P.v[a]), u.angular_velocity_to_phys(P.omega[a]),
-                             u.force_to_phys(h.force.x()), u.force_to_phys(h.force.y())});
-    }
-    for (const auto& [a, b] : pairs) row.push_back(u.length_to_phys(solver.dem().overlap(a, b)));
-    row.push_back(u.velocity_to_phys(solver.diagnostics().max_slip));
-    out.series.rows.push_back(std::move(row));
-  };
-
-  // Field output steps.
-  std::set<long> field_steps;
-  for (double t : c.run.field_output) field_steps.insert(std::min(s.steps, static_cast<long>(std::llround(t / u.dt()))));
-  std::vector<std::pair<double, std::string>> snapshots;
-  auto write_fields = [&](long step) {
-    vtk::Image im = fluid_image(solver.lattice(), u, u.time_to_phys(static_cast<double>(step)));
-    vtk::Field solid{"solid_fraction", 1, std::vector<double>(g.cells(), 0.0)};
-    for (int a = 0; a < np; ++a) ib::add_disk_solid_fraction(g, Vec2(P.x[a], P.y[a]), P.radius[a], solid.values);
-    im.fields.push_back(std::move(solid));
-    char name[64];
-    std::snprintf(name, sizeof name, "field_%04zu.vti", snapshots.size());
-    out.files.emplace_back(std::string("fields/") + name, vtk::image_data(im));
-    snapshots.emplace_back(im.time, name);
-  };
-
-  // Per-step records of each particle for the terminal velocity and the extremes.
-  std::vector<std::vector<double>> speed(np);
-  std::vector<double> times;
-  times.reserve(static_cast<std::size_t>(s.steps) + 1);
-  std::vector<double> max_speed(np, 0.0), x_start(np), max_drift(np, 0.0);
-  for (int a = 0; a < np; ++a) x_start[a] = P.x[a];
+// What the loop of a coupled run accumulates for summary.json, timeseries.csv and the field
+// snapshots (with the solver, what a checkpoint holds).
+struct CoupledRecord {
+  std::vector<double> times;               // of every step
+  std::vector<std::vector<double>> speed;  // of each particle at every step
+  std::vector<double> max_speed, x_start, max_drift;
   double max_fluid_mach = 0.0, max_particle_mach = 0.0, max_slip = 0.0, rms_slip_sum = 0.0, max_slip_rel = 0.0;
-  auto track = [&](long step) {
-    times.push_back(u.time_to_phys(static_cast<double>(step)));
-    for (int a = 0; a < np; ++a) {
-      const double sp = std::hypot(P.u[a], P.v[a]);
-      speed[a].push_back(u.velocity_to_phys(sp));
-      max_speed[a] = std::max(max_speed[a], sp);
-      max_particle_mach = std::max(max_particle_mach, sp / std::sqrt(d2q9::cs2));
-      max_drift[a] = std::max(max_drift[a], std::abs(P.x[a] - x_start[a]));
-    }
-  };
-  auto fluid_mach = [&]() {
-    const lbm::Lattice& L = solver.lattice();
-    double umax = 0.0;
-    for (int y = 0; y < g.ny; ++y)
-      for (int x = 0; x < g.nx; ++x) umax = std::max(umax, L.velocity(x, y).norm());
-    return umax / std::sqrt(d2q9::cs2);
-  };
-
   double output_seconds = 0.0;
   double loop_seconds_before = 0.0;  // wall time of the loop in the earlier parts of a resumed run
-  const auto loop_start = Clock::now();
-  constexpr const char* accumulators_section = "ibdem::run_coupled::accumulators";
-  constexpr int accumulators_version = 1;
+  FieldSnapshots snapshots;
+};
 
-  auto save_checkpoint = [&](long step) {
-    Archive ar;
-    ar.section(run_section, run_section_version);
-    ar.put(checkpointed_case(c).dump());
-    ar.put(static_cast<std::int64_t>(step));
-    solver.save(ar);
-    ar.section(accumulators_section, accumulators_version);
-    std::vector<double> flat;
-    flat.reserve(out.series.rows.size() * out.series.columns.size());
-    for (const auto& row : out.series.rows) flat.insert(flat.end(), row.begin(), row.end());
-    ar.put(static_cast<std::uint64_t>(out.series.rows.size()));
-    ar.put(flat);
-    ar.put(times);
-    for (int a = 0; a < np; ++a) ar.put(speed[a]);
-    ar.put(max_speed);
-    ar.put(x_start);
-    ar.put(max_drift);
-    for (double v : {max_fluid_mach, max_particle_mach, max_slip, rms_slip_sum, max_slip_rel, output_seconds,
-                     loop_seconds_before + std::chrono::duration<double>(Clock::now() - loop_start).count()})
-      ar.put(v);
-    ar.put(static_cast<std::uint64_t>(snapshots.size()));
-    for (const auto& [t, name] : snapshots) {
-      ar.put(t);
-      ar.put(name);
-    }
-    ar.put(static_cast<std::uint64_t>(out.files.size()));
-    for (const auto& [path, content] : out.files) {
-      ar.put(path);
-      ar.put(content);
-    }
-    write_file_atomic(ckpt.file, ar.finish());
-  };
-
-  auto load_checkpoint = [&](Reader& in) {
-    solver.load(in);
-    in.section(accumulators_section, accumulators_version);
-    const std::size_t width = out.series.columns.size();
-    const std::uint64_t nrows = in.get_uint64();
-    if (nrows > static_cast<std::uint64_t>(s.steps) + 1) in.fail(std::to_string(nrows) + " time-series rows");
-    const std::vector<double> flat = in.get_doubles(static_cast<std::size_t>(nrows) * width);
-    std::vector<std::vector<double>> rows(static_cast<std::size_t>(nrows));
-    for (std::size_t i = 0; i < rows.size(); ++i)
-      rows[i].assign(flat.begin() + static_cast<std::ptrdiff_t>(i * width),
-                     flat.begin() + static_cast<std::ptrdiff_t>((i + 1) * width));
-    const std::size_t n_track = static_cast<std::size_t>(resume_step) + 1;  // steps 0..resume_step
-    std::vector<double> times_in = in.get_doubles(n_track);
-    std::vector<std::vector<double>> speed_in(np);
-    for (int a = 0; a < np; ++a) speed_in[a] = in.get_doubles(n_track);
-    const std::size_t nb = static_cast<std::size_t>(np);
-    std::vector<double> max_speed_in = in.get_doubles(nb), x_start_in = in.get_doubles(nb),
-                        max_drift_in = in.get_doubles(nb);
-    double scalars[7];
-    for (double& v : scalars) v = in.get_double();
-    std::vector<std::pair<double, std::string>> snapshots_in(static_cast<std::size_t>(in.get_uint64()));
-    for (auto& [t, name] : snapshots_in) {
-      t = in.get_double();
-      name = in.get_string();
-    }
-    const std::uint64_t nfiles = in.get_uint64();
-    if (nfiles > snapshots_in.size()) in.fail(std::to_string(nfiles) + " output files for " +
-                                              std::to_string(snapshots_in.size()) + " snapshots");
-    std::vector<std::pair<std::string, std::string>> files_in(static_cast<std::size_t>(nfiles));
-    for (auto& [path, content] : files_in) {
-      path = in.get_string();
-      content = in.get_string();
-    }
-    in.expect_end();
-    out.series.rows = std::move(rows);
-    times = std::move(times_in);
-    speed = std::move(speed_in);
-    max_speed = std::move(max_speed_in);
-    x_start = std::move(x_start_in);
-    max_drift = std::move(max_drift_in);
-    max_fluid_mach = scalars[0];
-    max_particle_mach = scalars[1];
-    max_slip = scalars[2];
-    rms_slip_sum = scalars[3];
-    max_slip_rel = scalars[4];
-    output_seconds = scalars[5];
-    loop_seconds_before = scalars[6];
-    snapshots = std::move(snapshots_in);
-    out.files = std::move(files_in);
-  };
-
-  if (ckpt_in) {
-    try {
-      load_checkpoint(*ckpt_in);
-    } catch (const ArchiveError& e) {
-      throw archive_failure(e);
-    }
-  } else {
-    track(0);
-    record(0);
-    if (field_steps.count(0)) write_fields(0);
+// One coupled run: the solver, the outputs and the accumulators, and what the observers do.
+class CoupledRun {
+ public:
+  CoupledRun(const CaseSpec& c, const FluidSetup& s, coupling::CoupledSolver& solver)
+      : c_(c), s_(s), u_(s.units), solver_(solver), np_(solver.bodies()) {
+    const dem::Particles& P = solver_.dem().particles();
+    rec_.speed.resize(np_);
+    rec_.times.reserve(static_cast<std::size_t>(s.steps) + 1);
+    rec_.max_speed.assign(np_, 0.0);
+    rec_.max_drift.assign(np_, 0.0);
+    rec_.x_start.resize(np_);
+    for (int a = 0; a < np_; ++a) rec_.x_start[a] = P.x[a];
+    set_columns();
   }
-  const long health_every = 200;
-  // Steps between checkpoints (0: none).
-  const long ckpt_every = ckpt.interval > 0 && !ckpt.file.empty()
-                              ? std::max(1L, static_cast<long>(std::llround(ckpt.interval / u.dt())))
-                              : 0;
-  // Test hook (tests/verification/resume_test.cpp): IBDEM_STOP_AT_STEP=K acts as if SIGTERM
-  // arrived during step K, so that a test can stop a run at a chosen step.
-  long stop_at_step = -1;
-  if (const char* e = std::getenv("IBDEM_STOP_AT_STEP")) stop_at_step = std::atol(e);
-  for (long step = resume_step + 1; step <= s.steps; ++step) {
-    solver.step();
-    if (auto issue = solver.check_bodies())
-      throw Divergence(step, u.time_to_phys(static_cast<double>(step)), *issue);
-    const auto& d = solver.diagnostics();
-    max_slip = std::max(max_slip, d.max_slip);
-    rms_slip_sum += d.rms_slip;
-    track(step);
-    for (int a = 0; a < np; ++a) {
-      const double sp = std::hypot(P.u[a], P.v[a]);
-      if (sp > 0.0) max_slip_rel = std::max(max_slip_rel, d.max_slip / sp);
-    }
-    const auto t_out = Clock::now();
-    if (step % health_every == 0 || step == s.steps) {
-      check_lattice_health(solver.lattice(), u, step, c.run.mach_limit);
-      max_fluid_mach = std::max(max_fluid_mach, fluid_mach());
-    }
-    if (step % s.output_every == 0 || step == s.steps) record(step);
-    if (field_steps.count(step)) write_fields(step);
-    output_seconds += std::chrono::duration<double>(Clock::now() - t_out).count();
-    if (step == stop_at_step) request_stop(SIGTERM);
+  RunOutput& out() { return out_; }
+  CoupledRecord& record() { return rec_; }
+
+  void set_columns();
+  void add_row(long step);
+  void track(long step);
+  void after_step(long step);  // slip diagnostics and tracking, every step
+  void health_checked() { rec_.max_fluid_mach = std::max(rec_.max_fluid_mach, lattice_mach(solver_.lattice())); }
+  void write_fields(long step);
+  void save_checkpoint(const std::filesystem::path& file, long step, double loop_seconds) const;
+  void load_checkpoint(Reader& in, long resume_step);
+
+ private:
+  const CaseSpec& c_;
+  const FluidSetup& s_;
+  const LatticeUnits& u_;
+  coupling::CoupledSolver& solver_;
+  int np_;
+  std::vector<std::pair<int, int>> pairs_;  // contact pairs with an overlap column
+  RunOutput out_;
+  CoupledRecord rec_;
+};
+
+void CoupledRun::set_columns() {
+  // Contact pairs that get an overlap column: every particle pair and every particle-wall pair.
+  const dem::Box& box = solver_.dem().box();
+  for (int a = 0; a < np_; ++a) {
+    for (int b = a + 1; b < np_; ++b) pairs_.emplace_back(a, b);
+    for (dem::Wall w : {dem::Wall::left, dem::Wall::right, dem::Wall::bottom, dem::Wall::top})
+      if (box.has_wall(w)) pairs_.emplace_back(a, dem::wall_body(w));
+  }
+  auto& cols = out_.series.columns;
+  cols = {"t"};
+  for (int a = 0; a < np_; ++a)
+    for (const char* col : {"x", "y", "u", "v", "omega", "fx", "fy"}) cols.push_back(std::string(col) + "_" + std::to_string(a));
+  for (const auto& [a, b] : pairs_) cols.push_back("overlap_" + std::to_string(a) + "_" + dem::body_name(b));
+  cols.push_back("ib_max_slip");
+}
+
+void CoupledRun::add_row(long step) {
+  const dem::Particles& P = solver_.dem().particles();
+  std::vector<double> row{u_.time_to_phys(static_cast<double>(step))};
+  for (int a = 0; a < np_; ++a) {
+    const auto& h = solver_.loads()[a];
+    row.insert(row.end(), {u_.length_to_phys(P.x[a]), u_.length_to_phys(P.y[a]), u_.velocity_to_phys(P.u[a]),
+                           u_.velocity_to_phys(P.v[a]), u_.angular_velocity_to_phys(P.omega[a]),
+                           u_.force_to_phys(h.force.x()), u_.force_to_phys(h.force.y())});
+  }
+  for (const auto& [a, b] : pairs_) row.push_back(u_.length_to_phys(solver_.dem().overlap(a, b)));
+  row.push_back(u_.velocity_to_phys(solver_.diagnostics().max_slip));
+  out_.series.rows.push_back(std::move(row));
+}
+
+void CoupledRun::track(long step) {
+  const dem::Particles& P = solver_.dem().particles();
+  rec_.times.push_back(u_.time_to_phys(static_cast<double>(step)));
+  for (int a = 0; a < np_; ++a) {
+    const double sp = std::hypot(P.u[a], P.v[a]);
+    rec_.speed[a].push_back(u_.velocity_to_phys(sp));
+    rec_.max_speed[a] = std::max(rec_.max_speed[a], sp);
+    rec_.max_particle_mach = std::max(rec_.max_particle_mach, sp / std::sqrt(d2q9::cs2));
+    rec_.max_drift[a] = std::max(rec_.max_drift[a], std::abs(P.x[a] - rec_.x_start[a]));
+  }
+}
+
+void CoupledRun::after_step(long step) {
+  const dem::Particles& P = solver_.dem().particles();
+  const auto& d = solver_.diagnostics();
+  rec_.max_slip = std::max(rec_.max_slip, d.max_slip);
+  rec_.rms_slip_sum += d.rms_slip;
+  track(step);
+  for (int a = 0; a < np_; ++a) {
+    const double sp = std::hypot(P.u[a], P.v[a]);
+    if (sp > 0.0) rec_.max_slip_rel = std::max(rec_.max_slip_rel, d.max_slip / sp);
+  }
+}
+
+void CoupledRun::write_fields(long step) {
+  const dem::Particles& P = solver_.dem().particles();
+  const Grid& g = s_.grid;
+  vtk::Image im = fluid_image(solver_.lattice(), u_, u_.time_to_phys(static_cast<double>(step)));
+  vtk::Field solid{"solid_fraction", 1, std::vector<double>(g.cells(), 0.0)};
+  for (int a = 0; a < np_; ++a) ib::add_disk_solid_fraction(g, Vec2(P.x[a], P.y[a]), P.radius[a], solid.values);
+  im.fields.push_back(std::move(solid));
+  rec_.snapshots.add(im, out_.files);
+}
+
+constexpr const char* accumulators_section = "ibdem::run_coupled::accumulators";
+constexpr int accumulators_version = 1;
+
+void CoupledRun::save_checkpoint(const std::filesystem::path& file, long step, double loop_seconds) const {
+  Archive ar;
+  ar.section(run_section, run_section_version);
+  ar.put(checkpointed_case(c_).dump());
+  ar.put(static_cast<std::int64_t>(step));
+  solver_.save(ar);
+  ar.section(accumulators_section, accumulators_version);
+  std::vector<double> flat;
+  flat.reserve(out_.series.rows.size() * out_.series.columns.size());
+  for (const auto& row : out_.series.rows) flat.insert(flat.end(), row.begin(), row.end());
+  ar.put(static_cast<std::uint64_t>(out_.series.rows.size()));
+  ar.put(flat);
+  ar.put(rec_.times);
+  for (int a = 0; a < np_; ++a) ar.put(rec_.speed[a]);
+  ar.put(rec_.max_speed);
+  ar.put(rec_.x_start);
+  ar.put(rec_.max_drift);
+  for (double v : {rec_.max_fluid_mach, rec_.max_particle_mach, rec_.max_slip, rec_.rms_slip_sum, rec_.max_slip_rel,
+                   rec_.output_seconds, loop_seconds})
+    ar.put(v);
+  const auto& snapshots = rec_.snapshots.written();
+  ar.put(static_cast<std::uint64_t>(snapshots.size()));
+  for (const auto& [t, name] : snapshots) {
+    ar.put(t);
+    ar.put(name);
+  }
+  ar.put(static_cast<std::uint64_t>(out_.files.size()));
+  for (const auto& [path, content] : out_.files) {
+    ar.put(path);
+    ar.put(content);
+  }
+  write_file_atomic(file, ar.finish());
+}
+
+void CoupledRun::load_checkpoint(Reader& in, long resume_step) {
+  solver_.load(in);
+  in.section(accumulators_section, accumulators_version);
+  const std::size_t width = out_.series.columns.size();
+  const std::uint64_t nrows = in.get_uint64();
+  if (nrows > static_cast<std::uint64_t>(s_.steps) + 1) in.fail(std::to_string(nrows) + " time-series rows");
+  const std::vector<double> flat = in.get_doubles(static_cast<std::size_t>(nrows) * width);
+  std::vector<std::vector<double>> rows(static_cast<std::size_t>(nrows));
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    rows[i].assign(flat.begin() + static_cast<std::ptrdiff_t>(i * width),
+                   flat.begin() + static_cast<std::ptrdiff_t>((i + 1) * width));
+  CoupledRecord r;
+  const std::size_t n_track = static_cast<std::size_t>(resume_step) + 1;  // steps 0..resume_step
+  r.times = in.get_doubles(n_track);
+  r.speed.resize(np_);
+  for (int a = 0; a < np_; ++a) r.speed[a] = in.get_doubles(n_track);
+  const std::size_t nb = static_cast<std::size_t>(np_);
+  r.max_speed = in.get_doubles(nb);
+  r.x_start = in.get_doubles(nb);
+  r.max_drift = in.get_doubles(nb);
+  for (double* v : {&r.max_fluid_mach, &r.max_particle_mach, &r.max_slip, &r.rms_slip_sum, &r.max_slip_rel,
+                    &r.output_seconds, &r.loop_seconds_before})
+    *v = in.get_double();
+  auto& snapshots = r.snapshots.written();
+  snapshots.resize(static_cast<std::size_t>(in.get_uint64()));
+  for (auto& [t, name] : snapshots) {
+    t = in.get_double();
+    name = in.get_string();
+  }
+  const std::uint64_t nfiles = in.get_uint64();
+  if (nfiles > snapshots.size())
+    in.fail(std::to_string(nfiles) + " output files for " + std::to_string(snapshots.size()) + " snapshots");
+  std::vector<std::pair<std::string, std::string>> files(static_cast<std::size_t>(nfiles));
+  for (auto& [path, content] : files) {
+    path = in.get_string();
+    content = in.get_string();
+  }
+  in.expect_end();
+  out_.series.rows = std::move(rows);
+  rec_ = std::move(r);
+  out_.files = std::move(files);
+}
+
+// Checkpoints every `every` steps (0: none) before the last, and at a stop request.
+class Checkpointer : public Observer {
+ public:
+  Checkpointer(const CoupledRun& run, const Checkpointing& ckpt, long every, const LatticeUnits& u,
+               std::function<double()> loop_seconds)
+      : run_(run), ckpt_(ckpt), every_(every), u_(u), loop_seconds_(std::move(loop_seconds)) {}
+  void after_step(long step, long last) override {
     // A checkpoint holds the state after this step and everything recorded up to it.
-    const bool saved = ckpt_every > 0 && step % ckpt_every == 0 && step < s.steps;
-    if (saved) save_checkpoint(step);
-    try {
-      progress.update(u.time_to_phys(static_cast<double>(step)), step);  // throws Interrupted on a stop request
-    } catch (const Interrupted&) {
-      if (ckpt_every > 0) {
-        if (!saved) save_checkpoint(step);
-        std::cerr << "ibdem: checkpoint of step " << step << " (t = " << u.time_to_phys(static_cast<double>(step))
-                  << ") written to " << ckpt.file.string() << "; continue with ibdem run ... --resume\n";
-      }
-      throw;
-    }
+    saved_ = every_ > 0 && step % every_ == 0 && step < last;
+    if (saved_) run_.save_checkpoint(ckpt_.file, step, loop_seconds_());
   }
-  const double loop_seconds =
-      loop_seconds_before + std::chrono::duration<double>(Clock::now() - loop_start).count();
-  if (!snapshots.empty()) out.files.emplace_back("fields/fields.pvd", vtk::collection(snapshots));
+  void interrupted(long step) override {
+    if (every_ <= 0) return;
+    if (!saved_) run_.save_checkpoint(ckpt_.file, step, loop_seconds_());
+    std::cerr << "ibdem: checkpoint of step " << step << " (t = " << u_.time_to_phys(static_cast<double>(step))
+              << ") written to " << ckpt_.file.string() << "; continue with ibdem run ... --resume\n";
+  }
 
-  // Summary.
-  json& sum = out.summary;
-  sum["lattice"] = lattice_summary(s, s.steps);
-  sum["lattice"]["dem_substeps"] = solver.substeps();
-  sum["lattice"]["kernel"] = c.ib.kernel;
-  sum["lattice"]["ib_iterations"] = c.ib.iterations;
-  sum["lattice"]["ib_retraction"] = c.ib.retraction;
-  sum["particles"] = json::array();
-  for (int a = 0; a < np; ++a) {
+ private:
+  const CoupledRun& run_;
+  const Checkpointing& ckpt_;
+  long every_;
+  const LatticeUnits& u_;
+  std::function<double()> loop_seconds_;
+  bool saved_ = false;
+};
+
+// Wall time of the output observers (health check, rows, fields): the "output" share.
+class TimedGroup : public Observer {
+ public:
+  TimedGroup(std::vector<Observer*> inner, double& seconds) : inner_(std::move(inner)), seconds_(seconds) {}
+  void after_step(long step, long last) override {
+    const auto t0 = Clock::now();
+    for (Observer* o : inner_) o->after_step(step, last);
+    seconds_ += std::chrono::duration<double>(Clock::now() - t0).count();
+  }
+
+ private:
+  std::vector<Observer*> inner_;
+  double& seconds_;
+};
+
+json particles_summary(const CaseSpec& c, const LatticeUnits& u, const coupling::CoupledSolver& solver,
+                       const CoupledRecord& rec, const std::vector<int>& markers) {
+  const dem::Particles& P = solver.dem().particles();
+  json all = json::array();
+  for (int a = 0; a < solver.bodies(); ++a) {
     const auto& p = c.particles[a];
-    const Terminal term = terminal_speed(times, speed[a]);
-    const double vmax = u.velocity_to_phys(max_speed[a]);
+    const Terminal term = terminal_speed(rec.times, rec.speed[a]);
+    const double vmax = u.velocity_to_phys(rec.max_speed[a]);
     json pj;
     pj["final_position"] = {u.length_to_phys(P.x[a]), u.length_to_phys(P.y[a])};
     pj["final_velocity"] = {u.velocity_to_phys(P.u[a]), u.velocity_to_phys(P.v[a])};
     pj["final_angular_velocity"] = u.angular_velocity_to_phys(P.omega[a]);
     pj["max_speed"] = vmax;
-    pj["max_reynolds"] = vmax * p.diameter / f.kinematic_viscosity;
+    pj["max_reynolds"] = vmax * p.diameter / c.fluid->kinematic_viscosity;
     pj["terminal_velocity"] = number_or_null(term.speed);
     pj["time_of_max_speed"] = term.t_peak;
     pj["plateau"] = {{"start", term.plateau_start}, {"end", term.plateau_end}, {"mean_speed", term.plateau_mean}};
-    pj["max_lateral_drift"] = u.length_to_phys(max_drift[a]);
+    pj["max_lateral_drift"] = u.length_to_phys(rec.max_drift[a]);
     pj["markers"] = markers[a];
     pj["marker_spacing_lu"] = std::numbers::pi * u.length_to_lu(p.diameter) / markers[a];
     pj["diameter_lu"] = u.length_to_lu(p.diameter);
-    sum["particles"].push_back(pj);
+    all.push_back(pj);
   }
-  sum["contacts"] = json::array();
+  return all;
+}
+
+json contacts_summary(const LatticeUnits& u, const coupling::CoupledSolver& solver) {
+  json all = json::array();
+  auto finite = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
   for (const auto& r : solver.dem().contact_log()) {
     json cj;
     cj["bodies"] = {body_id(r.body_a), body_id(r.body_b)};
@@ -551,13 +583,16 @@ RunOutput run_coupled(const CaseSpec& c, Progress& progress, const Checkpointing
     cj["count"] = r.count;
     cj["max_overlap"] = u.length_to_phys(r.max_overlap);
     cj["max_overlap_over_radius"] = r.max_overlap_over_radius;
-    auto finite = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
     cj["normal_velocity_before"] = finite(u.velocity_to_phys(r.normal_velocity_before));
     cj["normal_velocity_after"] = finite(u.velocity_to_phys(r.normal_velocity_after));
     cj["restitution"] = finite(r.restitution);
-    sum["contacts"].push_back(cj);
+    all.push_back(cj);
   }
+  return all;
+}
 
+// Wall-clock measurements: run_case files them under "performance", apart from the results.
+json timing_summary(const coupling::CoupledSolver& solver, const Grid& g, double loop_seconds, double output_seconds) {
   const coupling::Timings& tm = solver.timings();
   const double steps_d = static_cast<double>(std::max(1L, tm.steps));
   json timing;
@@ -575,32 +610,123 @@ RunOutput run_coupled(const CaseSpec& c, Progress& progress, const Checkpointing
   timing["coupled_over_lattice_mlups"] = timing["lattice_only_mlups"].get<double>() > 0
                                              ? timing["coupled_mlups"].get<double>() / timing["lattice_only_mlups"].get<double>()
                                              : 0.0;
-  // Wall-clock measurements: run_case files them under "performance", apart from the results.
-  sum["timing"] = timing;
+  return timing;
+}
 
+json coupled_metrics(const CaseSpec& c, const FluidSetup& s, const coupling::CoupledSolver& solver,
+                     const CoupledRecord& rec, const json& particles, double u_scale, double u0_phys) {
+  const LatticeUnits& u = s.units;
+  const double steps_d = static_cast<double>(std::max(1L, solver.timings().steps));
   json m = json::object();
   m["end_time"] = u.time_to_phys(static_cast<double>(s.steps));
-  m["max_mach"] = std::max(max_fluid_mach, max_particle_mach);
-  m["max_fluid_mach"] = max_fluid_mach;
-  m["max_particle_mach"] = max_particle_mach;
+  m["max_mach"] = std::max(rec.max_fluid_mach, rec.max_particle_mach);
+  m["max_fluid_mach"] = rec.max_fluid_mach;
+  m["max_particle_mach"] = rec.max_particle_mach;
   m["velocity_scale_estimate"] = u_scale;
   m["dem_substeps"] = solver.substeps();
-  m["ib_max_slip"] = u.velocity_to_phys(max_slip);
-  m["ib_mean_rms_slip"] = u.velocity_to_phys(rms_slip_sum / steps_d);
-  m["ib_max_slip_over_speed"] = max_slip_rel;
-  if (np > 0) {
-    const json& p0 = sum["particles"][0];
+  m["ib_max_slip"] = u.velocity_to_phys(rec.max_slip);
+  m["ib_mean_rms_slip"] = u.velocity_to_phys(rec.rms_slip_sum / steps_d);
+  m["ib_max_slip_over_speed"] = rec.max_slip_rel;
+  if (solver.bodies() > 0) {
+    const json& p0 = particles[0];
     m["terminal_velocity"] = p0["terminal_velocity"];
     m["max_speed"] = p0["max_speed"];
     m["max_reynolds"] = p0["max_reynolds"];
     m["terminal_reynolds"] = p0["terminal_velocity"].is_number()
-                                 ? json(p0["terminal_velocity"].get<double>() * c.particles[0].diameter / f.kinematic_viscosity)
+                                 ? json(p0["terminal_velocity"].get<double>() * c.particles[0].diameter /
+                                        c.fluid->kinematic_viscosity)
                                  : json(nullptr);
     m["time_of_max_speed"] = p0["time_of_max_speed"];
     m["lateral_drift_over_diameter"] = p0["max_lateral_drift"].get<double>() / c.particles[0].diameter;
   }
   m["contact_impact_velocity"] = u0_phys;  // U_0 of the calibration ("auto": the settling estimate)
-  sum["metrics"] = m;
+  return m;
+}
+
+// Steps between checkpoints (0: none).
+long checkpoint_every(const Checkpointing& ckpt, const LatticeUnits& u) {
+  return ckpt.interval > 0 && !ckpt.file.empty() ? std::max(1L, static_cast<long>(std::llround(ckpt.interval / u.dt())))
+                                                 : 0;
+}
+
+// Test hook (tests/verification/resume_test.cpp): IBDEM_STOP_AT_STEP=K acts as if SIGTERM
+// arrived during step K, so that a test can stop a run at a chosen step.
+class StopAtStep : public Observer {
+ public:
+  StopAtStep() {
+    if (const char* e = std::getenv("IBDEM_STOP_AT_STEP")) step_ = std::atol(e);
+  }
+  void after_step(long step, long) override {
+    if (step == step_) request_stop(SIGTERM);
+  }
+
+ private:
+  long step_ = -1;
+};
+
+}  // namespace
+
+RunOutput run_coupled(const CaseSpec& c, Progress& progress) { return run_coupled(c, progress, Checkpointing{}); }
+
+RunOutput run_coupled(const CaseSpec& c, Progress& progress, const Checkpointing& ckpt) {
+  check_coupled_case(c);
+  const FluidSetup s = make_fluid_setup(c);
+  const LatticeUnits& u = s.units;
+  std::vector<std::string> warnings;
+  // Resume: the checkpoint's case is compared with this one before anything is built; the
+  // solver and the accumulators are read once they exist (below).
+  ResumePoint resume;
+  if (ckpt.resume) open_checkpoint(c, ckpt, s.steps, resume);
+  const double u_scale = particle_velocity_scale(c);
+  check_mach(c, u, u_scale, "particle velocity scale (settling estimate or initial motion)");
+  const std::vector<int> markers = marker_counts(c, u, warnings);
+  const double u0_phys = c.contact.impact_velocity ? *c.contact.impact_velocity : u_scale;
+  if (!c.contact.impact_velocity && !(u0_phys > 0.0))
+    throw InputError("contact.impact_velocity",
+                     "\"auto\" needs gravity and a density different from the fluid's; give a value > 0");
+  coupling::CoupledSolver solver = make_solver(c, s, u0_phys, markers, warnings);
+  for (const auto& w : warnings) std::cerr << "ibdem: warning: " << w << "\n";
+
+  CoupledRun run(c, s, solver);
+  CoupledRecord& rec = run.record();
+  const std::set<long> field_steps = field_output_steps(c, u, s.steps);
+  const auto loop_start = Clock::now();
+  const auto loop_seconds = [&] {
+    return rec.loop_seconds_before + std::chrono::duration<double>(Clock::now() - loop_start).count();
+  };
+  if (resume.in) {
+    try {
+      run.load_checkpoint(*resume.in, resume.step);
+    } catch (const ArchiveError& e) {
+      throw archive_failure(ckpt, e);
+    }
+  } else {
+    run.track(0);
+    run.add_row(0);
+    if (field_steps.count(0)) run.write_fields(0);
+  }
+  CoupledSimulation sim(solver, u);
+  EachStep stats([&](long step) { run.after_step(step); });
+  LatticeHealth health(solver.lattice(), u, c.run.mach_limit, [&] { run.health_checked(); });
+  Every rows(s.output_every, [&](long step) { run.add_row(step); });
+  AtSteps fields(field_steps, [&](long step) { run.write_fields(step); });
+  TimedGroup output({&health, &rows, &fields}, rec.output_seconds);
+  StopAtStep stop_hook;
+  Checkpointer checkpoints(run, ckpt, checkpoint_every(ckpt, u), u, loop_seconds);
+  ProgressObserver shown(progress, sim);
+  run_time_loop(sim, resume.step + 1, s.steps, {&stats, &output, &stop_hook, &checkpoints, &shown});
+  const double seconds = loop_seconds();
+  RunOutput out = std::move(run.out());
+  rec.snapshots.finish(out.files);
+
+  json& sum = out.summary;
+  sum["lattice"] = lattice_summary(s, s.steps);
+  sum["lattice"]["dem_substeps"] = solver.substeps();
+  sum["lattice"].update(ib_summary(c));
+  sum["particles"] = particles_summary(c, u, solver, rec, markers);
+  sum["contacts"] = contacts_summary(u, solver);
+  sum["timing"] = timing_summary(solver, s.grid, seconds, rec.output_seconds);
+  sum["metrics"] = coupled_metrics(c, s, solver, rec, sum["particles"], u_scale, u0_phys);
   sum["warnings"] = warnings;
   return out;
 }

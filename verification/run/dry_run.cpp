@@ -19,6 +19,7 @@
 #include <limits>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -26,6 +27,8 @@
 #include "solver/dem/system.hpp"
 #include "verification/analytic/collision.hpp"
 #include "verification/run/errors.hpp"
+#include "verification/run/loop.hpp"
+#include "verification/run/observers.hpp"
 #include "verification/run/progress.hpp"
 #include "verification/suite/references.hpp"
 #include "verification/run/runner.hpp"
@@ -136,11 +139,11 @@ Vec2 wall_normal(int body) {
 
 }  // namespace
 
-RunOutput run_dry(const CaseSpec& c, Progress& progress) {
-  if (c.particles.empty()) throw InputError("particles", "a dry case needs at least one particle");
-  dem::ContactModel model = make_model(c);
-  dem::System sys(model, make_box(c));
+namespace {
 
+// The case's disks in the DEM system, each inside the box and none overlapping another deeper
+// than the calibrated maximum of that pair; gravity as an external load.
+void add_particles(const CaseSpec& c, const dem::ContactModel& model, dem::System& sys) {
   for (std::size_t i = 0; i < c.particles.size(); ++i) {
     const auto& ps = c.particles[i];
     const std::string key = "particles." + std::to_string(i);
@@ -163,7 +166,6 @@ RunOutput run_dry(const CaseSpec& c, Progress& progress) {
     s.prescribed = ps.fixed;
     sys.add_particle(s);
   }
-  // Initial overlaps between disks deeper than the calibrated maximum of that pair.
   for (int i = 0; i < sys.particles().size(); ++i)
     for (int j = 0; j < i; ++j) {
       const double d = sys.overlap(j, i);
@@ -173,160 +175,282 @@ RunOutput run_dry(const CaseSpec& c, Progress& progress) {
                          "overlaps particles." + std::to_string(j) + " by " + fmt(d) +
                              " (allowed: at most the calibrated delta_max = " + fmt(limit) + "; touching is fine)");
     }
-
   auto& P = sys.particles();
-  const int n = P.size();
-  for (int i = 0; i < n; ++i) sys.set_external_load(i, P.mass[i] * c.gravity, 0.0);
+  for (int i = 0; i < P.size(); ++i) sys.set_external_load(i, P.mass[i] * c.gravity, 0.0);
+}
 
-  const double tc = sys.shortest_contact_duration();
-  const double dt = c.run.dt ? *c.run.dt : sys.time_step(c.run.steps_per_contact);
-  const double steps_d = std::ceil(c.run.end_time / dt * (1.0 - 1e-12));
-  if (steps_d > 2e9)
-    throw InputError("run.end_time", "needs " + fmt(steps_d) + " DEM steps of " + fmt(dt) + ", allowed at most 2e9");
-  const long steps = std::max(1L, static_cast<long>(steps_d));
-  const long output_every =
-      c.run.output_interval > 0 ? std::max(1L, static_cast<long>(std::llround(c.run.output_interval / dt))) : 1;
+class DemSimulation : public Simulation {
+ public:
+  DemSimulation(const CaseSpec& c, dem::System& sys, double dt) : c_(c), sys_(sys), dt_(dt) {}
+  void advance(long step) override {
+    sys_.step(dt_);
+    check(step);
+  }
+  double time(long) const override { return sys_.time(); }
 
-  // Rows: t and the particle columns now; the overlap columns once we know which pairs touched.
-  std::vector<std::vector<double>> rows;
-  std::vector<std::map<std::uint64_t, double>> row_overlaps;
-  std::set<std::uint64_t> touched;
-  std::vector<double> max_speed(n, 0.0);
-  auto record = [&]() {
-    std::vector<double> row{sys.time()};
-    for (int i = 0; i < n; ++i) {
-      row.insert(row.end(), {P.x[i], P.y[i], P.u[i], P.v[i], P.omega[i], 0.0, 0.0});
+ private:
+  void check(long step) const {
+    const auto& P = sys_.particles();
+    for (int i = 0; i < P.size(); ++i) {
+      const double sp = std::hypot(P.u[i], P.v[i]);
+      if (!std::isfinite(sp) || !std::isfinite(P.omega[i]) || !std::isfinite(P.x[i]) || !std::isfinite(P.y[i]))
+        throw Divergence(step, sys_.time(), "particle " + std::to_string(i) + " has a non-finite state");
+      const double r = P.radius[i];
+      if ((!c_.domain.periodic_x && (P.x[i] < -r || P.x[i] > c_.domain.width + r)) ||
+          (!c_.domain.periodic_y && (P.y[i] < -r || P.y[i] > c_.domain.height + r)))
+        throw Divergence(step, sys_.time(),
+                         "particle " + std::to_string(i) + " left the domain; likely cause: the impact is much faster "
+                         "than contact.impact_velocity, so the contacts are too soft or under-resolved");
     }
+  }
+  const CaseSpec& c_;
+  dem::System& sys_;
+  double dt_;
+};
+
+// Rows: t and the particle columns while running; the overlap columns, once it is known which
+// pairs touched, at the end (every particle pair of small systems and every pair that touched).
+class DryRows {
+ public:
+  explicit DryRows(const dem::System& sys) : sys_(sys) {}
+  void record() {
+    const auto& P = sys_.particles();
+    std::vector<double> row{sys_.time()};
+    for (int i = 0; i < P.size(); ++i) row.insert(row.end(), {P.x[i], P.y[i], P.u[i], P.v[i], P.omega[i], 0.0, 0.0});
     std::map<std::uint64_t, double> ov;
-    for (const auto& o : sys.overlaps()) {
+    for (const auto& o : sys_.overlaps()) {
       ov[pair_key(o.body_a, o.body_b)] = o.overlap;
-      touched.insert(pair_key(o.body_a, o.body_b));
+      touched_.insert(pair_key(o.body_a, o.body_b));
     }
-    rows.push_back(std::move(row));
-    row_overlaps.push_back(std::move(ov));
-  };
+    rows_.push_back(std::move(row));
+    overlaps_.push_back(std::move(ov));
+  }
+  TimeSeries finish() {
+    const int n = sys_.particles().size();
+    if (n <= 10)
+      for (int i = 0; i < n; ++i)
+        for (int j = i + 1; j < n; ++j) touched_.insert(pair_key(i, j));
+    TimeSeries ts;
+    ts.columns.push_back("t");
+    for (int i = 0; i < n; ++i)
+      for (const char* q : {"x_", "y_", "u_", "v_", "omega_", "fx_", "fy_"}) ts.columns.push_back(q + std::to_string(i));
+    const std::vector<std::uint64_t> keys(touched_.begin(), touched_.end());
+    for (auto k : keys) {
+      const int a = static_cast<int>(k >> 32), b = static_cast<int>(k & 0xffffffffu) - 4;
+      ts.columns.push_back("overlap_" + std::to_string(a) + "_" + dem::body_name(b));
+    }
+    for (std::size_t r = 0; r < rows_.size(); ++r)
+      for (auto k : keys) {
+        auto it = overlaps_[r].find(k);
+        rows_[r].push_back(it == overlaps_[r].end() ? 0.0 : it->second);
+      }
+    ts.rows = std::move(rows_);
+    return ts;
+  }
 
-  // Per-step probes of the analyses that need more than the output rows.
-  const bool rolling = c.analysis == "rolling";
+ private:
+  const dem::System& sys_;
+  std::vector<std::vector<double>> rows_;
+  std::vector<std::map<std::uint64_t, double>> overlaps_;
+  std::set<std::uint64_t> touched_;
+};
+
+// Analysis "rolling": the first zero of the contact-point slip of particle 0 on the bottom
+// wall, and the mean velocities over the last fifth of the run.
+class RollingProbe : public Observer {
+ public:
+  RollingProbe(const CaseSpec& c, const dem::System& sys) : c_(c), sys_(sys) { probe(); }
+  void after_step(long, long) override { probe(); }
+  void add_metrics(json& metrics) const;
+
+ private:
+  void probe();
+  const CaseSpec& c_;
+  const dem::System& sys_;
   double slip_prev = nan, t_prev = 0.0, u_prev = 0.0, w_prev = 0.0;
   double t_roll = nan, u_roll = nan, w_roll = nan;
   double u_sum = 0.0, w_sum = 0.0;
   long n_sum = 0;
-  const int bottom = dem::wall_body(dem::Wall::bottom);
-  auto probe_rolling = [&]() {
-    const double d = sys.overlap(0, bottom);
-    const double slip = P.u[0] + P.omega[0] * (P.radius[0] - 0.5 * d);
-    if (std::isnan(t_roll) && !std::isnan(slip_prev) && slip_prev != 0.0 && slip * slip_prev <= 0.0) {
-      // First zero of the contact-point slip (either sign), linearly interpolated within the step.
-      const double s = slip_prev / (slip_prev - slip);
-      t_roll = t_prev + s * (sys.time() - t_prev);
-      u_roll = u_prev + s * (P.u[0] - u_prev);
-      w_roll = w_prev + s * (P.omega[0] - w_prev);
-    }
-    // Mean over the last fifth of the run: the stuck tangential spring (γ_t = 0) keeps oscillating
-    // about the rolling state with amplitude μ g/ω_t, which the rigid-disk solution does not have.
-    if (sys.time() >= 0.8 * c.run.end_time && !std::isnan(t_roll)) {
-      u_sum += P.u[0];
-      w_sum += P.omega[0];
-      ++n_sum;
-    }
-    slip_prev = slip;
-    t_prev = sys.time();
-    u_prev = P.u[0];
-    w_prev = P.omega[0];
-  };
+};
 
-  // Oblique impacts: how many of the steps in contact with a wall ended sliding (Eq. 26).
-  const bool oblique = c.analysis == "oblique";
-  long contact_steps = 0, sliding_steps = 0;
+const int bottom_wall = dem::wall_body(dem::Wall::bottom);
 
-  const double ke0 = dem::kinetic_energy(P);
-  record();
-  if (rolling) probe_rolling();
-  for (long step = 1; step <= steps; ++step) {
-    sys.step(dt);
-    for (int i = 0; i < n; ++i) {
-      const double sp = std::hypot(P.u[i], P.v[i]);
-      if (!std::isfinite(sp) || !std::isfinite(P.omega[i]) || !std::isfinite(P.x[i]) || !std::isfinite(P.y[i]))
-        throw Divergence(step, sys.time(), "particle " + std::to_string(i) + " has a non-finite state");
-      const double r = P.radius[i];
-      if ((!c.domain.periodic_x && (P.x[i] < -r || P.x[i] > c.domain.width + r)) ||
-          (!c.domain.periodic_y && (P.y[i] < -r || P.y[i] > c.domain.height + r)))
-        throw Divergence(step, sys.time(),
-                         "particle " + std::to_string(i) + " left the domain; likely cause: the impact is much faster "
-                         "than contact.impact_velocity, so the contacts are too soft or under-resolved");
-      max_speed[i] = std::max(max_speed[i], sp);
-    }
-    if (rolling) probe_rolling();
-    if (oblique)
-      for (const auto& k : sys.contacts())
-        if (k.body_a == 0 && dem::is_wall(k.body_b)) {
-          ++contact_steps;
-          if (k.sliding) ++sliding_steps;
-        }
-    if (step % output_every == 0 || step == steps) record();
-    progress.update(sys.time(), step);
+void RollingProbe::probe() {
+  const auto& P = sys_.particles();
+  const double d = sys_.overlap(0, bottom_wall);
+  const double slip = P.u[0] + P.omega[0] * (P.radius[0] - 0.5 * d);
+  if (std::isnan(t_roll) && !std::isnan(slip_prev) && slip_prev != 0.0 && slip * slip_prev <= 0.0) {
+    // First zero of the contact-point slip (either sign), linearly interpolated within the step.
+    const double s = slip_prev / (slip_prev - slip);
+    t_roll = t_prev + s * (sys_.time() - t_prev);
+    u_roll = u_prev + s * (P.u[0] - u_prev);
+    w_roll = w_prev + s * (P.omega[0] - w_prev);
+  }
+  // Mean over the last fifth of the run: the stuck tangential spring (γ_t = 0) keeps oscillating
+  // about the rolling state with amplitude μ g/ω_t, which the rigid-disk solution does not have.
+  if (sys_.time() >= 0.8 * c_.run.end_time && !std::isnan(t_roll)) {
+    u_sum += P.u[0];
+    w_sum += P.omega[0];
+    ++n_sum;
+  }
+  slip_prev = slip;
+  t_prev = sys_.time();
+  u_prev = P.u[0];
+  w_prev = P.omega[0];
+}
+
+void RollingProbe::add_metrics(json& metrics) const {
+  const auto& P = sys_.particles();
+  metrics["rolling_time"] = t_roll;
+  metrics["velocity_at_rolling"] = u_roll;
+  metrics["angular_velocity_at_rolling"] = w_roll;
+  metrics["velocity_after"] = P.u[0];
+  metrics["angular_velocity_after"] = P.omega[0];
+  metrics["mean_velocity_after"] = n_sum ? u_sum / n_sum : nan;
+  metrics["mean_angular_velocity_after"] = n_sum ? w_sum / n_sum : nan;
+  metrics["slip_after"] = P.u[0] + P.omega[0] * (P.radius[0] - 0.5 * sys_.overlap(0, bottom_wall));
+}
+
+// Analysis "oblique": how many of the steps in contact with a wall ended sliding (Eq. 26), and
+// the velocities after the first wall contact in its (n, t) frame.
+class ObliqueProbe : public Observer {
+ public:
+  explicit ObliqueProbe(const dem::System& sys) : sys_(sys) {}
+  void after_step(long, long) override {
+    for (const auto& k : sys_.contacts())
+      if (k.body_a == 0 && dem::is_wall(k.body_b)) {
+        ++contact_steps_;
+        if (k.sliding) ++sliding_steps_;
+      }
+  }
+  void add_metrics(const std::vector<dem::ContactRecord>& log, json& metrics) const {
+    const auto& P = sys_.particles();
+    const dem::ContactRecord* r = nullptr;
+    for (const auto& rec : log)
+      if (rec.body_a == 0 && dem::is_wall(rec.body_b) && (!r || rec.first_time < r->first_time)) r = &rec;
+    if (!r) return;
+    const Vec2 nn = wall_normal(r->body_b), tt(-nn.y(), nn.x());
+    const Vec2 u(P.u[0], P.v[0]);
+    metrics["wall"] = dem::body_name(r->body_b);
+    metrics["normal_velocity_after"] = u.dot(nn);  // negative: leaving the wall
+    metrics["tangential_velocity_after"] = u.dot(tt);
+    metrics["angular_velocity_after"] = P.omega[0];
+    metrics["restitution"] = number_or_null(r->restitution);
+    metrics["contact_time"] = r->duration;
+    metrics["collision_complete"] = !r->ongoing && r->count == 1;
+    metrics["sliding_fraction"] = contact_steps_ ? static_cast<double>(sliding_steps_) / contact_steps_ : nan;
   }
 
-  // Overlap columns: every particle pair (small systems) and every pair that ever touched.
-  if (n <= 10)
-    for (int i = 0; i < n; ++i)
-      for (int j = i + 1; j < n; ++j) touched.insert(pair_key(i, j));
-  RunOutput out;
-  auto& cols = out.series.columns;
-  cols.push_back("t");
-  for (int i = 0; i < n; ++i)
-    for (const char* q : {"x_", "y_", "u_", "v_", "omega_", "fx_", "fy_"}) cols.push_back(q + std::to_string(i));
-  std::vector<std::uint64_t> keys(touched.begin(), touched.end());
-  for (auto k : keys) {
-    const int a = static_cast<int>(k >> 32), b = static_cast<int>(k & 0xffffffffu) - 4;
-    cols.push_back("overlap_" + std::to_string(a) + "_" + dem::body_name(b));
-  }
-  for (std::size_t r = 0; r < rows.size(); ++r) {
-    for (auto k : keys) {
-      auto it = row_overlaps[r].find(k);
-      rows[r].push_back(it == row_overlaps[r].end() ? 0.0 : it->second);
+ private:
+  const dem::System& sys_;
+  long contact_steps_ = 0, sliding_steps_ = 0;
+};
+
+// Eq. 31 with the calibration of the case (computed independently of solver/dem) and the
+// measured approach speed, started at the interpolated first touch; the analytical overlap as
+// the series column overlap_0_1_eq31.
+void add_head_on_overlap(const dem::System& sys, const dem::ContactRecord& r, TimeSeries& series, json& metrics) {
+  const dem::ContactParameters& cp = sys.model().parameters();
+  metrics["contact_time"] = r.duration;
+  metrics["max_overlap"] = r.max_overlap;
+  metrics["max_overlap_over_radius"] = r.max_overlap_over_radius;
+  const double r_eq = sys.equivalent_radius(0, 1);
+  analytic::SpringDashpot eq =
+      analytic::SpringDashpot::calibrated(cp.delta_max_over_radius * r_eq, cp.restitution, cp.impact_velocity);
+  eq.u0 = r.normal_velocity_before;
+  const double delta_max = eq.max_overlap();
+  metrics["contact_time_analytic"] = eq.contact_time();
+  metrics["contact_time_relative_error"] = std::abs(r.duration - eq.contact_time()) / eq.contact_time();
+  metrics["max_overlap_analytic"] = delta_max;
+  metrics["time_of_max_analytic"] = eq.time_of_max();
+  auto& cols = series.columns;
+  cols.push_back("overlap_0_1_eq31");
+  double dev = 0.0, t_peak = nan, peak = 0.0;
+  const std::size_t ov_col = std::find(cols.begin(), cols.end(), "overlap_0_1") - cols.begin();
+  for (auto& row : series.rows) {
+    const double tau = row[0] - r.first_time;
+    const double an = (tau > 0 && tau < eq.contact_time()) ? eq.overlap(tau) : 0.0;
+    row.push_back(an);
+    dev = std::max(dev, std::abs(row[ov_col] - an));
+    if (row[ov_col] > peak) {
+      peak = row[ov_col];
+      t_peak = tau;
     }
   }
+  metrics["overlap_max_deviation_over_delta_max"] = dev / delta_max;
+  metrics["time_of_max_overlap"] = t_peak;
+}
 
-  json& sum = out.summary;
+// Analysis "head_on": velocities, restitution and energy after the collision of two disks, the
+// contact time and overlap against Eq. 31, and the overlap history beside the analytical one
+// (a column added to the series).
+void add_head_on_metrics(const CaseSpec& c, const dem::System& sys, const std::vector<dem::ContactRecord>& log,
+                         double ke0, TimeSeries& series, json& metrics) {
+  const auto& P = sys.particles();
+  if (P.size() != 2)
+    throw InputError("run.analysis", "\"head_on\" needs exactly two particles, the case has " + std::to_string(P.size()));
+  const dem::ContactParameters& cp = sys.model().parameters();
+  const dem::ContactRecord* r = nullptr;
+  for (const auto& rec : log)
+    if (rec.body_a == 0 && rec.body_b == 1) r = &rec;
+  const double ke1 = dem::kinetic_energy(P);
+  const double v1 = c.particles[0].velocity.x(), v2 = c.particles[1].velocity.x();
+  const double v1a = P.u[0], v2a = P.u[1];
+  const double e_calib = cp.restitution;
+  const analytic::HeadOnImpact law{P.mass[0], P.mass[1], v1, v2, e_calib};
+  metrics["velocity_1_after"] = v1a;
+  metrics["velocity_2_after"] = v2a;
+  // (V'_2 − V'_1)/(V_1 − V_2): the paper's restitution column (Tables 1–2).
+  metrics["restitution"] = (v2a - v1a) / (v1 - v2);
+  metrics["energy_loss"] = ke0 > 0 ? (ke0 - ke1) / ke0 : nan;
+  metrics["energy_error"] = ke0 > 0 ? std::abs(ke1 - ke0) / ke0 : nan;
+  metrics["restitution_error"] = std::abs((v2a - v1a) / (v1 - v2) - e_calib);
+  metrics["velocity_2_after_relative_error"] = std::abs(v2a - law.u2_after()) / std::abs(law.u2_after());
+  metrics["energy_loss_error"] = std::abs((ke0 - ke1) / ke0 - law.relative_energy_loss());
+  metrics["collision_complete"] = r && !r->ongoing && r->count == 1;
+  if (r) add_head_on_overlap(sys, *r, series, metrics);
+}
+
+json pair_summary(const dem::System& sys, int a, int b) {
+  const auto k = sys.coefficients(a, b);
+  return {{"k_n", k.k_n}, {"gamma_n", k.gamma_n}, {"k_t", k.k_t}, {"m_eff", k.m_eff},
+          {"contact_duration", sys.contact_duration(a, b)}, {"max_overlap_target", sys.max_overlap_target(a, b)}};
+}
+
+json dem_summary(const CaseSpec& c, const dem::System& sys, double dt, long steps) {
+  const dem::ContactModel& model = sys.model();
   const dem::ContactParameters& cp = model.parameters();
-  sum["lattice"] = {{"dt", dt}, {"steps", steps}};
-  sum["dem"] = {{"dt", dt},
-                {"steps", steps},
-                {"steps_per_contact", tc / dt},
-                {"contact_duration", tc},
-                {"impact_velocity", cp.impact_velocity},
-                {"impact_velocity_estimated", !c.contact.impact_velocity.has_value()},
-                {"damping_ratio", model.damping_ratio()},
-                {"warnings", model.warnings()}};
+  const double tc = sys.shortest_contact_duration();
+  json d = {{"dt", dt},
+            {"steps", steps},
+            {"steps_per_contact", tc / dt},
+            {"contact_duration", tc},
+            {"impact_velocity", cp.impact_velocity},
+            {"impact_velocity_estimated", !c.contact.impact_velocity.has_value()},
+            {"damping_ratio", model.damping_ratio()},
+            {"warnings", model.warnings()}};
   if (tc / dt < 10.0)  // METHOD.md §4: the paper asks 10-50 steps per contact at least
-    sum["dem"]["warnings"].push_back("run.dt = " + fmt(dt) + " resolves the shortest contact (T_c = " + fmt(tc) +
-                                     ") with " + fmt(tc / dt) + " steps, fewer than the 10 the paper asks");
-  if (n >= 2) {
-    const auto k = sys.coefficients(0, 1);
-    sum["dem"]["pair_0_1"] = {{"k_n", k.k_n}, {"gamma_n", k.gamma_n}, {"k_t", k.k_t}, {"m_eff", k.m_eff},
-                              {"contact_duration", sys.contact_duration(0, 1)},
-                              {"max_overlap_target", sys.max_overlap_target(0, 1)}};
-  }
-  {
-    const auto k = sys.coefficients(0, bottom);
-    sum["dem"]["pair_0_wall"] = {{"k_n", k.k_n}, {"gamma_n", k.gamma_n}, {"k_t", k.k_t}, {"m_eff", k.m_eff},
-                                 {"contact_duration", sys.contact_duration(0, bottom)},
-                                 {"max_overlap_target", sys.max_overlap_target(0, bottom)}};
-  }
+    d["warnings"].push_back("run.dt = " + fmt(dt) + " resolves the shortest contact (T_c = " + fmt(tc) + ") with " +
+                            fmt(tc / dt) + " steps, fewer than the 10 the paper asks");
+  if (sys.particles().size() >= 2) d["pair_0_1"] = pair_summary(sys, 0, 1);
+  d["pair_0_wall"] = pair_summary(sys, 0, bottom_wall);
+  return d;
+}
 
+json dry_particles(const dem::System& sys, const std::vector<double>& max_speed) {
+  const auto& P = sys.particles();
   json particles = json::array();
-  for (int i = 0; i < n; ++i)
+  for (int i = 0; i < P.size(); ++i)
     particles.push_back({{"final_position", {P.x[i], P.y[i]}},
                          {"final_velocity", {P.u[i], P.v[i]}},
                          {"final_angular_velocity", P.omega[i]},
                          {"max_speed", max_speed[i]},
-                         {"max_reynolds", nullptr},      // no fluid
+                         {"max_reynolds", nullptr},         // no fluid
                          {"terminal_velocity", nullptr}});  // no settling in a dry case
-  sum["particles"] = particles;
+  return particles;
+}
 
-  const auto log = sys.contact_log();
+json dry_contacts(const std::vector<dem::ContactRecord>& log) {
   json contacts = json::array();
   for (const auto& r : log)
     contacts.push_back({{"bodies", {body_json(r.body_a), body_json(r.body_b)}},
@@ -340,99 +464,68 @@ RunOutput run_dry(const CaseSpec& c, Progress& progress) {
                         {"normal_velocity_after", number_or_null(r.normal_velocity_after)},
                         {"restitution", number_or_null(r.restitution)},
                         {"ongoing", r.ongoing}});
-  sum["contacts"] = contacts;
+  return contacts;
+}
 
+// The DEM step (run.dt or from the shortest contact) and the step count to run.end_time.
+std::pair<double, long> dem_steps(const CaseSpec& c, const dem::System& sys) {
+  const double dt = c.run.dt ? *c.run.dt : sys.time_step(c.run.steps_per_contact);
+  const double steps_d = std::ceil(c.run.end_time / dt * (1.0 - 1e-12));
+  if (steps_d > 2e9)
+    throw InputError("run.end_time", "needs " + fmt(steps_d) + " DEM steps of " + fmt(dt) + ", allowed at most 2e9");
+  return {dt, std::max(1L, static_cast<long>(steps_d))};
+}
+
+}  // namespace
+
+RunOutput run_dry(const CaseSpec& c, Progress& progress) {
+  if (c.particles.empty()) throw InputError("particles", "a dry case needs at least one particle");
+  require_analyses(c, {"head_on", "rolling", "oblique"}, "a dry case");
+  dem::ContactModel model = make_model(c);
+  dem::System sys(model, make_box(c));
+  add_particles(c, model, sys);
+  const auto& P = sys.particles();
+  const auto [dt, steps] = dem_steps(c, sys);
+  const long output_every =
+      c.run.output_interval > 0 ? std::max(1L, static_cast<long>(std::llround(c.run.output_interval / dt))) : 1;
+
+  DryRows rows(sys);
+  std::vector<double> max_speed(P.size(), 0.0);
+  const double ke0 = dem::kinetic_energy(P);
+  rows.record();
+  std::optional<RollingProbe> rolling;
+  if (c.has_analysis("rolling")) rolling.emplace(c, sys);
+  ObliqueProbe oblique(sys);
+  DemSimulation sim(c, sys, dt);
+  EachStep speeds([&](long) {
+    for (int i = 0; i < P.size(); ++i) max_speed[i] = std::max(max_speed[i], std::hypot(P.u[i], P.v[i]));
+  });
+  Every series(output_every, [&](long) { rows.record(); });
+  ProgressObserver shown(progress, sim);
+  std::vector<Observer*> observers{&speeds};
+  if (rolling) observers.push_back(&*rolling);
+  if (c.has_analysis("oblique")) observers.push_back(&oblique);
+  observers.insert(observers.end(), {&series, &shown});
+  run_time_loop(sim, 1, steps, observers);
+
+  RunOutput out;
+  out.series = rows.finish();
+  json& sum = out.summary;
+  sum["lattice"] = {{"dt", dt}, {"steps", steps}};
+  sum["dem"] = dem_summary(c, sys, dt, steps);
+  sum["particles"] = dry_particles(sys, max_speed);
+  const auto log = sys.contact_log();
+  sum["contacts"] = dry_contacts(log);
   json metrics = json::object();
   metrics["end_time"] = sys.time();
   const double ke1 = dem::kinetic_energy(P);
   metrics["kinetic_energy_before"] = ke0;
   metrics["kinetic_energy_after"] = ke1;
   if (ke0 > 0) metrics["relative_energy_change"] = (ke1 - ke0) / ke0;
-
-  auto find_record = [&](int a, int b) -> const dem::ContactRecord* {
-    for (const auto& r : log)
-      if (r.body_a == a && r.body_b == b) return &r;
-    return nullptr;
-  };
-
-  if (c.analysis == "head_on") {
-    if (n != 2) throw InputError("run.analysis", "\"head_on\" needs exactly two particles, the case has " + std::to_string(n));
-    const auto* r = find_record(0, 1);
-    const double v1 = c.particles[0].velocity.x(), v2 = c.particles[1].velocity.x();
-    const double v1a = P.u[0], v2a = P.u[1];
-    const double e_calib = cp.restitution;
-    const analytic::HeadOnImpact law{P.mass[0], P.mass[1], v1, v2, e_calib};
-    metrics["velocity_1_after"] = v1a;
-    metrics["velocity_2_after"] = v2a;
-    // (V'_2 − V'_1)/(V_1 − V_2): the paper's restitution column (Tables 1–2).
-    metrics["restitution"] = (v2a - v1a) / (v1 - v2);
-    metrics["energy_loss"] = ke0 > 0 ? (ke0 - ke1) / ke0 : nan;
-    metrics["energy_error"] = ke0 > 0 ? std::abs(ke1 - ke0) / ke0 : nan;
-    metrics["restitution_error"] = std::abs((v2a - v1a) / (v1 - v2) - e_calib);
-    metrics["velocity_2_after_relative_error"] = std::abs(v2a - law.u2_after()) / std::abs(law.u2_after());
-    metrics["energy_loss_error"] = std::abs((ke0 - ke1) / ke0 - law.relative_energy_loss());
-    const bool done = r && !r->ongoing && r->count == 1;
-    metrics["collision_complete"] = done;
-    if (r) {
-      metrics["contact_time"] = r->duration;
-      metrics["max_overlap"] = r->max_overlap;
-      metrics["max_overlap_over_radius"] = r->max_overlap_over_radius;
-      // Eq. 31 with the calibration of the case (computed independently of solver/dem) and the
-      // measured approach speed, started at the interpolated first touch.
-      const double r_eq = sys.equivalent_radius(0, 1);
-      analytic::SpringDashpot eq = analytic::SpringDashpot::calibrated(cp.delta_max_over_radius * r_eq,
-                                                                       cp.restitution, cp.impact_velocity);
-      eq.u0 = r->normal_velocity_before;
-      const double delta_max = eq.max_overlap();
-      metrics["contact_time_analytic"] = eq.contact_time();
-      metrics["contact_time_relative_error"] = std::abs(r->duration - eq.contact_time()) / eq.contact_time();
-      metrics["max_overlap_analytic"] = delta_max;
-      metrics["time_of_max_analytic"] = eq.time_of_max();
-      cols.push_back("overlap_0_1_eq31");
-      double dev = 0.0, t_peak = nan, peak = 0.0;
-      const std::size_t ov_col = std::find(cols.begin(), cols.end(), "overlap_0_1") - cols.begin();
-      for (auto& row : rows) {
-        const double tau = row[0] - r->first_time;
-        const double an = (tau > 0 && tau < eq.contact_time()) ? eq.overlap(tau) : 0.0;
-        row.push_back(an);
-        dev = std::max(dev, std::abs(row[ov_col] - an));
-        if (row[ov_col] > peak) {
-          peak = row[ov_col];
-          t_peak = tau;
-        }
-      }
-      metrics["overlap_max_deviation_over_delta_max"] = dev / delta_max;
-      metrics["time_of_max_overlap"] = t_peak;
-    }
-  } else if (c.analysis == "rolling") {
-    metrics["rolling_time"] = t_roll;
-    metrics["velocity_at_rolling"] = u_roll;
-    metrics["angular_velocity_at_rolling"] = w_roll;
-    metrics["velocity_after"] = P.u[0];
-    metrics["angular_velocity_after"] = P.omega[0];
-    metrics["mean_velocity_after"] = n_sum ? u_sum / n_sum : nan;
-    metrics["mean_angular_velocity_after"] = n_sum ? w_sum / n_sum : nan;
-    metrics["slip_after"] = P.u[0] + P.omega[0] * (P.radius[0] - 0.5 * sys.overlap(0, bottom));
-  } else if (c.analysis == "oblique") {
-    // First wall that particle 0 touched; velocities after in its (n, t) frame.
-    const dem::ContactRecord* r = nullptr;
-    for (const auto& rec : log)
-      if (rec.body_a == 0 && dem::is_wall(rec.body_b) && (!r || rec.first_time < r->first_time)) r = &rec;
-    if (r) {
-      const Vec2 nn = wall_normal(r->body_b), tt(-nn.y(), nn.x());
-      const Vec2 u(P.u[0], P.v[0]);
-      metrics["wall"] = dem::body_name(r->body_b);
-      metrics["normal_velocity_after"] = u.dot(nn);  // negative: leaving the wall
-      metrics["tangential_velocity_after"] = u.dot(tt);
-      metrics["angular_velocity_after"] = P.omega[0];
-      metrics["restitution"] = number_or_null(r->restitution);
-      metrics["contact_time"] = r->duration;
-      metrics["collision_complete"] = !r->ongoing && r->count == 1;
-      metrics["sliding_fraction"] = contact_steps ? static_cast<double>(sliding_steps) / contact_steps : nan;
-    }
-  }
+  if (c.has_analysis("head_on")) add_head_on_metrics(c, sys, log, ke0, out.series, metrics);
+  if (rolling) rolling->add_metrics(metrics);
+  if (c.has_analysis("oblique")) oblique.add_metrics(log, metrics);
   sum["metrics"] = metrics;
-  out.series.rows = std::move(rows);
   return out;
 }
 

@@ -32,6 +32,8 @@ void check_mach(const CaseSpec& c, const LatticeUnits& u, double velocity_scale,
 // Throws Divergence (exit 3) on NaN, density outside (0.5, 1.5) or Mach above the limit.
 void check_lattice_health(const lbm::Lattice& lat, const LatticeUnits& u, long step, double mach_limit);
 json lattice_summary(const FluidSetup& s, long steps);
+// The immersed-boundary options of the case for summary.json's lattice section.
+json ib_summary(const CaseSpec& c);
 
 // The contact model of a fluid case in lattice units, with U_0 in the case's units; a parameter
 // outside its range is an InputError naming its key.

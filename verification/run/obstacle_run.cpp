@@ -19,7 +19,9 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <functional>
 #include <numbers>
+#include <optional>
 
 #include <Eigen/Dense>
 
@@ -32,6 +34,8 @@
 #include "verification/analytic/periodic_array.hpp"
 #include "verification/run/errors.hpp"
 #include "verification/run/fluid_setup.hpp"
+#include "verification/run/loop.hpp"
+#include "verification/run/observers.hpp"
 #include "verification/run/progress.hpp"
 #include "verification/run/surface_pressure.hpp"
 #include "verification/run/vtk.hpp"
@@ -196,9 +200,24 @@ FixedBody fixed_body_solver(const CaseSpec& c, const LatticeUnits& u, lbm::Latti
   return fb;
 }
 
-json ib_summary(const CaseSpec& c) {
-  return {{"kernel", c.ib.kernel}, {"ib_iterations", c.ib.iterations}, {"ib_retraction", c.ib.retraction}};
-}
+
+// The coupled solver with held bodies; `before_step(step)` (if set) runs before each step (the
+// inflow ramp).
+class HeldBodiesSimulation : public Simulation {
+ public:
+  HeldBodiesSimulation(coupling::CoupledSolver& solver, const LatticeUnits& u, std::function<void(long)> before_step = {})
+      : solver_(solver), u_(u), before_step_(std::move(before_step)) {}
+  void advance(long step) override {
+    if (before_step_) before_step_(step);
+    solver_.step();
+  }
+  double time(long step) const override { return u_.time_to_phys(static_cast<double>(step)); }
+
+ private:
+  coupling::CoupledSolver& solver_;
+  const LatticeUnits& u_;
+  std::function<void(long)> before_step_;
+};
 
 // ---------------------------------------------------------------------------------------------
 // B5: a fixed disk in a square periodic cell, the fluid driven through the array by the body
@@ -237,14 +256,14 @@ RunOutput run_periodic_array(const CaseSpec& c, Progress& progress) {
 
   RunOutput out;
   out.series.columns = {"t", "superficial_velocity", "ib_max_slip"};
-  for (long step = 1; step <= s.steps; ++step) {
-    fb.solver.step();
-    if (step % 200 == 0 || step == s.steps) check_lattice_health(fb.solver.lattice(), u, step, c.run.mach_limit);
-    if (step % s.output_every == 0 || step == s.steps)
-      out.series.rows.push_back({u.time_to_phys(static_cast<double>(step)), superficial_velocity(),
-                                 u.velocity_to_phys(fb.solver.diagnostics().max_slip)});
-    progress.update(u.time_to_phys(static_cast<double>(step)), step);
-  }
+  HeldBodiesSimulation sim(fb.solver, u);
+  LatticeHealth health(fb.solver.lattice(), u, c.run.mach_limit);
+  Every rows(s.output_every, [&](long step) {
+    out.series.rows.push_back({u.time_to_phys(static_cast<double>(step)), superficial_velocity(),
+                               u.velocity_to_phys(fb.solver.diagnostics().max_slip)});
+  });
+  ProgressObserver shown(progress, sim);
+  run_time_loop(sim, 1, s.steps, {&health, &rows, &shown});
   const double U = superficial_velocity();
   const double k_measured = 4.0 * std::numbers::pi * f.density * f.kinematic_viscosity * U / load;
   const double change = change_over_last_tenth(out.series.rows, 1);  // of U
@@ -278,22 +297,206 @@ RunOutput run_periodic_array(const CaseSpec& c, Progress& progress) {
 // ---------------------------------------------------------------------------------------------
 // B4: one fixed disk in a channel (Schäfer & Turek 1996, 2D-1).
 
-RunOutput run_cylinder_drag(const CaseSpec& c, Progress& progress) {
-  const FluidSpec& f = *c.fluid;
-  check_tau(f);
+struct PressureDifferences {
+  double extrapolated = 0.0, alternative = 0.0, at_surface_nodes = 0.0;
+  PressureDifferences& operator+=(const PressureDifferences& o) {
+    extrapolated += o.extrapolated;
+    alternative += o.alternative;
+    at_surface_nodes += o.at_surface_nodes;
+    return *this;
+  }
+};
+
+// Pressure difference between the front and the rear of the disk on its horizontal axis
+// (Schäfer & Turek: p(0.15, 0.2) - p(0.25, 0.2) for the disk of radius 0.05 at (0.2, 0.2)).
+// The density inside the kernel's band is a blend of the flow outside and the fluid at rest
+// inside the body, so the surface pressure is extrapolated along the normal (here the x axis)
+// from the nodes outside the band (extrapolate_to_surface).  The band's outer edge: markers at
+// R - r_d, support half-width w, so w - r_d beyond the surface.  Extrapolated to r = R, where
+// Schäfer & Turek define Delta p and where the body is (not to the wider effective surface of
+// the diffuse interface: that error belongs to the method, and the retraction addresses it).
+// Primary: quadratic through the three nearest node columns outside the band; alternative:
+// the same one column further out, so their difference shows the extrapolation's own error.
+// Reads a few nodes only, so it is cheap enough to average over each window like c_D (a single
+// sample would carry the channel's acoustic ringing, ~0.5 % of Delta p at the end of a run).
+PressureDifferences pressure_difference(const lbm::Lattice& lat, const LatticeUnits& u, const coupling::BodySpec& b,
+                                        double band) {
+  const Grid& g = lat.grid();
+  const auto density = [&](int i, int j) { return lat.density(i, j); };
+  const double cx = b.position.x(), cy = b.position.y(), r_lu = b.radius;
+  auto dp = [&](int skip) {
+    return u.pressure_to_phys(d2q9::cs2 * (extrapolate_to_surface(g, density, cx, cy, r_lu, -1, band, 2, skip) -
+                                           extrapolate_to_surface(g, density, cx, cy, r_lu, +1, band, 2, skip)));
+  };
+  const double at_nodes = bilinear(g, density, cx - r_lu, cy) - bilinear(g, density, cx + r_lu, cy);
+  return PressureDifferences{dp(0), dp(1), u.pressure_to_phys(d2q9::cs2 * at_nodes)};
+}
+
+// Steady state: the mean of c_D over consecutive windows, compared window to window after the
+// ramp, the change scaled to one convective time D / U_mean; steady once two successive
+// changes are below run.steady_tolerance.  The inlet (a velocity condition) and the outlet (a
+// pressure condition) both reflect sound, so the start-up leaves the channel ringing in its
+// quarter-wave mode, period P = 4 L / c_s, which only the wall boundary layers damp (decay
+// times of ~10 s here); a window of one period P cancels it in the mean, while a window of
+// D / U_mean (shorter than P at these Mach numbers) would read the ringing as unsteadiness.
+struct DragWindows {
+  long window = 1, ramp_steps = 0;
+  double per_convective_time = 1.0;
+  std::optional<double> tolerance;
+  double sum_cd = 0.0, sum_cl = 0.0, prev_mean = NAN, last_change = NAN;
+  PressureDifferences sum_dp;
+  double mean_cd = NAN, mean_cl = NAN;
+  PressureDifferences mean_dp{NAN, NAN, NAN};
+  long in_window = 0;
+  int calm = 0;
+
+  bool steady() const { return calm >= 2; }
+  void add(double cd, double cl, const PressureDifferences& dp) {
+    sum_cd += cd;
+    sum_cl += cl;
+    sum_dp += dp;
+    if (++in_window < window) return;
+    mean_cd = sum_cd / window;
+    mean_cl = sum_cl / window;
+    mean_dp = {sum_dp.extrapolated / window, sum_dp.alternative / window, sum_dp.at_surface_nodes / window};
+    sum_dp = {};
+    if (!std::isnan(prev_mean)) {
+      last_change = std::abs(mean_cd - prev_mean) / std::abs(mean_cd) * per_convective_time;
+      calm = (tolerance && last_change < *tolerance) ? calm + 1 : 0;
+    }
+    prev_mean = mean_cd;
+    sum_cd = sum_cl = 0.0;
+    in_window = 0;
+  }
+};
+
+DragWindows drag_windows(const CaseSpec& c, const FluidSetup& s, double t_conv) {
+  const LatticeUnits& u = s.units;
+  const auto& bs = c.domain.boundaries;
+  const bool along_x = bs.left == "velocity_inlet" || bs.right == "velocity_inlet";
+  const double period_lu = 4.0 * (along_x ? s.grid.nx : s.grid.ny) / std::sqrt(d2q9::cs2);
+  DragWindows w;
+  const long conv_steps = std::max(1L, static_cast<long>(std::llround(t_conv / u.dt())));
+  w.window = std::max(conv_steps, static_cast<long>(std::llround(period_lu)));
+  w.per_convective_time = static_cast<double>(conv_steps) / w.window;
+  w.ramp_steps = static_cast<long>(std::ceil(c.fluid->inlet->ramp_time / u.dt()));
+  w.tolerance = c.run.steady_tolerance;
+  return w;
+}
+
+// The drag run's state: the solver with its body, the coefficients of the last step, the
+// windows, the slip statistics.
+struct DragRun {
+  const CaseSpec& c;
+  const FluidSetup& s;
+  coupling::CoupledSolver& solver;
+  const coupling::BodySpec& body;
+  double coef, band, u_mean, t_conv;
+  DragWindows windows;
+  double cd = 0.0, cl = 0.0;
+  double max_mach = 0.0, max_slip = 0.0, rms_slip_sum = 0.0;
+  long steps_done = 0;
+  RunOutput out;
+
+  void after_step(long step) {
+    const LatticeUnits& u = s.units;
+    steps_done = step;
+    const auto& h = solver.loads()[0];
+    cd = coef * u.force_to_phys(h.force.x());
+    cl = coef * u.force_to_phys(h.force.y());
+    const auto& d = solver.diagnostics();
+    max_slip = std::max(max_slip, d.max_slip);
+    rms_slip_sum += d.rms_slip;
+  }
+  void average(long step) {
+    if (step > windows.ramp_steps) windows.add(cd, cl, pressure_difference(solver.lattice(), s.units, body, band));
+  }
+  void record(long step) {
+    const LatticeUnits& u = s.units;
+    const double t = u.time_to_phys(static_cast<double>(step));
+    const auto& h = solver.loads()[0];
+    const ParticleSpec& p = c.particles[0];
+    out.series.rows.push_back({t, p.position.x(), p.position.y(), 0.0, 0.0, 0.0, u.force_to_phys(h.force.x()),
+                               u.force_to_phys(h.force.y()), cd, cl,
+                               pressure_difference(solver.lattice(), u, body, band).extrapolated,
+                               u.velocity_to_phys(solver.diagnostics().max_slip),
+                               ramp(t, c.fluid->inlet->ramp_time)});
+  }
+};
+
+// Rows every output_every steps, at the last step and at the steady step.
+class DragRows : public Observer {
+ public:
+  DragRows(DragRun& run, long every) : run_(run), every_(every) {}
+  void after_step(long step, long last) override {
+    if (step % every_ == 0 || step == last || run_.windows.steady()) run_.record(step);
+  }
+  bool wants_stop() const override { return run_.windows.steady(); }
+
+ private:
+  DragRun& run_;
+  long every_;
+};
+
+// The last state (steady, or at end_time) as a VTK snapshot for the wake figure and for
+// ParaView: density, pressure relative to the outlet, velocity and vorticity.
+void add_final_field(const lbm::Lattice& lat, const LatticeUnits& u, double time, double rho_out, RunOutput& out) {
+  std::vector<double> rho;
+  vtk::Image im = fluid_image(lat, u, time, &rho);
+  vtk::Field pressure{"pressure", 1, std::vector<double>(rho.size())};
+  for (std::size_t i = 0; i < rho.size(); ++i) pressure.values[i] = u.pressure_to_phys(d2q9::cs2 * (rho[i] - rho_out));
+  im.fields.insert(im.fields.begin() + 1, std::move(pressure));
+  out.files.emplace_back("fields/field_0000.vti", vtk::image_data(im));
+  out.files.emplace_back("fields/fields.pvd", vtk::collection({{im.time, "field_0000.vti"}}));
+}
+
+json drag_metrics(const DragRun& r, double u_max_lu) {
+  const LatticeUnits& u = r.s.units;
+  const DragWindows& w = r.windows;
+  const ParticleSpec& body = r.c.particles[0];
+  json m = json::object();
+  m["drag_coefficient"] = w.mean_cd;
+  m["lift_coefficient"] = w.mean_cl;
+  m["pressure_difference"] = w.mean_dp.extrapolated;
+  m["pressure_difference_alt"] = w.mean_dp.alternative;
+  m["pressure_difference_at_surface_nodes"] = w.mean_dp.at_surface_nodes;
+  m["drag_coefficient_last_step"] = r.cd;
+  m["drag_change_per_convective_time"] = std::isnan(w.last_change) ? json(nullptr) : json(w.last_change);
+  m["steady"] = w.steady() ? 1 : 0;
+  const double t_end = u.time_to_phys(static_cast<double>(r.steps_done));
+  m["steady_time"] = w.steady() ? json(t_end) : json(nullptr);
+  m["steady_convective_times"] = w.steady() ? json(t_end / r.t_conv) : json(nullptr);
+  m["end_time"] = t_end;
+  m["convective_time"] = r.t_conv;
+  m["averaging_window"] = u.time_to_phys(static_cast<double>(w.window));
+  m["reynolds"] = r.u_mean * body.diameter / r.c.fluid->kinematic_viscosity;
+  m["mean_velocity"] = r.u_mean;
+  m["cells_per_diameter"] = u.length_to_lu(body.diameter);
+  m["inlet_mach"] = u_max_lu / std::sqrt(d2q9::cs2);
+  m["max_mach"] = r.max_mach;
+  m["ib_max_slip"] = u.velocity_to_phys(r.max_slip);
+  m["ib_final_max_slip_over_mean_velocity"] = u.velocity_to_phys(r.solver.diagnostics().max_slip) / r.u_mean;
+  m["ib_final_rms_slip_over_mean_velocity"] = u.velocity_to_phys(r.solver.diagnostics().rms_slip) / r.u_mean;
+  m["ib_mean_rms_slip"] = u.velocity_to_phys(r.rms_slip_sum / std::max(1L, r.steps_done));
+  return m;
+}
+
+void check_drag_case(const CaseSpec& c) {
+  check_tau(*c.fluid);
   if (c.particles.size() != 1 || !(c.particles[0].fixed || c.particles[0].prescribed))
     throw InputError("particles", "\"cylinder_drag\" needs exactly one particle with \"fixed\": true");
-  if (!f.inlet) throw InputError("fluid.inlet", "\"cylinder_drag\" needs a velocity_inlet side and fluid.inlet");
+  if (!c.fluid->inlet) throw InputError("fluid.inlet", "\"cylinder_drag\" needs a velocity_inlet side and fluid.inlet");
+}
+
+RunOutput run_cylinder_drag(const CaseSpec& c, Progress& progress) {
+  check_drag_case(c);
+  const FluidSpec& f = *c.fluid;
   const InletSpec& in = *f.inlet;
-  const ParticleSpec& body = c.particles[0];
   const FluidSetup s = make_fluid_setup(c);
   const LatticeUnits& u = s.units;
-  const Grid& g = s.grid;
-  std::vector<std::string> warnings;
-
   check_mach(c, u, in.max_velocity, "inlet peak velocity");
   const double u_mean = mean_over_max(in) * in.max_velocity;
-  const double t_conv = body.diameter / u_mean;  // convective time D / U_mean
+  const double t_conv = c.particles[0].diameter / u_mean;  // convective time D / U_mean
 
   lbm::Lattice lat = make_lattice(s, boundary_spec(c.domain.boundaries));
   lat.initialise_uniform(1.0, 0.0, 0.0);
@@ -301,182 +504,43 @@ RunOutput run_cylinder_drag(const CaseSpec& c, Progress& progress) {
   set_outflow(lat, rho_out);
   const double u_max_lu = u.velocity_to_lu(in.max_velocity);
   set_inflow(lat, in, u_max_lu, ramp(0.0, in.ramp_time));
-
   FixedBody fb = fixed_body_solver(c, u, std::move(lat), in.max_velocity);
-  coupling::CoupledSolver& solver = fb.solver;
-  const coupling::BodySpec& b = fb.spec;
-  for (const auto& w : warnings) std::cerr << "ibdem: warning: " << w << "\n";
 
   // Coefficients from the hydrodynamic load (per unit depth): c = 2 F / (rho U_mean^2 D).
-  const double coef = 2.0 / (f.density * u_mean * u_mean * body.diameter);
-  // Pressure difference between the front and the rear of the disk on its horizontal axis
-  // (Schäfer & Turek: p(0.15, 0.2) - p(0.25, 0.2) for the disk of radius 0.05 at (0.2, 0.2)).
-  // The density inside the kernel's band is a blend of the flow outside and the fluid at rest
-  // inside the body, so the surface pressure is extrapolated along the normal (here the x axis)
-  // from the nodes outside the band (extrapolate_to_surface).  The band's outer edge: markers at
-  // R - r_d, support half-width w, so w - r_d beyond the surface.  Extrapolated to r = R, where
-  // Schäfer & Turek define Delta p and where the body is (not to the wider effective surface of
-  // the diffuse interface: that error belongs to the method, and the retraction addresses it).
-  // Primary: quadratic through the three nearest node columns outside the band; alternative:
-  // the same one column further out, so their difference shows the extrapolation's own error.
-  const double r_lu = b.radius;
+  const double coef = 2.0 / (f.density * u_mean * u_mean * c.particles[0].diameter);
   const double band = ib::half_width(forcing_options(c).transfer.kernel) - c.ib.retraction;
-  struct PressureDifferences {
-    double extrapolated = 0.0, alternative = 0.0, at_surface_nodes = 0.0;
-    PressureDifferences& operator+=(const PressureDifferences& o) {
-      extrapolated += o.extrapolated;
-      alternative += o.alternative;
-      at_surface_nodes += o.at_surface_nodes;
-      return *this;
-    }
-  };
-  // Reads a few nodes only, so it is cheap enough to average over each window like c_D (a single
-  // sample would carry the channel's acoustic ringing, ~0.5 % of Delta p at the end of a run).
-  auto pressure_difference = [&]() {
-    const auto density = [&](int i, int j) { return solver.lattice().density(i, j); };
-    const double cx = b.position.x(), cy = b.position.y();
-    auto dp = [&](int skip) {
-      return u.pressure_to_phys(d2q9::cs2 * (extrapolate_to_surface(g, density, cx, cy, r_lu, -1, band, 2, skip) -
-                                             extrapolate_to_surface(g, density, cx, cy, r_lu, +1, band, 2, skip)));
-    };
-    const double at_nodes = bilinear(g, density, cx - r_lu, cy) - bilinear(g, density, cx + r_lu, cy);
-    return PressureDifferences{dp(0), dp(1), u.pressure_to_phys(d2q9::cs2 * at_nodes)};
-  };
+  DragRun run{c, s, fb.solver, fb.spec, coef, band, u_mean, t_conv, drag_windows(c, s, t_conv)};
+  run.out.series.columns = {"t",    "x_0",  "y_0", "u_0", "v_0", "omega_0", "fx_0", "fy_0", "drag_coefficient",
+                            "lift_coefficient", "pressure_difference", "ib_max_slip", "inflow_factor"};
+  run.record(0);
 
-  RunOutput out;
-  out.series.columns = {"t",         "x_0",        "y_0",     "u_0",         "v_0",        "omega_0",
-                        "fx_0",      "fy_0",       "drag_coefficient", "lift_coefficient", "pressure_difference",
-                        "ib_max_slip", "inflow_factor"};
-  double cd = 0.0, cl = 0.0;
-  auto loads = [&]() {
-    const auto& h = solver.loads()[0];
-    cd = coef * u.force_to_phys(h.force.x());
-    cl = coef * u.force_to_phys(h.force.y());
-  };
-  auto record = [&](long step, double factor) {
-    const double t = u.time_to_phys(static_cast<double>(step));
-    const auto& h = solver.loads()[0];
-    out.series.rows.push_back({t, body.position.x(), body.position.y(), 0.0, 0.0, 0.0, u.force_to_phys(h.force.x()),
-                               u.force_to_phys(h.force.y()), cd, cl, pressure_difference().extrapolated,
-                               u.velocity_to_phys(solver.diagnostics().max_slip), factor});
-  };
-  record(0, ramp(0.0, in.ramp_time));
-
-  // Steady state: the mean of c_D over consecutive windows, compared window to window after the
-  // ramp, the change scaled to one convective time D / U_mean; steady once two successive
-  // changes are below run.steady_tolerance.  The inlet (a velocity condition) and the outlet (a
-  // pressure condition) both reflect sound, so the start-up leaves the channel ringing in its
-  // quarter-wave mode, period P = 4 L / c_s, which only the wall boundary layers damp (decay
-  // times of ~10 s here); a window of one period P cancels it in the mean, while a window of
-  // D / U_mean (shorter than P at these Mach numbers) would read the ringing as unsteadiness.
-  const auto& bs = c.domain.boundaries;
-  const bool along_x = bs.left == "velocity_inlet" || bs.right == "velocity_inlet";
-  const double period_lu = 4.0 * (along_x ? g.nx : g.ny) / std::sqrt(d2q9::cs2);
-  const long conv_steps = std::max(1L, static_cast<long>(std::llround(t_conv / u.dt())));
-  const long window = std::max(conv_steps, static_cast<long>(std::llround(period_lu)));
-  const double per_convective_time = static_cast<double>(conv_steps) / window;
-  const long ramp_steps = static_cast<long>(std::ceil(in.ramp_time / u.dt()));
-  double sum_cd = 0.0, sum_cl = 0.0, prev_mean = NAN, last_change = NAN;
-  PressureDifferences sum_dp;
-  double mean_cd = NAN, mean_cl = NAN;
-  PressureDifferences mean_dp{NAN, NAN, NAN};
-  long in_window = 0, steady_step = -1, steps_done = 0;
-  int calm = 0;
-  double max_mach = 0.0, max_slip = 0.0, rms_slip_sum = 0.0;
-  const long health_every = 200;
-  const auto loop_start = std::chrono::steady_clock::now();
-  for (long step = 1; step <= s.steps; ++step) {
+  HeldBodiesSimulation sim(fb.solver, u, [&](long step) {
     const double factor = ramp(u.time_to_phys(static_cast<double>(step)), in.ramp_time);
-    if (step <= ramp_steps + 1) set_inflow(solver.lattice(), in, u_max_lu, factor);
-    solver.step();
-    steps_done = step;
-    loads();
-    const auto& d = solver.diagnostics();
-    max_slip = std::max(max_slip, d.max_slip);
-    rms_slip_sum += d.rms_slip;
-    if (step % health_every == 0 || step == s.steps) {
-      check_lattice_health(solver.lattice(), u, step, c.run.mach_limit);
-      max_mach = std::max(max_mach, fluid_mach(solver.lattice()));
-    }
-    if (step > ramp_steps) {
-      sum_cd += cd;
-      sum_cl += cl;
-      sum_dp += pressure_difference();
-      ++in_window;
-      if (in_window == window) {
-        mean_cd = sum_cd / window;
-        mean_cl = sum_cl / window;
-        mean_dp = {sum_dp.extrapolated / window, sum_dp.alternative / window, sum_dp.at_surface_nodes / window};
-        sum_dp = {};
-        if (!std::isnan(prev_mean)) {
-          last_change = std::abs(mean_cd - prev_mean) / std::abs(mean_cd) * per_convective_time;
-          calm = (c.run.steady_tolerance && last_change < *c.run.steady_tolerance) ? calm + 1 : 0;
-        }
-        prev_mean = mean_cd;
-        sum_cd = sum_cl = 0.0;
-        in_window = 0;
-      }
-    }
-    const bool steady = calm >= 2;
-    if (step % s.output_every == 0 || step == s.steps || steady) record(step, factor);
-    progress.update(u.time_to_phys(static_cast<double>(step)), step);
-    if (steady) {
-      steady_step = step;
-      break;
-    }
-  }
+    if (step <= run.windows.ramp_steps + 1) set_inflow(fb.solver.lattice(), in, u_max_lu, factor);
+  });
+  EachStep loads([&](long step) { run.after_step(step); });
+  LatticeHealth health(fb.solver.lattice(), u, c.run.mach_limit,
+                       [&] { run.max_mach = std::max(run.max_mach, fluid_mach(fb.solver.lattice())); });
+  EachStep windows([&](long step) { run.average(step); });
+  DragRows rows(run, s.output_every);
+  ProgressObserver shown(progress, sim);
+  const auto loop_start = std::chrono::steady_clock::now();
+  run_time_loop(sim, 1, s.steps, {&loads, &health, &windows, &rows, &shown});
   const double loop_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();
+  add_final_field(fb.solver.lattice(), u, u.time_to_phys(static_cast<double>(run.steps_done)), rho_out, run.out);
 
-  // The last state (steady, or at end_time) as a VTK snapshot for the wake figure and for
-  // ParaView: density, pressure relative to the outlet, velocity and vorticity.
-  {
-    std::vector<double> rho;
-    vtk::Image im = fluid_image(solver.lattice(), u, u.time_to_phys(static_cast<double>(steps_done)), &rho);
-    vtk::Field pressure{"pressure", 1, std::vector<double>(rho.size())};
-    for (std::size_t i = 0; i < rho.size(); ++i) pressure.values[i] = u.pressure_to_phys(d2q9::cs2 * (rho[i] - rho_out));
-    im.fields.insert(im.fields.begin() + 1, std::move(pressure));
-    out.files.emplace_back("fields/field_0000.vti", vtk::image_data(im));
-    out.files.emplace_back("fields/fields.pvd", vtk::collection({{im.time, "field_0000.vti"}}));
-  }
-
-  json& sum = out.summary;
-  sum["lattice"] = lattice_summary(s, steps_done);
-  sum["lattice"]["kernel"] = c.ib.kernel;
-  sum["lattice"]["ib_iterations"] = c.ib.iterations;
-  sum["lattice"]["ib_retraction"] = c.ib.retraction;
-  sum["particles"] = json::array({particle_summary(u, body, b.markers)});
+  json& sum = run.out.summary;
+  sum["lattice"] = lattice_summary(s, run.steps_done);
+  sum["lattice"].update(ib_summary(c));
+  sum["particles"] = json::array({particle_summary(u, c.particles[0], fb.spec.markers)});
   sum["contacts"] = json::array();
-  const coupling::Timings& tm = solver.timings();
+  const coupling::Timings& tm = fb.solver.timings();
   sum["timing"] = {{"loop_seconds", loop_seconds},
                    {"lattice_share", loop_seconds > 0 ? tm.lattice / loop_seconds : 0.0},
                    {"ib_share", loop_seconds > 0 ? tm.ib / loop_seconds : 0.0}};
-  json m = json::object();
-  m["drag_coefficient"] = mean_cd;
-  m["lift_coefficient"] = mean_cl;
-  m["pressure_difference"] = mean_dp.extrapolated;
-  m["pressure_difference_alt"] = mean_dp.alternative;
-  m["pressure_difference_at_surface_nodes"] = mean_dp.at_surface_nodes;
-  m["drag_coefficient_last_step"] = cd;
-  m["drag_change_per_convective_time"] = std::isnan(last_change) ? json(nullptr) : json(last_change);
-  m["steady"] = steady_step > 0 ? 1 : 0;
-  const double t_end = u.time_to_phys(static_cast<double>(steps_done));
-  m["steady_time"] = steady_step > 0 ? json(t_end) : json(nullptr);
-  m["steady_convective_times"] = steady_step > 0 ? json(t_end / t_conv) : json(nullptr);
-  m["end_time"] = t_end;
-  m["convective_time"] = t_conv;
-  m["averaging_window"] = u.time_to_phys(static_cast<double>(window));
-  m["reynolds"] = u_mean * body.diameter / f.kinematic_viscosity;
-  m["mean_velocity"] = u_mean;
-  m["cells_per_diameter"] = u.length_to_lu(body.diameter);
-  m["inlet_mach"] = u_max_lu / std::sqrt(d2q9::cs2);
-  m["max_mach"] = max_mach;
-  m["ib_max_slip"] = u.velocity_to_phys(max_slip);
-  m["ib_final_max_slip_over_mean_velocity"] = u.velocity_to_phys(solver.diagnostics().max_slip) / u_mean;
-  m["ib_final_rms_slip_over_mean_velocity"] = u.velocity_to_phys(solver.diagnostics().rms_slip) / u_mean;
-  m["ib_mean_rms_slip"] = u.velocity_to_phys(rms_slip_sum / std::max(1L, steps_done));
-  sum["metrics"] = m;
-  sum["warnings"] = warnings;
-  return out;
+  sum["metrics"] = drag_metrics(run, u_max_lu);
+  sum["warnings"] = json::array();
+  return std::move(run.out);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -530,9 +594,14 @@ EffectiveRadii effective_radii(const lbm::Lattice& lat, const LatticeUnits& u, c
   return e;
 }
 
-RunOutput run_circular_couette(const CaseSpec& c, Progress& progress) {
-  const FluidSpec& f = *c.fluid;
-  check_tau(f);
+struct CouetteCircles {
+  const ParticleSpec& inner;
+  const ParticleSpec& outer;
+  bool first_inner;  // particles.0 is the inner circle
+};
+
+CouetteCircles check_couette_case(const CaseSpec& c) {
+  check_tau(*c.fluid);
   if (c.particles.size() != 2)
     throw InputError("particles", "\"circular_couette\" needs exactly two particles: the inner and the outer circle");
   for (std::size_t i = 0; i < 2; ++i) {
@@ -542,55 +611,54 @@ RunOutput run_circular_couette(const CaseSpec& c, Progress& progress) {
     if (p.velocity.norm() != 0.0) throw InputError(key + ".velocity", "must be [0, 0]: the circles only turn");
   }
   const bool first_inner = c.particles[0].diameter < c.particles[1].diameter;
-  const ParticleSpec& inner = c.particles[first_inner ? 0 : 1];
-  const ParticleSpec& outer = c.particles[first_inner ? 1 : 0];
-  if ((inner.position - outer.position).norm() > 1e-9 * outer.diameter)
+  CouetteCircles cc{c.particles[first_inner ? 0 : 1], c.particles[first_inner ? 1 : 0], first_inner};
+  if ((cc.inner.position - cc.outer.position).norm() > 1e-9 * cc.outer.diameter)
     throw InputError("particles.1.position", "the two circles must be concentric");
-  if (inner.diameter >= outer.diameter)
+  if (cc.inner.diameter >= cc.outer.diameter)
     throw InputError("particles.1.diameter", "the circles must have different diameters");
+  return cc;
+}
 
-  const FluidSetup s = make_fluid_setup(c);
-  const LatticeUnits& u = s.units;
-  const Grid& g = s.grid;
-  const analytic::CircularCouette exact{inner.diameter / 2, outer.diameter / 2, inner.angular_velocity,
-                                        outer.angular_velocity};
-  const double u_wall = std::max(std::abs(inner.angular_velocity) * inner.diameter / 2,
-                                 std::abs(outer.angular_velocity) * outer.diameter / 2);
-  check_mach(c, u, u_wall, "cylinder surface velocity");
-  if (!(u_wall > 0.0)) throw InputError("particles.0.angular_velocity", "one of the circles must turn (non-zero)");
-
-  lbm::Lattice lat = make_lattice(s, boundary_spec(c.domain.boundaries));
-  lat.initialise_uniform(1.0, 0.0, 0.0);
-  set_outflow(lat, u.density_to_lu(f.outlet_density ? *f.outlet_density : f.density));
-  if (f.inlet) set_inflow(lat, *f.inlet, u.velocity_to_lu(f.inlet->max_velocity), 1.0);
-
-  const Vec2 centre(u.length_to_lu(inner.position.x()), u.length_to_lu(inner.position.y()));
-  ib::Markers mk;
-  const int n_inner = marker_count(inner, u, first_inner ? 0 : 1);
-  const int n_outer = marker_count(outer, u, first_inner ? 1 : 0);
-  ib::RigidMotion mi, mo;
-  mi.position = mo.position = centre;
-  mi.angular_velocity = u.angular_velocity_to_lu(inner.angular_velocity);
-  mo.angular_velocity = u.angular_velocity_to_lu(outer.angular_velocity);
-  // A retraction moves each circle of markers into its solid: the inner one inwards, the outer
-  // one (whose solid lies outside it) outwards.
-  ib::add_disk_markers(mk, 0, u.length_to_lu(inner.diameter / 2) - c.ib.retraction, n_inner, mi);
-  ib::add_disk_markers(mk, 1, u.length_to_lu(outer.diameter / 2) + c.ib.retraction, n_outer, mo);
-  ib::DirectForcing forcing(g, forcing_options(c));
-
-  // Nodes that the forcing can read or write: the bounding box of the outer circle plus the
-  // kernel's reach.
-  const double reach = u.length_to_lu(outer.diameter / 2) + std::ceil(ib::half_width(forcing.options().transfer.kernel)) + 2;
-  const int x0 = std::max(0, static_cast<int>(std::floor(centre.x() - reach)));
-  const int x1 = std::min(g.nx - 1, static_cast<int>(std::ceil(centre.x() + reach)));
-  const int y0 = std::max(0, static_cast<int>(std::floor(centre.y() - reach)));
-  const int y1 = std::min(g.ny - 1, static_cast<int>(std::ceil(centre.y() + reach)));
-  const std::size_t n = g.cells();
-  std::vector<double> rho(n, 1.0), ux(n, 0.0), uy(n, 0.0), fx(n, 0.0), fy(n, 0.0);
+// The markers of both circles, forced together (so that multi-direct forcing corrects them
+// together), and the force density handed to the lattice (METHOD.md §5 steps 1-2).
+struct CouetteForcing {
+  ib::Markers markers;
+  ib::DirectForcing forcing;
+  int n_inner = 0, n_outer = 0;
+  int x0 = 0, x1 = 0, y0 = 0, y1 = 0;  // the nodes the forcing can read or write
+  std::vector<double> rho, ux, uy, fx, fy;
   ib::ForcingResult last;
-  // Moments, forcing and the force density handed to the lattice (METHOD.md §5 steps 1-2).
-  auto force = [&]() {
-    lbm::Lattice& L = lat;
+
+  CouetteForcing(const CaseSpec& c, const CouetteCircles& cc, const LatticeUnits& u, const Grid& g)
+      : forcing(g, forcing_options(c)) {
+    const Vec2 centre(u.length_to_lu(cc.inner.position.x()), u.length_to_lu(cc.inner.position.y()));
+    n_inner = marker_count(cc.inner, u, cc.first_inner ? 0 : 1);
+    n_outer = marker_count(cc.outer, u, cc.first_inner ? 1 : 0);
+    ib::RigidMotion mi, mo;
+    mi.position = mo.position = centre;
+    mi.angular_velocity = u.angular_velocity_to_lu(cc.inner.angular_velocity);
+    mo.angular_velocity = u.angular_velocity_to_lu(cc.outer.angular_velocity);
+    // A retraction moves each circle of markers into its solid: the inner one inwards, the outer
+    // one (whose solid lies outside it) outwards.
+    ib::add_disk_markers(markers, 0, u.length_to_lu(cc.inner.diameter / 2) - c.ib.retraction, n_inner, mi);
+    ib::add_disk_markers(markers, 1, u.length_to_lu(cc.outer.diameter / 2) + c.ib.retraction, n_outer, mo);
+    // The bounding box of the outer circle plus the kernel's reach.
+    const double reach =
+        u.length_to_lu(cc.outer.diameter / 2) + std::ceil(ib::half_width(forcing.options().transfer.kernel)) + 2;
+    x0 = std::max(0, static_cast<int>(std::floor(centre.x() - reach)));
+    x1 = std::min(g.nx - 1, static_cast<int>(std::ceil(centre.x() + reach)));
+    y0 = std::max(0, static_cast<int>(std::floor(centre.y() - reach)));
+    y1 = std::min(g.ny - 1, static_cast<int>(std::ceil(centre.y() + reach)));
+    const std::size_t n = g.cells();
+    rho.assign(n, 1.0);
+    ux.assign(n, 0.0);
+    uy.assign(n, 0.0);
+    fx.assign(n, 0.0);
+    fy.assign(n, 0.0);
+  }
+
+  void apply(lbm::Lattice& L) {
+    const Grid& g = L.grid();
     L.clear_force_density();
     for (int y = y0; y <= y1; ++y)
       for (int x = x0; x <= x1; ++x) {
@@ -600,145 +668,195 @@ RunOutput run_circular_couette(const CaseSpec& c, Progress& progress) {
         ux[i] = v.x();
         uy[i] = v.y();
       }
-    last = forcing.apply(mk, rho, ux, uy, fx, fy);
+    last = forcing.apply(markers, rho, ux, uy, fx, fy);
     for (int y = y0; y <= y1; ++y)
       for (int x = x0; x <= x1; ++x) {
         const std::size_t i = g.index(x, y);
         if (fx[i] != 0.0 || fy[i] != 0.0) L.add_force_density(x, y, fx[i], fy[i]);
         fx[i] = fy[i] = 0.0;
       }
-  };
-
-  // Errors of the velocity field against u_theta = A r + B / r over the nodes of the gap
-  // r1 <= r <= r2 ("gap"), and over the nodes more than the kernel's reach from either circle
-  // ("core", where the diffuse interface does not act directly).
-  const double support = u.length_to_phys(ib::half_width(forcing.options().transfer.kernel));
-  struct Errors {
-    double l2 = 0.0, linf = 0.0, l2_core = 0.0;
-  };
-  auto errors = [&]() {
-    Errors e;
-    double num = 0, den = 0, num_c = 0, den_c = 0;
-    for (int y = 0; y < g.ny; ++y)
-      for (int x = 0; x < g.nx; ++x) {
-        const Vec2 d(u.length_to_phys(Grid::node_position(x)) - inner.position.x(),
-                     u.length_to_phys(Grid::node_position(y)) - inner.position.y());
-        const double r = d.norm();
-        if (r < exact.r1 || r > exact.r2) continue;
-        const Vec2 ex = exact.velocity(d);
-        const Vec2 v = lat.velocity(x, y);
-        const Vec2 err = Vec2(u.velocity_to_phys(v.x()), u.velocity_to_phys(v.y())) - ex;
-        num += err.squaredNorm();
-        den += ex.squaredNorm();
-        e.linf = std::max(e.linf, err.norm());
-        if (r > exact.r1 + support && r < exact.r2 - support) {
-          num_c += err.squaredNorm();
-          den_c += ex.squaredNorm();
-        }
-      }
-    e.l2 = den > 0 ? std::sqrt(num / den) : NAN;
-    e.l2_core = den_c > 0 ? std::sqrt(num_c / den_c) : NAN;
-    e.linf /= u_wall;
-    return e;
-  };
-
-  RunOutput out;
-  out.series.columns = {"t", "l2_error_velocity", "ib_max_slip", "ib_rms_slip", "inner_torque"};
-  const double slip_scale = u.velocity_to_lu(u_wall);
-  auto torque_on_inner = [&]() {
-    // The fluid's torque on the inner circle: minus the markers' torque on the fluid (steady, so
-    // the rate of the enclosed fluid's angular momentum is zero).
-    const int owner = 0;
-    return owner < static_cast<int>(last.torque_on_fluid.size()) ? -u.torque_to_phys(last.torque_on_fluid[owner]) : NAN;
-  };
-  auto record = [&](long step) {
-    const Errors e = errors();
-    out.series.rows.push_back({u.time_to_phys(static_cast<double>(step)), e.l2, last.max_slip / slip_scale,
-                               last.rms_slip / slip_scale, torque_on_inner()});
-  };
-
-  const long health_every = 200;
-  for (long step = 1; step <= s.steps; ++step) {
-    force();
-    lat.step();
-    if (step % health_every == 0 || step == s.steps) check_lattice_health(lat, u, step, c.run.mach_limit);
-    if (step % s.output_every == 0 && step != s.steps) {
-      force();  // the velocity with this state's own IB force, as the markers see it
-      record(step);
-    }
-    progress.update(u.time_to_phys(static_cast<double>(step)), step);
   }
-  // Final state: force once more without stepping, so that the measured velocity
-  // (sum e_i f_i + f / 2) / rho carries the IB force of the populations it is computed from.
-  force();
-  record(s.steps);
-  const Errors e = errors();
+};
 
-  // Azimuthal profile: node values binned by radius (bins one lattice spacing wide).
-  {
-    const double r_max = std::min({inner.position.x(), c.domain.width - inner.position.x(), inner.position.y(),
-                                   c.domain.height - inner.position.y()});
-    const int bins = std::max(1, static_cast<int>(std::floor(r_max / u.dx())));
-    std::vector<double> sum_r(bins, 0.0), sum_u(bins, 0.0);
-    std::vector<int> count(bins, 0);
-    for (int y = 0; y < g.ny; ++y)
-      for (int x = 0; x < g.nx; ++x) {
-        const Vec2 d(u.length_to_phys(Grid::node_position(x)) - inner.position.x(),
-                     u.length_to_phys(Grid::node_position(y)) - inner.position.y());
-        const double r = d.norm();
-        const int k = static_cast<int>(r / u.dx());
-        if (k >= bins || r == 0.0) continue;
-        const Vec2 v = lat.velocity(x, y);
-        sum_r[k] += r;
-        sum_u[k] += u.velocity_to_phys(-v.x() * d.y() / r + v.y() * d.x() / r);
-        ++count[k];
-      }
-    std::string csv = "r,u_theta,u_theta_exact,nodes\n";
-    for (int k = 0; k < bins; ++k) {
-      if (!count[k]) continue;
-      const double r = sum_r[k] / count[k];
-      char line[160];
-      std::snprintf(line, sizeof line, "%.9g,%.9g,%.9g,%d\n", r, sum_u[k] / count[k], exact.azimuthal_velocity(r),
-                    count[k]);
-      csv += line;
-    }
-    out.files.emplace_back("profile.csv", csv);
+// Forcing, then the lattice step (METHOD.md §5 steps 1-3 without the particle update).
+class CouetteSimulation : public Simulation {
+ public:
+  CouetteSimulation(CouetteForcing& forcing, lbm::Lattice& lat, const LatticeUnits& u)
+      : forcing_(forcing), lat_(lat), u_(u) {}
+  void advance(long) override {
+    forcing_.apply(lat_);
+    lat_.step();
   }
+  double time(long step) const override { return u_.time_to_phys(static_cast<double>(step)); }
 
-  const EffectiveRadii eff = effective_radii(lat, u, exact, inner.position, support, torque_on_inner(),
-                                              f.density * f.kinematic_viscosity);
+ private:
+  CouetteForcing& forcing_;
+  lbm::Lattice& lat_;
+  const LatticeUnits& u_;
+};
 
-  // Transient left at the end: change of the L2 error over the last tenth of the run.
-  const double change = change_over_last_tenth(out.series.rows, 1);
+// Errors of the velocity field against u_theta = A r + B / r over the nodes of the gap
+// r1 <= r <= r2 ("gap"), and over the nodes more than the kernel's reach from either circle
+// ("core", where the diffuse interface does not act directly).
+struct GapErrors {
+  double l2 = 0.0, linf = 0.0, l2_core = 0.0;
+};
 
-  json& sum = out.summary;
-  sum["lattice"] = lattice_summary(s, s.steps);
-  sum["lattice"]["kernel"] = c.ib.kernel;
-  sum["lattice"]["ib_iterations"] = c.ib.iterations;
-  sum["lattice"]["ib_retraction"] = c.ib.retraction;
-  sum["particles"] = json::array({particle_summary(u, c.particles[0], first_inner ? n_inner : n_outer),
-                                  particle_summary(u, c.particles[1], first_inner ? n_outer : n_inner)});
-  sum["contacts"] = json::array();
+GapErrors gap_errors(const lbm::Lattice& lat, const LatticeUnits& u, const analytic::CircularCouette& exact,
+                     const Vec2& centre, double support, double u_wall) {
+  const Grid& g = lat.grid();
+  GapErrors e;
+  double num = 0, den = 0, num_c = 0, den_c = 0;
+  for (int y = 0; y < g.ny; ++y)
+    for (int x = 0; x < g.nx; ++x) {
+      const Vec2 d(u.length_to_phys(Grid::node_position(x)) - centre.x(),
+                   u.length_to_phys(Grid::node_position(y)) - centre.y());
+      const double r = d.norm();
+      if (r < exact.r1 || r > exact.r2) continue;
+      const Vec2 ex = exact.velocity(d);
+      const Vec2 v = lat.velocity(x, y);
+      const Vec2 err = Vec2(u.velocity_to_phys(v.x()), u.velocity_to_phys(v.y())) - ex;
+      num += err.squaredNorm();
+      den += ex.squaredNorm();
+      e.linf = std::max(e.linf, err.norm());
+      if (r > exact.r1 + support && r < exact.r2 - support) {
+        num_c += err.squaredNorm();
+        den_c += ex.squaredNorm();
+      }
+    }
+  e.l2 = den > 0 ? std::sqrt(num / den) : NAN;
+  e.l2_core = den_c > 0 ? std::sqrt(num_c / den_c) : NAN;
+  e.linf /= u_wall;
+  return e;
+}
+
+// Azimuthal profile: node values binned by radius (bins one lattice spacing wide).
+std::string azimuthal_profile_csv(const CaseSpec& c, const lbm::Lattice& lat, const LatticeUnits& u,
+                                  const analytic::CircularCouette& exact, const Vec2& centre) {
+  const Grid& g = lat.grid();
+  const double r_max = std::min({centre.x(), c.domain.width - centre.x(), centre.y(), c.domain.height - centre.y()});
+  const int bins = std::max(1, static_cast<int>(std::floor(r_max / u.dx())));
+  std::vector<double> sum_r(bins, 0.0), sum_u(bins, 0.0);
+  std::vector<int> count(bins, 0);
+  for (int y = 0; y < g.ny; ++y)
+    for (int x = 0; x < g.nx; ++x) {
+      const Vec2 d(u.length_to_phys(Grid::node_position(x)) - centre.x(),
+                   u.length_to_phys(Grid::node_position(y)) - centre.y());
+      const double r = d.norm();
+      const int k = static_cast<int>(r / u.dx());
+      if (k >= bins || r == 0.0) continue;
+      const Vec2 v = lat.velocity(x, y);
+      sum_r[k] += r;
+      sum_u[k] += u.velocity_to_phys(-v.x() * d.y() / r + v.y() * d.x() / r);
+      ++count[k];
+    }
+  std::string csv = "r,u_theta,u_theta_exact,nodes\n";
+  for (int k = 0; k < bins; ++k) {
+    if (!count[k]) continue;
+    const double r = sum_r[k] / count[k];
+    char line[160];
+    std::snprintf(line, sizeof line, "%.9g,%.9g,%.9g,%d\n", r, sum_u[k] / count[k], exact.azimuthal_velocity(r),
+                  count[k]);
+    csv += line;
+  }
+  return csv;
+}
+
+struct CouetteResult {
+  GapErrors errors;
+  EffectiveRadii radii;
+  double change = NAN, torque = NAN, slip_scale = 1.0, u_wall = 0.0;
+};
+
+json couette_metrics(const CaseSpec& c, const lbm::Lattice& lat, const LatticeUnits& u,
+                     const analytic::CircularCouette& exact, const CouetteForcing& fc, const CouetteResult& r) {
+  const FluidSpec& f = *c.fluid;
   json m = json::object();
-  m["l2_error_velocity"] = e.l2;
-  m["l2_error_velocity_core"] = e.l2_core;
-  m["max_error_velocity_over_wall_speed"] = e.linf;
-  m["l2_error_change_last_tenth"] = change;
-  m["ib_max_slip_over_wall_speed"] = last.max_slip / slip_scale;
-  m["ib_rms_slip_over_wall_speed"] = last.rms_slip / slip_scale;
-  m["inner_torque"] = torque_on_inner();
+  m["l2_error_velocity"] = r.errors.l2;
+  m["l2_error_velocity_core"] = r.errors.l2_core;
+  m["max_error_velocity_over_wall_speed"] = r.errors.linf;
+  m["l2_error_change_last_tenth"] = r.change;
+  m["ib_max_slip_over_wall_speed"] = fc.last.max_slip / r.slip_scale;
+  m["ib_rms_slip_over_wall_speed"] = fc.last.rms_slip / r.slip_scale;
+  m["inner_torque"] = r.torque;
   m["inner_torque_analytic"] = exact.inner_torque(f.density, f.kinematic_viscosity);
   // Hydrodynamic radii of the two circles (lattice spacings beyond the true surface, > 0 when a
   // circle acts larger than it is, i.e. reaches further into the gap).
-  m["effective_radius_shift_inner"] = eff.inner_shift;
-  m["effective_radius_shift_inner_torque"] = eff.inner_shift_torque;
-  m["effective_radius_shift_outer"] = eff.outer_shift;
-  m["profile_fit_nodes"] = eff.nodes;
+  m["effective_radius_shift_inner"] = r.radii.inner_shift;
+  m["effective_radius_shift_inner_torque"] = r.radii.inner_shift_torque;
+  m["effective_radius_shift_outer"] = r.radii.outer_shift;
+  m["profile_fit_nodes"] = r.radii.nodes;
   m["gap_cells"] = u.length_to_lu(exact.r2 - exact.r1);
-  m["reynolds"] = u_wall * (exact.r2 - exact.r1) / f.kinematic_viscosity;
+  m["reynolds"] = r.u_wall * (exact.r2 - exact.r1) / f.kinematic_viscosity;
   m["max_mach"] = fluid_mach(lat);
-  m["end_time"] = u.time_to_phys(static_cast<double>(s.steps));
-  sum["metrics"] = m;
+  return m;
+}
+
+RunOutput run_circular_couette(const CaseSpec& c, Progress& progress) {
+  const CouetteCircles cc = check_couette_case(c);
+  const ParticleSpec& inner = cc.inner;
+  const ParticleSpec& outer = cc.outer;
+  const FluidSpec& f = *c.fluid;
+  const FluidSetup s = make_fluid_setup(c);
+  const LatticeUnits& u = s.units;
+  const analytic::CircularCouette exact{inner.diameter / 2, outer.diameter / 2, inner.angular_velocity,
+                                        outer.angular_velocity};
+  CouetteResult res;
+  res.u_wall = std::max(std::abs(inner.angular_velocity) * inner.diameter / 2,
+                        std::abs(outer.angular_velocity) * outer.diameter / 2);
+  check_mach(c, u, res.u_wall, "cylinder surface velocity");
+  if (!(res.u_wall > 0.0)) throw InputError("particles.0.angular_velocity", "one of the circles must turn (non-zero)");
+
+  lbm::Lattice lat = make_lattice(s, boundary_spec(c.domain.boundaries));
+  lat.initialise_uniform(1.0, 0.0, 0.0);
+  set_outflow(lat, u.density_to_lu(f.outlet_density ? *f.outlet_density : f.density));
+  if (f.inlet) set_inflow(lat, *f.inlet, u.velocity_to_lu(f.inlet->max_velocity), 1.0);
+  CouetteForcing fc(c, cc, u, s.grid);
+  const double support = u.length_to_phys(ib::half_width(fc.forcing.options().transfer.kernel));
+
+  RunOutput out;
+  out.series.columns = {"t", "l2_error_velocity", "ib_max_slip", "ib_rms_slip", "inner_torque"};
+  res.slip_scale = u.velocity_to_lu(res.u_wall);
+  // The fluid's torque on the inner circle: minus the markers' torque on the fluid (steady, so
+  // the rate of the enclosed fluid's angular momentum is zero).
+  auto torque_on_inner = [&]() {
+    const int owner = 0;
+    return owner < static_cast<int>(fc.last.torque_on_fluid.size()) ? -u.torque_to_phys(fc.last.torque_on_fluid[owner])
+                                                                    : NAN;
+  };
+  auto record = [&](long step) {
+    const GapErrors e = gap_errors(lat, u, exact, inner.position, support, res.u_wall);
+    out.series.rows.push_back({u.time_to_phys(static_cast<double>(step)), e.l2, fc.last.max_slip / res.slip_scale,
+                               fc.last.rms_slip / res.slip_scale, torque_on_inner()});
+  };
+  CouetteSimulation sim(fc, lat, u);
+  LatticeHealth health(lat, u, c.run.mach_limit);
+  EachStep rows([&](long step) {
+    if (step % s.output_every != 0 || step == s.steps) return;
+    fc.apply(lat);  // the velocity with this state's own IB force, as the markers see it
+    record(step);
+  });
+  ProgressObserver shown(progress, sim);
+  run_time_loop(sim, 1, s.steps, {&health, &rows, &shown});
+  // Final state: force once more without stepping, so that the measured velocity
+  // (sum e_i f_i + f / 2) / rho carries the IB force of the populations it is computed from.
+  fc.apply(lat);
+  record(s.steps);
+  res.errors = gap_errors(lat, u, exact, inner.position, support, res.u_wall);
+  out.files.emplace_back("profile.csv", azimuthal_profile_csv(c, lat, u, exact, inner.position));
+  res.torque = torque_on_inner();
+  res.radii = effective_radii(lat, u, exact, inner.position, support, res.torque, f.density * f.kinematic_viscosity);
+  // Transient left at the end: change of the L2 error over the last tenth of the run.
+  res.change = change_over_last_tenth(out.series.rows, 1);
+
+  json& sum = out.summary;
+  sum["lattice"] = lattice_summary(s, s.steps);
+  sum["lattice"].update(ib_summary(c));
+  sum["particles"] = json::array({particle_summary(u, c.particles[0], cc.first_inner ? fc.n_inner : fc.n_outer),
+                                  particle_summary(u, c.particles[1], cc.first_inner ? fc.n_outer : fc.n_inner)});
+  sum["contacts"] = json::array();
+  sum["metrics"] = couette_metrics(c, lat, u, exact, fc, res);
+  sum["metrics"]["end_time"] = u.time_to_phys(static_cast<double>(s.steps));
   return out;
 }
 

@@ -5,7 +5,7 @@
 //                     the drag coefficient is steady or run.end_time is reached.
 //   circular_couette  two concentric immersed circles, the inner one turning; the immersed
 //                     boundary is driven directly (ib::DirectForcing), see obstacle_run.cpp.
-// Dispatched from run_fluid on run.analysis.
+// Chosen by run_simulation (runner.cpp) on run.analysis.
 
 #include "verification/run/case.hpp"
 #include "verification/run/runner.hpp"

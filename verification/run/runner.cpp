@@ -19,6 +19,7 @@
 #include "solver/core/units.hpp"
 #include "verification/run/errors.hpp"
 
+#include "verification/run/obstacle_run.hpp"
 #include "verification/run/progress.hpp"
 #include "verification/run/two_disk_metrics.hpp"
 
@@ -90,6 +91,14 @@ void clear_stop_request() { g_stop_signal.store(0, std::memory_order_relaxed); }
 
 void throw_if_stop_requested(long step, double time) {
   if (const int sig = stop_signal()) throw Interrupted(sig, step, time);
+}
+
+void require_analyses(const CaseSpec& c, std::initializer_list<std::string_view> allowed, const std::string& kind) {
+  const std::string bad = c.analysis_outside(allowed);
+  if (bad.empty()) return;
+  std::string names;
+  for (std::string_view a : allowed) names += std::string(a) + ", ";
+  throw InputError("run.analysis", "\"" + bad + "\" does not apply to " + kind + "; allowed here: " + names + "none");
 }
 
 void check_run_size(const CaseSpec& c) {
@@ -193,6 +202,15 @@ std::string TimeSeries::to_csv() const {
   return out.str();
 }
 
+// The kind of run the case asks for: dry DEM, the lattice alone, bodies held in a flow (the
+// analyses cylinder_drag, periodic_array, circular_couette), or particles in a fluid.
+RunOutput run_simulation(const CaseSpec& c, Progress& progress, const Checkpointing& checkpoints) {
+  if (c.dry()) return run_dry(c, progress);
+  if (c.particles.empty()) return run_fluid_only(c, progress);
+  if (!supports_checkpoints(c)) return run_obstacle(c, progress);
+  return run_coupled(c, progress, checkpoints);
+}
+
 json run_case(const CaseSpec& c, const RunOptions& opt) {
   check_run_size(c);
   if (opt.thread_share) omp_set_num_threads(std::max(1, opt.thread_share->load(std::memory_order_acquire)));
@@ -204,11 +222,7 @@ json run_case(const CaseSpec& c, const RunOptions& opt) {
   if (opt.resume && !supports_checkpoints(c))
     throw InputError("--resume", "checkpoints are supported for cases with particles in a fluid (not fluid-only, "
                                  "dry or obstacle runs)");
-  RunOutput out = c.dry()                  ? run_dry(c, progress)
-                  : supports_checkpoints(c) ? run_coupled(c, progress,
-                                                          {opt.out_dir / "checkpoint.bin", c.run.checkpoint_interval,
-                                                           opt.resume})
-                                            : run_fluid(c, progress);
+  RunOutput out = run_simulation(c, progress, {opt.out_dir / "checkpoint.bin", c.run.checkpoint_interval, opt.resume});
   // Analyses that read the whole time series once the run is over.
   if (c.analysis == "dkt") add_two_disk_metrics(c, out.summary.at("lattice").at("dx").get<double>(), out);
   progress.finish();

@@ -55,7 +55,7 @@ struct RunOutput {
 
 // The simulation kinds; each fills summary (without "performance") and series.
 RunOutput run_dry(const CaseSpec& c, class Progress& progress);
-RunOutput run_fluid(const CaseSpec& c, class Progress& progress);
+RunOutput run_fluid_only(const CaseSpec& c, class Progress& progress);
 // Particles in a fluid (verification/run/coupled_run.cpp), with checkpoints.
 RunOutput run_coupled(const CaseSpec& c, class Progress& progress, const Checkpointing& checkpoints);
 
@@ -70,6 +70,10 @@ void request_stop(int signal);  // what the handler does; also for tests
 void clear_stop_request();
 // Throws Interrupted(step, time) if a stop was requested.
 void throw_if_stop_requested(long step, double time);
+
+// Refuses (InputError naming run.analysis) an analysis the kind of run cannot do: `kind` says
+// which ("a case without bodies"), `allowed` lists what it can.
+void require_analyses(const CaseSpec& c, std::initializer_list<std::string_view> allowed, const std::string& kind);
 
 // Refuses (InputError, exit 2) before anything is allocated a case whose lattice would not fit
 // in this machine's memory, whose step count or work is absurd, or whose time series would have

@@ -1,6 +1,7 @@
 // The analytical references a benchmark may name ({"analytic": NAME}), each a function of the
 // resolved case document, with the citation the report prints beside it.
 
+#include "solver/lbm/lattice.hpp"
 #include "verification/analytic/couette.hpp"
 #include "verification/analytic/fluid.hpp"
 #include "verification/run/json_io.hpp"
@@ -39,7 +40,8 @@ const std::map<std::string, std::pair<AnalyticFunction, std::string>>& analytic_
           const double tau = at(c, "fluid.tau");
           const json* rel = find_path(c, "fluid.relaxation");
           const bool trt = rel && *rel == "trt";
-          const double magic = trt ? at(c, "fluid.magic", 3.0 / 16.0) : (tau - 0.5) * (tau - 0.5);
+          const lbm::Collision col{trt ? lbm::Relaxation::trt : lbm::Relaxation::bgk, at(c, "fluid.magic", 3.0 / 16.0)};
+          const double magic = col.effective_magic(tau);
           return p.bounce_back_slip(at(c, "domain.width") / at(c, "domain.cells_across_width", 1.0), magic);
         },
         "g dx^2 (16 Lambda - 3) / (24 nu), Lambda = (tau - 1/2)^2 for BGK (halfway bounce-back)"};
