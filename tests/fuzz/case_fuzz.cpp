@@ -1,4 +1,4 @@
-// Fuzz target of the case loader: parse_json_strict, apply_override, parse_case, check_run_size.
+// Fuzz target of the case loader: parse_json_strict, apply_case_override (--set), parse_case, check_run_size.
 //
 // Input: a case document, optionally followed by a line "@@" and then one --set assignment
 // (KEY=VALUE) per line. The loader must either accept the input or throw InputError; anything
@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "verification/run/case.hpp"
+#include "verification/run/case_schema.hpp"
 #include "verification/run/errors.hpp"
 #include "verification/run/json_io.hpp"
 #include "verification/run/runner.hpp"
@@ -49,7 +50,9 @@ void check_accepted(const ibdem::CaseSpec& c) {
   require(out.parent_path() == fs::path("results"), "name escapes results/");
   require(finite(c.domain.width) && c.domain.width > 0, "width");
   require(finite(c.domain.height) && c.domain.height > 0, "height");
-  require(c.domain.cells_across_width >= 4 && c.domain.cells_across_width <= 100000, "cells_across_width");
+  // A dry case has no lattice: cells_across_width is ignored (0) without a fluid.
+  if (c.fluid) require(c.domain.cells_across_width >= 4 && c.domain.cells_across_width <= 100000, "cells_across_width");
+  else require(c.domain.cells_across_width == 0, "cells_across_width of a dry case");
   require(finite(c.gravity.x()) && finite(c.gravity.y()), "gravity");
   require(finite(c.run.end_time) && c.run.end_time > 0, "end_time");
   require(finite(c.run.output_interval) && c.run.output_interval >= 0, "output_interval");
@@ -103,7 +106,7 @@ void fuzz_one(const std::string& input) {
   for (const auto& s : sets) {
     const json before = doc;
     try {
-      ibdem::apply_override(doc, s);
+      ibdem::apply_case_override(doc, s);
     } catch (const ibdem::InputError&) {
       require(doc == before, "a refused override changed the document");
       return;

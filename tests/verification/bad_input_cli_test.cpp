@@ -28,7 +28,7 @@ json base_case() {
 json dry_case() {
   return json::parse(R"({
     "name": "bad_input_dry",
-    "domain": { "width": 10.0, "height": 10.0, "cells_across_width": 10 },
+    "domain": { "width": 10.0, "height": 10.0 },
     "fluid": null,
     "particles": [ { "diameter": 1.0, "mass": 1.0, "position": [5.0, 5.0] } ],
     "run": { "end_time": 1.0, "dt": 0.01 }
@@ -204,6 +204,31 @@ std::vector<BadInput> rows() {
   r.push_back({"collect_without_directory", "", {"collect"}, "collect", "needs exactly one plan directory"});
   r.push_back({"collect_not_a_plan", "", {"collect", "."}, "plan.json", "no such file (not a plan directory"});
   r.push_back({"run_plan_not_a_plan", "", {"run-plan", "."}, "plan.json", "no such file"});
+  // The case format (case_schema.cpp): suggestions, run.analysis lists, ibdem schema, verify --list.
+  r.push_back({"unknown_key_in_set_suggests", b().dump(), {"--set", "ib.iteratons=2"}, "ib.iteratons",
+               "unknown key, no such key in the case schema; did you mean ib.iterations?"});
+  r.push_back({"unknown_key_in_case_suggests", with(b(), [](json& j) { j["fluid"]["tua"] = 0.8; }), {}, "fluid.tua",
+               "did you mean fluid.tau?"});
+  r.push_back({"set_on_missing_section_suggests", b().dump(), {"--set", "fluidx.tau=0.8"}, "fluidx.tau",
+               "did you mean fluid.tau?"});
+  r.push_back({"set_absent_block_then_invalid", b().dump(), {"--set", "ib.iterations=0"}, "ib.iterations",
+               "is 0, allowed an integer in [1, 50]"});
+  r.push_back({"analysis_list_duplicate",
+               with(b(), [](json& j) { j["run"]["analysis"] = {"poiseuille", "poiseuille"}; }), {}, "run.analysis.1",
+               "repeats \"poiseuille\""});
+  r.push_back({"analysis_list_with_none", b().dump(), {"--set", "run.analysis=[\"poiseuille\",\"none\"]"},
+               "run.analysis.1", "is \"none\", allowed: "});
+  r.push_back({"analysis_obstacle_combined", b().dump(),
+               {"--set", "run.analysis=[\"cylinder_drag\",\"poiseuille\"]"}, "run.analysis", "cannot be combined"});
+  r.push_back({"fluid_case_without_cells", with(b(), [](json& j) { j["domain"].erase("cells_across_width"); }), {},
+               "domain.cells_across_width", "is required with a fluid"});
+  r.push_back({"schema_with_option", "", {"schema", "--out", "x"}, "--out", "is no option of ibdem schema"});
+  r.push_back({"schema_with_argument", "", {"schema", "x"}, "x", "schema takes no argument"});
+  r.push_back({"verify_only_unknown", "", {"verify", "--only", "Z9"}, "--only",
+               "no benchmark with id or name \"Z9\" (ids: "});
+  r.push_back({"verify_list_only_unknown", "", {"verify", "--list", "--only", "Z9"}, "--only", "; names: "});
+  r.push_back({"verify_list_with_plan", "", {"verify", "--list", "--plan", "p"}, "--plan", "has no effect with --list"});
+  r.push_back({"list_outside_verify", "", {"run", "x.json", "--list"}, "--list", "is an option of ibdem verify only"});
   r.push_back({"collect_with_other_option", "", {"collect", ".", "--label", "acceptance"}, "--label",
                "is no option of ibdem collect (allowed: --out, --partial)"});
   return r;

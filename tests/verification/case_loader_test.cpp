@@ -47,7 +47,7 @@ void expect_case_error(const json& doc, const std::string& key, const std::strin
 TEST(CaseLoader, EveryShippedCaseLoads) {
   int n = 0;
   for (const auto& e : fs::directory_iterator(fs::path(IBDEM_SOURCE_DIR) / "verification" / "cases")) {
-    if (e.path().extension() != ".json") continue;
+    if (e.path().extension() != ".json" || e.path().filename() == "case.schema.json") continue;
     std::ifstream in(e.path());
     std::stringstream ss;
     ss << in.rdbuf();

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <initializer_list>
@@ -14,6 +15,7 @@
 #include <vector>
 
 #include "verification/run/case.hpp"
+#include "verification/run/case_schema.hpp"
 #include "verification/run/errors.hpp"
 #include "verification/suite/plan.hpp"
 #include "verification/run/runner.hpp"
@@ -29,7 +31,8 @@ namespace {
 const char* kUsage =
     "usage:\n"
     "  ibdem run CASE.json [--out DIR] [--set KEY=VALUE]... [--threads N] [--quiet] [--resume]\n"
-    "  ibdem verify [--label LABEL] [--only NAME]... [--out DIR] [--threads N] [--jobs N] [--quiet]\n"
+    "  ibdem verify [--label LABEL] [--only ID|NAME]... [--out DIR] [--threads N] [--jobs N] [--quiet]\n"
+    "  ibdem verify --list [--only ID|NAME]...\n"
     "  ibdem tune CASE.json --param KEY --values V1,V2,... [--metric NAME[:TOL]]... [--out DIR]\n"
     "             [--reference V] [--tolerance TOL] [--prefer largest|smallest] [--jobs N]\n"
     "             [--set KEY=VALUE]... [--threads N] [--quiet]\n"
@@ -37,13 +40,16 @@ const char* kUsage =
     "             [--max-parallel N] [--cpus-per-task N] [--sbatch OPTION]...\n"
     "  ibdem collect DIR [--out REPORTDIR] [--partial]\n"
     "  ibdem run-plan DIR [--jobs N] [--threads N] [--quiet]\n"
+    "  ibdem schema\n"
     "  ibdem --help | --version\n"
     "\n"
     "run     simulate one case; writes DIR/summary.json and DIR/timeseries.csv\n"
     "        (default DIR: results/<case name>)\n"
     "verify  run the benchmark suite (label verification by default, or acceptance), compare every\n"
     "        metric with its reference, write DIR/results.json and DIR/VALIDATION.md (default DIR:\n"
-    "        results/verify-LABEL); exit 0 only if every check passed\n"
+    "        results/verify-LABEL); exit 0 only if every check passed. --only selects benchmarks\n"
+    "        by id (B1, d1: any case) or name; --list prints each benchmark's id, name, and per label\n"
+    "        its runs and estimated node updates, one line each, and runs nothing\n"
     "tune    run CASE once per value of KEY and report how the metrics move away from the\n"
     "        reference run (default: the first value); writes DIR/TUNE.md, DIR/tune.json and\n"
     "        figures (default DIR: results/tune-<case name>); recommends the largest (or smallest)\n"
@@ -61,9 +67,12 @@ const char* kUsage =
     "        DIR/resubmit.sbatch for exactly those; exit 1 then, and no report unless --partial\n"
     "        (the report then marks them MISSING); a job whose case.json was edited is refused\n"
     "run-plan  run the jobs of a plan on this machine with the local pool, instead of Slurm\n"
+    "schema  print the JSON Schema of the case format (verification/cases/case.schema.json)\n"
     "\n"
     "--set KEY=VALUE   override one value of the case; KEY is a dotted path (particles.0.density),\n"
-    "                  VALUE is JSON; an unknown KEY is an error\n"
+    "                  VALUE is JSON; any key of the case format, in the file or not (ib.retraction=0.3\n"
+    "                  on a case without \"ib\" adds the block); particles must exist; a KEY outside\n"
+    "                  the format is an error (the closest key is suggested)\n"
     "--threads N       OpenMP threads in all (default: all cores)\n"
     "--jobs N          runs at once (verify: the runs of every selected benchmark from one queue,\n"
     "                  longest first; tune: the values; run-plan: the jobs), at most --threads of\n"
@@ -94,6 +103,7 @@ struct Args {
   bool quiet = false;
   bool resume = false;
   bool partial = false;
+  bool list = false;  // verify --list
   std::string plan;              // --plan DIR
   SlurmOptions slurm;
   std::vector<std::string> plan_flags;  // the options of --plan given, to refuse them elsewhere
@@ -166,6 +176,7 @@ Args parse_args(int argc, char** argv, int first) {
     else if (s == "--jobs") a.jobs = parse_count("--jobs", value("--jobs"), 64);
     else if (s == "--plan") a.plan = value("--plan");
     else if (s == "--partial") a.partial = true;
+    else if (s == "--list") a.list = true;
     else if (parse_plan_option(a, s, value)) a.plan_flags.push_back(s);
     else if (s == "--tolerance") {
       const std::string v = value("--tolerance");
@@ -231,7 +242,7 @@ void allow_only(const Args& a, const std::string& cmd, std::initializer_list<con
     if (std::none_of(allowed.begin(), allowed.end(), [&](const char* x) { return f == x; })) {
       std::string list;
       for (const char* x : allowed) list += (list.empty() ? "" : ", ") + std::string(x);
-      throw InputError(f, "is no option of ibdem " + cmd + " (allowed: " + list + ")");
+      throw InputError(f, "is no option of ibdem " + cmd + (list.empty() ? " (it takes none)" : " (allowed: " + list + ")"));
     }
 }
 
@@ -243,6 +254,10 @@ void check_command_options(const Args& a, const std::string& cmd) {
   if (cmd != "verify" && cmd != "tune") refuse(a, {"--plan"}, "is an option of ibdem verify and ibdem tune");
   if (cmd != "collect") refuse(a, {"--partial"}, "is an option of ibdem collect");
   if (cmd != "run") refuse(a, {"--resume"}, "is an option of ibdem run only");
+  if (cmd != "verify") refuse(a, {"--list"}, "is an option of ibdem verify only");
+  if (cmd == "verify" && a.list)
+    refuse(a, {"--plan", "--out", "--jobs", "--threads", "--label"}, "has no effect with --list (it runs nothing "
+                                                                     "and lists every label)");
   if (planning) {
     refuse(a, {"--jobs", "--threads"},
            "has no effect with --plan (each run is one job of the array: --cpus-per-task, --max-parallel)");
@@ -250,6 +265,7 @@ void check_command_options(const Args& a, const std::string& cmd) {
   }
   if (cmd == "collect") allow_only(a, cmd, {"--out", "--partial"});
   if (cmd == "run-plan") allow_only(a, cmd, {"--jobs", "--threads", "--quiet"});
+  if (cmd == "schema") allow_only(a, cmd, {});
 }
 
 void report_plan(const char* cmd, const json& plan) {
@@ -273,8 +289,45 @@ int plan_verify(const Args& a, const SuiteOptions& opt) {
   return exit_code::ok;
 }
 
+std::string work_text(double work) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2e", work);
+  return buf;
+}
+
+// verify --list: one line a benchmark, the columns padded to their widest entry.
+int list_verify(const SuiteOptions& opt) {
+  std::vector<std::vector<std::string>> rows = {{"ID", "NAME", "LABEL: RUNS, ESTIMATED NODE UPDATES"}};
+  for (const auto& b : list_benchmarks(opt)) {
+    std::vector<std::string> row = {b.id.empty() ? "-" : b.id, b.name};
+    for (const auto& l : b.labels)
+      row.push_back(l.label + ": " + std::to_string(l.runs) + (l.runs == 1 ? " run, " : " runs, ") + work_text(l.work) +
+                    (l.refused ? " (" + std::to_string(l.refused) + " refused)" : ""));
+    rows.push_back(row);
+  }
+  std::vector<std::size_t> width;
+  for (const auto& r : rows)
+    for (std::size_t i = 0; i < r.size(); ++i) {
+      if (width.size() <= i) width.push_back(0);
+      if (&r != &rows.front() || i + 1 < r.size()) width[i] = std::max(width[i], r[i].size());
+    }
+  for (const auto& r : rows) {
+    std::string line;
+    for (std::size_t i = 0; i < r.size(); ++i)
+      line += i + 1 < r.size() ? r[i] + std::string(width[i] - r[i].size() + 2, ' ') : r[i];
+    std::cout << line << "\n";
+  }
+  return exit_code::ok;
+}
+
 int cmd_verify(const Args& a) {
   if (!a.positional.empty()) throw InputError(a.positional[0], "verify takes no positional argument");
+  if (a.list) {
+    SuiteOptions opt;
+    opt.source_dir = source_dir();
+    opt.only = a.only;
+    return list_verify(opt);
+  }
   if (a.label != "verification" && a.label != "acceptance")
     throw InputError("--label", "is \"" + a.label + "\", allowed: verification, acceptance");
   SuiteOptions opt;
@@ -360,6 +413,12 @@ int cmd_collect(const Args& a) {
   return collect_plan(opt);
 }
 
+int cmd_schema(const Args& a) {
+  if (!a.positional.empty()) throw InputError(a.positional[0], "schema takes no argument");
+  std::cout << case_schema_text();
+  return exit_code::ok;
+}
+
 int cmd_run_plan(const Args& a) {
   if (a.positional.size() != 1) throw InputError("run-plan", "needs exactly one plan directory");
   if (a.threads > 0) omp_set_num_threads(a.threads);
@@ -392,14 +451,15 @@ int main(int argc, char** argv) {
       return exit_code::ok;
     }
     const std::vector<std::pair<std::string, int (*)(const Args&)>> commands = {
-        {"run", cmd_run}, {"verify", cmd_verify}, {"tune", cmd_tune}, {"collect", cmd_collect}, {"run-plan", cmd_run_plan}};
+        {"run", cmd_run}, {"verify", cmd_verify}, {"tune", cmd_tune}, {"collect", cmd_collect}, {"run-plan", cmd_run_plan},
+        {"schema", cmd_schema}};
     for (const auto& [name, fn] : commands)
       if (cmd == name) {
         const Args a = parse_args(argc, argv, 2);
         check_command_options(a, cmd);
         return fn(a);
       }
-    throw InputError(cmd, "unknown command (allowed: run, verify, tune, collect, run-plan, --help, --version)");
+    throw InputError(cmd, "unknown command (allowed: run, verify, tune, collect, run-plan, schema, --help, --version)");
   } catch (const InputError& e) {
     std::cerr << "ibdem: error: " << one_line(e.what()) << "\n";
     return exit_code::bad_input;

@@ -3,8 +3,10 @@
 // Everything here is in the case's own physical units; conversion to lattice units happens in
 // the runners through LatticeUnits.
 
+#include <algorithm>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "solver/core/vec2.hpp"
@@ -116,10 +118,14 @@ struct CaseSpec {
   ContactSpec contact;
   RunSpec run;
   IbSpec ib;
-  std::string analysis;  // which case-specific metrics the run extracts ("" none)
-  json raw;              // the case after overrides, as written into results
+  // Which case-specific metrics the run extracts (run.analysis: a name or a list; empty: none).
+  std::vector<std::string> analysis;
+  json raw;  // the case after overrides, as written into results
 
   bool dry() const { return !fluid.has_value(); }
+  bool has_analysis(std::string_view name) const {
+    return std::find(analysis.begin(), analysis.end(), name) != analysis.end();
+  }
 };
 
 // True if the case's runner writes checkpoints and resumes from them (run.checkpoint_interval,
@@ -130,7 +136,8 @@ bool supports_checkpoints(const CaseSpec& c);
 // key and its allowed range; collects non-fatal remarks in `warnings`.
 CaseSpec parse_case(const json& doc, std::vector<std::string>* warnings = nullptr);
 
-// Reads CASE.json, applies overrides "KEY=VALUE" in order, validates.
+// Reads CASE.json, applies overrides "KEY=VALUE" in order (apply_case_override: any key of the
+// format, absent blocks created), validates.
 CaseSpec load_case(const std::string& path, const std::vector<std::string>& overrides,
                    std::vector<std::string>* warnings = nullptr);
 

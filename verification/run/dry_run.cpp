@@ -207,7 +207,7 @@ RunOutput run_dry(const CaseSpec& c, Progress& progress) {
   };
 
   // Per-step probes of the analyses that need more than the output rows.
-  const bool rolling = c.analysis == "rolling";
+  const bool rolling = c.has_analysis("rolling");
   double slip_prev = nan, t_prev = 0.0, u_prev = 0.0, w_prev = 0.0;
   double t_roll = nan, u_roll = nan, w_roll = nan;
   double u_sum = 0.0, w_sum = 0.0;
@@ -237,7 +237,7 @@ RunOutput run_dry(const CaseSpec& c, Progress& progress) {
   };
 
   // Oblique impacts: how many of the steps in contact with a wall ended sliding (Eq. 26).
-  const bool oblique = c.analysis == "oblique";
+  const bool oblique = c.has_analysis("oblique");
   long contact_steps = 0, sliding_steps = 0;
 
   const double ke0 = dem::kinetic_energy(P);
@@ -355,7 +355,7 @@ RunOutput run_dry(const CaseSpec& c, Progress& progress) {
     return nullptr;
   };
 
-  if (c.analysis == "head_on") {
+  if (c.has_analysis("head_on")) {
     if (n != 2) throw InputError("run.analysis", "\"head_on\" needs exactly two particles, the case has " + std::to_string(n));
     const auto* r = find_record(0, 1);
     const double v1 = c.particles[0].velocity.x(), v2 = c.particles[1].velocity.x();
@@ -404,7 +404,7 @@ RunOutput run_dry(const CaseSpec& c, Progress& progress) {
       metrics["overlap_max_deviation_over_delta_max"] = dev / delta_max;
       metrics["time_of_max_overlap"] = t_peak;
     }
-  } else if (c.analysis == "rolling") {
+  } else if (c.has_analysis("rolling")) {
     metrics["rolling_time"] = t_roll;
     metrics["velocity_at_rolling"] = u_roll;
     metrics["angular_velocity_at_rolling"] = w_roll;
@@ -413,7 +413,7 @@ RunOutput run_dry(const CaseSpec& c, Progress& progress) {
     metrics["mean_velocity_after"] = n_sum ? u_sum / n_sum : nan;
     metrics["mean_angular_velocity_after"] = n_sum ? w_sum / n_sum : nan;
     metrics["slip_after"] = P.u[0] + P.omega[0] * (P.radius[0] - 0.5 * sys.overlap(0, bottom));
-  } else if (c.analysis == "oblique") {
+  } else if (c.has_analysis("oblique")) {
     // First wall that particle 0 touched; velocities after in its (n, t) frame.
     const dem::ContactRecord* r = nullptr;
     for (const auto& rec : log)

@@ -169,7 +169,7 @@ vtk::Image fluid_image(const lbm::Lattice& lat, const LatticeUnits& u, double ti
 }
 
 RunOutput run_fluid(const CaseSpec& c, Progress& progress) {
-  if (c.analysis == "cylinder_drag" || c.analysis == "circular_couette" || c.analysis == "periodic_array")
+  if (c.has_analysis("cylinder_drag") || c.has_analysis("circular_couette") || c.has_analysis("periodic_array"))
     return run_obstacle(c, progress);
   if (!c.particles.empty()) return run_coupled(c, progress);
   const FluidSpec& f = *c.fluid;
@@ -197,7 +197,7 @@ RunOutput run_fluid(const CaseSpec& c, Progress& progress) {
   } else {
     lat.initialise_uniform(1.0, 0.0, 0.0);
   }
-  if (c.analysis == "poiseuille") {
+  if (c.has_analysis("poiseuille")) {
     const auto p = analytic::poiseuille_for_case(c.domain.width, c.domain.height, c.domain.periodic_x,
                                                  c.domain.periodic_y, f.body_force, f.kinematic_viscosity);
     check_mach(c, u, p.centreline_velocity(), "Poiseuille centreline");
@@ -234,7 +234,7 @@ RunOutput run_fluid(const CaseSpec& c, Progress& progress) {
   const double t_end = u.time_to_phys(static_cast<double>(s.steps));
   metrics["end_time"] = t_end;
 
-  if (c.analysis == "poiseuille" || c.analysis == "taylor_green") {
+  if (c.has_analysis("poiseuille") || c.has_analysis("taylor_green")) {
     const auto p = analytic::poiseuille_for_case(c.domain.width, c.domain.height, c.domain.periodic_x,
                                                  c.domain.periodic_y, f.body_force, f.kinematic_viscosity);
     double num = 0.0, den = 0.0, linf = 0.0, along = 0.0;
@@ -242,7 +242,7 @@ RunOutput run_fluid(const CaseSpec& c, Progress& progress) {
       for (int x = 0; x < g.nx; ++x) {
         const double X = u.length_to_phys(Grid::node_position(x));
         const double Y = u.length_to_phys(Grid::node_position(y));
-        const Vec2 exact = c.analysis == "poiseuille" ? p.velocity(X, Y) : tg.velocity(X, Y, t_end);
+        const Vec2 exact = c.has_analysis("poiseuille") ? p.velocity(X, Y) : tg.velocity(X, Y, t_end);
         const std::size_t i = g.index(x, y);
         const Vec2 ours(u.velocity_to_phys(ux[i]), u.velocity_to_phys(uy[i]));
         num += (ours - exact).squaredNorm();
@@ -252,7 +252,7 @@ RunOutput run_fluid(const CaseSpec& c, Progress& progress) {
       }
     metrics["l2_error_velocity"] = std::sqrt(num / den);
     metrics["max_error_velocity"] = linf;
-    if (c.analysis == "poiseuille") {
+    if (c.has_analysis("poiseuille")) {
       metrics["centreline_velocity_analytic"] = p.centreline_velocity();
       // The mean deviation along the flow: the wall slip, since the lattice profile is the
       // parabola plus a constant (analytic::Poiseuille::bounce_back_slip).

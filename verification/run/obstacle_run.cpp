@@ -745,10 +745,10 @@ RunOutput run_circular_couette(const CaseSpec& c, Progress& progress) {
 }  // namespace
 
 RunOutput run_obstacle(const CaseSpec& c, Progress& progress) {
-  if (c.analysis == "cylinder_drag") return run_cylinder_drag(c, progress);
-  if (c.analysis == "circular_couette") return run_circular_couette(c, progress);
-  if (c.analysis == "periodic_array") return run_periodic_array(c, progress);
-  throw InputError("run.analysis", "\"" + c.analysis + "\" is not a fixed-body flow");
+  if (c.has_analysis("cylinder_drag")) return run_cylinder_drag(c, progress);
+  if (c.has_analysis("circular_couette")) return run_circular_couette(c, progress);
+  if (c.has_analysis("periodic_array")) return run_periodic_array(c, progress);
+  throw InputError("run.analysis", "\"" + (c.analysis.empty() ? std::string("none") : c.analysis.front()) + "\" is not a fixed-body flow");
 }
 
 }  // namespace ibdem

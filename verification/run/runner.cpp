@@ -210,7 +210,7 @@ json run_case(const CaseSpec& c, const RunOptions& opt) {
                                                            opt.resume})
                                             : run_fluid(c, progress);
   // Analyses that read the whole time series once the run is over.
-  if (c.analysis == "dkt") add_two_disk_metrics(c, out.summary.at("lattice").at("dx").get<double>(), out);
+  if (c.has_analysis("dkt")) add_two_disk_metrics(c, out.summary.at("lattice").at("dx").get<double>(), out);
   progress.finish();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -19,6 +20,7 @@
 #include <Eigen/Dense>
 
 #include "verification/run/case.hpp"
+#include "verification/run/case_schema.hpp"
 #include "verification/run/errors.hpp"
 #include "verification/suite/gci.hpp"
 #include "verification/run/ib_calibration.hpp"
@@ -122,7 +124,7 @@ using Run = BenchmarkRun;
 // Applies {"a.b": v, ...} overrides in document order.
 void apply_set(json& doc, const json& set) {
   if (set.is_null()) return;
-  for (const auto& [key, value] : set.items()) set_path(doc, key, value);
+  for (const auto& [key, value] : set.items()) set_case_value(doc, key, value);
 }
 
 // One run of a variant: its label, its overrides and, where it is not the benchmark's own, the
@@ -941,7 +943,7 @@ struct Plan {
 
 // Expands the runs of a benchmark and parses their cases; a run whose overrides or case are
 // invalid fails here (bad input) and is not queued.
-Plan plan_benchmark(const json& b, const SuiteOptions& opt) {
+Plan plan_benchmark(const json& b, const SuiteOptions& opt, bool report_errors = true) {
   Plan p;
   p.bench = &b;
   const std::string name = b.at("name");
@@ -971,7 +973,7 @@ Plan plan_benchmark(const json& b, const SuiteOptions& opt) {
       c = parse_case(r.case_doc);
     } catch (const InputError& e) {
       r.error = std::string("bad input: ") + e.what();
-      std::cerr << "ibdem: " << name << " [" << r.label << "]: " << r.error << "\n";
+      if (report_errors) std::cerr << "ibdem: " << name << " [" << r.label << "]: " << r.error << "\n";
     }
     p.runs.push_back(std::move(r));
     p.cases.push_back(std::move(c));
@@ -1100,21 +1102,74 @@ struct SuiteRuns::State {
   explicit State(const SuiteOptions& o) : opt(o), refs(o.source_dir / "reference_data") {}
 };
 
+namespace {
+
+std::string lower(std::string s) {
+  for (auto& ch : s) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  return s;
+}
+
+}  // namespace
+
+std::vector<std::string> selected_benchmarks(const std::vector<json>& all, const std::vector<std::string>& only) {
+  std::vector<std::string> names;
+  for (const auto& want : only) {
+    auto it = std::find_if(all.begin(), all.end(), [&](const json& b) {
+      return lower(b.value("name", "")) == lower(want) || (b.contains("id") && lower(b.value("id", "")) == lower(want));
+    });
+    if (it == all.end()) {
+      std::string ids, list;
+      for (const auto& b : all) {
+        if (b.contains("id")) ids += (ids.empty() ? "" : ", ") + b["id"].get<std::string>();
+        list += (list.empty() ? "" : ", ") + b["name"].get<std::string>();
+      }
+      throw InputError("--only", "no benchmark with id or name \"" + want + "\" (ids: " + ids + "; names: " + list + ")");
+    }
+    const std::string name = it->at("name");
+    if (std::find(names.begin(), names.end(), name) == names.end()) names.push_back(name);
+  }
+  return names;
+}
+
+std::vector<BenchmarkListing> list_benchmarks(const SuiteOptions& opt) {
+  const std::vector<json> all = load_benchmarks(opt.source_dir);
+  const std::vector<std::string> only = selected_benchmarks(all, opt.only);
+  std::vector<BenchmarkListing> out;
+  for (const auto& b : all) {
+    BenchmarkListing l;
+    l.id = b.value("id", "");
+    l.name = b.at("name");
+    if (!only.empty() && std::find(only.begin(), only.end(), l.name) == only.end()) continue;
+    std::vector<std::string> labels;
+    for (const char* known : {"verification", "acceptance"})
+      if (b.at("variants").contains(known)) labels.push_back(known);
+    for (const auto& [label, v] : b.at("variants").items())
+      if (std::find(labels.begin(), labels.end(), label) == labels.end()) labels.push_back(label);
+    for (const auto& label : labels) {
+      SuiteOptions o = opt;
+      o.label = label;
+      const Plan p = plan_benchmark(b, o, false);
+      BenchmarkListing::Label entry{label, static_cast<int>(p.runs.size()), 0, 0.0};
+      for (const auto& c : p.cases) {
+        if (c) entry.work += estimated_work(*c);
+        else ++entry.refused;
+      }
+      l.labels.push_back(entry);
+    }
+    out.push_back(std::move(l));
+  }
+  return out;
+}
+
 SuiteRuns::SuiteRuns(const SuiteOptions& opt) : s_(std::make_unique<State>(opt)) {
   s_->all = load_benchmarks(opt.source_dir);
   const auto& all = s_->all;
-  for (const auto& want : opt.only) {
-    const bool known = std::any_of(all.begin(), all.end(), [&](const json& b) { return b["name"] == want; });
-    if (!known) {
-      std::string list;
-      for (const auto& b : all) list += (list.empty() ? "" : ", ") + b["name"].get<std::string>();
-      throw InputError("--only", "no benchmark named \"" + want + "\" (known: " + list + ")");
-    }
-  }
+  // --only takes ids (D1, any case) and names; the runs are named by the benchmarks' names.
+  const std::vector<std::string> only = selected_benchmarks(all, opt.only);
   s_->meta = run_metadata(opt);
   for (const auto& b : all) {
     const std::string name = b.at("name");
-    if (!opt.only.empty() && std::find(opt.only.begin(), opt.only.end(), name) == opt.only.end()) continue;
+    if (!only.empty() && std::find(only.begin(), only.end(), name) == only.end()) continue;
     if (!b.at("variants").contains(opt.label)) continue;
     s_->plans.push_back(plan_benchmark(b, opt));
   }

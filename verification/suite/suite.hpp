@@ -64,6 +64,26 @@ json verdict_counts(const json& checks);
 
 struct CaseSpec;
 
+// The benchmark names that --only selects in `all`: each entry an id (D1) or a name, in any
+// case; an entry that is neither is an InputError naming the allowed ids and names. Empty: all.
+std::vector<std::string> selected_benchmarks(const std::vector<json>& all, const std::vector<std::string>& only);
+
+// What `ibdem verify --list` prints: every benchmark (those of opt.only if given) in the suite's
+// order with, for each label it declares, its runs, the runs whose case is refused and the
+// estimated work of the others (estimated_work, the pool's ordering: node updates; dry runs DEM
+// steps x particles). Expands the runs and parses their cases; runs nothing.
+struct BenchmarkListing {
+  struct Label {
+    std::string label;
+    int runs = 0;
+    int refused = 0;
+    double work = 0.0;
+  };
+  std::string id, name;
+  std::vector<Label> labels;
+};
+std::vector<BenchmarkListing> list_benchmarks(const SuiteOptions& opt);
+
 // The selected benchmarks expanded into their runs before anything runs: what `ibdem verify`
 // runs in its pool, what `verify --plan` writes out as jobs and what `ibdem collect` fills in
 // from the finished jobs. run_suite() is construction, run_local() and finish().
