@@ -20,7 +20,7 @@ TEST(CaseFormatCli, SchemaPrintsTheCommittedFile) {
   EXPECT_EQ(r.status.code, 0) << r.err;
   EXPECT_EQ(r.err, "");
   EXPECT_EQ(r.out, read_text(kSource / "verification" / "cases" / "case.schema.json"));
-  EXPECT_NO_THROW((void)json::parse(r.out));
+  EXPECT_TRUE(json::parse(r.out).is_object());
 }
 
 std::size_t benchmark_count() {
@@ -68,7 +68,7 @@ TEST(CaseFormatCli, VerifyListPrintsEveryBenchmarkAlignedAndRunsNothing) {
 json dry_case() {
   return json::parse(R"({
     "name": "format_dry", "domain": { "width": 10.0, "height": 10.0 }, "fluid": null,
-    "particles": [ { "diameter": 1.0, "mass": 1.0, "position": [5.0, 5.0] } ],
+    "particles": [ { "diameter": 1.0, "mass": 1.0, "position": [5.0, 5.0], "velocity": [1.0, 0.0] } ],
     "run": { "end_time": 0.1, "dt": 0.01 } })");
 }
 

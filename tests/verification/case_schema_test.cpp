@@ -119,7 +119,9 @@ TEST(CaseSchema, TheFullDocumentsUseEveryKeyOfTheTable) {
     }
   }
   for (const auto& k : case_keys())
-    if (k.path != "$schema") EXPECT_TRUE(used.count(k.path)) << k.path << " is not in the test documents";
+    if (k.path != "$schema") {
+      EXPECT_TRUE(used.count(k.path)) << k.path << " is not in the test documents";
+    }
   EXPECT_NO_THROW(parse_case(wet()));
   EXPECT_NO_THROW(parse_case(dry()));
 }
@@ -223,6 +225,7 @@ TEST(CaseSchema, TheLoaderRefusesWhereTheTableSays) {
     // The stated default is accepted.
     doc = base_for(key);
     if (!k.default_value.is_null() && k.kind != KeyKind::object) {
+      if (key == "fluid.relaxation") doc["fluid"].erase("magic");  // TRT's parameter
       set_case_value(doc, key, k.default_value);
       EXPECT_NO_THROW(parse_case(doc)) << key << " = " << k.default_value.dump();
     }
@@ -298,6 +301,8 @@ TEST(CaseSchema, SetReachesKeysAbsentFromTheFile) {
   // A dry case given a fluid key gets a fluid block, which then needs its required keys.
   json e = dry();
   apply_case_override(e, "fluid.tau=0.8");
+  expect_input_error([&] { parse_case(e); }, "domain.cells_across_width", "is required with a fluid");
+  apply_case_override(e, "domain.cells_across_width=10");
   expect_input_error([&] { parse_case(e); }, "fluid.kinematic_viscosity", "is required");
   // Particles: existing ones, or the array whole.
   json f = dry();
