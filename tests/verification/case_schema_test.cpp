@@ -126,6 +126,15 @@ TEST(CaseSchema, TheFullDocumentsUseEveryKeyOfTheTable) {
   EXPECT_NO_THROW(parse_case(dry()));
 }
 
+TEST(CaseSchema, ACaseMayNameItsSchemaForEditors) {
+  json d = wet();
+  d["$schema"] = "../verification/cases/case.schema.json";
+  EXPECT_NO_THROW(parse_case(d));
+  EXPECT_TRUE(schema_violations(case_schema(), d).empty());
+  d["$schema"] = 1;
+  expect_input_error([&] { parse_case(d); }, "$schema", "must be a string");
+}
+
 TEST(CaseSchema, EveryShippedCaseValidates) {
   const json schema = case_schema();
   int n = 0;
