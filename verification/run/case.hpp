@@ -3,6 +3,7 @@
 // Everything here is in the case's own physical units; conversion to lattice units happens in
 // the runners through LatticeUnits.
 
+#include <algorithm>
 #include <initializer_list>
 #include <optional>
 #include <string>
@@ -118,17 +119,19 @@ struct CaseSpec {
   ContactSpec contact;
   RunSpec run;
   IbSpec ib;
-  std::string analysis;  // which case-specific metrics the run extracts ("" none)
-  json raw;              // the case after overrides, as written into results
+  // Which case-specific metrics the run extracts (run.analysis: a name or a list; empty: none).
+  std::vector<std::string> analysis;
+  json raw;  // the case after overrides, as written into results
 
   bool dry() const { return !fluid.has_value(); }
-  bool has_analysis(std::string_view a) const { return analysis == a; }
+  bool has_analysis(std::string_view name) const {
+    return std::find(analysis.begin(), analysis.end(), name) != analysis.end();
+  }
   // The first selected analysis that is not in `allowed` ("" if there is none).
   std::string analysis_outside(std::initializer_list<std::string_view> allowed) const {
-    if (analysis.empty()) return "";
-    for (std::string_view a : allowed)
-      if (analysis == a) return "";
-    return analysis;
+    for (const std::string& a : analysis)
+      if (std::find(allowed.begin(), allowed.end(), a) == allowed.end()) return a;
+    return "";
   }
 };
 
@@ -140,7 +143,8 @@ bool supports_checkpoints(const CaseSpec& c);
 // key and its allowed range; collects non-fatal remarks in `warnings`.
 CaseSpec parse_case(const json& doc, std::vector<std::string>* warnings = nullptr);
 
-// Reads CASE.json, applies overrides "KEY=VALUE" in order, validates.
+// Reads CASE.json, applies overrides "KEY=VALUE" in order (apply_case_override: any key of the
+// format, absent blocks created), validates.
 CaseSpec load_case(const std::string& path, const std::vector<std::string>& overrides,
                    std::vector<std::string>* warnings = nullptr);
 

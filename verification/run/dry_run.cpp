@@ -481,6 +481,7 @@ std::pair<double, long> dem_steps(const CaseSpec& c, const dem::System& sys) {
 RunOutput run_dry(const CaseSpec& c, Progress& progress) {
   if (c.particles.empty()) throw InputError("particles", "a dry case needs at least one particle");
   require_analyses(c, {"head_on", "rolling", "oblique"}, "a dry case");
+  require_one_of(c, {"head_on", "rolling", "oblique"});
   dem::ContactModel model = make_model(c);
   dem::System sys(model, make_box(c));
   add_particles(c, model, sys);

@@ -135,6 +135,7 @@ void add_field_errors(const CaseSpec& c, const FluidSetup& s, const FieldState& 
 
 RunOutput run_fluid_only(const CaseSpec& c, Progress& progress) {
   require_analyses(c, {"poiseuille", "taylor_green"}, "a case without bodies");
+  require_one_of(c, {"poiseuille", "taylor_green"});
   const FluidSetup s = make_fluid_setup(c);
   const LatticeUnits& u = s.units;
   const analytic::TaylorGreen tg{c.domain.width, c.domain.height, c.fluid->kinematic_viscosity,

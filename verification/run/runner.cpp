@@ -101,6 +101,15 @@ void require_analyses(const CaseSpec& c, std::initializer_list<std::string_view>
   throw InputError("run.analysis", "\"" + bad + "\" does not apply to " + kind + "; allowed here: " + names + "none");
 }
 
+void require_one_of(const CaseSpec& c, std::initializer_list<std::string_view> exclusive) {
+  std::vector<std::string_view> chosen;
+  for (std::string_view a : exclusive)
+    if (c.has_analysis(a)) chosen.push_back(a);
+  if (chosen.size() > 1)
+    throw InputError("run.analysis", "\"" + std::string(chosen[0]) + "\" and \"" + std::string(chosen[1]) +
+                                         "\" write the same metrics; choose one");
+}
+
 void check_run_size(const CaseSpec& c) {
   // Limits of what a run may ask for. Steps: the step counters are long, and 2e9 steps of even
   // the smallest lattice take hours. Work: 1e14 node updates is weeks at the ~100 million node
@@ -224,7 +233,7 @@ json run_case(const CaseSpec& c, const RunOptions& opt) {
                                  "dry or obstacle runs)");
   RunOutput out = run_simulation(c, progress, {opt.out_dir / "checkpoint.bin", c.run.checkpoint_interval, opt.resume});
   // Analyses that read the whole time series once the run is over.
-  if (c.analysis == "dkt") add_two_disk_metrics(c, out.summary.at("lattice").at("dx").get<double>(), out);
+  if (c.has_analysis("dkt")) add_two_disk_metrics(c, out.summary.at("lattice").at("dx").get<double>(), out);
   progress.finish();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 

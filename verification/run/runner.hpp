@@ -75,6 +75,10 @@ void throw_if_stop_requested(long step, double time);
 // which ("a case without bodies"), `allowed` lists what it can.
 void require_analyses(const CaseSpec& c, std::initializer_list<std::string_view> allowed, const std::string& kind);
 
+// Refuses (InputError naming run.analysis) more than one of `exclusive` (analyses that write
+// the same metrics).
+void require_one_of(const CaseSpec& c, std::initializer_list<std::string_view> exclusive);
+
 // Refuses (InputError, exit 2) before anything is allocated a case whose lattice would not fit
 // in this machine's memory, whose step count or work is absurd, or whose time series would have
 // absurdly many rows. Called by run_case; separate so that the loaders' tests can call it.
