@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
-# Installs the Debian packages that ibdem builds, tests and draws its figures with, if missing;
+# Installs the Debian packages that ibdem builds, tests (universal-ctags: the function-length
+# check, tests/style) and draws its figures with, if missing;
 # and the Slurm daemons and client with munge, which the cluster test (tests/cluster) starts as
 # a one-node cluster on this machine.
 set -euo pipefail
 packages=(build-essential cmake git libgtest-dev libgmock-dev libeigen3-dev libgsl-dev
-          nlohmann-json3-dev libbenchmark-dev python3-matplotlib
+          nlohmann-json3-dev libbenchmark-dev python3-matplotlib universal-ctags
           slurmctld slurmd slurm-client munge)
 missing=()
 for p in "${packages[@]}"; do

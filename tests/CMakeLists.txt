@@ -41,6 +41,30 @@ if(IBDEM_FUZZ)
   target_link_options(ibdem_fuzz_case PRIVATE -fsanitize=fuzzer)
 endif()
 
+# Style: no function longer than 80 lines in solver/ and verification/ (tests/style, Universal
+# Ctags); the fixture tests show that the check fails, and how, on an 81-line function.
+if(IBDEM_PYTHON)
+  set(_style_python ${IBDEM_PYTHON})
+else()
+  find_package(Python3 REQUIRED COMPONENTS Interpreter)
+  set(_style_python ${Python3_EXECUTABLE})
+endif()
+set(_function_length ${_style_python} ${CMAKE_CURRENT_SOURCE_DIR}/style/function_length.py)
+add_test(NAME style.function_length COMMAND ${_function_length} --root ${PROJECT_SOURCE_DIR})
+add_test(NAME style.function_length.fixture_fails
+  COMMAND ${_function_length} --root ${CMAKE_CURRENT_SOURCE_DIR}/style/fixtures .)
+add_test(NAME style.function_length.fixture_offender
+  COMMAND ${_function_length} --root ${CMAKE_CURRENT_SOURCE_DIR}/style/fixtures .)
+add_test(NAME style.function_length.no_ctags
+  COMMAND ${_function_length} --ctags ${CMAKE_CURRENT_BINARY_DIR}/no-such-ctags)
+set_tests_properties(style.function_length style.function_length.fixture_fails
+  style.function_length.fixture_offender style.function_length.no_ctags PROPERTIES LABELS unit)
+set_tests_properties(style.function_length.fixture_fails PROPERTIES WILL_FAIL TRUE)
+set_tests_properties(style.function_length.fixture_offender PROPERTIES
+  PASS_REGULAR_EXPRESSION "^long_function\\.cpp:3: too_long is 81 lines \\(limit 80\\)\n$")
+set_tests_properties(style.function_length.no_ctags PROPERTIES
+  PASS_REGULAR_EXPRESSION "not found: install universal-ctags \\(scripts/install-deps\\.sh")
+
 # Every benchmark of the suite becomes one ctest test per label it declares.
 file(GLOB _benchmarks CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/verification/benchmarks/*.json)
 foreach(_file ${_benchmarks})
