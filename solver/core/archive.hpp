@@ -22,6 +22,7 @@
 // message starts with "checkpoint: ".
 
 #include <bit>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -242,6 +243,17 @@ class Reader {
     if (v != version)
       fail("section \"" + found + "\" has version " + std::to_string(v) + ", this build reads " +
            std::to_string(version));
+  }
+
+  // Fails unless a configuration value read from the checkpoint equals this object's (doubles:
+  // or both are NaN), naming both: any other value gives another trajectory.
+  void expect_equal(double saved, double here, const std::string& what) const {
+    if (!(saved == here || (std::isnan(saved) && std::isnan(here))))
+      fail(what + " " + exact_digits(saved) + " in the checkpoint, " + exact_digits(here) + " here");
+  }
+  void expect_equal(int saved, int here, const std::string& what) const {
+    if (saved != here)
+      fail(what + " " + std::to_string(saved) + " in the checkpoint, " + std::to_string(here) + " here");
   }
 
   bool at_end() const { return pos_ == payload_.size(); }

@@ -384,55 +384,37 @@ void CoupledSolver::save(Archive& out) const {
   dem_.save(out);
 }
 
-void CoupledSolver::load(Reader& in) {
-  in.section(coupling_section, coupling_section_version);
-  auto same_int = [&in](int saved, int here, const char* what) {
-    if (saved != here)
-      in.fail(std::string(what) + " " + std::to_string(saved) + " in the checkpoint, " + std::to_string(here) +
-              " here");
-  };
-  auto same_double = [&in](double saved, double here, const std::string& what) {
-    if (!(saved == here || (std::isnan(saved) && std::isnan(here))))
-      in.fail(what + " " + exact_digits(saved) + " in the checkpoint, " + exact_digits(here) + " here");
-  };
-  same_int(in.get_int(), static_cast<int>(options_.forcing.transfer.kernel), "IB kernel");
-  same_int(in.get_int(), static_cast<int>(options_.forcing.transfer.walls), "IB wall treatment");
-  same_int(in.get_int(), options_.forcing.iterations, "IB iterations");
-  const Vec2 gravity = get_vec2(in);
-  same_double(gravity.x(), options_.gravity.x(), "gravity x");
-  same_double(gravity.y(), options_.gravity.y(), "gravity y");
-  same_int(in.get_int(), options_.steps_per_contact, "steps per contact");
-  const int n = in.get_int();
-  same_int(n, bodies(), "body count");
-  const std::vector<double> density = in.get_doubles(static_cast<std::size_t>(n));
-  for (int b = 0; b < n; ++b) same_double(density[b], density_[b], "density of body " + std::to_string(b));
-  same_int(in.get_int(), substeps_, "DEM sub-steps per fluid step");
+namespace {
 
-  // Everything into new values first.
-  const std::size_t nb = static_cast<std::size_t>(n);
+// The motion kinds of the nb bodies; free must stay free and the others not free.
+std::vector<Motion> get_motion(Reader& in, const std::vector<Motion>& here, std::size_t nb) {
   const std::vector<int> motion_ids = in.get_ints(nb);
   std::vector<Motion> motion(nb);
   for (std::size_t b = 0; b < nb; ++b) {
     if (motion_ids[b] < 0 || motion_ids[b] > static_cast<int>(Motion::prescribed))
       in.fail("motion kind " + std::to_string(motion_ids[b]) + " of body " + std::to_string(b));
     motion[b] = static_cast<Motion>(motion_ids[b]);
-    if ((motion[b] == Motion::free) != (motion_[b] == Motion::free))
+    if ((motion[b] == Motion::free) != (here[b] == Motion::free))
       in.fail("body " + std::to_string(b) + " moves freely in one of the checkpoint and this solver only");
   }
+  return motion;
+}
+
+// The markers, as many as `here` has and with the same owners.
+ib::Markers get_markers(Reader& in, const ib::Markers& here) {
   const std::uint64_t nm = in.get_uint64();
-  if (nm != markers_.size())
-    in.fail(std::to_string(nm) + " markers in the checkpoint, " + std::to_string(markers_.size()) + " here");
+  if (nm != here.size())
+    in.fail(std::to_string(nm) + " markers in the checkpoint, " + std::to_string(here.size()) + " here");
   ib::Markers mk;
   for (auto* a : {&mk.x, &mk.y, &mk.ds, &mk.u_target, &mk.v_target, &mk.arm_x, &mk.arm_y, &mk.body_x, &mk.body_y})
-    *a = in.get_doubles(markers_.size());
-  mk.owner = in.get_ints(markers_.size());
-  if (mk.owner != markers_.owner) in.fail("marker owners differ from the checkpoint");
-  mk.active = in.get_bytes(markers_.size());
-  std::vector<Vec2> momentum_prev = get_vec2s(in, nb);
-  std::vector<double> angular_prev = in.get_doubles(nb);
-  std::vector<Vec2> momentum = get_vec2s(in, nb);
-  std::vector<double> angular = in.get_doubles(nb);
-  const bool first_step = in.get_bool();
+    *a = in.get_doubles(here.size());
+  mk.owner = in.get_ints(here.size());
+  if (mk.owner != here.owner) in.fail("marker owners differ from the checkpoint");
+  mk.active = in.get_bytes(here.size());
+  return mk;
+}
+
+std::vector<HydroLoad> get_loads(Reader& in, std::size_t nb) {
   std::vector<HydroLoad> loads(nb);
   for (HydroLoad& h : loads) {
     h.marker_force = get_vec2(in);
@@ -442,17 +424,62 @@ void CoupledSolver::load(Reader& in) {
     h.force = get_vec2(in);
     h.torque = in.get_double();
   }
+  return loads;
+}
+
+StepDiagnostics get_diagnostics(Reader& in) {
   StepDiagnostics diag;
   diag.max_slip = in.get_double();
   diag.rms_slip = in.get_double();
   diag.active_markers = static_cast<std::size_t>(in.get_uint64());
   diag.marker_force_total = get_vec2(in);
   diag.spread_force_total = get_vec2(in);
+  return diag;
+}
+
+Timings get_timings(Reader& in) {
   Timings timings;
   timings.lattice = in.get_double();
   timings.ib = in.get_double();
   timings.dem = in.get_double();
   timings.steps = static_cast<long>(in.get_int64());
+  return timings;
+}
+
+}  // namespace
+
+// Configuration: equal to this solver's, or the checkpoint is of another run.
+void CoupledSolver::check_configuration(Reader& in) const {
+  in.expect_equal(in.get_int(), static_cast<int>(options_.forcing.transfer.kernel), "IB kernel");
+  in.expect_equal(in.get_int(), static_cast<int>(options_.forcing.transfer.walls), "IB wall treatment");
+  in.expect_equal(in.get_int(), options_.forcing.iterations, "IB iterations");
+  const Vec2 gravity = get_vec2(in);
+  in.expect_equal(gravity.x(), options_.gravity.x(), "gravity x");
+  in.expect_equal(gravity.y(), options_.gravity.y(), "gravity y");
+  in.expect_equal(in.get_int(), options_.steps_per_contact, "steps per contact");
+  const int n = in.get_int();
+  in.expect_equal(n, bodies(), "body count");
+  const std::vector<double> density = in.get_doubles(static_cast<std::size_t>(n));
+  for (int b = 0; b < n; ++b) in.expect_equal(density[b], density_[b], "density of body " + std::to_string(b));
+  in.expect_equal(in.get_int(), substeps_, "DEM sub-steps per fluid step");
+}
+
+void CoupledSolver::load(Reader& in) {
+  in.section(coupling_section, coupling_section_version);
+  check_configuration(in);
+
+  // Everything into new values first.
+  const std::size_t nb = static_cast<std::size_t>(bodies());
+  std::vector<Motion> motion = get_motion(in, motion_, nb);
+  ib::Markers mk = get_markers(in, markers_);
+  std::vector<Vec2> momentum_prev = get_vec2s(in, nb);
+  std::vector<double> angular_prev = in.get_doubles(nb);
+  std::vector<Vec2> momentum = get_vec2s(in, nb);
+  std::vector<double> angular = in.get_doubles(nb);
+  const bool first_step = in.get_bool();
+  std::vector<HydroLoad> loads = get_loads(in, nb);
+  const StepDiagnostics diag = get_diagnostics(in);
+  const Timings timings = get_timings(in);
   const int last_substeps = in.get_int();
   if (last_substeps < 1) in.fail("last sub-step count " + std::to_string(last_substeps));
 

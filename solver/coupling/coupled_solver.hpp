@@ -146,6 +146,8 @@ class CoupledSolver {
   void load(Reader& in);
 
  private:
+  // Throws ArchiveError unless the configuration in the checkpoint is this solver's (load()).
+  void check_configuration(Reader& in) const;
   // Fills rho_, ux_, uy_ (u^nof with half the body force) on the nodes of `patch_`.
   void unforced_moments();
   void build_patch();

@@ -35,6 +35,9 @@ double wall_gap(const Box& box, Wall w, double x, double y) {
 
 double wrap(double x, double length) { return x - length * std::floor(x / length); }
 
+// Fraction of a step at which a distance that went from d0 to d1 crosses zero, in [0, 1].
+double crossing_fraction(double d0, double d1) { return d0 == d1 ? 0.0 : std::clamp(d0 / (d0 - d1), 0.0, 1.0); }
+
 }  // namespace
 
 System::System(ContactModel model, Box box) : model_(std::move(model)), box_(box) { box_.validate(); }
@@ -53,6 +56,14 @@ void System::set_external_load(int i, const Vec2& force, double torque) {
 std::uint64_t System::key_of(int a, int b) {
   // Walls (b = −1 … −4) sort before the particles of the same a.
   return (static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b + 4);
+}
+
+System::ContactState System::state_of(std::uint64_t key) {
+  ContactState c;
+  c.key = key;
+  c.a = static_cast<int>(key >> 32);
+  c.b = static_cast<int>(key & 0xffffffffu) - 4;
+  return c;
 }
 
 double System::equivalent_radius(int a, int b) const {
@@ -152,9 +163,7 @@ void System::refresh() {
   up_ = p_.u;
   vp_ = p_.v;
   wp_ = p_.omega;
-  std::fill(p_.fx_contact.begin(), p_.fx_contact.end(), 0.0);
-  std::fill(p_.fy_contact.begin(), p_.fy_contact.end(), 0.0);
-  std::fill(p_.torque_contact.begin(), p_.torque_contact.end(), 0.0);
+  clear_contact_forces();
   candidates(keys_);
   next_.clear();
   std::size_t is = 0, ik = 0;
@@ -166,9 +175,7 @@ void System::refresh() {
       if (kc == ks) {
         c = states_[is++];
       } else {
-        c.key = kc;
-        c.a = static_cast<int>(kc >> 32);
-        c.b = static_cast<int>(kc & 0xffffffffu) - 4;
+        c = state_of(kc);
         c.t_on = time_;
       }
       ++ik;
@@ -189,9 +196,48 @@ void System::refresh() {
   dirty_ = false;
 }
 
+void System::clear_contact_forces() {
+  std::fill(p_.fx_contact.begin(), p_.fx_contact.end(), 0.0);
+  std::fill(p_.fy_contact.begin(), p_.fy_contact.end(), 0.0);
+  std::fill(p_.torque_contact.begin(), p_.torque_contact.end(), 0.0);
+}
+
 void System::step(double dt) {
   if (!(dt > 0.0)) throw std::invalid_argument("time step must be > 0");
   if (dirty_) refresh();
+  first_half_kick_and_drift(dt);
+  candidates(keys_);
+  clear_contact_forces();
+  const int n = p_.size();
+  kx_.assign(n, 0.0);
+  ky_.assign(n, 0.0);
+  kt_.assign(n, 0.0);
+  next_.clear();
+  transitions_.clear();
+  std::size_t is = 0, ik = 0;
+  while (is < states_.size() || ik < keys_.size()) {
+    const std::uint64_t ks = is < states_.size() ? states_[is].key : UINT64_MAX;
+    const std::uint64_t kc = ik < keys_.size() ? keys_[ik] : UINT64_MAX;
+    if (ks == kc) {
+      continue_contact(states_[is++], dt);
+      ++ik;
+    } else if (kc < ks) {
+      start_contact(kc, dt);
+      ++ik;
+    } else {
+      end_contact(states_[is++], dt);
+    }
+  }
+  second_half_kick(dt);
+  log_transitions(dt);
+  time_ += dt;
+  states_.swap(next_);
+  for (const ContactState& c : states_) log_overlap(c);
+}
+
+// The state at t_n kept; first half-kick with the force at t_n, drift, and the velocity
+// predicted for t_{n+1}.
+void System::first_half_kick_and_drift(double dt) {
   const int n = p_.size();
   x0_ = p_.x;
   y0_ = p_.y;
@@ -201,8 +247,6 @@ void System::step(double dt) {
   up_.resize(n);
   vp_.resize(n);
   wp_.resize(n);
-
-  // First half-kick with the force at t_n, drift, and the velocity predicted for t_{n+1}.
   for (int i = 0; i < n; ++i) {
     if (!p_.prescribed[i]) {
       const double ax = (p_.fx_contact[i] + p_.fx_ext[i]) / p_.mass[i];
@@ -225,104 +269,88 @@ void System::step(double dt) {
     if (box_.periodic_x) p_.x[i] = wrap(p_.x[i], box_.width);
     if (box_.periodic_y) p_.y[i] = wrap(p_.y[i], box_.height);
   }
+}
 
-  candidates(keys_);
-  std::fill(p_.fx_contact.begin(), p_.fx_contact.end(), 0.0);
-  std::fill(p_.fy_contact.begin(), p_.fy_contact.end(), 0.0);
-  std::fill(p_.torque_contact.begin(), p_.torque_contact.end(), 0.0);
-  kx_.assign(n, 0.0);
-  ky_.assign(n, 0.0);
-  kt_.assign(n, 0.0);
-  next_.clear();
-  transitions_.clear();
+// Tangential relative velocity at the mid-step geometry, for the increment dt U_t(n+½).
+double System::mid_step_tangential_velocity(int a, int b) const {
+  return relative_velocity(mid_frame(a, b), velocity_difference(a, b, p_.u, p_.v), p_.omega[a],
+                           omega_of(b, p_.omega)).tangential;
+}
 
-  // Relative velocity at the zero crossing, interpolated between t_n and the prediction.
-  auto crossing_normal_velocity = [&](int a, int b, const Vec2& nrm, double s) {
-    const Vec2 du = (1.0 - s) * velocity_difference(a, b, u0_, v0_) + s * velocity_difference(a, b, up_, vp_);
-    return du.dot(nrm);
-  };
-  auto crossing_fraction = [](double d0, double d1) {
-    return d0 == d1 ? 0.0 : std::clamp(d0 / (d0 - d1), 0.0, 1.0);
-  };
+// Relative normal velocity at the zero crossing, interpolated between t_n and the prediction.
+double System::crossing_normal_velocity(int a, int b, const Vec2& nrm, double s) const {
+  const Vec2 du = (1.0 - s) * velocity_difference(a, b, u0_, v0_) + s * velocity_difference(a, b, up_, vp_);
+  return du.dot(nrm);
+}
 
-  std::size_t is = 0, ik = 0;
-  while (is < states_.size() || ik < keys_.size()) {
-    const std::uint64_t ks = is < states_.size() ? states_[is].key : UINT64_MAX;
-    const std::uint64_t kc = ik < keys_.size() ? keys_[ik] : UINT64_MAX;
-    if (ks == kc) {
-      ContactState c = states_[is++];
-      ++ik;
-      const ContactFrame f1 = frame(c.a, c.b, p_.x, p_.y);
-      const ContactFrame fm = mid_frame(c.a, c.b);
-      const double ut = relative_velocity(fm, velocity_difference(c.a, c.b, p_.u, p_.v), p_.omega[c.a],
-                                          omega_of(c.b, p_.omega)).tangential;
-      evaluate(c, f1, c.history + dt * ut);
-      apply(c.a, c.b, f1, c.f_n, c.f_t, p_.fx_contact, p_.fy_contact, p_.torque_contact);
-      apply(c.a, c.b, f1, c.f_n, c.f_t, kx_, ky_, kt_);
-      next_.push_back(c);
-    } else if (kc < ks) {
-      ContactState c;
-      c.key = kc;
-      c.a = static_cast<int>(kc >> 32);
-      c.b = static_cast<int>(kc & 0xffffffffu) - 4;
-      ++ik;
-      const ContactFrame f0 = frame(c.a, c.b, x0_, y0_);
-      const ContactFrame f1 = frame(c.a, c.b, p_.x, p_.y);
-      const double s = f0.overlap > 0.0 ? 0.0 : crossing_fraction(f0.overlap, f1.overlap);
-      const ContactFrame fm = mid_frame(c.a, c.b);
-      const double ut = relative_velocity(fm, velocity_difference(c.a, c.b, p_.u, p_.v), p_.omega[c.a],
-                                          omega_of(c.b, p_.omega)).tangential;
-      evaluate(c, f1, (1.0 - s) * dt * ut);
-      c.t_on = time_ + s * dt;
-      const PairCoefficients k = coefficients(c.a, c.b);
-      const double f_on = -2.0 * k.gamma_n * k.m_eff * crossing_normal_velocity(c.a, c.b, f1.n, s);
-      apply(c.a, c.b, f1, c.f_n, c.f_t, p_.fx_contact, p_.fy_contact, p_.torque_contact);
-      const double kn = (1.0 - s) * (f_on + c.f_n);
-      const double kt = (1.0 - s) * c.f_t;
-      apply(c.a, c.b, f1, kn, kt, kx_, ky_, kt_);
-      transitions_.push_back({c.a, c.b, true, s, 0.5 * dt * kn, f1.n, c.t_on});
-      next_.push_back(c);
-    } else {
-      const ContactState& c = states_[is++];
-      const ContactFrame f1 = frame(c.a, c.b, p_.x, p_.y);
-      const double s = crossing_fraction(c.overlap, f1.overlap);
-      const PairCoefficients k = coefficients(c.a, c.b);
-      const double f_off = -2.0 * k.gamma_n * k.m_eff * crossing_normal_velocity(c.a, c.b, f1.n, s);
-      const double kn = s * (c.f_n + f_off) - c.f_n;
-      const double kt = s * c.f_t - c.f_t;
-      apply(c.a, c.b, f1, kn, kt, kx_, ky_, kt_);
-      transitions_.push_back({c.a, c.b, false, s, 0.5 * dt * (c.f_n + kn), f1.n, c.t_on});
-    }
-  }
+// A contact active at t_n and t_{n+1}: its force at the new positions, in both kicks.
+void System::continue_contact(ContactState c, double dt) {
+  const ContactFrame f1 = frame(c.a, c.b, p_.x, p_.y);
+  const double ut = mid_step_tangential_velocity(c.a, c.b);
+  evaluate(c, f1, c.history + dt * ut);
+  apply(c.a, c.b, f1, c.f_n, c.f_t, p_.fx_contact, p_.fy_contact, p_.torque_contact);
+  apply(c.a, c.b, f1, c.f_n, c.f_t, kx_, ky_, kt_);
+  next_.push_back(c);
+}
 
-  // Second half-kick; the external load is the same as in the first (held over the step).
-  for (int i = 0; i < n; ++i) {
+// A contact that starts inside the step: its history and second-kick force from the crossing on,
+// with the damping impulse of the onset.
+void System::start_contact(std::uint64_t key, double dt) {
+  ContactState c = state_of(key);
+  const ContactFrame f0 = frame(c.a, c.b, x0_, y0_);
+  const ContactFrame f1 = frame(c.a, c.b, p_.x, p_.y);
+  const double s = f0.overlap > 0.0 ? 0.0 : crossing_fraction(f0.overlap, f1.overlap);
+  const double ut = mid_step_tangential_velocity(c.a, c.b);
+  evaluate(c, f1, (1.0 - s) * dt * ut);
+  c.t_on = time_ + s * dt;
+  const PairCoefficients k = coefficients(c.a, c.b);
+  const double f_on = -2.0 * k.gamma_n * k.m_eff * crossing_normal_velocity(c.a, c.b, f1.n, s);
+  apply(c.a, c.b, f1, c.f_n, c.f_t, p_.fx_contact, p_.fy_contact, p_.torque_contact);
+  const double kn = (1.0 - s) * (f_on + c.f_n);
+  const double kt = (1.0 - s) * c.f_t;
+  apply(c.a, c.b, f1, kn, kt, kx_, ky_, kt_);
+  transitions_.push_back({c.a, c.b, true, s, 0.5 * dt * kn, f1.n, c.t_on});
+  next_.push_back(c);
+}
+
+// A contact that ends inside the step: the second kick takes back the force after the crossing
+// and adds the damping impulse of the exit.
+void System::end_contact(const ContactState& c, double dt) {
+  const ContactFrame f1 = frame(c.a, c.b, p_.x, p_.y);
+  const double s = crossing_fraction(c.overlap, f1.overlap);
+  const PairCoefficients k = coefficients(c.a, c.b);
+  const double f_off = -2.0 * k.gamma_n * k.m_eff * crossing_normal_velocity(c.a, c.b, f1.n, s);
+  const double kn = s * (c.f_n + f_off) - c.f_n;
+  const double kt = s * c.f_t - c.f_t;
+  apply(c.a, c.b, f1, kn, kt, kx_, ky_, kt_);
+  transitions_.push_back({c.a, c.b, false, s, 0.5 * dt * (c.f_n + kn), f1.n, c.t_on});
+}
+
+// Second half-kick; the external load is the same as in the first (held over the step).
+void System::second_half_kick(double dt) {
+  for (int i = 0; i < p_.size(); ++i) {
     if (p_.prescribed[i]) continue;
     p_.u[i] += 0.5 * dt * (kx_[i] + p_.fx_ext[i]) / p_.mass[i];
     p_.v[i] += 0.5 * dt * (ky_[i] + p_.fy_ext[i]) / p_.mass[i];
     p_.omega[i] += 0.5 * dt * (kt_[i] + p_.torque_ext[i]) / p_.inertia[i];
   }
+}
 
-  // Normal velocities at the crossings for the log.  Over the step the relative normal
-  // velocity changed by the contact's own impulse (all of it before an exit, all after an
-  // onset) plus whatever else acted, taken as uniform over the step.
+// Normal velocities at the crossings for the log.  Over the step the relative normal
+// velocity changed by the contact's own impulse (all of it before an exit, all after an
+// onset) plus whatever else acted, taken as uniform over the step.
+void System::log_transitions(double dt) {
   for (const Transition& tr : transitions_) {
     const double u_start = velocity_difference(tr.a, tr.b, u0_, v0_).dot(tr.n);
     const double u_end = velocity_difference(tr.a, tr.b, p_.u, p_.v).dot(tr.n);
     const double own = tr.impulse_n / effective_mass(tr.a, tr.b);
     const double other = u_end - u_start - own;
-    ContactState c;
-    c.key = key_of(tr.a, tr.b);
-    c.a = tr.a;
-    c.b = tr.b;
+    ContactState c = state_of(key_of(tr.a, tr.b));
     c.t_on = tr.t_on;
     const double t_cross = time_ + tr.s * dt;
     if (tr.onset) log_onset(c, t_cross, u_start + tr.s * other);
     else log_exit(c, t_cross, u_start + tr.s * other + own);
   }
-  time_ += dt;
-  states_.swap(next_);
-  for (const ContactState& c : states_) log_overlap(c);
 }
 
 void System::log_onset(const ContactState& c, double t_on, double u_n_before) {
@@ -461,27 +489,47 @@ void System::save(Archive& out) const {
 
 void System::load(Reader& in) {
   in.section(system_section, system_section_version);
-  // Configuration: bitwise equal, or the trajectory is another one.
-  const auto same = [&in](double saved, double here, const std::string& what) {
-    if (!(saved == here || (std::isnan(saved) && std::isnan(here))))
-      in.fail(what + " " + exact_digits(saved) + " in the checkpoint, " + exact_digits(here) + " here");
-  };
-  same(in.get_double(), box_.width, "box width");
-  same(in.get_double(), box_.height, "box height");
+  check_configuration(in);
+  // Read everything into new values first; commit only at the end.
+  Particles p = read_particles(in);
+  const int n = p.size();
+  const double time = in.get_double();
+  const bool dirty = in.get_bool();
+  const int search = in.get_int();
+  if (search != static_cast<int>(SearchMethod::cell_list) && search != static_cast<int>(SearchMethod::brute_force))
+    in.fail("unknown search method " + std::to_string(search));
+  std::vector<ContactState> states = read_contacts(in, n);
+  std::map<std::uint64_t, ContactRecord> log = read_contact_log(in, n);
+
+  p_ = std::move(p);
+  time_ = time;
+  dirty_ = dirty;
+  search_ = static_cast<SearchMethod>(search);
+  states_ = std::move(states);
+  log_ = std::move(log);
+}
+
+// Configuration: bitwise equal, or the trajectory is another one.
+void System::check_configuration(Reader& in) const {
+  in.expect_equal(in.get_double(), box_.width, "box width");
+  in.expect_equal(in.get_double(), box_.height, "box height");
   const char* flags[] = {"periodic_x", "periodic_y", "wall_left", "wall_right", "wall_bottom", "wall_top"};
   const bool here[] = {box_.periodic_x, box_.periodic_y, box_.wall_left, box_.wall_right, box_.wall_bottom,
                        box_.wall_top};
   for (int i = 0; i < 6; ++i)
     if (in.get_bool() != here[i]) in.fail(std::string("box ") + flags[i] + " differs from the checkpoint");
   const ContactParameters& m = model_.parameters();
-  same(in.get_double(), m.delta_max_over_radius, keys::delta_max_over_radius);
-  same(in.get_double(), m.restitution, keys::restitution);
-  same(in.get_double(), m.friction, keys::friction);
-  same(in.get_double(), m.impact_velocity, keys::impact_velocity);
-  same(in.get_double(), m.tangential_stiffness_ratio, keys::tangential_stiffness_ratio);
-  same(in.get_double(), m.tangential_damping, keys::tangential_damping);
+  in.expect_equal(in.get_double(), m.delta_max_over_radius, keys::delta_max_over_radius);
+  in.expect_equal(in.get_double(), m.restitution, keys::restitution);
+  in.expect_equal(in.get_double(), m.friction, keys::friction);
+  in.expect_equal(in.get_double(), m.impact_velocity, keys::impact_velocity);
+  in.expect_equal(in.get_double(), m.tangential_stiffness_ratio, keys::tangential_stiffness_ratio);
+  in.expect_equal(in.get_double(), m.tangential_damping, keys::tangential_damping);
+}
 
-  // Read everything into new values first; commit only at the end.
+// The particle arrays; if this system has particles, their count, radii, masses, inertias and
+// prescribed flags must be the saved ones.
+Particles System::read_particles(Reader& in) const {
   const int n = in.get_int();
   if (n < 0) in.fail("negative particle count");
   if (p_.size() != 0 && p_.size() != n)
@@ -491,7 +539,8 @@ void System::load(Reader& in) {
   p.prescribed = in.get_bytes(n);
   if (p_.size() != 0) {
     const auto check = [&](const char* name, const std::vector<double>& saved, const std::vector<double>& now) {
-      for (int i = 0; i < n; ++i) same(saved[i], now[i], std::string("particle ") + std::to_string(i) + " " + name);
+      for (int i = 0; i < n; ++i)
+        in.expect_equal(saved[i], now[i], std::string("particle ") + std::to_string(i) + " " + name);
     };
     check("radius", p.radius, p_.radius);
     check("mass", p.mass, p_.mass);
@@ -500,22 +549,21 @@ void System::load(Reader& in) {
       if ((p.prescribed[i] != 0) != (p_.prescribed[i] != 0))
         in.fail("particle " + std::to_string(i) + " prescribed flag differs from the checkpoint");
   }
-  const double time = in.get_double();
-  const bool dirty = in.get_bool();
-  const int search = in.get_int();
-  if (search != static_cast<int>(SearchMethod::cell_list) && search != static_cast<int>(SearchMethod::brute_force))
-    in.fail("unknown search method " + std::to_string(search));
+  return p;
+}
 
-  const auto pair_ok = [n](int a, int b) { return a >= 0 && a < n && b >= -4 && b < n && a != b; };
+// A contact between bodies of a system of n particles: a particle a and another particle or a wall.
+bool System::valid_pair(const ContactState& c, int n) { return c.a >= 0 && c.a < n && c.b >= -4 && c.b < n && c.a != c.b; }
+
+// The active contacts, sorted by key, with their state.
+std::vector<System::ContactState> System::read_contacts(Reader& in, int n) const {
   const std::size_t nc = in.get_uint64();
   if (nc > in.bytes_left()) in.fail("contact count larger than the checkpoint");
   std::vector<ContactState> states(nc);
   for (std::size_t i = 0; i < nc; ++i) {
     ContactState& c = states[i];
-    c.key = in.get_uint64();
-    c.a = static_cast<int>(c.key >> 32);
-    c.b = static_cast<int>(c.key & 0xffffffffu) - 4;
-    if (!pair_ok(c.a, c.b) || c.key != key_of(c.a, c.b) || (i > 0 && c.key <= states[i - 1].key))
+    c = state_of(in.get_uint64());
+    if (!valid_pair(c, n) || c.key != key_of(c.a, c.b) || (i > 0 && c.key <= states[i - 1].key))
       in.fail("contact " + std::to_string(i) + " names an invalid or unsorted pair");
   }
   const std::vector<double> history = in.get_doubles(nc), f_n = in.get_doubles(nc), f_t = in.get_doubles(nc),
@@ -527,7 +575,11 @@ void System::load(Reader& in) {
     c.history = history[i], c.f_n = f_n[i], c.f_t = f_t[i], c.elastic = elastic[i];
     c.overlap = overlap[i], c.t_on = t_on[i], c.sliding = sliding[i] != 0;
   }
+  return states;
+}
 
+// The contact log, one record per pair that ever touched.
+std::map<std::uint64_t, ContactRecord> System::read_contact_log(Reader& in, int n) const {
   const std::size_t nl = in.get_uint64();
   if (nl > in.bytes_left()) in.fail("contact log size larger than the checkpoint");
   std::map<std::uint64_t, ContactRecord> log;
@@ -536,7 +588,7 @@ void System::load(Reader& in) {
     ContactRecord r;
     r.body_a = in.get_int();
     r.body_b = in.get_int();
-    if (!pair_ok(static_cast<int>(key >> 32), static_cast<int>(key & 0xffffffffu) - 4) || log.count(key) != 0)
+    if (!valid_pair(state_of(key), n) || log.count(key) != 0)
       in.fail("contact log entry " + std::to_string(i) + " names an invalid or repeated pair");
     r.count = in.get_int();
     r.ongoing = in.get_bool();
@@ -546,13 +598,7 @@ void System::load(Reader& in) {
     r.restitution = v[7];
     log.emplace(key, r);
   }
-
-  p_ = std::move(p);
-  time_ = time;
-  dirty_ = dirty;
-  search_ = static_cast<SearchMethod>(search);
-  states_ = std::move(states);
-  log_ = std::move(log);
+  return log;
 }
 
 }  // namespace ibdem::dem

@@ -148,6 +148,8 @@ class System {
   };
 
   static std::uint64_t key_of(int a, int b);
+  static ContactState state_of(std::uint64_t key);  // key, a and b of the contact of `key`
+  static bool valid_pair(const ContactState& c, int n);
   ContactFrame frame(int a, int b, const std::vector<double>& X, const std::vector<double>& Y) const;
   ContactFrame mid_frame(int a, int b) const;
   Vec2 velocity_difference(int a, int b, const std::vector<double>& U, const std::vector<double>& V) const;
@@ -159,6 +161,23 @@ class System {
   void log_onset(const ContactState& c, double t_on, double u_n_before);
   void log_exit(const ContactState& c, double t_off, double u_n_after);
   void log_overlap(const ContactState& c);
+  void clear_contact_forces();
+
+  // The stages of step().
+  void first_half_kick_and_drift(double dt);
+  double mid_step_tangential_velocity(int a, int b) const;
+  double crossing_normal_velocity(int a, int b, const Vec2& nrm, double s) const;
+  void continue_contact(ContactState c, double dt);
+  void start_contact(std::uint64_t key, double dt);
+  void end_contact(const ContactState& c, double dt);
+  void second_half_kick(double dt);
+  void log_transitions(double dt);
+
+  // The parts of load().
+  void check_configuration(Reader& in) const;
+  Particles read_particles(Reader& in) const;
+  std::vector<ContactState> read_contacts(Reader& in, int n) const;
+  std::map<std::uint64_t, ContactRecord> read_contact_log(Reader& in, int n) const;
 
   ContactModel model_;
   Box box_;

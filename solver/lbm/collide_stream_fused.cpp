@@ -61,6 +61,120 @@ Rates rates(double omega, double omega_minus) {
           gm * d2q9::w[5]};
 }
 
+// The nine populations of one node, in the d2q9.hpp ordering.
+struct Populations {
+  double f0, f1, f2, f3, f4, f5, f6, f7, f8;
+};
+
+// What the collisions of one node share: density, velocity and force (with their projections on
+// the diagonals, d = e_5, a = e_6), the even equilibrium f_i^eq / (w_i rho) = b_i +- 3 e_i.u
+// (Eq. 3), omega w_i rho, and the even Guo term g_i = 3 (e_i.u)(e_i.f) - u.f (Eq. 4).
+struct NodeMoments {
+  double rho, ux, uy, ud, ua;
+  double Fx, Fy, Fd, Fa;
+  double base, bx, by, bd, ba;
+  double r0, r1, r5;
+  double uF, gx, gy, gd, ga;
+};
+
+// Moments of a node with the force density (Fx, Fy) (zero and unused unless Forced).
+template <bool Forced>
+[[gnu::always_inline]] inline NodeMoments node_moments(const Populations& f, double Fx, double Fy,
+                                                       const Rates& k) {
+  const auto [f0, f1, f2, f3, f4, f5, f6, f7, f8] = f;
+  NodeMoments m;
+  m.rho = f0 + f1 + f2 + f3 + f4 + f5 + f6 + f7 + f8;
+  const double inv_rho = 1.0 / m.rho;
+  double jx = f1 - f3 + f5 - f6 - f7 + f8;
+  double jy = f2 - f4 + f5 + f6 - f7 - f8;
+  if constexpr (Forced) {
+    jx += 0.5 * Fx;  // Stage 1 (Eq. 8): rho u = sum e_i f_i + f/2
+    jy += 0.5 * Fy;
+  }
+  m.Fx = Fx, m.Fy = Fy;
+  m.ux = jx * inv_rho;
+  m.uy = jy * inv_rho;
+  m.ud = m.ux + m.uy;  // e_5 . u = -e_7 . u
+  m.ua = m.uy - m.ux;  // e_6 . u = -e_8 . u
+  m.Fd = Fx + Fy;      // e_5 . f
+  m.Fa = Fy - Fx;      // e_6 . f
+  // f_i^eq / (w_i rho) = base + 4.5 (e_i.u)^2 +- 3 |e_i.u|, Eq. 3
+  m.base = 1.0 - 1.5 * (m.ux * m.ux + m.uy * m.uy);
+  m.bx = m.base + 4.5 * m.ux * m.ux;
+  m.by = m.base + 4.5 * m.uy * m.uy;
+  m.bd = m.base + 4.5 * m.ud * m.ud;
+  m.ba = m.base + 4.5 * m.ua * m.ua;
+  m.r0 = k.ow0 * m.rho, m.r1 = k.ow1 * m.rho, m.r5 = k.ow5 * m.rho;
+  // Eq. 4 / (3 (1 - omega/2) w_i) = e_i.f - u.f + 3 (e_i.u)(e_i.f); the e_i-even part is g*
+  m.uF = m.ux * Fx + m.uy * Fy;
+  m.gx = 3.0 * m.ux * Fx - m.uF;
+  m.gy = 3.0 * m.uy * Fy - m.uF;
+  m.gd = 3.0 * m.ud * m.Fd - m.uF;
+  m.ga = 3.0 * m.ua * m.Fa - m.uF;
+  return m;
+}
+
+// BGK without a force: d_i = (1 - omega) f_i + omega w_i rho (b_i +- 3 e_i.u).
+[[gnu::always_inline]] inline Populations bgk(const Populations& f, const NodeMoments& m, const Rates& k) {
+  const double keep = k.keep;
+  return {keep * f.f0 + m.r0 * m.base,
+          keep * f.f1 + m.r1 * (m.bx + 3.0 * m.ux),
+          keep * f.f2 + m.r1 * (m.by + 3.0 * m.uy),
+          keep * f.f3 + m.r1 * (m.bx - 3.0 * m.ux),
+          keep * f.f4 + m.r1 * (m.by - 3.0 * m.uy),
+          keep * f.f5 + m.r5 * (m.bd + 3.0 * m.ud),
+          keep * f.f6 + m.r5 * (m.ba + 3.0 * m.ua),
+          keep * f.f7 + m.r5 * (m.bd - 3.0 * m.ud),
+          keep * f.f8 + m.r5 * (m.ba - 3.0 * m.ua)};
+}
+
+// BGK with the Guo force: the unforced line plus 3 (1 - omega/2) w_i (g_i +- e_i.f).
+[[gnu::always_inline]] inline Populations bgk_forced(const Populations& f, const NodeMoments& m,
+                                                     const Rates& k) {
+  const double keep = k.keep, gw0 = k.gw0, gw1 = k.gw1, gw5 = k.gw5;
+  return {keep * f.f0 + m.r0 * m.base - gw0 * m.uF,
+          keep * f.f1 + m.r1 * (m.bx + 3.0 * m.ux) + gw1 * (m.gx + m.Fx),
+          keep * f.f2 + m.r1 * (m.by + 3.0 * m.uy) + gw1 * (m.gy + m.Fy),
+          keep * f.f3 + m.r1 * (m.bx - 3.0 * m.ux) + gw1 * (m.gx - m.Fx),
+          keep * f.f4 + m.r1 * (m.by - 3.0 * m.uy) + gw1 * (m.gy - m.Fy),
+          keep * f.f5 + m.r5 * (m.bd + 3.0 * m.ud) + gw5 * (m.gd + m.Fd),
+          keep * f.f6 + m.r5 * (m.ba + 3.0 * m.ua) + gw5 * (m.ga + m.Fa),
+          keep * f.f7 + m.r5 * (m.bd - 3.0 * m.ud) + gw5 * (m.gd - m.Fd),
+          keep * f.f8 + m.r5 * (m.ba - 3.0 * m.ua) + gw5 * (m.ga - m.Fa)};
+}
+
+// TRT, with the Guo force or without it (Forced): the even and odd parts of the pairs (1, 3),
+// (2, 4), (5, 7), (6, 8), d_a = f_a + even + odd and d_b = f_b + even - odd.
+template <bool Forced>
+[[gnu::always_inline]] inline Populations trt(const Populations& f, const NodeMoments& m, const Rates& k) {
+  const auto [f0, f1, f2, f3, f4, f5, f6, f7, f8] = f;
+  const double hp = k.half, hm = k.half_minus;
+  const double m1 = k.sw1 * m.rho, m5 = k.sw5 * m.rho;
+  double e13 = m.r1 * m.bx - hp * (f1 + f3), o13 = m1 * m.ux - hm * (f1 - f3);
+  double e24 = m.r1 * m.by - hp * (f2 + f4), o24 = m1 * m.uy - hm * (f2 - f4);
+  double e57 = m.r5 * m.bd - hp * (f5 + f7), o57 = m5 * m.ud - hm * (f5 - f7);
+  double e68 = m.r5 * m.ba - hp * (f6 + f8), o68 = m5 * m.ua - hm * (f6 - f8);
+  double e0 = k.keep * f0 + m.r0 * m.base;
+  if constexpr (Forced) {
+    e0 -= k.gw0 * m.uF;
+    e13 += k.gw1 * m.gx, o13 += k.mw1 * m.Fx;
+    e24 += k.gw1 * m.gy, o24 += k.mw1 * m.Fy;
+    e57 += k.gw5 * m.gd, o57 += k.mw5 * m.Fd;
+    e68 += k.gw5 * m.ga, o68 += k.mw5 * m.Fa;
+  }
+  return {e0,
+          f1 + e13 + o13, f2 + e24 + o24, f3 + e13 - o13, f4 + e24 - o24,
+          f5 + e57 + o57, f6 + e68 + o68, f7 + e57 - o57, f8 + e68 - o68};
+}
+
+// The post-collision populations of one node: BGK or TRT (Trt), forced or not (Forced).
+template <bool Forced, bool Trt>
+[[gnu::always_inline]] inline Populations collide(const Populations& f, const NodeMoments& m, const Rates& k) {
+  if constexpr (Trt) return trt<Forced>(f, m, k);
+  else if constexpr (Forced) return bgk_forced(f, m, k);
+  else return bgk(f, m, k);
+}
+
 // One collision of nodes [x0, x1) of one row: BGK or TRT (Trt), with the split Guo force (Eqs. 4,
 // 8-10) or without it (Forced).  fxr, fyr: the row of the force density field; body_x, body_y: the
 // uniform body force density (unused unless Forced).
@@ -95,88 +209,18 @@ void collide_nodes(const RowStreams& p, const Rates& r, const double* fxr, const
   double* __restrict d6 = p.d[6];
   double* __restrict d7 = p.d[7];
   double* __restrict d8 = p.d[8];
-  const double keep = r.keep, ow0 = r.ow0, ow1 = r.ow1, ow5 = r.ow5;
-  const double gw0 = r.gw0, gw1 = r.gw1, gw5 = r.gw5;
-  const double hp = r.half, hm = r.half_minus, sw1 = r.sw1, sw5 = r.sw5, mw1 = r.mw1, mw5 = r.mw5;
+  const Rates k = r;  // held in registers over the row
 #pragma omp simd
   for (int x = x0; x < x1; ++x) {
-    const double f0 = s0[x], f1 = s1[x], f2 = s2[x], f3 = s3[x], f4 = s4[x];
-    const double f5 = s5[x], f6 = s6[x], f7 = s7[x], f8 = s8[x];
-    const double rho = f0 + f1 + f2 + f3 + f4 + f5 + f6 + f7 + f8;
-    const double inv_rho = 1.0 / rho;
-    double jx = f1 - f3 + f5 - f6 - f7 + f8;
-    double jy = f2 - f4 + f5 + f6 - f7 - f8;
+    const Populations f = {s0[x], s1[x], s2[x], s3[x], s4[x], s5[x], s6[x], s7[x], s8[x]};
     double Fx = 0.0, Fy = 0.0;
     if constexpr (Forced) {
       Fx = gx_row[x] + body_x;
       Fy = gy_row[x] + body_y;
-      jx += 0.5 * Fx;  // Stage 1 (Eq. 8): rho u = sum e_i f_i + f/2
-      jy += 0.5 * Fy;
     }
-    const double ux = jx * inv_rho;
-    const double uy = jy * inv_rho;
-    const double ud = ux + uy;  // e_5 . u = -e_7 . u
-    const double ua = uy - ux;  // e_6 . u = -e_8 . u
-    const double Fd = Fx + Fy;  // e_5 . f
-    const double Fa = Fy - Fx;  // e_6 . f
-    // f_i^eq / (w_i rho) = base + 4.5 (e_i.u)^2 +- 3 |e_i.u|, Eq. 3
-    const double base = 1.0 - 1.5 * (ux * ux + uy * uy);
-    const double bx = base + 4.5 * ux * ux;
-    const double by = base + 4.5 * uy * uy;
-    const double bd = base + 4.5 * ud * ud;
-    const double ba = base + 4.5 * ua * ua;
-    const double r0 = ow0 * rho, r1 = ow1 * rho, r5 = ow5 * rho;
-    // Eq. 4 / (3 (1 - omega/2) w_i) = e_i.f - u.f + 3 (e_i.u)(e_i.f); the e_i-even part is g*
-    const double uF = ux * Fx + uy * Fy;
-    const double gx = 3.0 * ux * Fx - uF;
-    const double gy = 3.0 * uy * Fy - uF;
-    const double gd = 3.0 * ud * Fd - uF;
-    const double ga = 3.0 * ua * Fa - uF;
-    if constexpr (!Trt && !Forced) {
-      d0[x] = keep * f0 + r0 * base;
-      d1[x] = keep * f1 + r1 * (bx + 3.0 * ux);
-      d2[x] = keep * f2 + r1 * (by + 3.0 * uy);
-      d3[x] = keep * f3 + r1 * (bx - 3.0 * ux);
-      d4[x] = keep * f4 + r1 * (by - 3.0 * uy);
-      d5[x] = keep * f5 + r5 * (bd + 3.0 * ud);
-      d6[x] = keep * f6 + r5 * (ba + 3.0 * ua);
-      d7[x] = keep * f7 + r5 * (bd - 3.0 * ud);
-      d8[x] = keep * f8 + r5 * (ba - 3.0 * ua);
-    } else if constexpr (!Trt) {
-      d0[x] = keep * f0 + r0 * base - gw0 * uF;
-      d1[x] = keep * f1 + r1 * (bx + 3.0 * ux) + gw1 * (gx + Fx);
-      d2[x] = keep * f2 + r1 * (by + 3.0 * uy) + gw1 * (gy + Fy);
-      d3[x] = keep * f3 + r1 * (bx - 3.0 * ux) + gw1 * (gx - Fx);
-      d4[x] = keep * f4 + r1 * (by - 3.0 * uy) + gw1 * (gy - Fy);
-      d5[x] = keep * f5 + r5 * (bd + 3.0 * ud) + gw5 * (gd + Fd);
-      d6[x] = keep * f6 + r5 * (ba + 3.0 * ua) + gw5 * (ga + Fa);
-      d7[x] = keep * f7 + r5 * (bd - 3.0 * ud) + gw5 * (gd - Fd);
-      d8[x] = keep * f8 + r5 * (ba - 3.0 * ua) + gw5 * (ga - Fa);
-    } else {
-      const double m1 = sw1 * rho, m5 = sw5 * rho;
-      // Even and odd parts of the pairs (1, 3), (2, 4), (5, 7), (6, 8).
-      double e13 = r1 * bx - hp * (f1 + f3), o13 = m1 * ux - hm * (f1 - f3);
-      double e24 = r1 * by - hp * (f2 + f4), o24 = m1 * uy - hm * (f2 - f4);
-      double e57 = r5 * bd - hp * (f5 + f7), o57 = m5 * ud - hm * (f5 - f7);
-      double e68 = r5 * ba - hp * (f6 + f8), o68 = m5 * ua - hm * (f6 - f8);
-      double e0 = keep * f0 + r0 * base;
-      if constexpr (Forced) {
-        e0 -= gw0 * uF;
-        e13 += gw1 * gx, o13 += mw1 * Fx;
-        e24 += gw1 * gy, o24 += mw1 * Fy;
-        e57 += gw5 * gd, o57 += mw5 * Fd;
-        e68 += gw5 * ga, o68 += mw5 * Fa;
-      }
-      d0[x] = e0;
-      d1[x] = f1 + e13 + o13;
-      d3[x] = f3 + e13 - o13;
-      d2[x] = f2 + e24 + o24;
-      d4[x] = f4 + e24 - o24;
-      d5[x] = f5 + e57 + o57;
-      d7[x] = f7 + e57 - o57;
-      d6[x] = f6 + e68 + o68;
-      d8[x] = f8 + e68 - o68;
-    }
+    const Populations out = collide<Forced, Trt>(f, node_moments<Forced>(f, Fx, Fy, k), k);
+    d0[x] = out.f0, d1[x] = out.f1, d2[x] = out.f2, d3[x] = out.f3, d4[x] = out.f4;
+    d5[x] = out.f5, d6[x] = out.f6, d7[x] = out.f7, d8[x] = out.f8;
   }
 }
 
