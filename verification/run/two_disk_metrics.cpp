@@ -33,6 +33,120 @@ std::optional<double> first_crossing(const TimeSeries& s, int it, double t_after
 
 json opt(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
 
+using Row = std::vector<double>;
+
+// The columns of the two disks in the time series, the upper one (at the start) first.
+struct TwoDisks {
+  int it, up, lo;
+  int xu, yu, vu, xl, yl, vl;
+  double r_sum;  // sum of the radii, also the mean diameter
+  // Surface gap of a row.
+  double gap(const Row& r) const { return std::hypot(r[xu] - r[xl], r[yu] - r[yl]) - r_sum; }
+};
+
+TwoDisks two_disks(const CaseSpec& c, const TimeSeries& s) {
+  TwoDisks d;
+  d.it = column_index(s, "t");
+  d.up = c.particles[0].position.y() >= c.particles[1].position.y() ? 0 : 1;
+  d.lo = 1 - d.up;
+  const auto col = [&](const char* q, int p) { return column_index(s, std::string(q) + "_" + std::to_string(p)); };
+  d.xu = col("x", d.up), d.yu = col("y", d.up), d.vu = col("v", d.up);
+  d.xl = col("x", d.lo), d.yl = col("y", d.lo), d.vl = col("v", d.lo);
+  d.r_sum = 0.5 * (c.particles[0].diameter + c.particles[1].diameter);
+  return d;
+}
+
+// What the contact model logged for the pair of disks.
+struct PairContact {
+  std::vector<double> first_times;  // of each record of the pair
+  double peak_overlap_over_radius = 0.0, active_time = 0.0;
+  int count = 0;
+};
+
+PairContact pair_contact(const json& summary) {
+  PairContact pc;
+  for (const auto& ct : summary.value("contacts", json::array())) {
+    const auto& b = ct["bodies"];
+    if (b.size() == 2 && b[0].is_number() && b[1].is_number()) {
+      if (ct["first_time"].is_number()) pc.first_times.push_back(ct["first_time"].get<double>());
+      pc.peak_overlap_over_radius = ct.value("max_overlap_over_radius", 0.0);
+      pc.active_time = ct.value("duration", 0.0);
+      pc.count = ct.value("count", 0);
+    }
+  }
+  return pc;
+}
+
+// Drafting, kissing and tumbling (DKT): the times of its events.
+struct DktEvents {
+  std::optional<double> drafting, kissing, kissing_end, tumbling, overtaking;
+};
+
+DktEvents dkt_events(const TimeSeries& s, const TwoDisks& d, double dx, const PairContact& pc) {
+  DktEvents e;
+  // Drafting: −v_upper > 1.05 (−v_lower), both settling.
+  e.drafting = first_crossing(s, d.it, 0.0, [&](const Row& r) {
+    return 1.05 * std::max(-r[d.vl], 0.0) - std::max(-r[d.vu], 0.0);
+  });
+  // Kissing: the gap falls below δx, or the contact model's first contact, whichever is first.
+  e.kissing = first_crossing(s, d.it, 0.0, [&](const Row& r) { return d.gap(r) - dx; });
+  for (const double t : pc.first_times)
+    if (!e.kissing || t < *e.kissing) e.kissing = t;
+  if (e.kissing) {
+    e.kissing_end = first_crossing(s, d.it, *e.kissing, [&](const Row& r) { return dx - d.gap(r); });
+    e.tumbling = first_crossing(s, d.it, *e.kissing, [&](const Row& r) { return r[d.yu] - r[d.yl]; });
+    if (e.tumbling)
+      e.overtaking =
+          first_crossing(s, d.it, *e.tumbling, [&](const Row& r) { return r[d.yu] - r[d.yl] + d.r_sum; });
+  }
+  return e;
+}
+
+// Kissing duration: the total time with the gap below δx (the kissing test), crossings
+// interpolated linearly; an episode is one interval of it.
+struct Kissing {
+  double duration = 0.0;
+  int episodes = 0;
+};
+
+Kissing kissing_time(const TimeSeries& s, const TwoDisks& d, double dx) {
+  Kissing k;
+  k.episodes = d.gap(s.rows[0]) < dx ? 1 : 0;
+  for (std::size_t i = 1; i < s.rows.size(); ++i) {
+    const double t0 = s.rows[i - 1][d.it], t1 = s.rows[i][d.it];
+    const double a = d.gap(s.rows[i - 1]) - dx, b = d.gap(s.rows[i]) - dx;
+    if (a < 0.0 && b < 0.0) k.duration += t1 - t0;
+    else if (a < 0.0) k.duration += (t1 - t0) * a / (a - b);
+    else if (b < 0.0) k.duration += (t1 - t0) * b / (b - a);
+    if (a >= 0.0 && b < 0.0) ++k.episodes;
+  }
+  return k;
+}
+
+// The smallest surface gap and the first time it occurs; adds the gap as a column of its own,
+// for the gap-against-time figure.
+std::pair<double, double> add_gap_column(TimeSeries& s, const TwoDisks& d) {
+  double min_gap = d.gap(s.rows[0]);
+  double t_min_gap = s.rows[0][d.it];
+  for (const auto& r : s.rows)
+    if (d.gap(r) < min_gap) {
+      min_gap = d.gap(r);
+      t_min_gap = r[d.it];
+    }
+  std::vector<double> gaps;
+  for (const auto& r : s.rows) gaps.push_back(d.gap(r));
+  s.columns.push_back("gap_0_1");
+  for (std::size_t k = 0; k < gaps.size(); ++k) s.rows[k].push_back(gaps[k]);
+  return {min_gap, t_min_gap};
+}
+
+double max_reynolds(const json& summary) {
+  double max_re = 0.0;
+  for (const auto& p : summary.value("particles", json::array()))
+    if (p.contains("max_reynolds") && p["max_reynolds"].is_number()) max_re = std::max(max_re, p["max_reynolds"].get<double>());
+  return max_re;
+}
+
 }  // namespace
 
 void add_two_disk_metrics(const CaseSpec& c, double dx, RunOutput& out) {
@@ -40,98 +154,33 @@ void add_two_disk_metrics(const CaseSpec& c, double dx, RunOutput& out) {
     throw InputError("run.analysis", "\"dkt\" needs exactly two particles, the case has " + std::to_string(c.particles.size()));
   TimeSeries& s = out.series;
   if (s.rows.size() < 2) return;
-  const int it = column_index(s, "t");
-  const int up = c.particles[0].position.y() >= c.particles[1].position.y() ? 0 : 1;
-  const int lo = 1 - up;
-  const auto col = [&](const char* q, int p) { return column_index(s, std::string(q) + "_" + std::to_string(p)); };
-  const int xu = col("x", up), yu = col("y", up), vu = col("v", up);
-  const int xl = col("x", lo), yl = col("y", lo), vl = col("v", lo);
-  const double r_sum = 0.5 * (c.particles[0].diameter + c.particles[1].diameter);
-  const double d_mean = r_sum;  // the mean diameter of the two disks
-
-  const auto gap = [&](const std::vector<double>& r) {
-    return std::hypot(r[xu] - r[xl], r[yu] - r[yl]) - r_sum;
-  };
-  double min_gap = gap(s.rows[0]);
-  double t_min_gap = s.rows[0][it];
-  for (const auto& r : s.rows)
-    if (gap(r) < min_gap) {
-      min_gap = gap(r);
-      t_min_gap = r[it];
-    }
-
-  // Drafting: −v_upper > 1.05 (−v_lower), both settling.
-  const auto drafting = first_crossing(s, it, 0.0, [&](const std::vector<double>& r) {
-    return 1.05 * std::max(-r[vl], 0.0) - std::max(-r[vu], 0.0);
-  });
-
-  // Kissing: the gap falls below δx, or the contact model's first contact, whichever is first.
-  std::optional<double> kissing = first_crossing(s, it, 0.0, [&](const std::vector<double>& r) { return gap(r) - dx; });
-  double peak_overlap_over_radius = 0.0, contact_active_time = 0.0;
-  int contact_count = 0;
-  for (const auto& ct : out.summary.value("contacts", json::array())) {
-    const auto& b = ct["bodies"];
-    if (b.size() == 2 && b[0].is_number() && b[1].is_number()) {
-      if (ct["first_time"].is_number()) {
-        const double t = ct["first_time"].get<double>();
-        if (!kissing || t < *kissing) kissing = t;
-      }
-      peak_overlap_over_radius = ct.value("max_overlap_over_radius", 0.0);
-      contact_active_time = ct.value("duration", 0.0);
-      contact_count = ct.value("count", 0);
-    }
-  }
-  std::optional<double> kissing_end, tumbling, overtaking;
-  if (kissing) {
-    kissing_end = first_crossing(s, it, *kissing, [&](const std::vector<double>& r) { return dx - gap(r); });
-    tumbling = first_crossing(s, it, *kissing, [&](const std::vector<double>& r) { return r[yu] - r[yl]; });
-    if (tumbling)
-      overtaking = first_crossing(s, it, *tumbling, [&](const std::vector<double>& r) { return r[yu] - r[yl] + d_mean; });
-  }
-  // Kissing duration: the total time with the gap below δx (the kissing test), crossings
-  // interpolated linearly; an episode is one interval of it.
-  double kissing_duration = 0.0;
-  int kissing_episodes = gap(s.rows[0]) < dx ? 1 : 0;
-  for (std::size_t k = 1; k < s.rows.size(); ++k) {
-    const double t0 = s.rows[k - 1][it], t1 = s.rows[k][it];
-    const double a = gap(s.rows[k - 1]) - dx, b = gap(s.rows[k]) - dx;
-    if (a < 0.0 && b < 0.0) kissing_duration += t1 - t0;
-    else if (a < 0.0) kissing_duration += (t1 - t0) * a / (a - b);
-    else if (b < 0.0) kissing_duration += (t1 - t0) * b / (b - a);
-    if (a >= 0.0 && b < 0.0) ++kissing_episodes;
-  }
-
-  const bool sequence = drafting && kissing && tumbling && overtaking && *drafting < *kissing && *kissing < *tumbling &&
-                        *tumbling < *overtaking;
-
-  // The surface gap as a column of its own, for the gap-against-time figure.
-  std::vector<double> gaps;
-  for (const auto& r : s.rows) gaps.push_back(gap(r));
-  out.series.columns.push_back("gap_0_1");
-  for (std::size_t k = 0; k < gaps.size(); ++k) out.series.rows[k].push_back(gaps[k]);
+  const TwoDisks d = two_disks(c, s);
+  const PairContact pc = pair_contact(out.summary);
+  const DktEvents e = dkt_events(s, d, dx, pc);
+  const Kissing k = kissing_time(s, d, dx);
+  const bool sequence = e.drafting && e.kissing && e.tumbling && e.overtaking && *e.drafting < *e.kissing &&
+                        *e.kissing < *e.tumbling && *e.tumbling < *e.overtaking;
+  const auto [min_gap, t_min_gap] = add_gap_column(s, d);
 
   json& m = out.summary["metrics"];
-  m["upper_particle"] = up;
-  m["initial_offset"] = std::abs(c.particles[up].position.x() - c.particles[lo].position.x());
-  m["drafting_time"] = opt(drafting);
-  m["kissing_time"] = opt(kissing);
-  m["kissing_end_time"] = opt(kissing_end);
-  m["kissing_duration"] = kissing_duration;
-  m["kissing_episodes"] = kissing_episodes;
-  m["tumbling_time"] = opt(tumbling);
-  m["overtaking_time"] = opt(overtaking);
+  m["upper_particle"] = d.up;
+  m["initial_offset"] = std::abs(c.particles[d.up].position.x() - c.particles[d.lo].position.x());
+  m["drafting_time"] = opt(e.drafting);
+  m["kissing_time"] = opt(e.kissing);
+  m["kissing_end_time"] = opt(e.kissing_end);
+  m["kissing_duration"] = k.duration;
+  m["kissing_episodes"] = k.episodes;
+  m["tumbling_time"] = opt(e.tumbling);
+  m["overtaking_time"] = opt(e.overtaking);
   m["min_gap"] = min_gap;
   m["min_gap_over_dx"] = min_gap / dx;
   m["min_gap_time"] = t_min_gap;
-  m["contact_active_time"] = contact_active_time;
-  m["contact_count"] = contact_count;
-  m["peak_overlap_over_radius"] = peak_overlap_over_radius;
+  m["contact_active_time"] = pc.active_time;
+  m["contact_count"] = pc.count;
+  m["peak_overlap_over_radius"] = pc.peak_overlap_over_radius;
   m["sequence_ok"] = sequence ? 1 : 0;
-  m["end_time_reached"] = s.rows.back()[it];
-  double max_re = 0.0;
-  for (const auto& p : out.summary.value("particles", json::array()))
-    if (p.contains("max_reynolds") && p["max_reynolds"].is_number()) max_re = std::max(max_re, p["max_reynolds"].get<double>());
-  m["max_reynolds"] = max_re;
+  m["end_time_reached"] = s.rows.back()[d.it];
+  m["max_reynolds"] = max_reynolds(out.summary);
 }
 
 }  // namespace ibdem

@@ -422,215 +422,254 @@ void evaluate_linear_fit(const json& check, const std::vector<const Run*>& selec
   rec["verdict"] = pass ? "PASS" : "FAIL";
 }
 
-std::vector<json> evaluate_check(const json& check, const std::vector<Run>& runs, ReferenceStore& refs) {
-  std::vector<json> records;
-  const std::string type = check.value("type", "scalar");
-  const std::string metric = check.value("metric", "");
-  const auto selected = select_runs(runs, check);
+// "scalar": the run's value against a reference, within a tolerance.
+bool evaluate_scalar(const json& check, const Run& r, double v, ReferenceStore& refs, json& rec) {
+  const auto ref = refs.resolve(check.at("reference"), r.case_doc, r.label);
+  rec["reference"] = ref.value;
+  rec["reference_source"] = ref.source;
+  rec["tag"] = ref.tag;
+  const json& tol = check.at("tolerance");
+  rec["tolerance"] = tolerance_text(tol);
+  rec["error"] = std::abs(v - ref.value);
+  if (ref.value != 0.0) rec["relative_error"] = std::abs(v - ref.value) / std::abs(ref.value);
+  return within(v, ref.value, tol);
+}
 
-  if (type == "scalar" || type == "bound" || type == "range") {
-    for (const Run* r : selected) {
-      json rec = base_record(check, r->label);
-      const double v = metric_of(*r, metric);
-      rec["metric"] = metric;
-      rec["value"] = v;
-      bool pass = false;
-      if (type == "scalar") {
-        const auto ref = refs.resolve(check.at("reference"), r->case_doc, r->label);
-        rec["reference"] = ref.value;
-        rec["reference_source"] = ref.source;
-        rec["tag"] = ref.tag;
-        const json& tol = check.at("tolerance");
-        rec["tolerance"] = tolerance_text(tol);
-        rec["error"] = std::abs(v - ref.value);
-        if (ref.value != 0.0) rec["relative_error"] = std::abs(v - ref.value) / std::abs(ref.value);
-        pass = within(v, ref.value, tol);
-      } else if (type == "range") {
-        // A published range (both ends from reference data, e.g. the spread between methods).
-        const auto lo = refs.resolve(check.at("low"), r->case_doc, r->label);
-        const auto hi = refs.resolve(check.at("high"), r->case_doc, r->label);
-        rec["reference"] = 0.5 * (lo.value + hi.value);
-        rec["reference_source"] = lo.source;
-        rec["tag"] = lo.tag;
-        rec["tolerance"] = "in [" + fmt(lo.value, 4) + ", " + fmt(hi.value, 4) + "]";
-        pass = v >= lo.value && v <= hi.value;
-      } else {
-        std::string text;
-        pass = !std::isnan(v);
-        if (check.contains("max")) {
-          pass = pass && v <= check["max"].get<double>();
-          text = "<= " + fmt(check["max"].get<double>(), 4);
-        }
-        if (check.contains("min")) {
-          pass = pass && v >= check["min"].get<double>();
-          text += (text.empty() ? ">= " : ", >= ") + fmt(check["min"].get<double>(), 4);
-        }
-        rec["tolerance"] = text;
+// "range": a published range (both ends from reference data, e.g. the spread between methods).
+bool evaluate_range(const json& check, const Run& r, double v, ReferenceStore& refs, json& rec) {
+  const auto lo = refs.resolve(check.at("low"), r.case_doc, r.label);
+  const auto hi = refs.resolve(check.at("high"), r.case_doc, r.label);
+  rec["reference"] = 0.5 * (lo.value + hi.value);
+  rec["reference_source"] = lo.source;
+  rec["tag"] = lo.tag;
+  rec["tolerance"] = "in [" + fmt(lo.value, 4) + ", " + fmt(hi.value, 4) + "]";
+  return v >= lo.value && v <= hi.value;
+}
+
+// "bound": a finite value below "max" and above "min" (either optional).
+bool evaluate_bound(const json& check, double v, json& rec) {
+  std::string text;
+  bool pass = !std::isnan(v);
+  if (check.contains("max")) {
+    pass = pass && v <= check["max"].get<double>();
+    text = "<= " + fmt(check["max"].get<double>(), 4);
+  }
+  if (check.contains("min")) {
+    pass = pass && v >= check["min"].get<double>();
+    text += (text.empty() ? ">= " : ", >= ") + fmt(check["min"].get<double>(), 4);
+  }
+  rec["tolerance"] = text;
+  return pass;
+}
+
+// The record of a per-run check ("scalar", "bound" or "range") on one run.
+json run_record(const json& check, const std::string& type, const Run& r, ReferenceStore& refs) {
+  const std::string metric = check.value("metric", "");
+  json rec = base_record(check, r.label);
+  const double v = metric_of(r, metric);
+  rec["metric"] = metric;
+  rec["value"] = v;
+  const bool pass = type == "scalar"  ? evaluate_scalar(check, r, v, refs, rec)
+                    : type == "range" ? evaluate_range(check, r, v, refs, rec)
+                                      : evaluate_bound(check, v, rec);
+  if (!r.error.empty()) rec["note"] = r.error;
+  add_paper(rec, check, refs, r);
+  rec["verdict"] = pass ? "PASS" : "FAIL";
+  return rec;
+}
+
+// "order": the observed order of convergence, the least-squares slope of log error against log h
+// (h the parameter or its inverse), at least "min".
+void evaluate_order(const json& check, const std::vector<const Run*>& selected, ReferenceStore& refs, json& rec) {
+  const std::string metric = check.value("metric", "");
+  const std::string param = check.at("parameter");
+  const bool inverse = check.value("spacing", "inverse") == "inverse";
+  std::vector<double> h, e;
+  json table = json::array();
+  bool complete = true;
+  for (const Run* r : selected) {
+    double v = metric_of(*r, metric);
+    if (check.contains("reference")) v = std::abs(v - refs.resolve(check["reference"], r->case_doc, r->label).value);
+    const double p = parameter_of(*r, param);
+    const double hh = inverse ? 1.0 / p : p;
+    if (!(v > 0) || !(hh > 0)) complete = false;
+    table.push_back({{"run", r->label}, {"parameter", p}, {"h", hh}, {"error", v}});
+    h.push_back(hh);
+    e.push_back(v);
+  }
+  for (std::size_t i = 1; i < table.size(); ++i)
+    table[i]["local_order"] = std::log(e[i - 1] / e[i]) / std::log(h[i - 1] / h[i]);
+  const double order = complete ? observed_order(h, e) : NAN;
+  rec["value"] = order;
+  rec["table"] = table;
+  rec["parameter"] = param;
+  rec["tolerance"] = ">= " + fmt(check.at("min").get<double>(), 3);
+  rec["reference"] = check["min"];
+  rec["reference_source"] = "required observed order";
+  rec["verdict"] = (complete && order >= check["min"].get<double>()) ? "PASS" : "FAIL";
+}
+
+// "gci": Richardson extrapolation and grid convergence index over the three finest runs
+// (verification/suite/gci.hpp); the target run (the paper's resolution) must lie within its own
+// GCI band about the extrapolated value, and the order must be in [order_min, order_max].
+void evaluate_gci(const json& check, const std::vector<const Run*>& selected, const std::vector<Run>& runs, json& rec) {
+  const std::string metric = check.value("metric", "");
+  const std::string param = check.at("parameter");
+  const std::string target = check.at("target");
+  std::vector<double> h, v;
+  json table = json::array();
+  double f_target = NAN, h_target = NAN;
+  for (const Run* r : selected) {
+    const double val = metric_of(*r, metric);
+    const double p = parameter_of(*r, param);
+    table.push_back({{"run", r->label}, {"value", val}});
+    if (std::isnan(val) || !(p > 0)) continue;
+    h.push_back(1.0 / p);
+    v.push_back(val);
+    if (r->label == target) f_target = val, h_target = 1.0 / p;
+  }
+  GciResult g;
+  if (h.size() >= 3) g = grid_convergence_index(h, v, check.value("safety_factor", 1.25));
+  std::vector<double> hs = h;
+  std::sort(hs.begin(), hs.end());
+  double band = NAN;
+  if (hs.size() >= 3 && h_target == hs[0]) band = g.gci_fine;
+  if (hs.size() >= 3 && h_target == hs[1]) band = g.gci_medium;
+  const double lo = check.value("order_min", 0.0), hi = check.value("order_max", 1e9);
+  const bool in_band = std::abs(f_target - g.extrapolated) <= band * std::abs(f_target);
+  // "target_within": the target run must also lie within this relative distance of f_ext
+  // (C1 at the paper's resolution within 0.5 % of the grid-converged value).
+  const double within_rel = check.value("target_within", double(NAN));
+  const double distance = std::abs(f_target - g.extrapolated) / std::abs(g.extrapolated);
+  const bool close = std::isnan(within_rel) || distance <= within_rel;
+  rec["target_distance"] = distance;
+  // "also_report": runs outside the fit (e.g. the paper's scheme) and their distance from f_ext.
+  for (const auto& other : check.value("also_report", json::array()))
+    for (const auto& r : runs)
+      if (r.label == other.get<std::string>()) {
+        const double val = metric_of(r, metric);
+        table.push_back({{"run", r.label}, {"value", val}, {"distance_from_extrapolated", (val - g.extrapolated) / g.extrapolated}});
       }
-      if (!r->error.empty()) rec["note"] = r->error;
-      add_paper(rec, check, refs, *r);
-      rec["verdict"] = pass ? "PASS" : "FAIL";
-      records.push_back(rec);
-    }
+  rec["value"] = g.order;
+  rec["table"] = table;
+  rec["extrapolated"] = g.extrapolated;
+  rec["gci_fine"] = g.gci_fine;
+  rec["gci_target"] = band;
+  rec["target"] = target;
+  rec["target_value"] = f_target;
+  rec["monotone"] = g.monotone;
+  rec["reference"] = g.extrapolated;
+  rec["reference_source"] = "Richardson extrapolation of the three finest runs";
+  rec["tolerance"] = "order in [" + fmt(lo, 3) + ", " + fmt(hi, 3) + "], monotone, " + target + " = " + fmt(f_target, 6) +
+                     " within GCI " + fmt(100 * band, 3) + " % of f_ext = " + fmt(g.extrapolated, 6) +
+                     " (GCI of the finest " + fmt(100 * g.gci_fine, 3) + " %)" +
+                     (std::isnan(within_rel) ? "" : ", and within " + fmt(100 * within_rel, 3) + " % of f_ext (" +
+                                                        fmt(100 * distance, 3) + " %)");
+  rec["verdict"] = (g.monotone && g.order >= lo && g.order <= hi && in_band && close) ? "PASS" : "FAIL";
+}
+
+// "relation": the values of the runs, in their order, increase, decrease or stay constant
+// (within a relative tolerance for the non-strict relations).
+void evaluate_relation(const json& check, const std::vector<const Run*>& selected, json& rec) {
+  const std::string metric = check.value("metric", "");
+  const std::string rel = check.at("relation");
+  std::vector<double> v;
+  json table = json::array();
+  for (const Run* r : selected) {
+    v.push_back(metric_of(*r, metric));
+    table.push_back({{"run", r->label}, {"value", v.back()}});
+  }
+  bool pass = !v.empty() && std::none_of(v.begin(), v.end(), [](double x) { return std::isnan(x); });
+  const double tol = check.contains("tolerance") ? check["tolerance"].value("rel", 0.0) : 0.0;
+  for (std::size_t i = 1; pass && i < v.size(); ++i) {
+    if (rel == "increasing") pass = v[i] > v[i - 1];
+    else if (rel == "non_decreasing") pass = v[i] >= v[i - 1] * (1 - tol);
+    else if (rel == "decreasing") pass = v[i] < v[i - 1];
+    else if (rel == "non_increasing") pass = v[i] <= v[i - 1] * (1 + tol);
+    else if (rel == "constant") pass = std::abs(v[i] - v[0]) <= tol * std::abs(v[0]);
+    else throw InputError("checks." + check["id"].get<std::string>() + ".relation",
+                          "is \"" + rel + "\", allowed: increasing, non_decreasing, decreasing, non_increasing, constant");
+  }
+  double spread = 0.0;
+  for (double x : v) spread = std::max(spread, v.empty() || v[0] == 0 ? 0.0 : std::abs(x - v[0]) / std::abs(v[0]));
+  rec["value"] = spread;
+  rec["table"] = table;
+  rec["relation"] = rel;
+  rec["tolerance"] = rel + (tol > 0 ? " (rel " + fmt(tol, 3) + ")" : "");
+  rec["verdict"] = pass ? "PASS" : "FAIL";
+  rec["claim"] = check.value("claim", "");
+}
+
+// The tuning study of `ibdem tune` (verification/suite/tune.hpp) on the runs of a "tune" check.
+json tune_study(const json& check, const std::vector<const Run*>& selected, TuneOptions& t) {
+  t.param = check.at("parameter");
+  t.prefer_largest = check.value("prefer", "largest") == "largest";
+  for (const auto& m : check.at("metrics")) t.metrics.push_back(parse_tune_metric(m.get<std::string>(), check.value("tolerance", 0.01)));
+  std::vector<json> summaries;
+  std::vector<std::string> series, errors;
+  for (const Run* r : selected) {
+    t.values.push_back(parameter_of(*r, t.param));
+    summaries.push_back(r->summary);
+    errors.push_back(r->error);
+    std::ifstream in(r->dir / "timeseries.csv");
+    std::stringstream buf;
+    buf << in.rdbuf();
+    series.push_back(buf.str());
+  }
+  t.reference_value = check.contains("reference_value") ? check["reference_value"].get<double>() : t.values.front();
+  return tune_analysis(t, summaries, series, errors);
+}
+
+// "tune": each run's deviation from the reference run for the chosen metrics and the recommended
+// value.  The check passes if the value named by "expect_within" (a claim, e.g. the paper's
+// choice) is within tolerance, or with "expect_all" every run.
+void evaluate_tune(const json& check, const std::vector<const Run*>& selected, json& rec) {
+  TuneOptions t;
+  const json a = tune_study(check, selected, t);
+  rec["tune"] = a;
+  rec["value"] = a["recommendation"];
+  rec["reference"] = t.reference_value;
+  rec["reference_source"] = "reference run " + t.param + " = " + fmt(t.reference_value, 4);
+  bool pass = a["recommendation"].is_number();
+  if (check.value("expect_all", false)) {
+    // The claim that the swept parameter does not matter: every run within tolerance.
+    pass = true;
+    for (const auto& row : a["rows"]) pass = pass && row["within_tolerance"].get<bool>();
+    rec["tolerance"] = "every run within tolerance of the reference";
+  } else if (check.contains("expect_within")) {
+    const double want = check["expect_within"].get<double>();
+    bool found = false;
+    for (const auto& row : a["rows"])
+      if (row["value"].get<double>() == want) found = row["within_tolerance"].get<bool>();
+    pass = found;
+    rec["tolerance"] = t.param + " = " + fmt(want, 4) + " within tolerance of the reference";
+  } else {
+    rec["tolerance"] = "some value within tolerance";
+  }
+  rec["claim"] = check.value("claim", "");
+  rec["verdict"] = pass ? "PASS" : "FAIL";
+}
+
+std::vector<json> evaluate_check(const json& check, const std::vector<Run>& runs, ReferenceStore& refs) {
+  const std::string type = check.value("type", "scalar");
+  const auto selected = select_runs(runs, check);
+  if (type == "scalar" || type == "bound" || type == "range") {
+    std::vector<json> records;
+    for (const Run* r : selected) records.push_back(run_record(check, type, *r, refs));
     return records;
   }
-
   json rec = base_record(check, "sweep");
-  rec["metric"] = metric;
+  rec["metric"] = check.value("metric", "");
   if (type == "order") {
-    const std::string param = check.at("parameter");
-    const bool inverse = check.value("spacing", "inverse") == "inverse";
-    std::vector<double> h, e;
-    json table = json::array();
-    bool complete = true;
-    for (const Run* r : selected) {
-      double v = metric_of(*r, metric);
-      if (check.contains("reference")) v = std::abs(v - refs.resolve(check["reference"], r->case_doc, r->label).value);
-      const double p = parameter_of(*r, param);
-      const double hh = inverse ? 1.0 / p : p;
-      if (!(v > 0) || !(hh > 0)) complete = false;
-      table.push_back({{"run", r->label}, {"parameter", p}, {"h", hh}, {"error", v}});
-      h.push_back(hh);
-      e.push_back(v);
-    }
-    for (std::size_t i = 1; i < table.size(); ++i)
-      table[i]["local_order"] = std::log(e[i - 1] / e[i]) / std::log(h[i - 1] / h[i]);
-    const double order = complete ? observed_order(h, e) : NAN;
-    rec["value"] = order;
-    rec["table"] = table;
-    rec["parameter"] = param;
-    rec["tolerance"] = ">= " + fmt(check.at("min").get<double>(), 3);
-    rec["reference"] = check["min"];
-    rec["reference_source"] = "required observed order";
-    rec["verdict"] = (complete && order >= check["min"].get<double>()) ? "PASS" : "FAIL";
+    evaluate_order(check, selected, refs, rec);
   } else if (type == "gci") {
-    // Richardson extrapolation and grid convergence index over the three finest runs
-    // (verification/suite/gci.hpp); the target run (the paper's resolution) must lie within its own
-    // GCI band about the extrapolated value, and the order must be in [order_min, order_max].
-    const std::string param = check.at("parameter");
-    const std::string target = check.at("target");
-    std::vector<double> h, v;
-    json table = json::array();
-    double f_target = NAN, h_target = NAN;
-    for (const Run* r : selected) {
-      const double val = metric_of(*r, metric);
-      const double p = parameter_of(*r, param);
-      table.push_back({{"run", r->label}, {"value", val}});
-      if (std::isnan(val) || !(p > 0)) continue;
-      h.push_back(1.0 / p);
-      v.push_back(val);
-      if (r->label == target) f_target = val, h_target = 1.0 / p;
-    }
-    GciResult g;
-    if (h.size() >= 3) g = grid_convergence_index(h, v, check.value("safety_factor", 1.25));
-    std::vector<double> hs = h;
-    std::sort(hs.begin(), hs.end());
-    double band = NAN;
-    if (hs.size() >= 3 && h_target == hs[0]) band = g.gci_fine;
-    if (hs.size() >= 3 && h_target == hs[1]) band = g.gci_medium;
-    const double lo = check.value("order_min", 0.0), hi = check.value("order_max", 1e9);
-    const bool in_band = std::abs(f_target - g.extrapolated) <= band * std::abs(f_target);
-    // "target_within": the target run must also lie within this relative distance of f_ext
-    // (C1 at the paper's resolution within 0.5 % of the grid-converged value).
-    const double within_rel = check.value("target_within", double(NAN));
-    const double distance = std::abs(f_target - g.extrapolated) / std::abs(g.extrapolated);
-    const bool close = std::isnan(within_rel) || distance <= within_rel;
-    rec["target_distance"] = distance;
-    // "also_report": runs outside the fit (e.g. the paper's scheme) and their distance from f_ext.
-    for (const auto& other : check.value("also_report", json::array()))
-      for (const auto& r : runs)
-        if (r.label == other.get<std::string>()) {
-          const double val = metric_of(r, metric);
-          table.push_back({{"run", r.label}, {"value", val}, {"distance_from_extrapolated", (val - g.extrapolated) / g.extrapolated}});
-        }
-    rec["value"] = g.order;
-    rec["table"] = table;
-    rec["extrapolated"] = g.extrapolated;
-    rec["gci_fine"] = g.gci_fine;
-    rec["gci_target"] = band;
-    rec["target"] = target;
-    rec["target_value"] = f_target;
-    rec["monotone"] = g.monotone;
-    rec["reference"] = g.extrapolated;
-    rec["reference_source"] = "Richardson extrapolation of the three finest runs";
-    rec["tolerance"] = "order in [" + fmt(lo, 3) + ", " + fmt(hi, 3) + "], monotone, " + target + " = " + fmt(f_target, 6) +
-                       " within GCI " + fmt(100 * band, 3) + " % of f_ext = " + fmt(g.extrapolated, 6) +
-                       " (GCI of the finest " + fmt(100 * g.gci_fine, 3) + " %)" +
-                       (std::isnan(within_rel) ? "" : ", and within " + fmt(100 * within_rel, 3) + " % of f_ext (" +
-                                                          fmt(100 * distance, 3) + " %)");
-    rec["verdict"] = (g.monotone && g.order >= lo && g.order <= hi && in_band && close) ? "PASS" : "FAIL";
+    evaluate_gci(check, selected, runs, rec);
   } else if (type == "root") {
     evaluate_root(check, runs, rec);
   } else if (type == "relation") {
-    const std::string rel = check.at("relation");
-    std::vector<double> v;
-    json table = json::array();
-    for (const Run* r : selected) {
-      v.push_back(metric_of(*r, metric));
-      table.push_back({{"run", r->label}, {"value", v.back()}});
-    }
-    bool pass = !v.empty() && std::none_of(v.begin(), v.end(), [](double x) { return std::isnan(x); });
-    const double tol = check.contains("tolerance") ? check["tolerance"].value("rel", 0.0) : 0.0;
-    for (std::size_t i = 1; pass && i < v.size(); ++i) {
-      if (rel == "increasing") pass = v[i] > v[i - 1];
-      else if (rel == "non_decreasing") pass = v[i] >= v[i - 1] * (1 - tol);
-      else if (rel == "decreasing") pass = v[i] < v[i - 1];
-      else if (rel == "non_increasing") pass = v[i] <= v[i - 1] * (1 + tol);
-      else if (rel == "constant") pass = std::abs(v[i] - v[0]) <= tol * std::abs(v[0]);
-      else throw InputError("checks." + check["id"].get<std::string>() + ".relation",
-                            "is \"" + rel + "\", allowed: increasing, non_decreasing, decreasing, non_increasing, constant");
-    }
-    double spread = 0.0;
-    for (double x : v) spread = std::max(spread, v.empty() || v[0] == 0 ? 0.0 : std::abs(x - v[0]) / std::abs(v[0]));
-    rec["value"] = spread;
-    rec["table"] = table;
-    rec["relation"] = rel;
-    rec["tolerance"] = rel + (tol > 0 ? " (rel " + fmt(tol, 3) + ")" : "");
-    rec["verdict"] = pass ? "PASS" : "FAIL";
-    rec["claim"] = check.value("claim", "");
+    evaluate_relation(check, selected, rec);
   } else if (type == "tune") {
-    // The tuning study of `ibdem tune` on the runs of a sweep: each run's deviation from the
-    // reference run for the chosen metrics and the recommended value.  The check passes if the
-    // value named by "expect_within" (a claim, e.g. the paper's choice) is within tolerance.
-    TuneOptions t;
-    t.param = check.at("parameter");
-    t.prefer_largest = check.value("prefer", "largest") == "largest";
-    for (const auto& m : check.at("metrics")) t.metrics.push_back(parse_tune_metric(m.get<std::string>(), check.value("tolerance", 0.01)));
-    std::vector<json> summaries;
-    std::vector<std::string> series, errors;
-    for (const Run* r : selected) {
-      t.values.push_back(parameter_of(*r, t.param));
-      summaries.push_back(r->summary);
-      errors.push_back(r->error);
-      std::ifstream in(r->dir / "timeseries.csv");
-      std::stringstream buf;
-      buf << in.rdbuf();
-      series.push_back(buf.str());
-    }
-    t.reference_value = check.contains("reference_value") ? check["reference_value"].get<double>() : t.values.front();
-    const json a = tune_analysis(t, summaries, series, errors);
-    rec["tune"] = a;
-    rec["value"] = a["recommendation"];
-    rec["reference"] = t.reference_value;
-    rec["reference_source"] = "reference run " + t.param + " = " + fmt(t.reference_value, 4);
-    bool pass = a["recommendation"].is_number();
-    if (check.value("expect_all", false)) {
-      // The claim that the swept parameter does not matter: every run within tolerance.
-      pass = true;
-      for (const auto& row : a["rows"]) pass = pass && row["within_tolerance"].get<bool>();
-      rec["tolerance"] = "every run within tolerance of the reference";
-    } else if (check.contains("expect_within")) {
-      const double want = check["expect_within"].get<double>();
-      bool found = false;
-      for (const auto& row : a["rows"])
-        if (row["value"].get<double>() == want) found = row["within_tolerance"].get<bool>();
-      pass = found;
-      rec["tolerance"] = t.param + " = " + fmt(want, 4) + " within tolerance of the reference";
-    } else {
-      rec["tolerance"] = "some value within tolerance";
-    }
-    rec["claim"] = check.value("claim", "");
-    rec["verdict"] = pass ? "PASS" : "FAIL";
+    evaluate_tune(check, selected, rec);
   } else if (type == "grid_convergence") {
     evaluate_grid_convergence(check, selected, rec);
   } else if (type == "linear_fit") {
@@ -669,6 +708,22 @@ double figure_x(const json& spec, const Run& r, bool inverse) {
   return inverse ? 1.0 / p : p;
 }
 
+// A coordinate or value of a figure given as a number or as a reference spec, resolved for the
+// case of the first run; NAN if there are no runs or the reference does not resolve.
+double number_or_reference(const json& v, const std::vector<Run>& runs, ReferenceStore& refs) {
+  if (v.is_number()) return v.get<double>();
+  try {
+    return runs.empty() ? NAN : refs.resolve(v, runs.front().case_doc, runs.front().label).value;
+  } catch (const InputError&) {
+    return NAN;
+  }
+}
+
+// Whether a figure or series shows run r: all runs, unless it names a subset in "runs".
+bool shows_run(const json& spec, const Run& r) {
+  return !spec.contains("runs") || std::find(spec["runs"].begin(), spec["runs"].end(), json(r.label)) != spec["runs"].end();
+}
+
 // Horizontal reference lines of a figure ("reference_line": one object or an array of them), each
 // with the source in its "label": a reference spec ("reference": {"data": FILE, "key": K} or
 // {"analytic": NAME}), a number ("value"), the reference of a check ("check": ID), or a run metric
@@ -678,14 +733,7 @@ json reference_lines(const json& spec, const std::vector<Run>& runs, const json&
   if (!spec.contains("reference_line") || runs.empty()) return out;
   const json& given = spec["reference_line"];
   const json list = given.is_array() ? given : json::array({given});
-  auto value = [&](const json& v) -> double {
-    if (v.is_number()) return v.get<double>();
-    try {
-      return refs.resolve(v, runs.front().case_doc, runs.front().label).value;
-    } catch (const InputError&) {
-      return NAN;
-    }
-  };
+  auto value = [&](const json& v) { return number_or_reference(v, runs, refs); };
   for (const auto& l : list) {
     json line = {{"label", l.value("label", "")}, {"style", l.value("style", "dashed")}};
     double y = NAN;
@@ -763,8 +811,7 @@ json parameter_series(const json& spec, const json& s, bool inverse, const std::
   }
   for (const auto& r : runs) {
     if (s.contains("samples")) break;
-    if (s.contains("runs") && std::find(s["runs"].begin(), s["runs"].end(), json(r.label)) == s["runs"].end())
-      continue;  // a series may show a subset of the runs
+    if (!shows_run(s, r)) continue;
     double y = NAN;
     try {
       if (s.contains("metric")) {
@@ -813,6 +860,104 @@ void parameter_figure(json& fig, const json& spec, const std::string& type, cons
   if (spec.contains("gci_check")) fig["gci"] = gci_overlay(spec, runs, checks, inverse);
 }
 
+// A time-series figure: the columns "columns" of each run's time series (or of another CSV a
+// run writes, "file"), one series per run and column.
+void timeseries_series(json& fig, const json& spec, const std::vector<Run>& runs) {
+  for (const auto& r : runs) {
+    if (r.summary.is_null()) continue;
+    if (!shows_run(spec, r)) continue;
+    // Another CSV a run writes (e.g. a radial profile) may stand in for the time series.
+    const fs::path csv = r.dir / spec.value("file", "timeseries.csv");
+    for (const auto& col : spec.at("columns")) {
+      json series = {{"label", (runs.size() > 1 ? r.label + " " : "") + col.value("label", col.at("y").get<std::string>())},
+                     {"style", col.value("style", "line")}};
+      if (col.contains("same_color")) series["same_color"] = col["same_color"];  // pairs ours/reference
+      auto x = read_column(csv, col.value("x", "t"));
+      auto y = read_column(csv, col.at("y").get<std::string>());
+      const double scale = col.value("scale", 1.0);
+      for (auto& v : y) v *= scale;
+      series["x"] = x;
+      series["y"] = y;
+      fig["series"].push_back(series);
+    }
+  }
+}
+
+// Literature marks of a time-series figure: points or segments whose coordinates are numbers or
+// reference specs ({"data": FILE, "key": ...}), e.g. a published peak speed as a line across the plot.
+void literature_marks(json& fig, const json& spec, const std::vector<Run>& runs, ReferenceStore& refs) {
+  for (const auto& m : spec.value("references", json::array())) {
+    json series = {{"label", m.value("label", "")}, {"style", m.value("style", "points")}};
+    json xs = json::array(), ys = json::array();
+    for (std::size_t i = 0; i < m.at("x").size() && i < m.at("y").size(); ++i) {
+      const double x = number_or_reference(m["x"][i], runs, refs), y = number_or_reference(m["y"][i], runs, refs);
+      if (std::isnan(x) || std::isnan(y)) continue;
+      xs.push_back(x);
+      ys.push_back(y);
+    }
+    series["x"] = xs;
+    series["y"] = ys;
+    fig["series"].push_back(series);
+  }
+}
+
+// The disks (x, y, radius) of a run at the row of its time series nearest to time tk; none
+// without a time series or a finite time.
+json disks_at(const std::vector<double>& t, double tk, const std::vector<std::vector<double>>& xs,
+              const std::vector<std::vector<double>>& ys, const std::vector<double>& radius) {
+  json disks = json::array();
+  if (t.empty() || !std::isfinite(tk)) return disks;
+  std::size_t best = 0;
+  for (std::size_t i = 1; i < t.size(); ++i)
+    if (std::abs(t[i] - tk) < std::abs(t[best] - tk)) best = i;
+  for (std::size_t p = 0; p < radius.size(); ++p)
+    if (best < xs[p].size() && best < ys[p].size()) disks.push_back({xs[p][best], ys[p][best], radius[p]});
+  return disks;
+}
+
+// One panel per field file of the run (fields/field_NNNN.vti, relative to out_dir), with its time
+// and the disks at that time.
+json field_panels(const Run& run, const fs::path& out_dir) {
+  json panels = json::array();
+  const fs::path csv = run.dir / "timeseries.csv";
+  const auto t = read_column(csv, "t");
+  std::vector<double> radius;
+  for (const auto& p : run.case_doc.value("particles", json::array())) radius.push_back(0.5 * p.value("diameter", 0.0));
+  std::vector<std::vector<double>> xs, ys;
+  for (std::size_t p = 0; p < radius.size(); ++p) {
+    xs.push_back(read_column(csv, "x_" + std::to_string(p)));
+    ys.push_back(read_column(csv, "y_" + std::to_string(p)));
+  }
+  for (int k = 0;; ++k) {
+    char name[64];
+    std::snprintf(name, sizeof name, "field_%04d.vti", k);
+    const fs::path vti = run.dir / "fields" / name;
+    if (!fs::exists(vti)) break;
+    const auto times = run.case_doc.at("run").value("field_output", json::array());
+    // A snapshot beyond run.field_output is the run's last state (e.g. the steady state of
+    // a run that stops early): its time is the last row of the time series.
+    const double tk = k < static_cast<int>(times.size()) ? times[k].get<double>() : (t.empty() ? NAN : t.back());
+    panels.push_back({{"vti", fs::relative(vti, out_dir).generic_string()}, {"time", tk},
+                      {"disks", disks_at(t, tk, xs, ys, radius)}});
+  }
+  return panels;
+}
+
+// Snapshots of a fluid field (VTK files of run.field_output) of one run, one panel per
+// snapshot, with the disks drawn at their positions of that time.
+void fields_figure(json& fig, const json& spec, const std::vector<Run>& runs, const fs::path& out_dir) {
+  fig["kind"] = "fields";
+  fig["field"] = spec.value("field", "vorticity");
+  if (spec.contains("vmax")) fig["vmax"] = spec["vmax"];
+  const Run* run = nullptr;
+  for (const auto& r : runs)
+    if (!r.summary.is_null() && (!spec.contains("run") || r.label == spec["run"].get<std::string>())) {
+      run = &r;
+      break;
+    }
+  fig["panels"] = run ? field_panels(*run, out_dir) : json::array();
+}
+
 // `out_dir`: the report's directory; the field files a figure names are given relative to it, so
 // that results.json does not depend on where the report was written (the figure script resolves
 // them against the directory of results.json).
@@ -827,93 +972,10 @@ json figure_data(const json& spec, const std::string& bench, int index, const st
   if (type == "convergence" || type == "metric_vs_parameter") {
     parameter_figure(fig, spec, type, runs, checks, refs);
   } else if (type == "timeseries") {
-    for (const auto& r : runs) {
-      if (r.summary.is_null()) continue;
-      if (spec.contains("runs") && std::find(spec["runs"].begin(), spec["runs"].end(), json(r.label)) == spec["runs"].end())
-        continue;  // a figure may show a subset of the runs
-      // Another CSV a run writes (e.g. a radial profile) may stand in for the time series.
-      const fs::path csv = r.dir / spec.value("file", "timeseries.csv");
-      for (const auto& col : spec.at("columns")) {
-        json series = {{"label", (runs.size() > 1 ? r.label + " " : "") + col.value("label", col.at("y").get<std::string>())},
-                       {"style", col.value("style", "line")}};
-        if (col.contains("same_color")) series["same_color"] = col["same_color"];  // pairs ours/reference
-        auto x = read_column(csv, col.value("x", "t"));
-        auto y = read_column(csv, col.at("y").get<std::string>());
-        const double scale = col.value("scale", 1.0);
-        for (auto& v : y) v *= scale;
-        series["x"] = x;
-        series["y"] = y;
-        fig["series"].push_back(series);
-      }
-    }
-    // Literature marks: points or segments whose coordinates are numbers or reference specs
-    // ({"data": FILE, "key": ...}), e.g. a published peak speed as a line across the plot.
-    for (const auto& m : spec.value("references", json::array())) {
-      json series = {{"label", m.value("label", "")}, {"style", m.value("style", "points")}};
-      const Run* any_run = runs.empty() ? nullptr : &runs.front();
-      auto coordinate = [&](const json& v) -> double {
-        if (v.is_number()) return v.get<double>();
-        try {
-          return any_run ? refs.resolve(v, any_run->case_doc, any_run->label).value : NAN;
-        } catch (const InputError&) {
-          return NAN;
-        }
-      };
-      json xs = json::array(), ys = json::array();
-      for (std::size_t i = 0; i < m.at("x").size() && i < m.at("y").size(); ++i) {
-        const double x = coordinate(m["x"][i]), y = coordinate(m["y"][i]);
-        if (std::isnan(x) || std::isnan(y)) continue;
-        xs.push_back(x);
-        ys.push_back(y);
-      }
-      series["x"] = xs;
-      series["y"] = ys;
-      fig["series"].push_back(series);
-    }
+    timeseries_series(fig, spec, runs);
+    literature_marks(fig, spec, runs, refs);
   } else if (type == "fields") {
-    // Snapshots of a fluid field (VTK files of run.field_output) of one run, one panel per
-    // snapshot, with the disks drawn at their positions of that time.
-    fig["kind"] = "fields";
-    fig["field"] = spec.value("field", "vorticity");
-    if (spec.contains("vmax")) fig["vmax"] = spec["vmax"];
-    const Run* run = nullptr;
-    for (const auto& r : runs)
-      if (!r.summary.is_null() && (!spec.contains("run") || r.label == spec["run"].get<std::string>())) {
-        run = &r;
-        break;
-      }
-    json panels = json::array();
-    if (run) {
-      const fs::path csv = run->dir / "timeseries.csv";
-      const auto t = read_column(csv, "t");
-      std::vector<double> radius;
-      for (const auto& p : run->case_doc.value("particles", json::array())) radius.push_back(0.5 * p.value("diameter", 0.0));
-      std::vector<std::vector<double>> xs, ys;
-      for (std::size_t p = 0; p < radius.size(); ++p) {
-        xs.push_back(read_column(csv, "x_" + std::to_string(p)));
-        ys.push_back(read_column(csv, "y_" + std::to_string(p)));
-      }
-      for (int k = 0;; ++k) {
-        char name[64];
-        std::snprintf(name, sizeof name, "field_%04d.vti", k);
-        const fs::path vti = run->dir / "fields" / name;
-        if (!fs::exists(vti)) break;
-        const auto times = run->case_doc.at("run").value("field_output", json::array());
-        // A snapshot beyond run.field_output is the run's last state (e.g. the steady state of
-        // a run that stops early): its time is the last row of the time series.
-        const double tk = k < static_cast<int>(times.size()) ? times[k].get<double>() : (t.empty() ? NAN : t.back());
-        json disks = json::array();
-        if (!t.empty() && std::isfinite(tk)) {
-          std::size_t best = 0;
-          for (std::size_t i = 1; i < t.size(); ++i)
-            if (std::abs(t[i] - tk) < std::abs(t[best] - tk)) best = i;
-          for (std::size_t p = 0; p < radius.size(); ++p)
-            if (best < xs[p].size() && best < ys[p].size()) disks.push_back({xs[p][best], ys[p][best], radius[p]});
-        }
-        panels.push_back({{"vti", fs::relative(vti, out_dir).generic_string()}, {"time", tk}, {"disks", disks}});
-      }
-    }
-    fig["panels"] = panels;
+    fields_figure(fig, spec, runs, out_dir);
   } else {
     throw InputError("figures.type", "is \"" + type + "\", allowed: convergence, metric_vs_parameter, timeseries, fields");
   }
