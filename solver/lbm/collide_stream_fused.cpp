@@ -114,39 +114,44 @@ template <bool Forced>
   return m;
 }
 
+// Destinations of the nine populations of the nodes of a row segment (RowStreams::d).
+using Destinations = double* __restrict const[d2q9::Q];
+
 // BGK without a force: d_i = (1 - omega) f_i + omega w_i rho (b_i +- 3 e_i.u).
-[[gnu::always_inline]] inline Populations bgk(const Populations& f, const NodeMoments& m, const Rates& k) {
+[[gnu::always_inline]] inline void bgk(const Populations& f, const NodeMoments& m, const Rates& k,
+                                       Destinations& d, int x) {
   const double keep = k.keep;
-  return {keep * f.f0 + m.r0 * m.base,
-          keep * f.f1 + m.r1 * (m.bx + 3.0 * m.ux),
-          keep * f.f2 + m.r1 * (m.by + 3.0 * m.uy),
-          keep * f.f3 + m.r1 * (m.bx - 3.0 * m.ux),
-          keep * f.f4 + m.r1 * (m.by - 3.0 * m.uy),
-          keep * f.f5 + m.r5 * (m.bd + 3.0 * m.ud),
-          keep * f.f6 + m.r5 * (m.ba + 3.0 * m.ua),
-          keep * f.f7 + m.r5 * (m.bd - 3.0 * m.ud),
-          keep * f.f8 + m.r5 * (m.ba - 3.0 * m.ua)};
+  d[0][x] = keep * f.f0 + m.r0 * m.base;
+  d[1][x] = keep * f.f1 + m.r1 * (m.bx + 3.0 * m.ux);
+  d[2][x] = keep * f.f2 + m.r1 * (m.by + 3.0 * m.uy);
+  d[3][x] = keep * f.f3 + m.r1 * (m.bx - 3.0 * m.ux);
+  d[4][x] = keep * f.f4 + m.r1 * (m.by - 3.0 * m.uy);
+  d[5][x] = keep * f.f5 + m.r5 * (m.bd + 3.0 * m.ud);
+  d[6][x] = keep * f.f6 + m.r5 * (m.ba + 3.0 * m.ua);
+  d[7][x] = keep * f.f7 + m.r5 * (m.bd - 3.0 * m.ud);
+  d[8][x] = keep * f.f8 + m.r5 * (m.ba - 3.0 * m.ua);
 }
 
 // BGK with the Guo force: the unforced line plus 3 (1 - omega/2) w_i (g_i +- e_i.f).
-[[gnu::always_inline]] inline Populations bgk_forced(const Populations& f, const NodeMoments& m,
-                                                     const Rates& k) {
+[[gnu::always_inline]] inline void bgk_forced(const Populations& f, const NodeMoments& m, const Rates& k,
+                                              Destinations& d, int x) {
   const double keep = k.keep, gw0 = k.gw0, gw1 = k.gw1, gw5 = k.gw5;
-  return {keep * f.f0 + m.r0 * m.base - gw0 * m.uF,
-          keep * f.f1 + m.r1 * (m.bx + 3.0 * m.ux) + gw1 * (m.gx + m.Fx),
-          keep * f.f2 + m.r1 * (m.by + 3.0 * m.uy) + gw1 * (m.gy + m.Fy),
-          keep * f.f3 + m.r1 * (m.bx - 3.0 * m.ux) + gw1 * (m.gx - m.Fx),
-          keep * f.f4 + m.r1 * (m.by - 3.0 * m.uy) + gw1 * (m.gy - m.Fy),
-          keep * f.f5 + m.r5 * (m.bd + 3.0 * m.ud) + gw5 * (m.gd + m.Fd),
-          keep * f.f6 + m.r5 * (m.ba + 3.0 * m.ua) + gw5 * (m.ga + m.Fa),
-          keep * f.f7 + m.r5 * (m.bd - 3.0 * m.ud) + gw5 * (m.gd - m.Fd),
-          keep * f.f8 + m.r5 * (m.ba - 3.0 * m.ua) + gw5 * (m.ga - m.Fa)};
+  d[0][x] = keep * f.f0 + m.r0 * m.base - gw0 * m.uF;
+  d[1][x] = keep * f.f1 + m.r1 * (m.bx + 3.0 * m.ux) + gw1 * (m.gx + m.Fx);
+  d[2][x] = keep * f.f2 + m.r1 * (m.by + 3.0 * m.uy) + gw1 * (m.gy + m.Fy);
+  d[3][x] = keep * f.f3 + m.r1 * (m.bx - 3.0 * m.ux) + gw1 * (m.gx - m.Fx);
+  d[4][x] = keep * f.f4 + m.r1 * (m.by - 3.0 * m.uy) + gw1 * (m.gy - m.Fy);
+  d[5][x] = keep * f.f5 + m.r5 * (m.bd + 3.0 * m.ud) + gw5 * (m.gd + m.Fd);
+  d[6][x] = keep * f.f6 + m.r5 * (m.ba + 3.0 * m.ua) + gw5 * (m.ga + m.Fa);
+  d[7][x] = keep * f.f7 + m.r5 * (m.bd - 3.0 * m.ud) + gw5 * (m.gd - m.Fd);
+  d[8][x] = keep * f.f8 + m.r5 * (m.ba - 3.0 * m.ua) + gw5 * (m.ga - m.Fa);
 }
 
 // TRT, with the Guo force or without it (Forced): the even and odd parts of the pairs (1, 3),
 // (2, 4), (5, 7), (6, 8), d_a = f_a + even + odd and d_b = f_b + even - odd.
 template <bool Forced>
-[[gnu::always_inline]] inline Populations trt(const Populations& f, const NodeMoments& m, const Rates& k) {
+[[gnu::always_inline]] inline void trt(const Populations& f, const NodeMoments& m, const Rates& k,
+                                       Destinations& d, int x) {
   const auto [f0, f1, f2, f3, f4, f5, f6, f7, f8] = f;
   const double hp = k.half, hm = k.half_minus;
   const double m1 = k.sw1 * m.rho, m5 = k.sw5 * m.rho;
@@ -162,17 +167,24 @@ template <bool Forced>
     e57 += k.gw5 * m.gd, o57 += k.mw5 * m.Fd;
     e68 += k.gw5 * m.ga, o68 += k.mw5 * m.Fa;
   }
-  return {e0,
-          f1 + e13 + o13, f2 + e24 + o24, f3 + e13 - o13, f4 + e24 - o24,
-          f5 + e57 + o57, f6 + e68 + o68, f7 + e57 - o57, f8 + e68 - o68};
+  d[0][x] = e0;
+  d[1][x] = f1 + e13 + o13;
+  d[3][x] = f3 + e13 - o13;
+  d[2][x] = f2 + e24 + o24;
+  d[4][x] = f4 + e24 - o24;
+  d[5][x] = f5 + e57 + o57;
+  d[7][x] = f7 + e57 - o57;
+  d[6][x] = f6 + e68 + o68;
+  d[8][x] = f8 + e68 - o68;
 }
 
-// The post-collision populations of one node: BGK or TRT (Trt), forced or not (Forced).
+// The collision of one node into its destinations: BGK or TRT (Trt), forced or not (Forced).
 template <bool Forced, bool Trt>
-[[gnu::always_inline]] inline Populations collide(const Populations& f, const NodeMoments& m, const Rates& k) {
-  if constexpr (Trt) return trt<Forced>(f, m, k);
-  else if constexpr (Forced) return bgk_forced(f, m, k);
-  else return bgk(f, m, k);
+[[gnu::always_inline]] inline void collide(const Populations& f, const NodeMoments& m, const Rates& k,
+                                           Destinations& d, int x) {
+  if constexpr (Trt) trt<Forced>(f, m, k, d, x);
+  else if constexpr (Forced) bgk_forced(f, m, k, d, x);
+  else bgk(f, m, k, d, x);
 }
 
 // One collision of nodes [x0, x1) of one row: BGK or TRT (Trt), with the split Guo force (Eqs. 4,
@@ -200,15 +212,8 @@ void collide_nodes(const RowStreams& p, const Rates& r, const double* fxr, const
   const double* __restrict s8 = p.s[8];
   const double* __restrict gx_row = fxr;
   const double* __restrict gy_row = fyr;
-  double* __restrict d0 = p.d[0];
-  double* __restrict d1 = p.d[1];
-  double* __restrict d2 = p.d[2];
-  double* __restrict d3 = p.d[3];
-  double* __restrict d4 = p.d[4];
-  double* __restrict d5 = p.d[5];
-  double* __restrict d6 = p.d[6];
-  double* __restrict d7 = p.d[7];
-  double* __restrict d8 = p.d[8];
+  double* __restrict const d[d2q9::Q] = {p.d[0], p.d[1], p.d[2], p.d[3], p.d[4],
+                                         p.d[5], p.d[6], p.d[7], p.d[8]};
   const Rates k = r;  // held in registers over the row
 #pragma omp simd
   for (int x = x0; x < x1; ++x) {
@@ -218,9 +223,7 @@ void collide_nodes(const RowStreams& p, const Rates& r, const double* fxr, const
       Fx = gx_row[x] + body_x;
       Fy = gy_row[x] + body_y;
     }
-    const Populations out = collide<Forced, Trt>(f, node_moments<Forced>(f, Fx, Fy, k), k);
-    d0[x] = out.f0, d1[x] = out.f1, d2[x] = out.f2, d3[x] = out.f3, d4[x] = out.f4;
-    d5[x] = out.f5, d6[x] = out.f6, d7[x] = out.f7, d8[x] = out.f8;
+    collide<Forced, Trt>(f, node_moments<Forced>(f, Fx, Fy, k), k, d, x);
   }
 }
 
