@@ -187,7 +187,7 @@ void check_coupled_case(const CaseSpec& c) {
     throw InputError("fluid.tau", "is " + fmt(f.tau) + ", allowed [" + fmt(tau_lo) + ", " + fmt(tau_hi) +
                                       "] for cases with particles");
   if (f.initial != "rest") throw InputError("fluid.initial", "must be \"rest\" for cases with particles");
-  require_analyses(c, {"dkt"}, "a case with free particles");
+  require_analyses(c, {"dkt", "body_forces"}, "a case with particles in a fluid");
 }
 
 // Where a resumed run starts: the checkpoint, its case compared with this one, and its step.
@@ -643,6 +643,40 @@ json coupled_metrics(const CaseSpec& c, const FluidSetup& s, const coupling::Cou
   return m;
 }
 
+// Analysis "body_forces": the hydrodynamic force on each body (columns fx_N, fy_N) averaged over
+// the rows of the last tenth of the run, and the domain-mean fluid velocity at the end, from
+// which a user forms a drag coefficient of any obstacle flow.
+void add_body_forces(const RunOutput& out, int bodies, const lbm::Lattice& lat, const LatticeUnits& u, json& m) {
+  const auto& cols = out.series.columns;
+  const auto& rows = out.series.rows;
+  const double t_from = 0.9 * rows.back()[0];
+  for (int a = 0; a < bodies; ++a) {
+    const auto col = [&](const std::string& name) {
+      return static_cast<std::size_t>(std::find(cols.begin(), cols.end(), name + "_" + std::to_string(a)) - cols.begin());
+    };
+    const std::size_t cx = col("fx"), cy = col("fy");
+    double sx = 0.0, sy = 0.0;
+    int n = 0;
+    for (const auto& row : rows)
+      if (row[0] >= t_from) {
+        sx += row[cx];
+        sy += row[cy];
+        ++n;
+      }
+    m["mean_force_x_" + std::to_string(a)] = sx / n;
+    m["mean_force_y_" + std::to_string(a)] = sy / n;
+  }
+  std::vector<double> ux, uy;
+  lat.velocity_field(ux, uy);
+  double mx = 0.0, my = 0.0;
+  for (std::size_t i = 0; i < ux.size(); ++i) {
+    mx += ux[i];
+    my += uy[i];
+  }
+  m["mean_fluid_velocity"] = {u.velocity_to_phys(mx / ux.size()), u.velocity_to_phys(my / ux.size())};
+  m["force_averaging_time"] = rows.back()[0] - t_from;
+}
+
 // Steps between checkpoints (0: none).
 long checkpoint_every(const Checkpointing& ckpt, const LatticeUnits& u) {
   return ckpt.interval > 0 && !ckpt.file.empty() ? std::max(1L, static_cast<long>(std::llround(ckpt.interval / u.dt())))
@@ -727,6 +761,7 @@ RunOutput run_coupled(const CaseSpec& c, Progress& progress, const Checkpointing
   sum["contacts"] = contacts_summary(u, solver);
   sum["timing"] = timing_summary(solver, s.grid, seconds, rec.output_seconds);
   sum["metrics"] = coupled_metrics(c, s, solver, rec, sum["particles"], u_scale, u0_phys);
+  if (c.has_analysis("body_forces")) add_body_forces(out, solver.bodies(), solver.lattice(), u, sum["metrics"]);
   sum["warnings"] = warnings;
   return out;
 }
