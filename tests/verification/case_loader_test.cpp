@@ -2,6 +2,8 @@
 // check_run_size. Each error is an InputError whose key() is exactly the offending key.
 
 #include <gtest/gtest.h>
+
+#include "tests/verification/input_error.hpp"
 #include <unistd.h>
 
 #include <filesystem>
@@ -17,6 +19,7 @@ namespace ibdem {
 namespace {
 
 namespace fs = std::filesystem;
+using test::expect_input_error;
 
 json base() {
   return json::parse(R"({
@@ -25,19 +28,6 @@ json base() {
     "fluid": { "kinematic_viscosity": 0.1, "tau": 0.8, "body_force": [0.0, 0.1] },
     "run": { "end_time": 0.5 }
   })");
-}
-
-// Runs f, which must throw InputError with exactly this key and a reason containing `reason`.
-template <class F>
-void expect_input_error(F&& f, const std::string& key, const std::string& reason) {
-  try {
-    f();
-    ADD_FAILURE() << "no InputError for " << key;
-  } catch (const InputError& e) {
-    EXPECT_EQ(e.key(), key) << e.what();
-    EXPECT_NE(e.reason().find(reason), std::string::npos) << e.what();
-    EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << "message is not one line: " << e.what();
-  }
 }
 
 void expect_case_error(const json& doc, const std::string& key, const std::string& reason) {

@@ -4,6 +4,8 @@
 // unknown keys get the closest valid one suggested, and run.analysis takes a name or a list.
 
 #include <gtest/gtest.h>
+
+#include "tests/verification/input_error.hpp"
 #include <unistd.h>
 
 #include <algorithm>
@@ -24,6 +26,7 @@ namespace ibdem {
 namespace {
 
 namespace fs = std::filesystem;
+using test::expect_input_error;
 
 const fs::path kSource = IBDEM_SOURCE_DIR;
 
@@ -60,17 +63,6 @@ json dry() {
     "name": "schema_dry", "domain": { "width": 10.0, "height": 10.0 }, "fluid": null,
     "particles": [ { "diameter": 1.0, "mass": 1.0, "position": [5.0, 5.0] } ],
     "run": { "end_time": 1.0, "dt": 0.01 } })");
-}
-
-template <class F>
-void expect_input_error(F&& f, const std::string& key, const std::string& reason) {
-  try {
-    f();
-    ADD_FAILURE() << "no InputError for " << key;
-  } catch (const InputError& e) {
-    EXPECT_EQ(e.key(), key) << e.what();
-    EXPECT_NE(std::string(e.what()).find(reason), std::string::npos) << e.what();
-  }
 }
 
 // The dotted key of a table entry in the documents above (particle 0).

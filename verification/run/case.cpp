@@ -14,11 +14,6 @@ namespace ibdem {
 
 namespace {
 
-std::string fmt(double v) {
-  std::ostringstream ss;
-  ss << v;
-  return ss.str();
-}
 
 // The table entry of a key the loader reads (case_schema.cpp); a key missing from the table is a
 // bug of the loader, not of the case.
@@ -57,7 +52,7 @@ double number(const json& v, const std::string& key, Range r) {
   if (!v.is_number()) throw InputError(key, "must be a number, allowed " + r.describe());
   const double x = v.get<double>();
   if (!std::isfinite(x)) throw InputError(key, "must be finite, allowed " + r.describe());
-  if (!r.contains(x)) throw InputError(key, "is " + fmt(x) + ", allowed " + r.describe());
+  if (!r.contains(x)) throw InputError(key, "is " + format_number(x) + ", allowed " + r.describe());
   return x;
 }
 
@@ -84,7 +79,7 @@ int integer(const json& v, const std::string& key) {
   if (!v.is_number()) throw InputError(key, "must be " + range);
   const double x = v.get<double>();
   if (!std::isfinite(x) || std::floor(x) != x) throw InputError(key, "must be " + range);
-  if (x < lo || x > hi) throw InputError(key, "is " + fmt(x) + ", allowed " + range);
+  if (x < lo || x > hi) throw InputError(key, "is " + format_number(x) + ", allowed " + range);
   return static_cast<int>(x);
 }
 
@@ -381,18 +376,18 @@ void check_combinations(const CaseSpec& c, std::vector<std::string>* warnings) {
     const double ny = c.domain.height / dx;
     if (std::abs(ny - std::round(ny)) > 1e-6 * ny)
       throw InputError("domain.height", "must be a whole number of lattice spacings (width / cells_across_width = " +
-                                            fmt(dx) + "), got " + fmt(ny) + " spacings");
+                                            format_number(dx) + "), got " + format_number(ny) + " spacings");
   }
   if (warnings && (c.contact.delta_max_over_radius < 0.001 || c.contact.delta_max_over_radius > 0.005) &&
       !c.particles.empty())
-    warnings->push_back("contact.delta_max_over_radius = " + fmt(c.contact.delta_max_over_radius) +
+    warnings->push_back("contact.delta_max_over_radius = " + format_number(c.contact.delta_max_over_radius) +
                         " is outside the recommended 0.001-0.005");
 }
 
 // Initial overlaps deeper than the calibrated maximum would start with a huge elastic force.
 void check_overlap(double gap, double tol, const std::string& key, const std::string& other) {
   if (gap < -tol)
-    throw InputError(key, "overlaps " + other + " by " + fmt(-gap) + " (allowed: at most delta_max = " + fmt(tol) + ")");
+    throw InputError(key, "overlaps " + other + " by " + format_number(-gap) + " (allowed: at most delta_max = " + format_number(tol) + ")");
 }
 
 void check_particle(const CaseSpec& c, std::size_t i) {
@@ -402,7 +397,7 @@ void check_particle(const CaseSpec& c, std::size_t i) {
   const bool in_x = c.domain.periodic_x || (p.position.x() >= 0 && p.position.x() <= c.domain.width);
   const bool in_y = c.domain.periodic_y || (p.position.y() >= 0 && p.position.y() <= c.domain.height);
   if (!in_x || !in_y)
-    throw InputError(key, "is outside the domain [0, " + fmt(c.domain.width) + "] x [0, " + fmt(c.domain.height) + "]");
+    throw InputError(key, "is outside the domain [0, " + format_number(c.domain.width) + "] x [0, " + format_number(c.domain.height) + "]");
   const double tol = c.contact.delta_max_over_radius * r;
   if (!c.domain.periodic_x) {
     check_overlap(p.position.x() - r, tol, key, "wall_left");

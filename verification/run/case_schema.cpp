@@ -13,11 +13,6 @@ namespace ibdem {
 
 namespace {
 
-std::string fmt(double v) {
-  std::ostringstream ss;
-  ss << v;
-  return ss.str();
-}
 
 const KeyRange kAny{};
 const KeyRange kPositive{0.0, INFINITY, true, false};
@@ -314,9 +309,9 @@ bool KeyRange::contains(double v) const {
 
 std::string KeyRange::describe() const {
   if (std::isinf(lo) && std::isinf(hi)) return "any finite number";
-  if (std::isinf(hi)) return std::string(lo_open ? "> " : ">= ") + fmt(lo);
-  if (std::isinf(lo)) return std::string(hi_open ? "< " : "<= ") + fmt(hi);
-  return std::string(lo_open ? "(" : "[") + fmt(lo) + ", " + fmt(hi) + (hi_open ? ")" : "]");
+  if (std::isinf(hi)) return std::string(lo_open ? "> " : ">= ") + format_number(lo);
+  if (std::isinf(lo)) return std::string(hi_open ? "< " : "<= ") + format_number(hi);
+  return std::string(lo_open ? "(" : "[") + format_number(lo) + ", " + format_number(hi) + (hi_open ? ")" : "]");
 }
 
 const std::vector<CaseKey>& case_keys() {

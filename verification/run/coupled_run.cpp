@@ -45,11 +45,6 @@ constexpr double spacing_refuse_lo = 0.25, spacing_refuse_hi = 4.0;
 // of halfway bounce-back and of the diffuse direct forcing (both grow with tau) dominate.
 constexpr double tau_lo = 0.51, tau_hi = 2.0;
 
-std::string fmt(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
 
 // Settling speed scale of a disk from a drag balance with C_D = 1 per unit depth:
 // (rho_p - rho_f) pi D^2/4 g = 1/2 rho_f U^2 D  ->  U = sqrt(pi/2 |rho_p/rho_f - 1| g D).
@@ -184,7 +179,7 @@ std::string read_checkpoint_file(const std::filesystem::path& file) {
 void check_coupled_case(const CaseSpec& c) {
   const FluidSpec& f = *c.fluid;
   if (f.tau < tau_lo || f.tau > tau_hi)
-    throw InputError("fluid.tau", "is " + fmt(f.tau) + ", allowed [" + fmt(tau_lo) + ", " + fmt(tau_hi) +
+    throw InputError("fluid.tau", "is " + format_number(f.tau) + ", allowed [" + format_number(tau_lo) + ", " + format_number(tau_hi) +
                                       "] for cases with particles");
   if (f.initial != "rest") throw InputError("fluid.initial", "must be \"rest\" for cases with particles");
   require_analyses(c, {"dkt", "body_forces"}, "a case with particles in a fluid");
@@ -247,18 +242,18 @@ std::vector<int> marker_counts(const CaseSpec& c, const LatticeUnits& u, std::ve
     const double d_lu = u.length_to_lu(p.diameter);
     if (d_lu < 2.0)
       throw InputError("particles." + std::to_string(i) + ".diameter",
-                       "is " + fmt(d_lu) + " lattice spacings, allowed >= 2 (refine domain.cells_across_width)");
+                       "is " + format_number(d_lu) + " lattice spacings, allowed >= 2 (refine domain.cells_across_width)");
     markers[i] = p.markers > 0 ? p.markers : std::max(3, static_cast<int>(std::lround(std::numbers::pi * d_lu)));
     const double spacing = std::numbers::pi * d_lu / markers[i];
     const std::string key = "particles." + std::to_string(i) + ".markers";
     if (spacing < spacing_refuse_lo || spacing > spacing_refuse_hi)
-      throw InputError(key, "gives a marker spacing of " + fmt(spacing) + " lattice spacings, allowed [" +
-                                fmt(spacing_refuse_lo) + ", " + fmt(spacing_refuse_hi) + "] (pi D / N_L = " +
-                                fmt(std::numbers::pi * d_lu) + " / N_L)");
+      throw InputError(key, "gives a marker spacing of " + format_number(spacing) + " lattice spacings, allowed [" +
+                                format_number(spacing_refuse_lo) + ", " + format_number(spacing_refuse_hi) + "] (pi D / N_L = " +
+                                format_number(std::numbers::pi * d_lu) + " / N_L)");
     if (spacing < spacing_warn_lo || spacing > spacing_warn_hi)
-      warnings.push_back(key + " = " + std::to_string(markers[i]) + " gives a marker spacing of " + fmt(spacing) +
-                         " lattice spacings, outside the recommended " + fmt(spacing_warn_lo) + "-" +
-                         fmt(spacing_warn_hi));
+      warnings.push_back(key + " = " + std::to_string(markers[i]) + " gives a marker spacing of " + format_number(spacing) +
+                         " lattice spacings, outside the recommended " + format_number(spacing_warn_lo) + "-" +
+                         format_number(spacing_warn_hi));
   }
   return markers;
 }

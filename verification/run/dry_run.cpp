@@ -39,11 +39,6 @@ namespace {
 
 constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 
-std::string fmt(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
 
 double particle_mass(const ParticleSpec& p) {
   const double r = p.diameter / 2;
@@ -108,7 +103,7 @@ dem::ContactModel make_model(const CaseSpec& c) {
   try {
     return dem::ContactModel(contact_parameters(c));
   } catch (const dem::ParameterError& e) {
-    throw InputError(e.key(), "is " + fmt(e.value()) + ", allowed " + e.allowed());
+    throw InputError(e.key(), "is " + format_number(e.value()) + ", allowed " + e.allowed());
   }
 }
 
@@ -149,14 +144,14 @@ void add_particles(const CaseSpec& c, const dem::ContactModel& model, dem::Syste
     const std::string key = "particles." + std::to_string(i);
     const double r = ps.diameter / 2;
     const double m = particle_mass(ps);
-    if (!(m > 0.0) || !std::isfinite(m)) throw InputError(key + ".mass", "is " + fmt(m) + ", allowed > 0");
+    if (!(m > 0.0) || !std::isfinite(m)) throw InputError(key + ".mass", "is " + format_number(m) + ", allowed > 0");
     // The disk itself, not only its centre, must lie in the box (up to the tolerated overlap).
     const double tol = model.max_overlap(r);
     const auto outside = [&](double lo_gap, double hi_gap) { return lo_gap < -tol || hi_gap < -tol; };
     if ((!c.domain.periodic_x && outside(ps.position.x() - r, c.domain.width - ps.position.x() - r)) ||
         (!c.domain.periodic_y && outside(ps.position.y() - r, c.domain.height - ps.position.y() - r)))
-      throw InputError(key + ".position", "puts the disk outside the domain [0, " + fmt(c.domain.width) + "] x [0, " +
-                                              fmt(c.domain.height) + "] by more than delta_max = " + fmt(tol));
+      throw InputError(key + ".position", "puts the disk outside the domain [0, " + format_number(c.domain.width) + "] x [0, " +
+                                              format_number(c.domain.height) + "] by more than delta_max = " + format_number(tol));
     dem::ParticleSpec s;
     s.position = ps.position;
     s.velocity = ps.velocity;
@@ -172,8 +167,8 @@ void add_particles(const CaseSpec& c, const dem::ContactModel& model, dem::Syste
       const double limit = sys.max_overlap_target(j, i);
       if (d > limit * (1 + 1e-12))
         throw InputError("particles." + std::to_string(i) + ".position",
-                         "overlaps particles." + std::to_string(j) + " by " + fmt(d) +
-                             " (allowed: at most the calibrated delta_max = " + fmt(limit) + "; touching is fine)");
+                         "overlaps particles." + std::to_string(j) + " by " + format_number(d) +
+                             " (allowed: at most the calibrated delta_max = " + format_number(limit) + "; touching is fine)");
     }
   auto& P = sys.particles();
   for (int i = 0; i < P.size(); ++i) sys.set_external_load(i, P.mass[i] * c.gravity, 0.0);
@@ -430,8 +425,8 @@ json dem_summary(const CaseSpec& c, const dem::System& sys, double dt, long step
             {"damping_ratio", model.damping_ratio()},
             {"warnings", model.warnings()}};
   if (tc / dt < 10.0)  // METHOD.md §4: the paper asks 10-50 steps per contact at least
-    d["warnings"].push_back("run.dt = " + fmt(dt) + " resolves the shortest contact (T_c = " + fmt(tc) + ") with " +
-                            fmt(tc / dt) + " steps, fewer than the 10 the paper asks");
+    d["warnings"].push_back("run.dt = " + format_number(dt) + " resolves the shortest contact (T_c = " + format_number(tc) + ") with " +
+                            format_number(tc / dt) + " steps, fewer than the 10 the paper asks");
   if (sys.particles().size() >= 2) d["pair_0_1"] = pair_summary(sys, 0, 1);
   d["pair_0_wall"] = pair_summary(sys, 0, bottom_wall);
   return d;
@@ -472,7 +467,7 @@ std::pair<double, long> dem_steps(const CaseSpec& c, const dem::System& sys) {
   const double dt = c.run.dt ? *c.run.dt : sys.time_step(c.run.steps_per_contact);
   const double steps_d = std::ceil(c.run.end_time / dt * (1.0 - 1e-12));
   if (steps_d > 2e9)
-    throw InputError("run.end_time", "needs " + fmt(steps_d) + " DEM steps of " + fmt(dt) + ", allowed at most 2e9");
+    throw InputError("run.end_time", "needs " + format_number(steps_d) + " DEM steps of " + format_number(dt) + ", allowed at most 2e9");
   return {dt, std::max(1L, static_cast<long>(steps_d))};
 }
 

@@ -4,10 +4,18 @@
 // model's validity), Interrupted -> 4 (SIGINT or SIGTERM asked the run to stop). Each carries a
 // one-line message for stderr.
 
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
 namespace ibdem {
+
+// A number as messages show it (printf %g: six significant digits).
+inline std::string format_number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
 
 class InputError : public std::runtime_error {
  public:

@@ -48,11 +48,6 @@ namespace {
 // above 1 the tau-dependent slip of halfway bounce-back and of the diffuse forcing dominate.
 constexpr double tau_lo = 0.51, tau_hi = 2.0;
 
-std::string fmt(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
 
 lbm::BoundaryKind kind_of(const std::string& s) {
   if (s == "periodic") return lbm::BoundaryKind::periodic;
@@ -116,13 +111,6 @@ double bilinear(const Grid& g, const Field& f, double X, double Y) {
   return (1 - a) * (1 - b) * f(i, j) + a * (1 - b) * f(i + 1, j) + (1 - a) * b * f(i, j + 1) + a * b * f(i + 1, j + 1);
 }
 
-double fluid_mach(const lbm::Lattice& L) {
-  const Grid& g = L.grid();
-  double umax = 0.0;
-  for (int y = 0; y < g.ny; ++y)
-    for (int x = 0; x < g.nx; ++x) umax = std::max(umax, L.velocity(x, y).norm());
-  return umax / std::sqrt(d2q9::cs2);
-}
 
 // Relative change of column `col` of a time series (column 0 is t) between its last row and the
 // last row at or before 0.9 of the end time: what is left of the start-up transient.
@@ -137,19 +125,19 @@ int marker_count(const ParticleSpec& p, const LatticeUnits& u, std::size_t i) {
   const double d_lu = u.length_to_lu(p.diameter);
   if (d_lu < 4.0)
     throw InputError("particles." + std::to_string(i) + ".diameter",
-                     "is " + fmt(d_lu) + " lattice spacings, allowed >= 4 (refine domain.cells_across_width)");
+                     "is " + format_number(d_lu) + " lattice spacings, allowed >= 4 (refine domain.cells_across_width)");
   // Marker spacing about one lattice spacing (METHOD.md §2).
   const int n = p.markers > 0 ? p.markers : static_cast<int>(std::lround(std::numbers::pi * d_lu));
   const double spacing = std::numbers::pi * d_lu / n;
   if (spacing < 0.25 || spacing > 4.0)
     throw InputError("particles." + std::to_string(i) + ".markers",
-                     "gives a marker spacing of " + fmt(spacing) + " lattice spacings, allowed [0.25, 4]");
+                     "gives a marker spacing of " + format_number(spacing) + " lattice spacings, allowed [0.25, 4]");
   return n;
 }
 
 void check_tau(const FluidSpec& f) {
   if (f.tau < tau_lo || f.tau > tau_hi)
-    throw InputError("fluid.tau", "is " + fmt(f.tau) + ", allowed [" + fmt(tau_lo) + ", " + fmt(tau_hi) +
+    throw InputError("fluid.tau", "is " + format_number(f.tau) + ", allowed [" + format_number(tau_lo) + ", " + format_number(tau_hi) +
                                       "] for cases with immersed bodies");
 }
 
@@ -288,7 +276,7 @@ RunOutput run_periodic_array(const CaseSpec& c, Progress& progress) {
   m["reynolds"] = U * 2.0 * a / f.kinematic_viscosity;
   m["solid_fraction"] = std::numbers::pi * a * a / (cell * cell);
   m["radius_cells"] = u.length_to_lu(a);
-  m["max_mach"] = fluid_mach(fb.solver.lattice());
+  m["max_mach"] = lattice_mach(fb.solver.lattice());
   m["end_time"] = u.time_to_phys(static_cast<double>(s.steps));
   sum["metrics"] = m;
   return out;
@@ -520,7 +508,7 @@ RunOutput run_cylinder_drag(const CaseSpec& c, Progress& progress) {
   });
   EachStep loads([&](long step) { run.after_step(step); });
   LatticeHealth health(fb.solver.lattice(), u, c.run.mach_limit,
-                       [&] { run.max_mach = std::max(run.max_mach, fluid_mach(fb.solver.lattice())); });
+                       [&] { run.max_mach = std::max(run.max_mach, lattice_mach(fb.solver.lattice())); });
   EachStep windows([&](long step) { run.average(step); });
   DragRows rows(run, s.output_every);
   ProgressObserver shown(progress, sim);
@@ -788,7 +776,7 @@ json couette_metrics(const CaseSpec& c, const lbm::Lattice& lat, const LatticeUn
   m["profile_fit_nodes"] = r.radii.nodes;
   m["gap_cells"] = u.length_to_lu(exact.r2 - exact.r1);
   m["reynolds"] = r.u_wall * (exact.r2 - exact.r1) / f.kinematic_viscosity;
-  m["max_mach"] = fluid_mach(lat);
+  m["max_mach"] = lattice_mach(lat);
   return m;
 }
 
