@@ -54,6 +54,7 @@ BENCHMARK(BM_FusedStep)
     ->ArgNames({"nx", "ny", "threads", "trt"})
     ->ArgsProduct({{201}, {801}, {1, 2}, {0, 1}})
     ->ArgsProduct({{1000}, {1000}, {1, 2}, {0, 1}})
+    ->ArgsProduct({{2000}, {2000}, {1, 2}, {0, 1}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
