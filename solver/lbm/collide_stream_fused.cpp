@@ -114,12 +114,23 @@ template <bool Forced>
   return m;
 }
 
-// Destinations of the nine populations of the nodes of a row segment (RowStreams::d).
-using Destinations = double* __restrict const[d2q9::Q];
+// Pointer types of a sweep: restrict-qualified between two lattices, where sources and
+// destinations never overlap; plain in place, where a node reads and writes the same slots (the
+// loops are vectorised by their omp simd either way: no iteration touches another's slots).
+template <bool InPlace>
+struct Pointers {
+  using In = const double* __restrict;
+  using Out = double* __restrict;
+};
+template <>
+struct Pointers<true> {
+  using In = const double*;
+  using Out = double*;
+};
 
 // BGK without a force: d_i = (1 - omega) f_i + omega w_i rho (b_i +- 3 e_i.u).
 [[gnu::always_inline]] inline void bgk(const Populations& f, const NodeMoments& m, const Rates& k,
-                                       Destinations& d, int x) {
+                                       auto& d, int x) {
   const double keep = k.keep;
   d[0][x] = keep * f.f0 + m.r0 * m.base;
   d[1][x] = keep * f.f1 + m.r1 * (m.bx + 3.0 * m.ux);
@@ -134,7 +145,7 @@ using Destinations = double* __restrict const[d2q9::Q];
 
 // BGK with the Guo force: the unforced line plus 3 (1 - omega/2) w_i (g_i +- e_i.f).
 [[gnu::always_inline]] inline void bgk_forced(const Populations& f, const NodeMoments& m, const Rates& k,
-                                              Destinations& d, int x) {
+                                              auto& d, int x) {
   const double keep = k.keep, gw0 = k.gw0, gw1 = k.gw1, gw5 = k.gw5;
   d[0][x] = keep * f.f0 + m.r0 * m.base - gw0 * m.uF;
   d[1][x] = keep * f.f1 + m.r1 * (m.bx + 3.0 * m.ux) + gw1 * (m.gx + m.Fx);
@@ -151,7 +162,7 @@ using Destinations = double* __restrict const[d2q9::Q];
 // (2, 4), (5, 7), (6, 8), d_a = f_a + even + odd and d_b = f_b + even - odd.
 template <bool Forced>
 [[gnu::always_inline]] inline void trt(const Populations& f, const NodeMoments& m, const Rates& k,
-                                       Destinations& d, int x) {
+                                       auto& d, int x) {
   const auto [f0, f1, f2, f3, f4, f5, f6, f7, f8] = f;
   const double hp = k.half, hm = k.half_minus;
   const double m1 = k.sw1 * m.rho, m5 = k.sw5 * m.rho;
@@ -181,7 +192,7 @@ template <bool Forced>
 // The collision of one node into its destinations: BGK or TRT (Trt), forced or not (Forced).
 template <bool Forced, bool Trt>
 [[gnu::always_inline]] inline void collide(const Populations& f, const NodeMoments& m, const Rates& k,
-                                           Destinations& d, int x) {
+                                           auto& d, int x) {
   if constexpr (Trt) trt<Forced>(f, m, k, d, x);
   else if constexpr (Forced) bgk_forced(f, m, k, d, x);
   else bgk(f, m, k, d, x);
@@ -198,22 +209,23 @@ template <bool Forced, bool Trt>
 //   odd  = 3 omega- w rho c - omega-/2 (f_a - f_b) + 3 (1 - omega-/2) w F,
 //   d_a = f_a + even + odd,  d_b = f_b + even - odd,
 // which is the BGK line when omega- = omega.
-template <bool Forced, bool Trt>
+template <bool Forced, bool Trt, bool InPlace>
 void collide_nodes(const RowStreams& p, const Rates& r, const double* fxr, const double* fyr,
                    double body_x, double body_y, int x0, int x1) {
-  const double* __restrict s0 = p.s[0];
-  const double* __restrict s1 = p.s[1];
-  const double* __restrict s2 = p.s[2];
-  const double* __restrict s3 = p.s[3];
-  const double* __restrict s4 = p.s[4];
-  const double* __restrict s5 = p.s[5];
-  const double* __restrict s6 = p.s[6];
-  const double* __restrict s7 = p.s[7];
-  const double* __restrict s8 = p.s[8];
+  using In = typename Pointers<InPlace>::In;
+  using Out = typename Pointers<InPlace>::Out;
+  const In s0 = p.s[0];
+  const In s1 = p.s[1];
+  const In s2 = p.s[2];
+  const In s3 = p.s[3];
+  const In s4 = p.s[4];
+  const In s5 = p.s[5];
+  const In s6 = p.s[6];
+  const In s7 = p.s[7];
+  const In s8 = p.s[8];
   const double* __restrict gx_row = fxr;
   const double* __restrict gy_row = fyr;
-  double* __restrict const d[d2q9::Q] = {p.d[0], p.d[1], p.d[2], p.d[3], p.d[4],
-                                         p.d[5], p.d[6], p.d[7], p.d[8]};
+  const Out d[d2q9::Q] = {p.d[0], p.d[1], p.d[2], p.d[3], p.d[4], p.d[5], p.d[6], p.d[7], p.d[8]};
   const Rates k = r;  // held in registers over the row
 #pragma omp simd
   for (int x = x0; x < x1; ++x) {
@@ -227,17 +239,37 @@ void collide_nodes(const RowStreams& p, const Rates& r, const double* fxr, const
   }
 }
 
+// collide_nodes with the operator and the sweep chosen at run time.
+template <bool Forced>
+void collide_segment(bool trt, bool in_place, const RowStreams& p, const Rates& r, const double* fxr,
+                     const double* fyr, double body_x, double body_y, int x0, int x1) {
+  if (in_place) {
+    if (trt) collide_nodes<Forced, true, true>(p, r, fxr, fyr, body_x, body_y, x0, x1);
+    else collide_nodes<Forced, false, true>(p, r, fxr, fyr, body_x, body_y, x0, x1);
+  } else {
+    if (trt) collide_nodes<Forced, true, false>(p, r, fxr, fyr, body_x, body_y, x0, x1);
+    else collide_nodes<Forced, false, false>(p, r, fxr, fyr, body_x, body_y, x0, x1);
+  }
+}
+
 }  // namespace
 
 void Lattice::plan_streams() {
   const int ny = grid_.ny, nx = grid_.nx;
   stream_plan_.assign(std::size_t{3} * ny * Q, 0);
+  gather_plan_.assign(std::size_t{3} * ny * Q, 0);
   const int xs[3] = {0, std::min(1, nx - 1), nx - 1};
   for (int y = 0; y < ny; ++y)
     for (int k = 0; k < 3; ++k) {
       const int x = xs[k];
       std::size_t* plan = &stream_plan_[(std::size_t{3} * y + k) * Q];
       const std::size_t here = grid_.index(x, y);
+      // Where f_q of (x, y) is in the swapped layout (edge_slot); >= x as the targets below.
+      std::size_t* from = &gather_plan_[(std::size_t{3} * y + k) * Q];
+      for (int q = 0; q < Q; ++q) {
+        const auto source = neighbour(opposite[q], x, y);
+        from[q] = (source ? pop_index(opposite[q], *source) : pop_index(q, here)) - static_cast<std::size_t>(x);
+      }
       for (int q = 0; q < Q; ++q) {
         std::size_t target;
         if (const auto to = neighbour(q, x, y)) {
@@ -255,7 +287,7 @@ void Lattice::plan_streams() {
     }
 }
 
-void Lattice::fused_row(const double* in, double* out, int y) const {
+void Lattice::fused_row(const double* in, double* out, int y, Sweep how) const {
   const int nx = grid_.nx;
   const Rates r = rates(omega_, omega_minus_);
   const bool trt = collision_.relaxation == Relaxation::trt;
@@ -263,13 +295,12 @@ void Lattice::fused_row(const double* in, double* out, int y) const {
   const double* fyr = fy_.data() + grid_.index(0, y);
   const bool body = body_x_ != 0.0 || body_y_ != 0.0;
   // Nodes [x0, x1) of this row with one set of row pointers, forced only where needed.
+  const bool in_place = how != Sweep::two_lattice;
   auto forced = [&](const RowStreams& p, double bx, double by, int x0, int x1) {
-    if (trt) collide_nodes<true, true>(p, r, fxr, fyr, bx, by, x0, x1);
-    else collide_nodes<true, false>(p, r, fxr, fyr, bx, by, x0, x1);
+    collide_segment<true>(trt, in_place, p, r, fxr, fyr, bx, by, x0, x1);
   };
   auto unforced = [&](const RowStreams& p, int x0, int x1) {
-    if (trt) collide_nodes<false, true>(p, r, nullptr, nullptr, 0.0, 0.0, x0, x1);
-    else collide_nodes<false, false>(p, r, nullptr, nullptr, 0.0, 0.0, x0, x1);
+    collide_segment<false>(trt, in_place, p, r, nullptr, nullptr, 0.0, 0.0, x0, x1);
   };
   auto sweep = [&](const RowStreams& p, int x0, int x1) {
     if (body) {
@@ -286,19 +317,30 @@ void Lattice::fused_row(const double* in, double* out, int y) const {
       unforced(p, hi + 1, x1);
     }
   };
+  // Sources and destinations of node class k (0: x = 0, 1: the inside of the row, 2: x = nx-1);
+  // false if that class has a link through an inlet or an outlet.  Two lattices: read the row,
+  // write along the stream plan.  In place from the natural layout: read the row, write each
+  // population into the opposite slot of its own node.  In place from the swapped layout: read
+  // along the gather plan, write along the stream plan (lattice.hpp).
   RowStreams p;
-  for (int q = 0; q < Q; ++q) p.s[q] = in + pop_index(q, grid_.index(0, y));
-  // Destinations of node class k (0: x = 0, 1: the inside of the row, 2: x = nx-1); false if
-  // that class has a link through an inlet or an outlet.
+  const std::size_t row = grid_.index(0, y);
   auto destinations = [&](int k) {
     const std::size_t* plan = &stream_plan_[(std::size_t{3} * y + k) * Q];
     if (plan[0] == no_plan) return false;
-    for (int q = 0; q < Q; ++q) p.d[q] = out + plan[q];
+    const std::size_t* from = &gather_plan_[(std::size_t{3} * y + k) * Q];
+    for (int q = 0; q < Q; ++q) {
+      p.s[q] = how == Sweep::in_place_swapped ? in + from[q] : in + pop_index(q, row);
+      p.d[q] = how == Sweep::in_place_natural ? out + pop_index(opposite[q], row) : out + plan[q];
+    }
     return true;
+  };
+  auto generic = [&](int x) {
+    if (how == Sweep::two_lattice) collide_stream_node(in, out, x, y);
+    else in_place_node(out, x, y);
   };
   auto node = [&](int x, int k) {
     if (destinations(k)) sweep(p, x, x + 1);
-    else collide_stream_node(in, out, x, y);
+    else generic(x);
   };
 
   node(0, 0);
@@ -307,18 +349,29 @@ void Lattice::fused_row(const double* in, double* out, int y) const {
     // an x side, and a y side is crossed the same way by all of them.
     if (destinations(1)) sweep(p, 1, nx - 1);
     else
-      for (int x = 1; x < nx - 1; ++x) collide_stream_node(in, out, x, y);
+      for (int x = 1; x < nx - 1; ++x) generic(x);
   }
   if (nx > 1) node(nx - 1, 2);
 }
 
 void Lattice::step_fused() {
+  double* out = second_buffer();
   const double* in = cur_.get();
-  double* out = next_.get();
   const int ny = grid_.ny;
 #pragma omp parallel for schedule(static)
-  for (int y = 0; y < ny; ++y) fused_row(in, out, y);
+  for (int y = 0; y < ny; ++y) fused_row(in, out, y, Sweep::two_lattice);
   std::swap(cur_, next_);
+}
+
+void Lattice::step_in_place() {
+  prepare_outlets();
+  double* a = cur_.get();
+  const Sweep how = swapped_ ? Sweep::in_place_swapped : Sweep::in_place_natural;
+  const int ny = grid_.ny;
+  // Each node reads and writes only its own nine slots (lattice.hpp), so rows are independent.
+#pragma omp parallel for schedule(static)
+  for (int y = 0; y < ny; ++y) fused_row(a, a, y, how);
+  swapped_ = !swapped_;
 }
 
 }  // namespace ibdem::lbm

@@ -94,7 +94,6 @@ Lattice::Lattice(const Grid& grid, double tau, const BoundarySpec& sides, const 
   check_axis(sides.bottom, sides.top, grid.periodic_y, "y");
 
   cur_ = allocate(Q * cells_);
-  next_ = allocate(Q * cells_);
   fx_.assign(cells_, 0.0);
   fy_.assign(cells_, 0.0);
   forced_lo_.assign(grid.ny, grid.nx);
@@ -105,8 +104,10 @@ Lattice::Lattice(const Grid& grid, double tau, const BoundarySpec& sides, const 
     inlet_ux_[s].assign(n, 0.0);
     inlet_uy_[s].assign(n, 0.0);
   }
+  for (int s = 0; s < 4; ++s)
+    if (sides_.of(static_cast<Side>(s)) == BoundaryKind::pressure_outlet)
+      outlet_inner_[s].resize(s < 2 ? grid.ny : grid.nx);
   initialise_uniform(1.0, 0.0, 0.0);
-  std::fill(next_.get(), next_.get() + Q * cells_, 0.0);
 }
 
 Lattice::Lattice(const Lattice& o)
@@ -119,20 +120,21 @@ Lattice::Lattice(const Lattice& o)
       cells_(o.cells_),
       kernel_(o.kernel_),
       cur_(allocate(Q * o.cells_)),
-      next_(allocate(Q * o.cells_)),
+      swapped_(o.swapped_),
       fx_(o.fx_),
       fy_(o.fy_),
       forced_lo_(o.forced_lo_),
       forced_hi_(o.forced_hi_),
       stream_plan_(o.stream_plan_),
+      gather_plan_(o.gather_plan_),
       body_x_(o.body_x_),
       body_y_(o.body_y_) {
   std::copy(o.cur_.get(), o.cur_.get() + Q * cells_, cur_.get());
-  std::copy(o.next_.get(), o.next_.get() + Q * cells_, next_.get());
   for (int s = 0; s < 4; ++s) {
     inlet_ux_[s] = o.inlet_ux_[s];
     inlet_uy_[s] = o.inlet_uy_[s];
     outlet_rho_[s] = o.outlet_rho_[s];
+    outlet_inner_[s] = o.outlet_inner_[s];
   }
 }
 
@@ -157,6 +159,7 @@ void Lattice::initialise_equilibrium(const std::function<double(int, int)>& rho,
         cur_[pop_index(q, c)] = w[q] * r * (1.0 + 3.0 * eu + 4.5 * eu * eu - 1.5 * usq);  // Eq. 3
       }
     }
+  swapped_ = false;  // every slot written in the natural layout
 }
 
 void Lattice::initialise_equilibrium(const std::vector<double>& rho, const std::vector<double>& ux,
@@ -235,20 +238,90 @@ void Lattice::set_body_force_density(double fx, double fy) {
   body_y_ = fy;
 }
 
+const char* kernel_name(StepKernel k) {
+  switch (k) {
+    case StepKernel::fused:
+      return "fused";
+    case StepKernel::reference:
+      return "reference";
+    case StepKernel::in_place:
+      return "in_place";
+  }
+  return "unknown";
+}
+
+void Lattice::set_kernel(StepKernel k) {
+  if (k != StepKernel::in_place && swapped_) normalise();
+  kernel_ = k;
+}
+
 void Lattice::step() {
-  if (kernel_ == StepKernel::fused)
-    step_fused();
-  else
-    step_reference();
+  switch (kernel_) {
+    case StepKernel::fused:
+      step_fused();
+      return;
+    case StepKernel::reference:
+      step_reference();
+      return;
+    case StepKernel::in_place:
+      step_in_place();
+      return;
+  }
+}
+
+std::size_t Lattice::population_bytes() const {
+  return (next_ ? 2 : 1) * Q * cells_ * sizeof(double);
+}
+
+double* Lattice::second_buffer() {
+  if (swapped_) normalise();
+  if (!next_) {
+    next_ = allocate(Q * cells_);
+    std::fill(next_.get(), next_.get() + Q * cells_, 0.0);
+  }
+  return next_.get();
+}
+
+std::size_t Lattice::edge_slot(int q, int x, int y) const {
+  // The node f_q comes from is x - e_q = x + e_q'; a link entering through a side has none.
+  if (const auto from = neighbour(opposite[q], x, y)) return pop_index(opposite[q], *from);
+  return pop_index(q, grid_.index(x, y));
+}
+
+void Lattice::normalise() {
+  // In the swapped layout f_q(x) sits in slot q' of z = x - e_q and f_q'(z) in slot q of x, so
+  // each such pair of slots trades places; a link entering through a side is in its own slot.
+  // One direction of each opposite pair visits every pair once.
+  for (int y = 0; y < grid_.ny; ++y)
+    for (int x = 0; x < grid_.nx; ++x)
+      for (int q : {1, 2, 5, 6})
+        if (const auto from = neighbour(opposite[q], x, y))
+          std::swap(cur_[pop_index(q, grid_.index(x, y))], cur_[pop_index(opposite[q], *from)]);
+  swapped_ = false;
+}
+
+void Lattice::gather(int x, int y, double f[Q]) const {
+  for (int q = 0; q < Q; ++q) f[q] = cur_[slot(q, x, y)];
+}
+
+Lattice::Moments Lattice::moments_of(int x, int y) const {
+  double f[Q];
+  gather(x, y, f);
+  return moments_from(f, grid_.index(x, y));
 }
 
 Lattice::Moments Lattice::moments_at(const double* f, std::size_t cell) const {
+  double n[Q];
+  for (int q = 0; q < Q; ++q) n[q] = f[pop_index(q, cell)];
+  return moments_from(n, cell);
+}
+
+Lattice::Moments Lattice::moments_from(const double f[Q], std::size_t cell) const {
   double rho = 0.0, jx = 0.0, jy = 0.0;
   for (int q = 0; q < Q; ++q) {
-    const double v = f[pop_index(q, cell)];
-    rho += v;
-    jx += ex[q] * v;
-    jy += ey[q] * v;
+    rho += f[q];
+    jx += ex[q] * f[q];
+    jy += ey[q] * f[q];
   }
   // Eq. 6: rho u = sum e_i f_i + (dt/2) f
   return {rho, (jx + 0.5 * total_fx(cell)) / rho, (jy + 0.5 * total_fy(cell)) / rho};
@@ -341,7 +414,7 @@ void Lattice::reflect(const double* in, double* out, int q, double post, int x, 
       const int iy = side == Side::bottom ? y + 1 : (side == Side::top ? y - 1 : y);
       if (ix >= 0 && ix < grid_.nx && iy >= 0 && iy < grid_.ny) {
         // Linear extrapolation half a spacing beyond the boundary node, onto the edge.
-        const Moments inner = moments_at(in, grid_.index(ix, iy));
+        const Moments inner = in ? moments_at(in, grid_.index(ix, iy)) : outlet_inner_[s][s < 2 ? y : x];
         uwx = 1.5 * m.ux - 0.5 * inner.ux;
         uwy = 1.5 * m.uy - 0.5 * inner.uy;
       }
@@ -370,9 +443,34 @@ void Lattice::collide_stream_node(const double* in, double* out, int x, int y) c
   }
 }
 
+void Lattice::in_place_node(double* a, int x, int y) const {
+  const std::size_t c = grid_.index(x, y);
+  double fin[Q], post[Q];
+  for (int q = 0; q < Q; ++q) fin[q] = a[slot(q, x, y)];
+  Moments m;
+  collide_node(fin, total_fx(c), total_fy(c), post, m);
+  for (int q = 0; q < Q; ++q) {
+    if (const auto to = neighbour(q, x, y))
+      a[swapped_ ? pop_index(q, *to) : pop_index(opposite[q], c)] = post[q];  // stage 4, Eq. 11
+    else
+      reflect(nullptr, a, q, post[q], x, y, m);  // slot q' of this node in both layouts
+  }
+}
+
+void Lattice::prepare_outlets() {
+  for (int s = 0; s < 4; ++s)
+    for (std::size_t i = 0; i < outlet_inner_[s].size(); ++i) {
+      const int along = static_cast<int>(i);
+      const int x = s == 0 ? 0 : (s == 1 ? grid_.nx - 1 : along);
+      const int y = s < 2 ? along : (s == 2 ? 0 : grid_.ny - 1);
+      const int ix = x + (s == 0) - (s == 1), iy = y + (s == 2) - (s == 3);
+      if (ix >= 0 && ix < grid_.nx && iy >= 0 && iy < grid_.ny) outlet_inner_[s][i] = moments_of(ix, iy);
+    }
+}
+
 void Lattice::step_reference() {
+  double* out = second_buffer();
   const double* in = cur_.get();
-  double* out = next_.get();
   std::vector<double> post(Q * cells_);
   std::vector<Moments> mom(cells_);
 
@@ -404,20 +502,17 @@ void Lattice::step_reference() {
   std::swap(cur_, next_);
 }
 
-double Lattice::density(int x, int y) const {
-  return moments_at(cur_.get(), grid_.index(x, y)).rho;
-}
+double Lattice::density(int x, int y) const { return moments_of(x, y).rho; }
 
 Vec2 Lattice::velocity(int x, int y) const {
-  const Moments m = moments_at(cur_.get(), grid_.index(x, y));
+  const Moments m = moments_of(x, y);
   return Vec2(m.ux, m.uy);
 }
 
 Vec2 Lattice::unforced_velocity(int x, int y) const {
-  const std::size_t c = grid_.index(x, y);
   double rho = 0.0, jx = 0.0, jy = 0.0;
   for (int q = 0; q < Q; ++q) {
-    const double v = cur_[pop_index(q, c)];
+    const double v = population(q, x, y);
     rho += v;
     jx += ex[q] * v;
     jy += ey[q] * v;
@@ -427,20 +522,23 @@ Vec2 Lattice::unforced_velocity(int x, int y) const {
 
 void Lattice::density_field(std::vector<double>& rho) const {
   rho.resize(cells_);
-  for (std::size_t c = 0; c < cells_; ++c) rho[c] = moments_at(cur_.get(), c).rho;
+  for (int y = 0; y < grid_.ny; ++y)
+    for (int x = 0; x < grid_.nx; ++x) rho[grid_.index(x, y)] = moments_of(x, y).rho;
 }
 
 void Lattice::velocity_field(std::vector<double>& ux, std::vector<double>& uy) const {
   ux.resize(cells_);
   uy.resize(cells_);
-  for (std::size_t c = 0; c < cells_; ++c) {
-    const Moments m = moments_at(cur_.get(), c);
-    ux[c] = m.ux;
-    uy[c] = m.uy;
-  }
+  for (int y = 0; y < grid_.ny; ++y)
+    for (int x = 0; x < grid_.nx; ++x) {
+      const Moments m = moments_of(x, y);
+      ux[grid_.index(x, y)] = m.ux;
+      uy[grid_.index(x, y)] = m.uy;
+    }
 }
 
 double Lattice::total_mass() const {
+  // Every slot holds one population in either layout, so the sum is the same.
   double s = 0.0;
   for (std::size_t i = 0; i < Q * cells_; ++i) s += cur_[i];
   return s;
@@ -461,7 +559,11 @@ Vec2 Lattice::total_unforced_momentum() const {
   for (int q = 0; q < Q; ++q) {
     if (ex[q] == 0 && ey[q] == 0) continue;
     double s = 0.0;
-    for (std::size_t c = 0; c < cells_; ++c) s += cur_[pop_index(q, c)];
+    if (!swapped_)
+      for (std::size_t c = 0; c < cells_; ++c) s += cur_[pop_index(q, c)];
+    else
+      for (int y = 0; y < grid_.ny; ++y)
+        for (int x = 0; x < grid_.nx; ++x) s += population(q, x, y);
     jx += ex[q] * s;
     jy += ey[q] * s;
   }
@@ -471,11 +573,10 @@ Vec2 Lattice::total_unforced_momentum() const {
 Vec2 Lattice::wall_momentum_transfer() const {
   double jx = 0.0, jy = 0.0;
   auto node = [&](int x, int y) {
-    const std::size_t c = grid_.index(x, y);
     for (int q = 1; q < Q; ++q) {
       const std::optional<Side> side = leaving_side(q, x, y);
       if (!side || sides_.of(*side) != BoundaryKind::wall) continue;
-      const double back = cur_[pop_index(opposite[q], c)];
+      const double back = population(opposite[q], x, y);
       jx += 2.0 * ex[q] * back;
       jy += 2.0 * ey[q] * back;
     }
@@ -495,9 +596,8 @@ Vec2 Lattice::wall_momentum_transfer() const {
 std::optional<HealthIssue> Lattice::check_health(double rho_min, double rho_max) const {
   for (int y = 0; y < grid_.ny; ++y)
     for (int x = 0; x < grid_.nx; ++x) {
-      const std::size_t c = grid_.index(x, y);
       double rho = 0.0;
-      for (int q = 0; q < Q; ++q) rho += cur_[pop_index(q, c)];
+      for (int q = 0; q < Q; ++q) rho += population(q, x, y);
       // A NaN population makes the sum NaN, so one comparison catches both failures.
       if (std::isnan(rho)) return HealthIssue{x, y, rho, "NaN"};
       if (!(rho >= rho_min && rho <= rho_max))
@@ -509,8 +609,21 @@ std::optional<HealthIssue> Lattice::check_health(double rho_min, double rho_max)
 namespace {
 
 constexpr const char* lattice_section = "lbm.Lattice";
-// Version 2: the collision operator (relaxation, magic parameter) after tau.
-constexpr int lattice_section_version = 2;
+// Version 2: the collision operator (relaxation, magic parameter) after tau.  Version 3: the
+// layout of the populations (swapped or not, kernel in_place) after the kernel.
+constexpr int lattice_section_version = 3;
+
+// The step kernel of a checkpoint and the layout of its populations.
+std::pair<StepKernel, bool> read_kernel(Reader& in) {
+  const int kernel = in.get_int();
+  if (kernel != static_cast<int>(StepKernel::fused) && kernel != static_cast<int>(StepKernel::reference) &&
+      kernel != static_cast<int>(StepKernel::in_place))
+    in.fail("unknown step kernel " + std::to_string(kernel));
+  const bool swapped = in.get_bool();
+  if (swapped && kernel != static_cast<int>(StepKernel::in_place))
+    in.fail("populations in the swapped layout with a two-lattice step kernel");
+  return {static_cast<StepKernel>(kernel), swapped};
+}
 
 }  // namespace
 
@@ -525,6 +638,7 @@ void Lattice::save(Archive& out) const {
   out.put(collision_.magic);
   for (Side s : {Side::left, Side::right, Side::bottom, Side::top}) out.put(static_cast<int>(sides_.of(s)));
   out.put(static_cast<int>(kernel_));
+  out.put(swapped_);
   out.put(cur_.get(), Q * cells_);
   // The field is zero outside the forced ranges (add_force_density marks what it writes,
   // clear_force_density zeroes what was marked), so the ranges and their values are the field.
@@ -578,9 +692,7 @@ void Lattice::load(Reader& in) {
     check(k == static_cast<int>(sides_.of(s)), std::string("boundary kind on the ") + side_name(s) +
           " side", std::to_string(k), std::to_string(static_cast<int>(sides_.of(s))));
   }
-  const int kernel = in.get_int();
-  if (kernel != static_cast<int>(StepKernel::fused) && kernel != static_cast<int>(StepKernel::reference))
-    in.fail("unknown step kernel " + std::to_string(kernel));
+  const auto [kernel, swapped] = read_kernel(in);
 
   // Everything is read before anything changes, so that a failed load leaves the lattice as it was.
   std::vector<double> f = in.get_doubles(Q * cells_);
@@ -601,7 +713,8 @@ void Lattice::load(Reader& in) {
     orho[s] = in.get_double();
   }
 
-  kernel_ = static_cast<StepKernel>(kernel);
+  kernel_ = kernel;
+  swapped_ = swapped;
   std::copy(f.begin(), f.end(), cur_.get());
   std::fill(fx_.begin(), fx_.end(), 0.0);
   std::fill(fy_.begin(), fy_.end(), 0.0);

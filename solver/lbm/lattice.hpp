@@ -2,10 +2,19 @@
 // D2Q9 lattice with Guo forcing in the paper's split form (METHOD.md §1, Eqs. 2-11), with the
 // paper's single relaxation time (BGK) or two relaxation times (TRT, see Collision below).
 //
-// State between steps: the pre-collision populations f_i(x, t), so that the moments the immersed
-// boundary needs (rho, u^nof, METHOD.md §5 step 1) are read straight from the current buffer.
-// A step collides every node and pushes the post-collision values to the neighbours in the
-// second buffer, then swaps the buffers.
+// State between steps: the pre-collision populations f_i(x, t), from which the moments the
+// immersed boundary needs (rho, u^nof, METHOD.md §5 step 1) are read.  Two ways to step them:
+//   two lattices (kernels fused, reference): a step collides every node and pushes the
+//     post-collision values to the neighbours in a second buffer, then swaps the buffers;
+//   in place (kernel in_place, the AA pattern of Bailey et al. 2009): one buffer.  Steps alternate
+//     between two layouts of it.  From the natural layout (f_q(x) in slot q of node x) a step
+//     collides each node and writes f*_q into slot q' (the opposite direction) of the same node,
+//     which leaves the swapped layout: f_q(x) is in slot q' of the node x - e_q it comes from.
+//     The next step reads each node from there and writes f*_q into slot q of x + e_q, which is
+//     the natural layout again.  Either step reads and writes the same nine slots per node, so
+//     the nodes are independent and the sweep needs no second buffer.  A link through a side
+//     reads and writes slot q' of its own node in both layouts: the boundary rules are unchanged.
+//   Every accessor below gives the current state whatever the layout.
 //
 // Boundaries are link-wise, so that every condition sits on the domain edge, half a spacing
 // beyond the last node (nodes are at cell centres, solver/core/grid.hpp):
@@ -87,9 +96,12 @@ struct Collision {
 };
 
 enum class StepKernel {
-  fused,     // hand-unrolled collide-and-stream sweep, OpenMP over rows
-  reference  // generic q-loop: moments, collide, stream, boundaries as separate passes
+  fused,      // hand-unrolled collide-and-stream sweep, OpenMP over rows
+  reference,  // generic q-loop: moments, collide, stream, boundaries as separate passes
+  in_place    // the fused sweep on one buffer (AA pattern, see above): half the memory
 };
+// "fused", "reference", "in_place": the names of fluid.collision.
+const char* kernel_name(StepKernel k);
 
 // First node that failed the health check, in row-major order.
 struct HealthIssue {
@@ -104,7 +116,7 @@ class Lattice {
   // Throws std::invalid_argument if tau <= 1/2, the grid is empty, the periodic sides do not
   // match the grid's periodic flags on both sides of an axis, or a TRT magic parameter is not > 0.
   Lattice(const Grid& grid, double tau, const BoundarySpec& sides, const Collision& collision = {});
-  // Copies are deep (both population buffers, force field, boundary data).
+  // Copies are deep (populations, force field, boundary data).
   Lattice(const Lattice& other);
   Lattice& operator=(const Lattice& other);
   Lattice(Lattice&&) noexcept = default;
@@ -121,8 +133,11 @@ class Lattice {
   std::size_t pop_index(int q, std::size_t cell) const {
     return static_cast<std::size_t>(q) * cells_ + cell;
   }
-  double population(int q, int x, int y) const { return cur_[pop_index(q, grid_.index(x, y))]; }
-  void set_population(int q, int x, int y, double v) { cur_[pop_index(q, grid_.index(x, y))] = v; }
+  // f_q at node (x, y) of the current state, in either layout of the in-place kernel.
+  double population(int q, int x, int y) const { return cur_[slot(q, x, y)]; }
+  void set_population(int q, int x, int y, double v) { cur_[slot(q, x, y)] = v; }
+  // True between the two steps of an in-place pair (the swapped layout, see above).
+  bool swapped() const { return swapped_; }
 
   // Equilibrium (Eq. 3) everywhere from rho(x, y) and u(x, y), evaluated at node (x, y).
   // No half-force shift is applied: the state is exactly f^eq(rho, u).
@@ -162,12 +177,16 @@ class Lattice {
   void set_body_force_density(double fx, double fy);
   Vec2 body_force_density() const { return Vec2(body_x_, body_y_); }
 
-  void set_kernel(StepKernel k) { kernel_ = k; }
+  // Leaving in_place in the swapped layout first puts the populations back in the natural one.
+  void set_kernel(StepKernel k);
   StepKernel kernel() const { return kernel_; }
   // One time step with the selected kernel.  Threads: the caller's omp_set_num_threads().
   void step();
   void step_fused();
   void step_reference();
+  void step_in_place();
+  // Bytes of population storage: one buffer for in_place, two once a two-lattice step has run.
+  std::size_t population_bytes() const;
 
   // Moments of the current (pre-collision) state.
   double density(int x, int y) const;
@@ -193,9 +212,10 @@ class Lattice {
   // First node, row-major, whose density is NaN or outside [rho_min, rho_max]; nullopt if none.
   std::optional<HealthIssue> check_health(double rho_min, double rho_max) const;
 
-  // Checkpoint (solver/core/archive.hpp): the current populations, the force density field
-  // within its per-row forced ranges, the body force, inlet velocities, outlet densities and the
-  // step kernel.  The second buffer is not state: a step writes every entry of it.  load()
+  // Checkpoint (solver/core/archive.hpp): the current populations as stored, with their layout,
+  // the force density field within its per-row forced ranges, the body force, inlet velocities,
+  // outlet densities and the step kernel.  The second buffer of the two-lattice kernels is not
+  // state: a step writes every entry of it.  load()
   // throws ArchiveError, leaving the lattice unchanged, unless grid, tau, collision and sides match.
   void save(Archive& out) const;
   void load(Reader& in);
@@ -211,13 +231,37 @@ class Lattice {
   };
 
   static Buffer allocate(std::size_t n);
+  // Index in cur_ of f_q at (x, y): slot q of the node in the natural layout; in the swapped one,
+  // slot q' of the node x - e_q it comes from, or slot q of its own node where that link enters
+  // through a side.
+  std::size_t slot(int q, int x, int y) const {
+    const std::size_t c = grid_.index(x, y);
+    if (!swapped_) return pop_index(q, c);
+    if (x > 0 && y > 0 && x < grid_.nx - 1 && y < grid_.ny - 1)
+      return pop_index(d2q9::opposite[q], static_cast<std::size_t>(static_cast<std::ptrdiff_t>(c) - d2q9::ex[q] -
+                                                                   std::ptrdiff_t{d2q9::ey[q]} * grid_.nx));
+    return edge_slot(q, x, y);
+  }
+  std::size_t edge_slot(int q, int x, int y) const;
+  // The second buffer, allocated by the first two-lattice step.
+  double* second_buffer();
+  // Puts the populations back in the natural layout (pairs of slots swapped in place).
+  void normalise();
+  // The nine populations of node (x, y) of the current state.
+  void gather(int x, int y, double f[d2q9::Q]) const;
+  Moments moments_of(int x, int y) const;
+  // Moments of `cell` from the natural layout f, or from its nine populations n.
   Moments moments_at(const double* f, std::size_t cell) const;
+  Moments moments_from(const double n[d2q9::Q], std::size_t cell) const;
   void collide_node(const double* fin, double fx, double fy, double* fout, Moments& m) const;
   double total_fx(std::size_t cell) const { return fx_[cell] + body_x_; }
   double total_fy(std::size_t cell) const { return fy_[cell] + body_y_; }
   void mark_forced(int x, int y);
   // Post-collision value `post` of direction q at boundary node (x, y) leaves the domain: write
   // what comes back into the node's opposite direction in `out` (the link rules in the header).
+  // `in`: the pre-step populations in the natural layout, from which a pressure outlet takes the
+  // moments of the node's inward neighbour; nullptr in an in-place step, which has them in
+  // outlet_inner_.
   void reflect(const double* in, double* out, int q, double post, int x, int y,
                const Moments& m) const;
   // The cell that direction q of node (x, y) streams to, after periodic wrapping; nullopt if the
@@ -227,6 +271,11 @@ class Lattice {
   // side of higher rank, see above); nullopt if it stays inside after periodic wrapping.
   std::optional<Side> leaving_side(int q, int x, int y) const;
   void collide_stream_node(const double* in, double* out, int x, int y) const;
+  // The in-place step of one node with a link through an inlet or an outlet: reads in the layout
+  // swapped_ says, writes in the other; an outlet's inner moments come from outlet_inner_.
+  void in_place_node(double* a, int x, int y) const;
+  // Before an in-place sweep: the inner moments of every node with a link through an outlet.
+  void prepare_outlets();
   // Destinations of the fused sweep (plan_streams(), at construction): for each row and each of
   // its node classes (x = 0, the inside x = 1 .. nx-2, x = nx-1), the offsets o_q such that
   // f_q of node x lands at out[o_q + x]; a link through a wall lands in the opposite direction
@@ -234,7 +283,8 @@ class Lattice {
   // and the node takes collide_stream_node(), which applies those rules.
   static constexpr std::size_t no_plan = ~std::size_t{0};
   void plan_streams();
-  void fused_row(const double* in, double* out, int y) const;
+  enum class Sweep { two_lattice, in_place_natural, in_place_swapped };
+  void fused_row(const double* in, double* out, int y, Sweep how) const;
 
   Grid grid_;
   double tau_;
@@ -243,10 +293,14 @@ class Lattice {
   double omega_minus_;  // 1/tau-: the antisymmetric parts (TRT); omega_ for BGK
   BoundarySpec sides_;
   std::size_t cells_;
-  StepKernel kernel_ = StepKernel::fused;
+  StepKernel kernel_ = StepKernel::in_place;
 
   Buffer cur_;
-  Buffer next_;
+  Buffer next_;          // two-lattice kernels only; null until their first step
+  bool swapped_ = false;  // in_place: the populations are in the swapped layout
+  // Per pressure-outlet side and boundary node along it (as inlet_ux_): the pre-step moments of
+  // the node's inward neighbour, which an in-place sweep may overwrite before the node reads them.
+  std::vector<Moments> outlet_inner_[4];
 
   std::vector<double> fx_;
   std::vector<double> fy_;
@@ -254,6 +308,9 @@ class Lattice {
   std::vector<int> forced_lo_;
   std::vector<int> forced_hi_;
   std::vector<std::size_t> stream_plan_;  // 3 ny Q offsets, see plan_streams()
+  // Sources of the in-place step from the swapped layout, by the same row and class as
+  // stream_plan_: f_q of node x is read at a[entry + x].
+  std::vector<std::size_t> gather_plan_;
   double body_x_ = 0.0;
   double body_y_ = 0.0;
 

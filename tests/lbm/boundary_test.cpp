@@ -116,10 +116,8 @@ TEST_P(Walls, WallsCarryTheBodyForceOfFluidAtRest) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Kernels, Walls,
-                         ::testing::Values(StepKernel::fused, StepKernel::reference),
-                         [](const auto& info) {
-                           return info.param == StepKernel::fused ? "fused" : "reference";
-                         });
+                         ::testing::Values(StepKernel::fused, StepKernel::reference, StepKernel::in_place),
+                         [](const auto& info) { return std::string(ibdem::lbm::kernel_name(info.param)); });
 
 TEST(InletOutlet, ChannelReachesPoiseuilleWithImposedProfileAndDensity) {
   // Left velocity inlet with the parabola of a channel of height H between walls on the domain

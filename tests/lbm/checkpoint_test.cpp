@@ -31,6 +31,7 @@ struct Scenario {
   BoundarySpec sides;
   StepKernel kernel;
   Collision collision = {};
+  int half = kSteps / 2;  // the step of the checkpoint: odd leaves the in-place kernel swapped
 };
 
 BoundarySpec channel_sides() {
@@ -56,7 +57,10 @@ std::vector<Scenario> setups() {
           {"lid_fused", {20, 11, true, false}, lid_sides(), StepKernel::fused},
           {"lid_reference", {20, 11, true, false}, lid_sides(), StepKernel::reference},
           {"channel_fused_trt", {24, 13, false, false}, channel_sides(), StepKernel::fused, trt},
-          {"lid_reference_trt", {20, 11, true, false}, lid_sides(), StepKernel::reference, trt}};
+          {"lid_reference_trt", {20, 11, true, false}, lid_sides(), StepKernel::reference, trt},
+          {"channel_in_place", {24, 13, false, false}, channel_sides(), StepKernel::in_place},
+          {"channel_in_place_swapped", {24, 13, false, false}, channel_sides(), StepKernel::in_place, {}, 101},
+          {"lid_in_place_trt_swapped", {20, 11, true, false}, lid_sides(), StepKernel::in_place, trt, 101}};
 }
 
 // What a case would configure once: the fresh lattice of a resumed run gets only grid, tau
@@ -122,7 +126,7 @@ class LatticeCheckpoint : public ::testing::TestWithParam<Scenario> {};
 
 TEST_P(LatticeCheckpoint, ResumedRunIsBitIdenticalToStraightRun) {
   const Scenario& s = GetParam();
-  const int half = kSteps / 2;
+  const int half = s.half;
   Lattice straight = configured(s);
   run(straight, 0, kSteps);
   ASSERT_FALSE(straight.check_health(0.9, 1.1).has_value());
@@ -138,6 +142,9 @@ TEST_P(LatticeCheckpoint, ResumedRunIsBitIdenticalToStraightRun) {
   resumed.load(in);
   in.expect_end();
   EXPECT_EQ(resumed.kernel(), s.kernel);
+  EXPECT_EQ(first.swapped(), s.kernel == StepKernel::in_place && half % 2 == 1);
+  EXPECT_EQ(resumed.swapped(), first.swapped());
+  EXPECT_EQ(differing_populations(resumed, first), 0);
   EXPECT_EQ(differing_force_density(resumed, first), 0);
   EXPECT_EQ(checkpoint_of(resumed), bytes);  // save(load(x)) == x
   resumed.step();
@@ -153,7 +160,7 @@ TEST_P(LatticeCheckpoint, ControlsShowTheForcingAndTheBoundaryDataMatter) {
   // Without the force field of the saving moment, or without the inlet data, the continued
   // run differs: the identity above depends on them travelling in the checkpoint.
   const Scenario& s = GetParam();
-  const int half = kSteps / 2;
+  const int half = s.half;
   Lattice straight = configured(s);
   run(straight, 0, kSteps);
   Lattice first = configured(s);

@@ -187,10 +187,11 @@ TEST(ForceField, ClearResetsEveryTouchedNode) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Kernels, Collision,
-                         ::testing::Combine(::testing::Values(StepKernel::fused, StepKernel::reference),
+                         ::testing::Combine(::testing::Values(StepKernel::fused, StepKernel::reference,
+                                                              StepKernel::in_place),
                                             ::testing::Values(Relaxation::bgk, Relaxation::trt)),
                          [](const auto& info) {
-                           return std::string(std::get<0>(info.param) == StepKernel::fused ? "fused" : "reference") +
+                           return std::string(ibdem::lbm::kernel_name(std::get<0>(info.param))) +
                                   (std::get<1>(info.param) == Relaxation::trt ? "_trt" : "_bgk");
                          });
 

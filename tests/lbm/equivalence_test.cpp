@@ -1,12 +1,15 @@
-// The fused sweep against the reference q-loop (STYLE.md "fast path, reference path"): both start
-// from one random near-equilibrium state, get the same random force density field each step and
-// must agree to a few ulps, on every boundary kind and at every corner combination used, with
-// either collision operator (BGK, and TRT at the magic parameter 3/16 with tau- far from tau).
+// The fused sweep and the in-place one against the reference q-loop (STYLE.md "fast path,
+// reference path"): all start from one random near-equilibrium state, get the same random force
+// density field each step and must agree to a few ulps, on every boundary kind and at every
+// corner combination used, with either collision operator (BGK, and TRT at the magic parameter
+// 3/16 with tau- far from tau).  The in-place sweep does the fused sweep's arithmetic on the same
+// values, so the two give the same bits, in either of its layouts.
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <limits>
 #include <string>
 #include <tuple>
@@ -62,19 +65,35 @@ void set_boundary_data(Lattice& lat) {
   }
 }
 
-class Equivalence : public ::testing::TestWithParam<std::tuple<Config, Relaxation>> {};
+using Param = std::tuple<Config, Relaxation, StepKernel>;
+class Equivalence : public ::testing::TestWithParam<Param> {};
 
-// Steps fused and reference kernels from the same random state on grid nx x ny and checks the
-// largest difference after each step.  tau = 0.62: TRT's tau- = 1/2 + (3/16)/0.12 = 2.06, so the
-// two rates differ by a factor of 3.3 and a part relaxed at the wrong rate cannot hide.
-void expect_equivalent(const Config& c, Relaxation relaxation, int nx, int ny) {
+// A lattice with the random state and boundary data of every test here.
+Lattice random_lattice(const Config& c, Relaxation relaxation, int nx, int ny) {
   const Grid g{nx, ny, c.sides.left == P, c.sides.bottom == P};
-  Lattice fused(g, 0.62, c.sides, Collision{relaxation, 3.0 / 16.0});
-  ibdem::lbm::testing::randomise(fused, 7);
-  set_boundary_data(fused);
-  if (c.body_force) fused.set_body_force_density(2e-5, -1e-5);
+  Lattice lat(g, 0.62, c.sides, Collision{relaxation, 3.0 / 16.0});
+  ibdem::lbm::testing::randomise(lat, 7);
+  set_boundary_data(lat);
+  if (c.body_force) lat.set_body_force_density(2e-5, -1e-5);
+  return lat;
+}
+
+// The same random force density field on each lattice, then one step of each.
+void step_all(std::initializer_list<Lattice*> lattices, int s) {
+  for (Lattice* lat : lattices) {
+    lat->clear_force_density();
+    ibdem::lbm::testing::random_forces(*lat, 40 + s, 60, 1e-3);
+    lat->step();
+  }
+}
+
+// Steps `kernel` and the reference kernel from the same random state on grid nx x ny and checks
+// the largest difference after each step.  tau = 0.62: TRT's tau- = 1/2 + (3/16)/0.12 = 2.06, so
+// the two rates differ by a factor of 3.3 and a part relaxed at the wrong rate cannot hide.
+void expect_equivalent(const Config& c, Relaxation relaxation, StepKernel kernel, int nx, int ny) {
+  Lattice fused = random_lattice(c, relaxation, nx, ny);
   Lattice ref = fused;
-  fused.set_kernel(StepKernel::fused);
+  fused.set_kernel(kernel);
   ref.set_kernel(StepKernel::reference);
 
   // The two kernels group the same sums differently (unrolled sums and keep * f + omega f^eq
@@ -85,46 +104,77 @@ void expect_equivalent(const Config& c, Relaxation relaxation, int nx, int ny) {
   // shows up as 1e10 ulps or more.
   constexpr double ulps_per_step = 16.0;
   for (int s = 0; s < 5; ++s) {
-    fused.clear_force_density();
-    ref.clear_force_density();
-    ibdem::lbm::testing::random_forces(fused, 40 + s, 60, 1e-3);
-    ibdem::lbm::testing::random_forces(ref, 40 + s, 60, 1e-3);
-    fused.step();
-    ref.step();
+    step_all({&fused, &ref}, s);
     const double ulps = max_ulps(fused, ref);
     EXPECT_LE(ulps, ulps_per_step * (s + 1)) << c.name << " on " << nx << " x " << ny << ", step " << s;
     if (nx == 23 && ny == 17) ::testing::Test::RecordProperty("max_ulps_step_" + std::to_string(s), std::to_string(ulps));
   }
 }
 
-TEST_P(Equivalence, FusedMatchesReferenceToAFewUlps) {
-  expect_equivalent(std::get<0>(GetParam()), std::get<1>(GetParam()), 23, 17);
+TEST_P(Equivalence, MatchesReferenceToAFewUlps) {
+  const auto& [config, relaxation, kernel] = GetParam();
+  expect_equivalent(config, relaxation, kernel, 23, 17);
 }
 
 // Rows of one, two and three nodes: the fused sweep's end nodes coincide with, or border, the
 // inside of the row, and a one-node-wide axis wraps onto itself.
 TEST_P(Equivalence, ThinLatticesMatchReference) {
+  const auto& [config, relaxation, kernel] = GetParam();
   for (const auto& [nx, ny] : {std::pair{1, 6}, {2, 6}, {3, 5}, {6, 1}, {6, 2}, {6, 3}})
-    expect_equivalent(std::get<0>(GetParam()), std::get<1>(GetParam()), nx, ny);
+    expect_equivalent(config, relaxation, kernel, nx, ny);
 }
+
+// The in-place sweep against the fused one, bit for bit after every step (both layouts), on the
+// sizes above; then, from the swapped layout, a switch to the fused kernel puts the populations
+// back in place and the two carry on with the same bits.
+class InPlace : public ::testing::TestWithParam<std::tuple<Config, Relaxation>> {};
+
+TEST_P(InPlace, GivesTheFusedBitsInBothLayouts) {
+  const auto& [config, relaxation] = GetParam();
+  for (const auto& [nx, ny] : {std::pair{23, 17}, {1, 6}, {2, 6}, {3, 5}, {6, 1}, {6, 2}, {6, 3}}) {
+    Lattice fused = random_lattice(config, relaxation, nx, ny);
+    Lattice in_place = fused;
+    in_place.set_kernel(StepKernel::in_place);
+    for (int s = 0; s < 5; ++s) {
+      step_all({&fused, &in_place}, s);
+      ASSERT_EQ(in_place.swapped(), s % 2 == 0);
+      ASSERT_EQ(max_ulps(fused, in_place), 0.0) << config.name << " on " << nx << " x " << ny << ", step " << s;
+    }
+    in_place.set_kernel(StepKernel::fused);
+    EXPECT_FALSE(in_place.swapped());
+    step_all({&fused, &in_place}, 5);
+    EXPECT_EQ(max_ulps(fused, in_place), 0.0) << config.name << " on " << nx << " x " << ny << ", after the switch";
+  }
+}
+
+// Every boundary kind and every corner combination used.
+auto configs() {
+  return ::testing::Values(Config{"periodic", {P, P, P, P}, false},
+                           Config{"periodic_body_force", {P, P, P, P}, true},
+                           Config{"walls", {W, W, W, W}, false},
+                           Config{"walls_body_force", {W, W, W, W}, true},
+                           Config{"channel_x", {P, P, W, W}, true},
+                           Config{"channel_y", {W, W, P, P}, false},
+                           Config{"inlet_outlet_x", {I, O, W, W}, false},
+                           Config{"inlet_outlet_y", {W, W, I, O}, false},
+                           Config{"outlet_inlet_lid", {O, I, W, I}, false},
+                           Config{"inlet_outlet_periodic_y", {I, O, P, P}, true},
+                           Config{"outlets_all_round", {O, O, O, O}, false});
+}
+
+std::string relaxation_name(Relaxation r) { return r == Relaxation::trt ? "_trt" : "_bgk"; }
 
 INSTANTIATE_TEST_SUITE_P(
     Boundaries, Equivalence,
-    ::testing::Combine(
-        ::testing::Values(Config{"periodic", {P, P, P, P}, false},
-                          Config{"periodic_body_force", {P, P, P, P}, true},
-                          Config{"walls", {W, W, W, W}, false},
-                          Config{"walls_body_force", {W, W, W, W}, true},
-                          Config{"channel_x", {P, P, W, W}, true},
-                          Config{"channel_y", {W, W, P, P}, false},
-                          Config{"inlet_outlet_x", {I, O, W, W}, false},
-                          Config{"inlet_outlet_y", {W, W, I, O}, false},
-                          Config{"outlet_inlet_lid", {O, I, W, I}, false},
-                          Config{"inlet_outlet_periodic_y", {I, O, P, P}, true},
-                          Config{"outlets_all_round", {O, O, O, O}, false}),
-        ::testing::Values(Relaxation::bgk, Relaxation::trt)),
+    ::testing::Combine(configs(), ::testing::Values(Relaxation::bgk, Relaxation::trt),
+                       ::testing::Values(StepKernel::fused, StepKernel::in_place)),
     [](const auto& info) {
-      return std::get<0>(info.param).name + (std::get<1>(info.param) == Relaxation::trt ? "_trt" : "_bgk");
+      return std::get<0>(info.param).name + relaxation_name(std::get<1>(info.param)) +
+             (std::get<2>(info.param) == StepKernel::in_place ? "_in_place" : "_fused");
     });
+
+INSTANTIATE_TEST_SUITE_P(
+    Boundaries, InPlace, ::testing::Combine(configs(), ::testing::Values(Relaxation::bgk, Relaxation::trt)),
+    [](const auto& info) { return std::get<0>(info.param).name + relaxation_name(std::get<1>(info.param)); });
 
 }  // namespace

@@ -181,7 +181,7 @@ FluidSpec parse_fluid(const json& f) {
   if (f.contains("body_force")) s.body_force = vec2(f["body_force"], "fluid.body_force");
   if (f.contains("initial")) s.initial = name_at(f["initial"], "fluid.initial");
   s.initial_amplitude = number_or(f, "fluid", "initial_amplitude", 0.0);
-  // Both kernel paths (fused, reference) implement both collision operators.
+  // Every kernel path (in_place, fused, reference) implements both collision operators.
   if (f.contains("collision")) s.collision = name_at(f["collision"], "fluid.collision");
   if (f.contains("relaxation")) s.relaxation = name_at(f["relaxation"], "fluid.relaxation");
   if (f.contains("magic")) {

@@ -54,7 +54,7 @@ struct FluidSpec {
   Vec2 body_force{0.0, 0.0};  // acceleration driving the fluid (not the particles)
   std::string initial = "rest";  // "rest" or "taylor_green"
   double initial_amplitude = 0.0;  // velocity scale of the initial field
-  std::string collision = "fused";  // "fused" or "reference" kernel path
+  std::string collision = "in_place";  // kernel path: "in_place", "fused" or "reference"
   std::string relaxation = "bgk";   // collision operator: "bgk" or "trt" (solver/lbm/lattice.hpp)
   double magic = 3.0 / 16.0;        // TRT magic parameter Lambda = (tau - 1/2)(tau- - 1/2), > 0
   std::optional<InletSpec> inlet;   // required when a side is a velocity_inlet

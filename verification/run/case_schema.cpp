@@ -107,7 +107,10 @@ void add_fluid(std::vector<CaseKey>& t) {
                       {"rest", "taylor_green"}));
   t.push_back(num("fluid.initial_amplitude", kNonNegative, "Velocity scale of the initial field.",
                   f.initial_amplitude));
-  t.push_back(of_kind(KeyKind::enumeration, "fluid.collision", "Kernel path.", f.collision, {"fused", "reference"}));
+  t.push_back(of_kind(KeyKind::enumeration, "fluid.collision",
+                     "Kernel path: in_place (one population buffer), fused (two), reference (the generic q-loop); "
+                     "the three give the same flow, in_place and fused the same bits.",
+                     f.collision, {"in_place", "fused", "reference"}));
   t.push_back(of_kind(KeyKind::enumeration, "fluid.relaxation", "Collision operator.", f.relaxation, {"bgk", "trt"}));
   t.push_back(num("fluid.magic", kPositive, "TRT magic parameter Lambda; needs fluid.relaxation \"trt\".",
                   f.magic, false));

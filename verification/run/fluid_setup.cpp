@@ -24,7 +24,7 @@ FluidSetup make_fluid_setup(const CaseSpec& c) {
   s.grid.periodic_y = c.domain.periodic_y;
   // Refuse, before allocating, a lattice larger than the machine could hold (the estimate of
   // check_run_size, which callers of run_case have passed already).
-  const double bytes = kLatticeBytesPerNode * s.grid.nx * static_cast<double>(s.grid.ny);
+  const double bytes = lattice_bytes_per_node(c) * s.grid.nx * static_cast<double>(s.grid.ny);
   const double limit = machine_memory_bytes();
   if (bytes > limit)
     throw InputError("domain.cells_across_width",
@@ -41,7 +41,9 @@ FluidSetup make_fluid_setup(const CaseSpec& c) {
                        : s.steps;
   s.collision.relaxation = f.relaxation == "trt" ? lbm::Relaxation::trt : lbm::Relaxation::bgk;
   s.collision.magic = f.magic;
-  s.kernel = f.collision == "reference" ? lbm::StepKernel::reference : lbm::StepKernel::fused;
+  s.kernel = f.collision == "reference" ? lbm::StepKernel::reference
+             : f.collision == "fused"   ? lbm::StepKernel::fused
+                                        : lbm::StepKernel::in_place;
   return s;
 }
 

@@ -20,7 +20,7 @@ struct FluidSetup {
   long steps = 0;
   long output_every = 1;
   lbm::Collision collision;  // fluid.relaxation and fluid.magic
-  lbm::StepKernel kernel = lbm::StepKernel::fused;  // fluid.collision
+  lbm::StepKernel kernel = lbm::StepKernel::in_place;  // fluid.collision
 };
 
 FluidSetup make_fluid_setup(const CaseSpec& c);

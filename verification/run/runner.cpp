@@ -47,9 +47,12 @@ std::string fmt_g(double v) {
   return buf;
 }
 
-constexpr double kBytesPerNode = kLatticeBytesPerNode;
-
 }  // namespace
+
+double lattice_bytes_per_node(const CaseSpec& c) {
+  const bool two_buffers = c.fluid && c.fluid->collision != "in_place";
+  return two_buffers ? 240.0 : 168.0;
+}
 
 double machine_memory_bytes() {
   const long pages = ::sysconf(_SC_PHYS_PAGES);
@@ -131,7 +134,8 @@ void check_run_size(const CaseSpec& c) {
   }
   const auto [u, nx, ny, steps] = lattice_size(c);
   const double nodes = nx * ny;
-  const double need = kBytesPerNode * nodes;
+  const double per_node = lattice_bytes_per_node(c);
+  const double need = per_node * nodes;
   const double have = machine_memory_bytes();
   if (!(ny >= 1) || ny > INT_MAX || !(need <= have)) {
     // An elongated domain is most likely a mistyped height; otherwise the resolution is too fine.
@@ -139,7 +143,7 @@ void check_run_size(const CaseSpec& c) {
     throw InputError(key, "the lattice " + fmt_g(nx) + " x " + fmt_g(ny) + " (" + fmt_g(nodes) +
                               " nodes) needs about " + fmt_g(need / 1e9) + " GB of memory, more than the " +
                               fmt_g(have / 1e9) + " GB of this machine (allowed: at most " +
-                              fmt_g(std::floor(have / kBytesPerNode)) + " nodes)");
+                              fmt_g(std::floor(have / per_node)) + " nodes)");
   }
   if (!(steps <= max_steps))
     throw InputError("run.end_time", "is " + fmt_g(c.run.end_time) + ", " + fmt_g(steps) +
@@ -166,7 +170,7 @@ double estimated_lattice_bytes(const CaseSpec& c) {
   if (c.dry()) return 0.0;
   try {
     const LatticeSize s = lattice_size(c);
-    const double bytes = kBytesPerNode * s.nx * s.ny;
+    const double bytes = lattice_bytes_per_node(c) * s.nx * s.ny;
     return std::isfinite(bytes) ? bytes : 0.0;
   } catch (const std::exception&) {
     return 0.0;

@@ -88,14 +88,15 @@ void check_run_size(const CaseSpec& c);
 // dry case (a few node updates each, so dry runs come last). What a pool of runs orders its queue
 // by, longest first. Never throws: a case that check_run_size() refuses gets 0.
 double estimated_work(const CaseSpec& c);
-// Bytes a lattice node takes in a run with particles: two population buffers of 9 doubles (144),
-// the lattice's force field (16), the coupled solver's moment and force arrays and the IB scratch
-// (72). Measured: a 4000 x 4000 coupled run with 1000 disks peaks at 3.52 GiB resident, 236 bytes
-// a node with the markers, stencils and the process itself.
-inline constexpr double kLatticeBytesPerNode = 240.0;
+// Bytes a lattice node takes in a run with particles: the populations (9 doubles, 72, in place;
+// two buffers, 144, with the fused and reference kernels), the lattice's force field (16), the
+// coupled solver's moment and force arrays and the IB scratch (72). Measured: a 4000 x 4000
+// coupled run with 1000 disks peaks at 3.52 GiB resident with two buffers, 236 bytes a node with
+// the markers, stencils and the process itself; 240 and 168 (in place) are what is allowed for.
+double lattice_bytes_per_node(const CaseSpec& c);
 // Physical memory of this machine (16 GiB if the system does not say).
 double machine_memory_bytes();
-// Bytes the lattice of a fluid case takes (kLatticeBytesPerNode a node, the size check's
+// Bytes the lattice of a fluid case takes (lattice_bytes_per_node() a node, the size check's
 // estimate); 0 for a dry case or one that check_run_size() refuses.
 double estimated_lattice_bytes(const CaseSpec& c);
 
