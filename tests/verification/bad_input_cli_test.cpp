@@ -143,7 +143,7 @@ std::vector<BadInput> rows() {
   r.push_back({"absurd_output_rows", b().dump(), {"--set", "run.end_time=1e6", "--set", "run.output_interval=1e-9"},
                "run.output_interval", "allowed at most 1e+07"});
   r.push_back({"absurd_dry_steps", dry_case().dump(), {"--set", "run.dt=1e-12"}, "run.dt", "allowed at most 2e+09"});
-  // 100000 x 1000000 nodes need 20 TB: refused from the arithmetic, before any allocation.
+  // 100000 x 1000000 nodes need 11 TB: refused from the arithmetic, before any allocation.
   r.push_back({"huge_grid", b().dump(), {"--set", "domain.cells_across_width=100000", "--set", "domain.height=10"},
                "domain.cells_across_width", "GB of memory, more than the"});
   r.push_back({"huge_height", b().dump(), {"--set", "domain.height=1e12"}, "domain.height",

@@ -6,6 +6,7 @@
 #include "tests/verification/input_error.hpp"
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -264,6 +265,19 @@ TEST(RunSize, LimitsBeforeAllocation) {
       "domain.cells_across_width", "GB of memory");
   expect_input_error([&] { check_run_size(edit([](json& d) { d["domain"]["height"] = 1e12; })); }, "domain.height",
                      "GB of memory");
+  // A square lattice of 150 bytes a node of this machine's memory: it fits with the in-place
+  // kernel's one population buffer (the default), not with the two of the fused kernel.
+  const int n = static_cast<int>(std::sqrt(machine_memory_bytes() / 150.0));
+  auto square = [&](const char* collision) {
+    return edit([&](json& d) {
+      d["domain"]["cells_across_width"] = n;
+      d["domain"]["height"] = d["domain"]["width"];
+      d["run"]["end_time"] = 1e-12;
+      d["fluid"]["collision"] = collision;
+    });
+  };
+  EXPECT_NO_THROW(check_run_size(square("in_place")));
+  expect_input_error([&] { check_run_size(square("fused")); }, "domain.cells_across_width", "GB of memory");
   expect_input_error(
       [&] {
         check_run_size(edit([](json& d) {

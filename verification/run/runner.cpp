@@ -51,7 +51,7 @@ std::string fmt_g(double v) {
 
 double lattice_bytes_per_node(const CaseSpec& c) {
   const bool two_buffers = c.fluid && c.fluid->collision != "in_place";
-  return two_buffers ? 240.0 : 168.0;
+  return two_buffers ? 184.0 : 112.0;
 }
 
 double machine_memory_bytes() {

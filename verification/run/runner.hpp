@@ -89,10 +89,10 @@ void check_run_size(const CaseSpec& c);
 // by, longest first. Never throws: a case that check_run_size() refuses gets 0.
 double estimated_work(const CaseSpec& c);
 // Bytes a lattice node takes in a run with particles: the populations (9 doubles, 72, in place;
-// two buffers, 144, with the fused and reference kernels), the lattice's force field (16), the
-// coupled solver's moment and force arrays and the IB scratch (72). Measured: a 4000 x 4000
-// coupled run with 1000 disks peaks at 3.52 GiB resident with two buffers, 236 bytes a node with
-// the markers, stencils and the process itself; 240 and 168 (in place) are what is allowed for.
+// two buffers, 144, with the fused and reference kernels), the lattice's force field (16) and a
+// share of the IB's patch arrays, markers and the process. Measured: a 4000 x 4000 coupled run
+// with 1000 disks peaks at 1.52 GiB resident in place (102 bytes a node) and at 2.59 GiB with two
+// buffers (174); 112 and 184 are what is allowed for.
 double lattice_bytes_per_node(const CaseSpec& c);
 // Physical memory of this machine (16 GiB if the system does not say).
 double machine_memory_bytes();
