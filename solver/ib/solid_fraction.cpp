@@ -55,7 +55,7 @@ void for_each_covered_cell(const Grid& grid, const Vec2& c, double radius, F&& f
   }
 }
 
-void require_size(std::size_t got, std::size_t want, const char* what) {
+void require_grid_size(std::size_t got, std::size_t want, const char* what) {
   if (got != want)
     throw std::invalid_argument(std::string(what) + " has size " + std::to_string(got) +
                                 ", grid has " + std::to_string(want));
@@ -65,7 +65,7 @@ void require_size(std::size_t got, std::size_t want, const char* what) {
 
 void add_disk_solid_fraction(const Grid& grid, const Vec2& centre, double radius,
                              std::span<double> alpha) {
-  require_size(alpha.size(), grid.cells(), "add_disk_solid_fraction: alpha");
+  require_grid_size(alpha.size(), grid.cells(), "add_disk_solid_fraction: alpha");
   for_each_covered_cell(grid, centre, radius,
                         [&](std::size_t n, double a, const Vec2&) { alpha[n] += a; });
 }
@@ -73,9 +73,9 @@ void add_disk_solid_fraction(const Grid& grid, const Vec2& centre, double radius
 DiskFluidMoments disk_fluid_moments(const Grid& grid, const Vec2& centre, double radius,
                                     std::span<const double> rho, std::span<const double> ux,
                                     std::span<const double> uy) {
-  require_size(ux.size(), grid.cells(), "disk_fluid_moments: ux");
-  require_size(uy.size(), grid.cells(), "disk_fluid_moments: uy");
-  if (!rho.empty()) require_size(rho.size(), grid.cells(), "disk_fluid_moments: rho");
+  require_grid_size(ux.size(), grid.cells(), "disk_fluid_moments: ux");
+  require_grid_size(uy.size(), grid.cells(), "disk_fluid_moments: uy");
+  if (!rho.empty()) require_grid_size(rho.size(), grid.cells(), "disk_fluid_moments: rho");
   DiskFluidMoments m;
   for_each_covered_cell(grid, centre, radius, [&](std::size_t n, double a, const Vec2& arm) {
     const double w = rho.empty() ? a : a * rho[n];

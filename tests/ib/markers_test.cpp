@@ -12,7 +12,6 @@
 namespace ibdem::ib {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 
 TEST(Markers, DiskMarkersEvenlySpacedOnThePerimeter) {
   Markers m;
@@ -26,16 +25,16 @@ TEST(Markers, DiskMarkersEvenlySpacedOnThePerimeter) {
     const double dx = m.x[b] - 30.0, dy = m.y[b] - 40.0;
     EXPECT_NEAR(std::hypot(dx, dy), R, 1e-12);
     // Marker b sits at polar angle theta + 2 pi b / N_L.
-    const double expected = 0.3 + 2.0 * kPi * b / n;
-    EXPECT_NEAR(std::remainder(std::atan2(dy, dx) - expected, 2.0 * kPi), 0.0, 1e-12);
-    EXPECT_DOUBLE_EQ(m.ds[b], kPi * 2.0 * R / n);  // Delta s = pi D / N_L
+    const double expected = 0.3 + 2.0 * std::numbers::pi * b / n;
+    EXPECT_NEAR(std::remainder(std::atan2(dy, dx) - expected, 2.0 * std::numbers::pi), 0.0, 1e-12);
+    EXPECT_DOUBLE_EQ(m.ds[b], std::numbers::pi * 2.0 * R / n);  // Delta s = pi D / N_L
     total_ds += m.ds[b];
     EXPECT_EQ(m.owner[b], 0);
     EXPECT_EQ(m.active[b], 1);
   }
-  EXPECT_NEAR(total_ds, 2.0 * kPi * R, 1e-10);
+  EXPECT_NEAR(total_ds, 2.0 * std::numbers::pi * R, 1e-10);
   // Neighbouring markers are one chord apart.
-  const double chord = 2.0 * R * std::sin(kPi / n);
+  const double chord = 2.0 * R * std::sin(std::numbers::pi / n);
   for (int b = 0; b < n; ++b) {
     const int c = (b + 1) % n;
     EXPECT_NEAR(std::hypot(m.x[c] - m.x[b], m.y[c] - m.y[b]), chord, 1e-12);
@@ -99,7 +98,7 @@ TEST(Markers, MaskLeavesOutMarkersInsideAnotherDisk) {
   }
   // Each disk has the arc |phi| < acos(0.9) inside the other (the chord is at 9 = R - overlap/2):
   // about 64 * 2 acos(0.9) / (2 pi) = 9.2 markers each, give or take one from the discrete spacing.
-  EXPECT_NEAR(masked, 2.0 * 64.0 * std::acos(0.9) / kPi, 2.0);
+  EXPECT_NEAR(masked, 2.0 * 64.0 * std::acos(0.9) / std::numbers::pi, 2.0);
   // Separated disks: every marker is active again.
   const std::vector<Disk> apart = {disks[0], Disk{Vec2(70.0, 50.0), R}};
   move_markers(m, 1, RigidMotion{apart[1].centre, 0.0, Vec2::Zero(), 0.0});

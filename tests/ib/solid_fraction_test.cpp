@@ -12,7 +12,6 @@
 namespace ibdem::ib {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 
 double total_fraction(const Grid& g, const Vec2& c, double R) {
   std::vector<double> alpha(g.cells(), 0.0);
@@ -34,7 +33,7 @@ TEST(SolidFraction, TotalIsTheDiskAreaAtRandomSubCellCentres) {
   for (double R : {10.0, 12.5}) {
     for (int k = 0; k < 50; ++k) {
       const Vec2 c(32.0 + u01(rng), 31.0 + u01(rng));
-      const double rel = std::abs(total_fraction(g, c, R) / (kPi * R * R) - 1.0);
+      const double rel = std::abs(total_fraction(g, c, R) / (std::numbers::pi * R * R) - 1.0);
       worst = std::max(worst, rel);
       // The corner formula errs by a fraction of a cell on each of the ~2 pi R cut cells and the
       // errors largely cancel; 0.2 % of the area is ~1 cell of 314 (R = 10).
@@ -59,7 +58,7 @@ TEST(SolidFraction, CornerFormulaAgreesWithSubSampling) {
   // Per cell the corner formula is only first-order accurate in how a curved or corner-cutting
   // interface is split; it stays within a few hundredths of a cell.
   EXPECT_LT(max_cell, 0.06);
-  EXPECT_NEAR(sum_sampled, kPi * R * R, 0.05);  // sampling error O(1/n^2) per cut cell
+  EXPECT_NEAR(sum_sampled, std::numbers::pi * R * R, 0.05);  // sampling error O(1/n^2) per cut cell
   EXPECT_NEAR(sum_level, sum_sampled, 0.5);
 }
 
@@ -97,7 +96,7 @@ TEST(SolidFraction, FluidMomentsOfUniformAndRigidlyRotatingFields) {
         uy[g.index(i, j)] = U.y();
       }
     const DiskFluidMoments m = disk_fluid_moments(g, c, R, rho, ux, uy);
-    EXPECT_NEAR(m.volume, kPi * R * R, 2e-3 * kPi * R * R);
+    EXPECT_NEAR(m.volume, std::numbers::pi * R * R, 2e-3 * std::numbers::pi * R * R);
     EXPECT_NEAR((m.momentum - rho0 * m.volume * U).norm(), 0.0, 1e-12);
     // Uniform flow carries angular momentum rho V (centroid - X_p) x U, and the centroid of the
     // alpha-weighted cells lies within a hundredth of a cell of X_p.
@@ -117,7 +116,7 @@ TEST(SolidFraction, FluidMomentsOfUniformAndRigidlyRotatingFields) {
     const DiskFluidMoments r = disk_fluid_moments(g, c, R, {}, ux, uy);
     // int (x - X_p) x (omega x (x - X_p)) dA = omega pi R^4 / 2; the lattice sum weights cut
     // cells at their centres, an O(dx / R) relative error.
-    const double exact = omega * kPi * std::pow(R, 4) / 2.0;
+    const double exact = omega * std::numbers::pi * std::pow(R, 4) / 2.0;
     EXPECT_NEAR(r.angular_momentum, exact, 1e-2 * exact) << "periodic " << periodic;
     EXPECT_NEAR(r.momentum.norm(), 0.0, 1e-3 * omega * R * r.volume);
   }

@@ -16,7 +16,7 @@ constexpr Kernel kKernels[] = {Kernel::Peskin4, Kernel::Roma3, Kernel::Hat2};
 constexpr WallTreatment kWalls[] = {WallTreatment::Renormalise, WallTreatment::Truncate};
 
 // Sums of a few hundred O(1) products: a relative round-off bound well above 1e-16 * terms.
-constexpr double kRoundOff = 1e-12;
+constexpr double kTransferRoundOff = 1e-12;
 
 enum class Place { Interior, NearWall, AcrossSeam };
 
@@ -76,7 +76,7 @@ double dot(const std::vector<double>& a, const std::vector<double>& b) {
   return s;
 }
 
-double sum(const std::vector<double>& a) {
+double summed(const std::vector<double>& a) {
   double s = 0.0;
   for (double v : a) s += v;
   return s;
@@ -99,12 +99,12 @@ TEST_P(TransferTest, StencilPathMatchesReferencePath) {
       std::vector<double> spread_fast(s.grid.cells(), 0.0), spread_ref(s.grid.cells(), 0.0);
       spread(st, value, ds, spread_fast);
       for (std::size_t b = 0; b < s.x.size(); ++b) {
-        EXPECT_NEAR(at[b], interpolate_reference(s.grid, o, field, s.x[b], s.y[b]), kRoundOff)
+        EXPECT_NEAR(at[b], interpolate_reference(s.grid, o, field, s.x[b], s.y[b]), kTransferRoundOff)
             << kernel_name(k) << " marker " << b;
         spread_reference(s.grid, o, value[b] * ds[b], s.x[b], s.y[b], spread_ref);
       }
       for (std::size_t n = 0; n < spread_ref.size(); ++n)
-        ASSERT_NEAR(spread_fast[n], spread_ref[n], kRoundOff) << kernel_name(k) << " node " << n;
+        ASSERT_NEAR(spread_fast[n], spread_ref[n], kTransferRoundOff) << kernel_name(k) << " node " << n;
     }
 }
 
@@ -160,7 +160,7 @@ TEST_P(TransferTest, InterpolationAndSpreadingAreAdjoint) {
       double lhs = 0.0;
       for (std::size_t b = 0; b < F.size(); ++b) lhs += Iu[b] * F[b] * ds[b];
       const double rhs = dot(u, SF);
-      EXPECT_NEAR(lhs, rhs, kRoundOff * (std::abs(lhs) + 1.0)) << kernel_name(k);
+      EXPECT_NEAR(lhs, rhs, kTransferRoundOff * (std::abs(lhs) + 1.0)) << kernel_name(k);
     }
 }
 
@@ -176,7 +176,7 @@ TEST_P(TransferTest, TotalSpreadForceEqualsTotalMarkerForce) {
     std::vector<double> f(s.grid.cells(), 0.0);
     spread(st, F, ds, f);
     // Renormalised weights sum to 1 for every marker, at walls too.
-    EXPECT_NEAR(sum(f), marker_total, kRoundOff) << kernel_name(k);
+    EXPECT_NEAR(summed(f), marker_total, kTransferRoundOff) << kernel_name(k);
   }
 }
 
@@ -209,8 +209,8 @@ TEST(Transfer, TruncatedWallsLoseExactlyTheWeightBeyondTheWall) {
       for (int j = 0; j < s.grid.ny; ++j) wy += delta_1d(k, s.y[b] - (j + 0.5));
       kept += wx * wy;
     }
-    EXPECT_NEAR(sum(f), kept, kRoundOff) << kernel_name(k);
-    EXPECT_LT(sum(f), sum(F) - 1.0) << kernel_name(k);
+    EXPECT_NEAR(summed(f), kept, kTransferRoundOff) << kernel_name(k);
+    EXPECT_LT(summed(f), summed(F) - 1.0) << kernel_name(k);
   }
 }
 
@@ -286,7 +286,7 @@ TEST(Transfer, SpreadingFailsConservationWhenWeightsArePerturbed) {
   st.weight[5] *= 1.001;
   std::vector<double> f(s.grid.cells(), 0.0);
   spread(st, F, ds, f);
-  EXPECT_GT(std::abs(sum(f) - sum(F)), 100 * kRoundOff);
+  EXPECT_GT(std::abs(summed(f) - summed(F)), 100 * kTransferRoundOff);
 }
 
 }  // namespace

@@ -23,34 +23,34 @@ using ibdem::lbm::BoundarySpec;
 using ibdem::lbm::Lattice;
 using ibdem::lbm::Relaxation;
 using ibdem::lbm::StepKernel;
-using Param = std::tuple<StepKernel, Relaxation>;
+using KernelParam = std::tuple<StepKernel, Relaxation>;
 
-constexpr double eps = std::numeric_limits<double>::epsilon();
+constexpr double kEps = std::numeric_limits<double>::epsilon();
 
-class Collision : public ::testing::TestWithParam<Param> {};
+class CollisionStep : public ::testing::TestWithParam<KernelParam> {};
 
 // TRT at the magic parameter 1/4 (not 3/16, so that tau- = tau at no tau used here).
-Lattice periodic_box(int nx, int ny, double tau, const Param& p) {
+Lattice periodic_box(int nx, int ny, double tau, const KernelParam& p) {
   const Grid g{nx, ny, true, true};
   Lattice lat(g, tau, BoundarySpec::from_grid(g), ibdem::lbm::Collision{std::get<1>(p), 0.25});
   lat.set_kernel(std::get<0>(p));
   return lat;
 }
 
-TEST_P(Collision, ConservesMassAndMomentum) {
+TEST_P(CollisionStep, ConservesMassAndMomentum) {
   Lattice lat = periodic_box(17, 11, 0.6, GetParam());
   ibdem::lbm::testing::randomise(lat, 1);
   const double m0 = lat.total_mass();
   const Vec2 p0 = lat.total_momentum();
   for (int s = 0; s < 20; ++s) lat.step();
-  // Sums of ~1700 terms of order 0.1 per step: round-off of order cells * eps per step.
-  const double tol = 20 * lat.cells() * eps;
+  // Sums of ~1700 terms of order 0.1 per step: round-off of order cells * kEps per step.
+  const double tol = 20 * lat.cells() * kEps;
   EXPECT_NEAR(lat.total_mass(), m0, tol * m0);
   EXPECT_NEAR(lat.total_momentum().x(), p0.x(), tol);
   EXPECT_NEAR(lat.total_momentum().y(), p0.y(), tol);
 }
 
-TEST_P(Collision, EquilibriumIsAFixedPoint) {
+TEST_P(CollisionStep, EquilibriumIsAFixedPoint) {
   // A uniform equilibrium is unchanged by streaming, so the step must return it as it was.
   Lattice lat = periodic_box(9, 5, 0.73, GetParam());
   lat.initialise_uniform(1.013, 0.041, -0.027);
@@ -59,10 +59,10 @@ TEST_P(Collision, EquilibriumIsAFixedPoint) {
   for (int y = 0; y < 5; ++y)
     for (int x = 0; x < 9; ++x)
       for (int q = 0; q < ibdem::d2q9::Q; ++q)
-        EXPECT_NEAR(lat.population(q, x, y), before.population(q, x, y), 4 * eps);
+        EXPECT_NEAR(lat.population(q, x, y), before.population(q, x, y), 4 * kEps);
 }
 
-TEST_P(Collision, SingleNodeEquilibriumIsAFixedPoint) {
+TEST_P(CollisionStep, SingleNodeEquilibriumIsAFixedPoint) {
   // A 1 x 1 periodic lattice streams every population back onto its node: the step is the
   // collision alone, here at an equilibrium with a larger velocity.
   Lattice lat = periodic_box(1, 1, 0.9, GetParam());
@@ -70,10 +70,10 @@ TEST_P(Collision, SingleNodeEquilibriumIsAFixedPoint) {
   Lattice before = lat;
   lat.step();
   for (int q = 0; q < ibdem::d2q9::Q; ++q)
-    EXPECT_NEAR(lat.population(q, 0, 0), before.population(q, 0, 0), 4 * eps);
+    EXPECT_NEAR(lat.population(q, 0, 0), before.population(q, 0, 0), 4 * kEps);
 }
 
-TEST_P(Collision, NonEquilibriumRelaxesByOneOverTau) {
+TEST_P(CollisionStep, NonEquilibriumRelaxesByOneOverTau) {
   // On one node, f+ - f^eq = (1 - 1/tau)(f - f^eq) (Eq. 9) when there is no force.
   const double tau = 0.8;
   Lattice lat = periodic_box(1, 1, tau, GetParam());
@@ -87,7 +87,7 @@ TEST_P(Collision, NonEquilibriumRelaxesByOneOverTau) {
   EXPECT_NEAR(lat.population(0, 0, 0) - eq.population(0, 0, 0), -(1 - 1 / tau) * 2e-3, 1e-15);
 }
 
-TEST_P(Collision, AntisymmetricNonEquilibriumRelaxesByOneOverTauMinus) {
+TEST_P(CollisionStep, AntisymmetricNonEquilibriumRelaxesByOneOverTauMinus) {
   // An odd perturbation (f_i - f_i' of the pairs 1-3, 2-4, 5-7) with zero mass and momentum is
   // a pure antisymmetric non-equilibrium: it decays by (1 - 1/tau-), with tau- = tau for BGK and
   // 1/2 + Lambda/(tau - 1/2) = 1.125 for TRT at tau = 0.7, Lambda = 1/4.
@@ -106,7 +106,7 @@ TEST_P(Collision, AntisymmetricNonEquilibriumRelaxesByOneOverTauMinus) {
   EXPECT_NEAR(lat.population(0, 0, 0) - eq.population(0, 0, 0), 0.0, 1e-15);
 }
 
-TEST_P(Collision, GuoForceAddsExactlyFDtOfMomentumPerStep) {
+TEST_P(CollisionStep, GuoForceAddsExactlyFDtOfMomentumPerStep) {
   Lattice lat = periodic_box(13, 8, 0.65, GetParam());
   ibdem::lbm::testing::randomise(lat, 2);
   const Vec2 body(2e-5, -3e-5);
@@ -125,12 +125,12 @@ TEST_P(Collision, GuoForceAddsExactlyFDtOfMomentumPerStep) {
     lat.step();
     const Vec2 dj = lat.total_unforced_momentum() - j0;
     // Momentum sums of order 1e-1 * cells: the change is exact up to their round-off.
-    EXPECT_NEAR(dj.x(), fx, 50 * cells * eps) << "step " << s;
-    EXPECT_NEAR(dj.y(), fy, 50 * cells * eps) << "step " << s;
+    EXPECT_NEAR(dj.x(), fx, 50 * cells * kEps) << "step " << s;
+    EXPECT_NEAR(dj.y(), fy, 50 * cells * kEps) << "step " << s;
   }
 }
 
-TEST_P(Collision, ReportedVelocityCarriesTheHalfForceShift) {
+TEST_P(CollisionStep, ReportedVelocityCarriesTheHalfForceShift) {
   // From rest under a uniform force density the box accelerates uniformly: after n steps
   // sum e_i f_i = n f, so the physical velocity (Eq. 6) is (n + 1/2) f / rho at every node.
   Lattice lat = periodic_box(6, 4, 0.7, GetParam());
@@ -138,13 +138,13 @@ TEST_P(Collision, ReportedVelocityCarriesTheHalfForceShift) {
   const Vec2 f(1e-5, 4e-6);
   lat.set_body_force_density(f.x(), f.y());
   // The velocity is a sum of nine populations of order 1 divided by rho: each step adds a
-  // rounding of order eps, so the tolerance is a few eps per step, far below the shift f/2.
+  // rounding of order kEps, so the tolerance is a few kEps per step, far below the shift f/2.
   for (int n = 0; n <= 5; ++n) {
-    const double tol = 4 * (n + 1) * eps;
+    const double tol = 4 * (n + 1) * kEps;
     for (int y = 0; y < 4; ++y)
       for (int x = 0; x < 6; ++x) {
         const double rho = lat.density(x, y);
-        EXPECT_NEAR(rho, 1.0, 16 * eps);
+        EXPECT_NEAR(rho, 1.0, 16 * kEps);
         EXPECT_NEAR(lat.velocity(x, y).x(), (n + 0.5) * f.x() / rho, tol);
         EXPECT_NEAR(lat.velocity(x, y).y(), (n + 0.5) * f.y() / rho, tol);
         EXPECT_NEAR(lat.unforced_velocity(x, y).x(), n * f.x() / rho, tol);
@@ -153,7 +153,7 @@ TEST_P(Collision, ReportedVelocityCarriesTheHalfForceShift) {
   }
 }
 
-TEST_P(Collision, FieldForceMatchesEquivalentBodyForce) {
+TEST_P(CollisionStep, FieldForceMatchesEquivalentBodyForce) {
   // The same uniform force density given through the field or as a body force gives one state.
   Lattice a = periodic_box(7, 6, 0.65, GetParam());
   ibdem::lbm::testing::randomise(a, 3);
@@ -169,7 +169,7 @@ TEST_P(Collision, FieldForceMatchesEquivalentBodyForce) {
   for (int y = 0; y < 6; ++y)
     for (int x = 0; x < 7; ++x)
       for (int q = 0; q < ibdem::d2q9::Q; ++q)
-        EXPECT_NEAR(a.population(q, x, y), b.population(q, x, y), 8 * eps);
+        EXPECT_NEAR(a.population(q, x, y), b.population(q, x, y), 8 * kEps);
 }
 
 TEST(ForceField, ClearResetsEveryTouchedNode) {
@@ -186,7 +186,7 @@ TEST(ForceField, ClearResetsEveryTouchedNode) {
     }
 }
 
-INSTANTIATE_TEST_SUITE_P(Kernels, Collision,
+INSTANTIATE_TEST_SUITE_P(Kernels, CollisionStep,
                          ::testing::Combine(::testing::Values(StepKernel::fused, StepKernel::reference,
                                                               StepKernel::in_place),
                                             ::testing::Values(Relaxation::bgk, Relaxation::trt)),

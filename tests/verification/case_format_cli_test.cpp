@@ -65,7 +65,7 @@ TEST(CaseFormatCli, VerifyListPrintsEveryBenchmarkAlignedAndRunsNothing) {
   EXPECT_EQ(two[2].rfind("D1 ", 0), 0u) << one.out;
 }
 
-json dry_case() {
+json format_dry_case() {
   return json::parse(R"({
     "name": "format_dry", "domain": { "width": 10.0, "height": 10.0 }, "fluid": null,
     "particles": [ { "diameter": 1.0, "mass": 1.0, "position": [5.0, 5.0], "velocity": [1.0, 0.0] } ],
@@ -74,12 +74,12 @@ json dry_case() {
 
 TEST(CaseFormatCli, ADryCaseRunsWithoutCellsAndWarnsWhenGivenThem) {
   TempDir tmp;
-  write_text(tmp / "case.json", dry_case().dump());
+  write_text(tmp / "case.json", format_dry_case().dump());
   RunResult r = run_ibdem({"run", "case.json", "--out", "out", "--quiet"}, tmp.path());
   EXPECT_EQ(r.status.code, 0) << r.err;
   EXPECT_EQ(r.err, "");
   EXPECT_TRUE(fs::exists(tmp / "out" / "summary.json"));
-  json with_cells = dry_case();
+  json with_cells = format_dry_case();
   with_cells["domain"]["cells_across_width"] = 100;
   write_text(tmp / "case2.json", with_cells.dump());
   r = run_ibdem({"run", "case2.json", "--out", "out2", "--quiet"}, tmp.path());
@@ -90,7 +90,7 @@ TEST(CaseFormatCli, ADryCaseRunsWithoutCellsAndWarnsWhenGivenThem) {
 
 TEST(CaseFormatCli, SetReachesKeysAbsentFromTheFile) {
   TempDir tmp;
-  write_text(tmp / "case.json", dry_case().dump());
+  write_text(tmp / "case.json", format_dry_case().dump());
   // Neither "contact" nor "gravity" is in the file.
   const RunResult r = run_ibdem({"run", "case.json", "--out", "out", "--quiet", "--set", "contact.restitution=0.5",
                                  "--set", "gravity=[0,-1]", "--set", "run.analysis=[]"},

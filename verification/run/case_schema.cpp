@@ -8,6 +8,7 @@
 
 #include "verification/run/case.hpp"
 #include "verification/run/errors.hpp"
+#include "verification/run/json_io.hpp"
 
 namespace ibdem {
 
@@ -222,20 +223,6 @@ std::vector<CaseKey> build_table() {
   return t;
 }
 
-std::vector<std::string> split(const std::string& dotted) {
-  std::vector<std::string> parts;
-  std::size_t start = 0;
-  while (true) {
-    const auto dot = dotted.find('.', start);
-    parts.push_back(dotted.substr(start, dot == std::string::npos ? std::string::npos : dot - start));
-    if (dot == std::string::npos) return parts;
-    start = dot + 1;
-  }
-}
-
-bool is_index(const std::string& s) {
-  return !s.empty() && s.size() < 10 && s.find_first_not_of("0123456789") == std::string::npos;
-}
 
 std::string parent_of(const std::string& path) {
   const auto dot = path.rfind('.');
@@ -261,11 +248,11 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
 // A schema path with the particle index of `dotted` in place of "*".
 std::string with_indices(const std::string& schema_path, const std::string& dotted) {
   std::vector<std::string> indices;
-  for (const auto& p : split(dotted))
-    if (is_index(p)) indices.push_back(p);
+  for (const auto& p : split_path(dotted))
+    if (is_array_index(p)) indices.push_back(p);
   std::string out;
   std::size_t next = 0;
-  for (const auto& p : split(schema_path)) {
+  for (const auto& p : split_path(schema_path)) {
     const std::string part = p == "*" ? (next < indices.size() ? indices[next++] : "0") : p;
     out += (out.empty() ? "" : ".") + part;
   }
@@ -286,14 +273,14 @@ bool is_array_value(KeyKind k) {
 const CaseKey& checked_key(const std::string& dotted) {
   std::string path;
   const CaseKey* key = nullptr;
-  const auto parts = split(dotted);
+  const auto parts = split_path(dotted);
   for (std::size_t i = 0; i < parts.size(); ++i) {
     const std::string& part = parts[i];
-    if (key && key->kind == KeyKind::object_array && is_index(part)) {
+    if (key && key->kind == KeyKind::object_array && is_array_index(part)) {
       path += ".*";
       continue;
     }
-    if (key && is_array_value(key->kind) && is_index(part) && i + 1 == parts.size()) return *key;
+    if (key && is_array_value(key->kind) && is_array_index(part) && i + 1 == parts.size()) return *key;
     path += (path.empty() ? "" : ".") + part;
     key = part.empty() ? nullptr : find_case_key(path);
     if (!key) unknown_key(dotted);
@@ -332,8 +319,8 @@ const CaseKey* find_case_key(const std::string& schema_path) {
 std::string schema_path_of(const std::string& dotted) {
   std::string out;
   bool first = true;
-  for (const auto& p : split(dotted)) {
-    out += (first ? "" : ".") + (is_index(p) ? std::string("*") : p);
+  for (const auto& p : split_path(dotted)) {
+    out += (first ? "" : ".") + (is_array_index(p) ? std::string("*") : p);
     first = false;
   }
   return out;
@@ -383,7 +370,7 @@ void set_case_value(json& doc, const std::string& dotted, const json& value) {
   // the way; particles and array elements must exist.
   json out = doc;
   json* cur = &out;
-  const auto parts = split(dotted);
+  const auto parts = split_path(dotted);
   std::string path;
   for (std::size_t i = 0; i + 1 < parts.size() && cur->is_object(); ++i) {
     const std::string& part = parts[i];

@@ -41,10 +41,6 @@ using Clock = std::chrono::steady_clock;
 // fluid leaks between markers (METHOD.md §2).
 constexpr double spacing_warn_lo = 0.5, spacing_warn_hi = 2.0;
 constexpr double spacing_refuse_lo = 0.25, spacing_refuse_hi = 4.0;
-// BGK relaxation times accepted for coupled runs: below 0.51 BGK is at the edge of stability
-// for the particle Reynolds numbers of these cases; above 2 the viscosity-dependent wall slip
-// of halfway bounce-back and of the diffuse direct forcing (both grow with tau) dominate.
-constexpr double tau_lo = 0.51, tau_hi = 2.0;
 // With more particles than this a run writes no overlap column per pair (there would be n^2/2 of
 // them) but contacts.csv, one line per active contact and output time, and it samples the speeds
 // (terminal velocities, max_speed) at the output times instead of every step.
@@ -183,9 +179,7 @@ std::string read_checkpoint_file(const std::filesystem::path& file) {
 
 void check_coupled_case(const CaseSpec& c) {
   const FluidSpec& f = *c.fluid;
-  if (f.tau < tau_lo || f.tau > tau_hi)
-    throw InputError("fluid.tau", "is " + format_number(f.tau) + ", allowed [" + format_number(tau_lo) + ", " + format_number(tau_hi) +
-                                      "] for cases with particles");
+  check_immersed_body_tau(f, "cases with particles");
   if (f.initial != "rest") throw InputError("fluid.initial", "must be \"rest\" for cases with particles");
   require_analyses(c, {"dkt", "body_forces", "momentum_budget", "suspension"}, "a case with particles in a fluid");
   check_suspension_analyses(c);

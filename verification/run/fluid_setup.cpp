@@ -53,6 +53,13 @@ lbm::Lattice make_lattice(const FluidSetup& s, const lbm::BoundarySpec& sides) {
   return lat;
 }
 
+void check_immersed_body_tau(const FluidSpec& f, const char* what) {
+  constexpr double lo = 0.51, hi = 2.0;
+  if (f.tau < lo || f.tau > hi)
+    throw InputError("fluid.tau", "is " + format_number(f.tau) + ", allowed [" + format_number(lo) + ", " +
+                                      format_number(hi) + "] for " + what);
+}
+
 void check_mach(const CaseSpec& c, const LatticeUnits& u, double velocity_scale, const char* what) {
   const double ma = u.velocity_to_lu(velocity_scale) / std::sqrt(d2q9::cs2);
   if (ma > c.run.mach_limit)

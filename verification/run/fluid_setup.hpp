@@ -29,6 +29,10 @@ FluidSetup make_fluid_setup(const CaseSpec& c);
 lbm::Lattice make_lattice(const FluidSetup& s, const lbm::BoundarySpec& sides);
 // Refuses (exit 2) a case whose expected velocity scale exceeds the lattice Mach limit.
 void check_mach(const CaseSpec& c, const LatticeUnits& u, double velocity_scale, const char* what);
+// The relaxation times accepted with immersed bodies, [0.51, 2]: below, BGK is at the edge of
+// stability for the particle Reynolds numbers of these cases; above, the tau-dependent wall slip
+// of halfway bounce-back and of the diffuse direct forcing dominate. `what` ends the message.
+void check_immersed_body_tau(const FluidSpec& f, const char* what);
 // Throws Divergence (exit 3) on NaN, density outside (0.5, 1.5) or Mach above the limit.
 void check_lattice_health(const lbm::Lattice& lat, const LatticeUnits& u, long step, double mach_limit);
 json lattice_summary(const FluidSetup& s, long steps);

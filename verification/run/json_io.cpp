@@ -134,7 +134,6 @@ json read_json_file(const std::filesystem::path& path) {
   return parse_json_strict(ss.str(), path.string());
 }
 
-namespace {
 std::vector<std::string> split_path(const std::string& dotted) {
   std::vector<std::string> parts;
   std::string cur;
@@ -150,10 +149,9 @@ std::vector<std::string> split_path(const std::string& dotted) {
   return parts;
 }
 
-bool is_index(const std::string& s) {
+bool is_array_index(const std::string& s) {
   return !s.empty() && s.size() < 10 && s.find_first_not_of("0123456789") == std::string::npos;
 }
-}  // namespace
 
 const json* find_path(const json& j, const std::string& dotted) {
   const json* cur = &j;
@@ -162,7 +160,7 @@ const json* find_path(const json& j, const std::string& dotted) {
       auto it = cur->find(part);
       if (it == cur->end()) return nullptr;
       cur = &*it;
-    } else if (cur->is_array() && is_index(part)) {
+    } else if (cur->is_array() && is_array_index(part)) {
       const std::size_t i = std::stoul(part);
       if (i >= cur->size()) return nullptr;
       cur = &(*cur)[i];
@@ -189,7 +187,7 @@ void set_path(json& j, const std::string& dotted, const json& value) {
         return;
       }
       cur = &*it;
-    } else if (cur->is_array() && is_index(part)) {
+    } else if (cur->is_array() && is_array_index(part)) {
       const std::size_t i = std::stoul(part);
       if (i >= cur->size())
         throw InputError(dotted, "index " + part + " out of range (0 to " +

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -17,6 +18,10 @@ json parse_json_strict(const std::string& text, const std::string& what);
 // Reads and parses a file; a missing or unreadable file is an InputError.
 json read_json_file(const std::filesystem::path& path);
 
+// "particles.0.density" -> {"particles", "0", "density"}; an empty component stays one.
+std::vector<std::string> split_path(const std::string& dotted);
+// A component that indexes an array: decimal digits only, fewer than 10 of them.
+bool is_array_index(const std::string& s);
 // "particles.0.density" -> pointer into j, or nullptr if any component is missing.
 const json* find_path(const json& j, const std::string& dotted);
 // Overwrites an existing value at a dotted path; InputError if the path does not exist.

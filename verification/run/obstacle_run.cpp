@@ -44,9 +44,6 @@ namespace ibdem {
 
 namespace {
 
-// Same accepted range as the coupled runner: BGK near 1/2 is at the edge of stability, far
-// above 1 the tau-dependent slip of halfway bounce-back and of the diffuse forcing dominate.
-constexpr double tau_lo = 0.51, tau_hi = 2.0;
 
 
 lbm::BoundaryKind kind_of(const std::string& s) {
@@ -136,9 +133,7 @@ int marker_count(const ParticleSpec& p, const LatticeUnits& u, std::size_t i) {
 }
 
 void check_tau(const FluidSpec& f) {
-  if (f.tau < tau_lo || f.tau > tau_hi)
-    throw InputError("fluid.tau", "is " + format_number(f.tau) + ", allowed [" + format_number(tau_lo) + ", " + format_number(tau_hi) +
-                                      "] for cases with immersed bodies");
+  check_immersed_body_tau(f, "cases with immersed bodies");
 }
 
 json particle_summary(const LatticeUnits& u, const ParticleSpec& p, int markers) {
