@@ -6,7 +6,9 @@
 #
 #   label           the verification label's plan with sbatch --wait, collected, equal to a local
 #                   ibdem verify of the label (tests/compare_reports.py); prints the figures
-#                   (wall times, submit-to-start and dispatch gaps, plan directory size)
+#                   (wall times, submit-to-start and dispatch gaps, plan directory size). The
+#                   label without the three benchmarks of most lattice work (C3, B4, B5: a third
+#                   of its run time, run twice here); FULL=1 takes the whole label
 #   tune            D2's delta_max/R sweep at the verification resolution as a tune plan, collected,
 #                   equal to the local ibdem tune
 #   scancel         a running task cancelled: collect names it, exits 1 and writes no report;
@@ -57,7 +59,14 @@ collect() {
 }
 
 scenario_label() {
-  "$ibdem" verify --label verification --plan plan --quiet
+  local only=() id rest
+  if [ "${FULL:-0}" != 1 ]; then
+    while read -r id _ rest; do
+      case "$id" in ID | C3 | B4 | B5) ;; *) [[ "$rest" == *verification:* ]] && only+=(--only "$id") ;; esac
+    done < <("$ibdem" verify --list)
+    [ "${#only[@]}" -gt 20 ] || fail "ibdem verify --list gave only $(( ${#only[@]} / 2 )) benchmarks of the label"
+  fi
+  "$ibdem" verify --label verification "${only[@]}" --plan plan --quiet
   say "plan directory: $(du -sk plan | cut -f1) KiB before the runs, $(find plan -type f | wc -l) files"
   local t0 t1 t2 t3
   t0=$(now)
@@ -66,7 +75,7 @@ scenario_label() {
   say "plan directory: $(du -sk plan | cut -f1) KiB after the runs"
   collect plan slurm-report 0
   t2=$(now)
-  "$ibdem" verify --label verification --out local-report --quiet || fail "the local verify failed"
+  "$ibdem" verify --label verification "${only[@]}" --out local-report --quiet || fail "the local verify failed"
   t3=$(now)
   compare local-report slurm-report
   say "verification label through Slurm: $(elapsed "$t0" "$t1") s from sbatch to its return, then $(elapsed "$t1" "$t2") s of collect; local ibdem verify: $(elapsed "$t2" "$t3") s"
