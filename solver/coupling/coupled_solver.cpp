@@ -169,11 +169,36 @@ void CoupledSolver::build_patch() {
   for (auto* v : {&rho_, &ux_, &uy_, &fx_, &fy_, &uxf_, &uyf_}) v->resize(patch_size_, 0.0);
 }
 
+namespace {
+
+// Density and unforced velocity (Eqs. 5-6 without the IB force, with the body force) of the span
+// entries [a0, a1), f_q of entry a from population(q, a).
+template <class Population>
+void span_moments(int a0, int a1, Population population, const Vec2& body, double* rho_row, double* ux_row,
+                  double* uy_row) {
+#pragma omp simd
+  for (int a = a0; a < a1; ++a) {
+    double rho = 0.0, jx = 0.0, jy = 0.0;
+    for (int q = 0; q < d2q9::Q; ++q) {
+      const double fq = population(q, a);
+      rho += fq;
+      jx += d2q9::ex[q] * fq;
+      jy += d2q9::ey[q] * fq;
+    }
+    rho_row[a] = rho;
+    ux_row[a] = (jx + 0.5 * body.x()) / rho;
+    uy_row[a] = (jy + 0.5 * body.y()) / rho;
+  }
+}
+
+}  // namespace
+
 void CoupledSolver::unforced_moments() {
   const Vec2 body = lattice_.body_force_density();
   const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(spans_.size());
-  // One pass over the populations of each node (Eqs. 5-6 without the IB force), row by row along
-  // memory; nodes are independent, so the threads do not change a bit.
+  // One pass over the populations of each node, row by row along memory: the nodes the lattice
+  // gives row pointers for in one vectorised loop, the others (edge nodes of the in-place
+  // kernel's swapped layout) one by one; nodes are independent, so the threads do not change a bit.
 #pragma omp parallel for schedule(static) if (static_cast<std::ptrdiff_t>(patch_size_) >= parallel_min_nodes)
   for (std::ptrdiff_t s = 0; s < count; ++s) {
     const Span sp = spans_[s];
@@ -181,20 +206,14 @@ void CoupledSolver::unforced_moments() {
     double* ux_row = ux_.data() + sp.first;
     double* uy_row = uy_.data() + sp.first;
     const int width = sp.x1 - sp.x0 + 1;
-#pragma omp simd
-    for (int a = 0; a < width; ++a) {
-      const int x = sp.x0 + a;
-      double rho = 0.0, jx = 0.0, jy = 0.0;
-      for (int q = 0; q < d2q9::Q; ++q) {
-        const double fq = lattice_.population(q, x, sp.y);
-        rho += fq;
-        jx += d2q9::ex[q] * fq;
-        jy += d2q9::ey[q] * fq;
-      }
-      rho_row[a] = rho;
-      ux_row[a] = (jx + 0.5 * body.x()) / rho;
-      uy_row[a] = (jy + 0.5 * body.y()) / rho;
-    }
+    const double* src[d2q9::Q];
+    const auto [lo, hi] = lattice_.row_sources(sp.y, src);
+    const int a0 = std::clamp(lo - sp.x0, 0, width), a1 = std::clamp(hi + 1 - sp.x0, a0, width);
+    const auto by_row = [&src, x0 = sp.x0](int q, int a) { return src[q][x0 + a]; };
+    const auto by_node = [this, &sp](int q, int a) { return lattice_.population(q, sp.x0 + a, sp.y); };
+    span_moments(0, a0, by_node, body, rho_row, ux_row, uy_row);
+    span_moments(a0, a1, by_row, body, rho_row, ux_row, uy_row);
+    span_moments(a1, width, by_node, body, rho_row, ux_row, uy_row);
   }
 }
 

@@ -300,6 +300,19 @@ void Lattice::normalise() {
   swapped_ = false;
 }
 
+std::pair<int, int> Lattice::row_sources(int y, const double* src[Q]) const {
+  const std::size_t row = grid_.index(0, y);
+  if (!swapped_) {
+    for (int q = 0; q < Q; ++q) src[q] = cur_.get() + pop_index(q, row);
+    return {0, grid_.nx - 1};
+  }
+  if (y < 1 || y > grid_.ny - 2) return {1, 0};
+  // f_q(x) is in slot q' of x - e_q: the row y - e_qy, shifted by -e_qx (x >= 1 keeps it inside).
+  for (int q = 0; q < Q; ++q)
+    src[q] = cur_.get() + pop_index(opposite[q], row - static_cast<std::ptrdiff_t>(ey[q]) * grid_.nx) - ex[q];
+  return {1, grid_.nx - 2};
+}
+
 void Lattice::gather(int x, int y, double f[Q]) const {
   for (int q = 0; q < Q; ++q) f[q] = cur_[slot(q, x, y)];
 }

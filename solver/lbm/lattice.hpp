@@ -40,6 +40,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "solver/core/archive.hpp"
@@ -138,6 +139,10 @@ class Lattice {
   void set_population(int q, int x, int y, double v) { cur_[slot(q, x, y)] = v; }
   // True between the two steps of an in-place pair (the swapped layout, see above).
   bool swapped() const { return swapped_; }
+  // Row pointers for sweeps along row y: f_q(x, y) = src[q][x] for x in the returned [lo, hi]
+  // (the whole row in the natural layout; the inside 1 .. nx-2 of an inside row in the swapped
+  // one, empty on its edge rows); population() gives the nodes outside that range.
+  std::pair<int, int> row_sources(int y, const double* src[d2q9::Q]) const;
 
   // Equilibrium (Eq. 3) everywhere from rho(x, y) and u(x, y), evaluated at node (x, y).
   // No half-force shift is applied: the state is exactly f^eq(rho, u).
