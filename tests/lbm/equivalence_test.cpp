@@ -147,6 +147,27 @@ TEST_P(InPlace, GivesTheFusedBitsInBothLayouts) {
   }
 }
 
+// The row pointers the immersed boundary reads patches through give population() on their range,
+// in both layouts, on every row; the swapped layout leaves edge rows and end nodes to population().
+TEST_P(InPlace, RowSourcesGivePopulationOnTheirRange) {
+  const auto& [config, relaxation] = GetParam();
+  Lattice lat = random_lattice(config, relaxation, 23, 17);
+  lat.set_kernel(StepKernel::in_place);
+  for (int s = 0; s < 2; ++s) {
+    step_all({&lat}, s);
+    for (int y = 0; y < 17; ++y) {
+      const double* src[ibdem::d2q9::Q];
+      const auto [lo, hi] = lat.row_sources(y, src);
+      const bool inside_row = y > 0 && y < 16;
+      EXPECT_EQ(lo, lat.swapped() ? 1 : 0);
+      EXPECT_EQ(hi, lat.swapped() ? (inside_row ? 21 : 0) : 22);
+      for (int x = lo; x <= hi; ++x)
+        for (int q = 0; q < ibdem::d2q9::Q; ++q)
+          ASSERT_EQ(src[q][x], lat.population(q, x, y)) << "q " << q << " at (" << x << ", " << y << "), step " << s;
+    }
+  }
+}
+
 // Every boundary kind and every corner combination used.
 auto configs() {
   return ::testing::Values(Config{"periodic", {P, P, P, P}, false},
