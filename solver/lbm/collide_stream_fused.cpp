@@ -266,10 +266,7 @@ void Lattice::plan_streams() {
       const std::size_t here = grid_.index(x, y);
       // Where f_q of (x, y) is in the swapped layout (edge_slot); >= x as the targets below.
       std::size_t* from = &gather_plan_[(std::size_t{3} * y + k) * Q];
-      for (int q = 0; q < Q; ++q) {
-        const auto source = neighbour(opposite[q], x, y);
-        from[q] = (source ? pop_index(opposite[q], *source) : pop_index(q, here)) - static_cast<std::size_t>(x);
-      }
+      for (int q = 0; q < Q; ++q) from[q] = edge_slot(q, x, y) - static_cast<std::size_t>(x);
       for (int q = 0; q < Q; ++q) {
         std::size_t target;
         if (const auto to = neighbour(q, x, y)) {

@@ -269,10 +269,6 @@ void Lattice::step() {
   }
 }
 
-std::size_t Lattice::population_bytes() const {
-  return (next_ ? 2 : 1) * Q * cells_ * sizeof(double);
-}
-
 double* Lattice::second_buffer() {
   if (swapped_) normalise();
   if (!next_) {

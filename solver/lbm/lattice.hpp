@@ -190,8 +190,6 @@ class Lattice {
   void step_fused();
   void step_reference();
   void step_in_place();
-  // Bytes of population storage: one buffer for in_place, two once a two-lattice step has run.
-  std::size_t population_bytes() const;
 
   // Moments of the current (pre-collision) state.
   double density(int x, int y) const;
