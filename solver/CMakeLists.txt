@@ -21,5 +21,8 @@ endfunction()
 
 ibdem_module(lbm)
 ibdem_module(ib)
+# errno is never read; without it std::sqrt needs no error branch, and the kernel weights of all
+# markers are computed in vector registers (solver/ib/transfer.cpp, axis_weights).
+set_source_files_properties(ib/transfer.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 ibdem_module(dem)
 ibdem_module(coupling ibdem_lbm ibdem_ib ibdem_dem)

@@ -15,6 +15,8 @@
 #include <string>
 #include <string_view>
 
+#include "solver/core/mul_add.hpp"
+
 namespace ibdem::ib {
 
 enum class Kernel {
@@ -23,24 +25,30 @@ enum class Kernel {
   Hat2,     // linear hat (bilinear interpolation); sum d^2 is not constant
 };
 
+// The kernels evaluate every branch and select one (the square root of a branch not taken may
+// be NaN and is discarded), so that a loop over many markers vectorises; the value is that of the
+// branch alone. The fused multiply-adds are those GCC's default -ffp-contract=fast made of the
+// plain formulas, written out so that the scalar and the vectorised evaluation give the same bits
+// wherever they are compiled (4a and 2a are exact, so 4a a is rounded once).
+
 // Peskin's 4-point function (Eq. 16).
 inline double peskin4(double r) {
   const double a = std::abs(r);
-  if (a < 1.0) return 0.125 * (3.0 - 2.0 * a + std::sqrt(1.0 + 4.0 * a - 4.0 * a * a));
-  if (a < 2.0) return 0.125 * (5.0 - 2.0 * a - std::sqrt(-7.0 + 12.0 * a - 4.0 * a * a));
-  return 0.0;
+  // 1 + 4a - 4a^2 and -7 + 12a - 4a^2
+  const double inner = 0.125 * ((3.0 - 2.0 * a) + std::sqrt(mul_add(-a, 4.0 * a, 1.0 + 4.0 * a)));
+  const double outer = 0.125 * ((5.0 - 2.0 * a) - std::sqrt(mul_add(-a, 4.0 * a, mul_add(12.0, a, -7.0))));
+  return a < 1.0 ? inner : (a < 2.0 ? outer : 0.0);
 }
 
 // Roma, Peskin & Berger (1999), J. Comput. Phys. 153, 509-534: the narrowest kernel with the
 // zeroth and first moment conditions and a constant square sum.
 inline double roma3(double r) {
   const double a = std::abs(r);
-  if (a <= 0.5) return (1.0 + std::sqrt(1.0 - 3.0 * a * a)) / 3.0;
-  if (a < 1.5) {
-    const double b = 1.0 - a;
-    return (5.0 - 3.0 * a - std::sqrt(1.0 - 3.0 * b * b)) / 6.0;
-  }
-  return 0.0;
+  const double b = 1.0 - a;
+  // (1 + sqrt(1 - 3a^2)) / 3 and (5 - 3a - sqrt(1 - 3b^2)) / 6
+  const double inner = (1.0 + std::sqrt(mul_add(-3.0 * a, a, 1.0))) / 3.0;
+  const double outer = (mul_add(-3.0, a, 5.0) - std::sqrt(mul_add(-3.0 * b, b, 1.0))) / 6.0;
+  return a <= 0.5 ? inner : (a < 1.5 ? outer : 0.0);
 }
 
 inline double hat2(double r) {

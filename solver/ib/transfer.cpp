@@ -50,6 +50,53 @@ int axis_stencil(const TransferOptions& o, double X, int n_axis, bool periodic,
 
 }  // namespace
 
+namespace {
+
+// First node j0 and weights d(s - j0 - i), i < n, of every marker along one axis, with s = X - 1/2
+// (axis_stencil's arithmetic without its wall and seam handling, so that the loop vectorises).
+template <Kernel K>
+void axis_weights(const double* X, std::ptrdiff_t count, int* j0, double* w) {
+  constexpr int n = stencil_size(K);
+#pragma omp simd
+  for (std::ptrdiff_t b = 0; b < count; ++b) {
+    const double s = X[b] - 0.5;
+    // floor(v) from the truncation towards zero, which vectorises where std::floor does not.
+    const double v = s - 0.5 * n;
+    const int t = static_cast<int>(v);
+    const int j = t - (v < t) + 1;
+    j0[b] = j;
+    for (int i = 0; i < n; ++i) w[b * n + i] = delta_1d(K, s - (j + i));
+  }
+}
+
+void axis_weights(Kernel k, std::span<const double> X, std::vector<int>& j0, std::vector<double>& w) {
+  const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(X.size());
+  j0.resize(X.size());
+  w.resize(X.size() * stencil_size(k));
+  switch (k) {
+    case Kernel::Peskin4: axis_weights<Kernel::Peskin4>(X.data(), count, j0.data(), w.data()); break;
+    case Kernel::Roma3: axis_weights<Kernel::Roma3>(X.data(), count, j0.data(), w.data()); break;
+    case Kernel::Hat2: axis_weights<Kernel::Hat2>(X.data(), count, j0.data(), w.data()); break;
+  }
+}
+
+// The nodes and weights of one axis of marker b from the vectorised pass: indices wrapped on a
+// periodic axis; next to a wall (a node beyond it) axis_stencil does the axis again, with the
+// wall treatment.
+void axis_entry(const TransferOptions& o, double X, int n_axis, bool periodic, int j0, const double* w_pass,
+                std::array<int, max_stencil_size>& idx, std::array<double, max_stencil_size>& w) {
+  const int n = stencil_size(o.kernel);
+  if (j0 >= 0 && j0 + n <= n_axis) {
+    for (int i = 0; i < n; ++i) idx[i] = j0 + i, w[i] = w_pass[i];
+  } else if (periodic) {
+    for (int i = 0; i < n; ++i) idx[i] = ((j0 + i) % n_axis + n_axis) % n_axis, w[i] = w_pass[i];
+  } else {
+    axis_stencil(o, X, n_axis, periodic, idx, w);
+  }
+}
+
+}  // namespace
+
 void build_stencils(const Grid& grid, const TransferOptions& options, std::span<const double> x,
                     std::span<const double> y, Stencils& out, std::span<const std::uint32_t> slot) {
   require_size(y.size(), x.size(), "build_stencils: y");
@@ -60,15 +107,23 @@ void build_stencils(const Grid& grid, const TransferOptions& options, std::span<
   out.nodes_per_marker = nn;
   out.node.resize(x.size() * nn);
   out.weight.resize(x.size() * nn);
+  thread_local std::vector<int> jx, jy;
+  thread_local std::vector<double> px, py;
+  axis_weights(options.kernel, x, jx, px);
+  axis_weights(options.kernel, y, jy, py);
   // Markers are independent: the threads do not change a bit.
   const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(x.size());
+  const int* jx0 = jx.data();
+  const int* jy0 = jy.data();
+  const double* wx0 = px.data();
+  const double* wy0 = py.data();
 #pragma omp parallel for schedule(static) if (count >= parallel_min_markers)
   for (std::ptrdiff_t i = 0; i < count; ++i) {
     const std::size_t b = static_cast<std::size_t>(i);
     std::array<int, max_stencil_size> ix{}, iy{};
     std::array<double, max_stencil_size> wx{}, wy{};
-    axis_stencil(options, x[b], grid.nx, grid.periodic_x, ix, wx);
-    axis_stencil(options, y[b], grid.ny, grid.periodic_y, iy, wy);
+    axis_entry(options, x[b], grid.nx, grid.periodic_x, jx0[b], wx0 + b * n, ix, wx);
+    axis_entry(options, y[b], grid.ny, grid.periodic_y, jy0[b], wy0 + b * n, iy, wy);
     std::uint32_t* node = out.node.data() + b * nn;
     double* weight = out.weight.data() + b * nn;
     for (int j = 0; j < n; ++j)

@@ -108,6 +108,31 @@ TEST_P(TransferTest, StencilPathMatchesReferencePath) {
     }
 }
 
+// Away from walls the weights are the products of the kernel evaluated here one node at a time:
+// build_stencils evaluates it for many markers at once in vector registers, and the bits must not
+// depend on that (1001 markers: full vectors and a remainder).
+TEST(Transfer, StencilWeightsAreTheKernelProductsBitForBit) {
+  for (Place place : {Place::Interior, Place::AcrossSeam}) {
+    const MarkerLayout s = make_setup(place, 1001, 51);
+    for (Kernel k : kKernels) {
+      Stencils st;
+      build_stencils(s.grid, {k, WallTreatment::Renormalise}, s.x, s.y, st);
+      const int n = stencil_size(k);
+      for (std::size_t b = 0; b < s.x.size(); ++b) {
+        const double sx = s.x[b] - 0.5, sy = s.y[b] - 0.5;
+        const int jx = static_cast<int>(std::floor(sx - 0.5 * n)) + 1;
+        const int jy = static_cast<int>(std::floor(sy - 0.5 * n)) + 1;
+        for (int j = 0; j < n; ++j)
+          for (int i = 0; i < n; ++i) {
+            const double w = delta_1d(k, sx - (jx + i)) * delta_1d(k, sy - (jy + j));
+            ASSERT_EQ(st.weight[b * n * n + j * n + i], w)
+                << kernel_name(k) << " marker " << b << " node " << i << ", " << j;
+          }
+      }
+    }
+  }
+}
+
 // Spreading both components in one pass adds the same terms in the same order as two passes.
 TEST_P(TransferTest, SpreadingTwoComponentsInOnePassGivesTheBitsOfTwoPasses) {
   const MarkerLayout s = make_setup(GetParam(), 30, 31);
