@@ -255,19 +255,19 @@ void CoupledSolver::hand_force_to_lattice() {
     uxf_[n] = mul_add(fx_[n], half_over_rho, ux_[n]);
     uyf_[n] = mul_add(fy_[n], half_over_rho, uy_[n]);
   }
-  Vec2 spread = Vec2::Zero();
-  for (const Span& sp : spans_)
-    for (int x = sp.x0; x <= sp.x1; ++x) {
-      const std::size_t n = sp.first + static_cast<std::size_t>(x - sp.x0);
-      const double fx = fx_[n], fy = fy_[n];
-      if (fx != 0.0 || fy != 0.0) {
-        lattice_.add_force_density(x, sp.y, fx, fy);
-        spread += Vec2(fx, fy);
-        fx_[n] = 0.0;
-        fy_[n] = 0.0;
-      }
-    }
-  diag_.spread_force_total = spread;
+  // Zeros add nothing to the field or the total (and leave the lattice's forced ranges as they
+  // are), so each span goes over whole.
+  double spread_x = 0.0, spread_y = 0.0;
+  for (const Span& sp : spans_) {
+    const int width = sp.x1 - sp.x0 + 1;
+    const double* fx = fx_.data() + sp.first;
+    const double* fy = fy_.data() + sp.first;
+    lattice_.add_force_density_run(sp.y, sp.x0, width, fx, fy);
+    for (int a = 0; a < width; ++a) spread_x += fx[a], spread_y += fy[a];
+  }
+  std::fill(fx_.begin(), fx_.end(), 0.0);
+  std::fill(fy_.begin(), fy_.end(), 0.0);
+  diag_.spread_force_total = Vec2(spread_x, spread_y);
 }
 
 // Hydrodynamic load of every body (step 3) from the marker forces of this step and the internal

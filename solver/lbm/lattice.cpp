@@ -233,6 +233,20 @@ void Lattice::add_force_density(int x, int y, double fx, double fy) {
   mark_forced(x, y);
 }
 
+void Lattice::add_force_density_run(int y, int x0, int count, const double* fx, const double* fy) {
+  double* field_x = fx_.data() + grid_.index(x0, y);
+  double* field_y = fy_.data() + grid_.index(x0, y);
+#pragma omp simd
+  for (int i = 0; i < count; ++i) {
+    field_x[i] += fx[i];
+    field_y[i] += fy[i];
+  }
+  int first = 0, last = count - 1;
+  while (first < count && fx[first] == 0.0 && fy[first] == 0.0) ++first;
+  while (last > first && fx[last] == 0.0 && fy[last] == 0.0) --last;
+  if (first < count) mark_forced(x0 + first, y), mark_forced(x0 + last, y);
+}
+
 void Lattice::set_body_force_density(double fx, double fy) {
   body_x_ = fx;
   body_y_ = fy;

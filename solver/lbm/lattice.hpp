@@ -177,6 +177,10 @@ class Lattice {
   // The momentum sum_i e_i f_i therefore grows by exactly f per step (one delta_t).
   void clear_force_density();
   void add_force_density(int x, int y, double fx, double fy);
+  // The same for the count nodes (x0 + i, y), i < count, of one row, from fx[i] and fy[i]: the
+  // marked range grows to the first and last node whose force is not zero, as if only those had
+  // been added (x0 >= 0, x0 + count <= nx).
+  void add_force_density_run(int y, int x0, int count, const double* fx, const double* fy);
   double force_density_x(int x, int y) const { return fx_[grid_.index(x, y)]; }
   double force_density_y(int x, int y) const { return fy_[grid_.index(x, y)]; }
   void set_body_force_density(double fx, double fy);

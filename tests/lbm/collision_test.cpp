@@ -11,7 +11,9 @@
 #include <string>
 #include <tuple>
 #include <utility>
+#include <vector>
 
+#include "solver/core/archive.hpp"
 #include "solver/lbm/lattice.hpp"
 #include "tests/lbm/random_state.hpp"
 
@@ -184,6 +186,29 @@ TEST(ForceField, ClearResetsEveryTouchedNode) {
       EXPECT_EQ(lat.force_density_x(x, y), 0.0);
       EXPECT_EQ(lat.force_density_y(x, y), 0.0);
     }
+}
+
+// A run of values along a row, zeros among them, is the field and the forced ranges (both in the
+// checkpoint) of adding its non-zero nodes one by one; a run of zeros marks nothing.
+TEST(ForceField, RunOfARowAddsAndMarksAsItsNonZeroNodes) {
+  const Grid g{20, 4, false, true};
+  Lattice one(g, 0.7, BoundarySpec::from_grid(g));
+  Lattice run = one;
+  const std::vector<double> fx = {0.0, 0.0, 1e-5, 0.0, -2e-5, 0.0, 0.0, 3e-5, 0.0};
+  const std::vector<double> fy = {0.0, 0.0, 0.0, 0.0, 1e-5, 0.0, 4e-5, 0.0, 0.0};
+  const std::vector<double> zeros(6, 0.0);
+  for (int pass = 0; pass < 2; ++pass) {  // the second on top of the first
+    run.add_force_density_run(1, 5, static_cast<int>(fx.size()), fx.data(), fy.data());
+    run.add_force_density_run(2, 3, static_cast<int>(zeros.size()), zeros.data(), zeros.data());
+    for (std::size_t i = 0; i < fx.size(); ++i)
+      if (fx[i] != 0.0 || fy[i] != 0.0) one.add_force_density(5 + static_cast<int>(i), 1, fx[i], fy[i]);
+    ibdem::Archive a, b;
+    one.save(a);
+    run.save(b);
+    EXPECT_EQ(a.finish(), b.finish()) << "pass " << pass;
+  }
+  run.clear_force_density();
+  EXPECT_EQ(run.force_density_x(9, 1), 0.0);
 }
 
 INSTANTIATE_TEST_SUITE_P(Kernels, CollisionStep,
