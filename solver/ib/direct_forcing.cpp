@@ -23,28 +23,29 @@ DirectForcing::DirectForcing(const Grid& grid, const ForcingOptions& options)
 namespace {
 
 // u_b = sum_k w_k (u + f_ib / (2 rho)) at the k-th stencil node of each active marker in
-// [b0, b0 + lanes), each sum in stencil order, for NN = nodes per marker (0: nn at run time).
+// [b0, b0 + lanes), each sum in stencil order, for NN = nodes per marker (0: nn at run time);
+// term(e, n, tu, tv) gives the two components of u + f_ib / (2 rho) at stencil entry e, node n.
 // Four markers are summed side by side: one marker's sum is a chain of dependent fused
 // multiply-adds, four of them fill the pipeline.  The products and sums are fused as the
 // compiler contracted the one-marker loop this replaces (GCC's default -ffp-contract=fast),
 // written out so that the bits do not hang on its choice.
-template <int NN>
-void corrected_block(const Stencils& s, int nn, const double* half_over_rho, const std::uint8_t* active,
-                     const double* ux, const double* uy, const double* fx, const double* fy,
-                     std::size_t b0, int lanes, double* u_b, double* v_b) {
+template <int NN, class Term>
+void corrected_block(const Stencils& s, int nn, const std::uint8_t* active, std::size_t b0, int lanes,
+                     Term term, double* u_b, double* v_b) {
   constexpr int block = 4;
   if constexpr (NN > 0) nn = NN;
   const std::uint32_t* node = s.node.data() + b0 * nn;
   const double* weight = s.weight.data() + b0 * nn;
-  const double* h = half_over_rho + b0 * nn;
+  const std::size_t e0 = b0 * nn;
   if (lanes == block) {
     double u[block] = {0.0, 0.0, 0.0, 0.0}, v[block] = {0.0, 0.0, 0.0, 0.0};
     for (int k = 0; k < nn; ++k)
       for (int l = 0; l < block; ++l) {
         const int e = l * nn + k;
-        const std::uint32_t n = node[e];
-        u[l] = mul_add(weight[e], mul_add(fx[n], h[e], ux[n]), u[l]);
-        v[l] = mul_add(weight[e], mul_add(fy[n], h[e], uy[n]), v[l]);
+        double tu, tv;
+        term(e0 + e, node[e], tu, tv);
+        u[l] = mul_add(weight[e], tu, u[l]);
+        v[l] = mul_add(weight[e], tv, v[l]);
       }
     for (int l = 0; l < block; ++l)
       if (active[b0 + l]) u_b[b0 + l] = u[l], v_b[b0 + l] = v[l];
@@ -55,45 +56,10 @@ void corrected_block(const Stencils& s, int nn, const double* half_over_rho, con
     double u = 0.0, v = 0.0;
     for (int k = 0; k < nn; ++k) {
       const int e = l * nn + k;
-      const std::uint32_t n = node[e];
-      u = mul_add(weight[e], mul_add(fx[n], h[e], ux[n]), u);
-      v = mul_add(weight[e], mul_add(fy[n], h[e], uy[n]), v);
-    }
-    u_b[b0 + l] = u;
-    v_b[b0 + l] = v;
-  }
-}
-
-// The same sums from t = (u + f_ib / (2 rho), v + ...) per field entry, interleaved, taken
-// beforehand (the same fused terms): the stencils then read one array instead of five.
-template <int NN>
-void corrected_block_from_terms(const Stencils& s, int nn, const double* t, const std::uint8_t* active,
-                                std::size_t b0, int lanes, double* u_b, double* v_b) {
-  constexpr int block = 4;
-  if constexpr (NN > 0) nn = NN;
-  const std::uint32_t* node = s.node.data() + b0 * nn;
-  const double* weight = s.weight.data() + b0 * nn;
-  if (lanes == block) {
-    double u[block] = {0.0, 0.0, 0.0, 0.0}, v[block] = {0.0, 0.0, 0.0, 0.0};
-    for (int k = 0; k < nn; ++k)
-      for (int l = 0; l < block; ++l) {
-        const int e = l * nn + k;
-        const double* tn = t + 2 * static_cast<std::size_t>(node[e]);
-        u[l] = mul_add(weight[e], tn[0], u[l]);
-        v[l] = mul_add(weight[e], tn[1], v[l]);
-      }
-    for (int l = 0; l < block; ++l)
-      if (active[b0 + l]) u_b[b0 + l] = u[l], v_b[b0 + l] = v[l];
-    return;
-  }
-  for (int l = 0; l < lanes; ++l) {
-    if (!active[b0 + l]) continue;
-    double u = 0.0, v = 0.0;
-    for (int k = 0; k < nn; ++k) {
-      const int e = l * nn + k;
-      const double* tn = t + 2 * static_cast<std::size_t>(node[e]);
-      u = mul_add(weight[e], tn[0], u);
-      v = mul_add(weight[e], tn[1], v);
+      double tu, tv;
+      term(e0 + e, node[e], tu, tv);
+      u = mul_add(weight[e], tu, u);
+      v = mul_add(weight[e], tv, v);
     }
     u_b[b0 + l] = u;
     v_b[b0 + l] = v;
@@ -128,12 +94,23 @@ void DirectForcing::corrected_velocity(const Markers& m,
     for (std::ptrdiff_t blk = 0; blk < blocks; ++blk) {
       const std::size_t b0 = static_cast<std::size_t>(4 * blk);
       const int lanes = static_cast<int>(std::min<std::ptrdiff_t>(4, count - 4 * blk));
-      if (compact_)
-        corrected_block_from_terms<NN>(stencils_, nn, node_terms_.data(), m.active.data(), b0, lanes,
-                                       u_b_.data(), v_b_.data());
-      else
-        corrected_block<NN>(stencils_, nn, half_over_rho_.data(), m.active.data(), ux.data(), uy.data(),
-                            ib_fx_.data(), ib_fy_.data(), b0, lanes, u_b_.data(), v_b_.data());
+      if (compact_) {
+        // The terms per field entry, interleaved, taken beforehand: one array read instead of five.
+        const double* t = node_terms_.data();
+        const auto from_terms = [t](std::size_t, std::uint32_t n, double& tu, double& tv) {
+          tu = t[2 * static_cast<std::size_t>(n)];
+          tv = t[2 * static_cast<std::size_t>(n) + 1];
+        };
+        corrected_block<NN>(stencils_, nn, m.active.data(), b0, lanes, from_terms, u_b_.data(), v_b_.data());
+      } else {
+        const double *h = half_over_rho_.data(), *fx = ib_fx_.data(), *fy = ib_fy_.data();
+        const double *px = ux.data(), *py = uy.data();
+        const auto per_entry = [=](std::size_t e, std::uint32_t n, double& tu, double& tv) {
+          tu = mul_add(fx[n], h[e], px[n]);
+          tv = mul_add(fy[n], h[e], py[n]);
+        };
+        corrected_block<NN>(stencils_, nn, m.active.data(), b0, lanes, per_entry, u_b_.data(), v_b_.data());
+      }
     }
   };
   // The stencil sizes of the kernels (delta_kernel.hpp) with the loop over nodes unrolled.
