@@ -48,10 +48,6 @@ int axis_stencil(const TransferOptions& o, double X, int n_axis, bool periodic,
   return n;
 }
 
-}  // namespace
-
-namespace {
-
 // First node j0 and weights d(s - j0 - i), i < n, of every marker along one axis, with s = X - 1/2
 // (axis_stencil's arithmetic without its wall and seam handling, so that the loop vectorises).
 template <Kernel K>

@@ -223,7 +223,6 @@ std::vector<CaseKey> build_table() {
   return t;
 }
 
-
 std::string parent_of(const std::string& path) {
   const auto dot = path.rfind('.');
   return dot == std::string::npos ? "" : path.substr(0, dot);
