@@ -141,10 +141,28 @@ def set_ticks(ax, fig_spec):
         ax.yaxis.set_minor_formatter(matplotlib.ticker.FuncFormatter(lambda y, _: minor_label(y) if few else ""))
 
 
+def draw_spans(ax, fig_spec):
+    """Shaded x intervals (e.g. the kernel's support next to a circle), one shade per label: the
+    first of a label in the legend, lighter for each run after the first."""
+    shades = {}
+    for sp in fig_spec.get("spans", []):
+        x0, x1 = sp.get("from"), sp.get("to")
+        if not (finite(x0) and finite(x1)):
+            continue
+        run = sp.get("run", "")
+        k = shades.setdefault(run, len(shades))
+        label = sp.get("label", "")
+        ax.axvspan(x0, x1, color="0.5", alpha=0.28 / (1 + k), lw=0,
+                   label=f"{label} ({run})" if label and run else (label or "_"))
+
+
 def draw(fig_spec, out_dir):
     fig, ax = plt.subplots(figsize=(6.4, 4.4), dpi=100)
     palette = Palette()
+    draw_spans(ax, fig_spec)
     draw_series(ax, fig_spec, palette)
+    if len(fig_spec.get("x_range", [])) == 2:
+        ax.set_xlim(*fig_spec["x_range"])
     if fig_spec.get("xscale") == "log":
         ax.set_xscale("log")
     if fig_spec.get("yscale") == "log":

@@ -315,6 +315,63 @@ PressureDifferences pressure_difference(const lbm::Lattice& lat, const LatticeUn
   return PressureDifferences{dp(0), dp(1), u.pressure_to_phys(d2q9::cs2 * at_nodes)};
 }
 
+// The fluid's load on the body from a momentum balance over a control surface instead of the sum
+// of the IB forces: in a steady flow the body's load is minus the momentum flux through any
+// closed surface around it, F = -(surface integral of Pi . n), with the momentum flux of the
+// lattice Pi = Pi_eq + (1 - 1/(2 tau)) Pi_neq at the nodes (Pi_eq = rho c_s^2 I + rho u u, Pi_neq
+// the second moment of f - f_eq; the Chapman-Enskog stress, TRT's symmetric part relaxing at tau
+// as BGK's does). The surface is the square of node rows and columns nearest to `half_side`
+// (lattice spacings) from the centre, outside the kernel's reach, where the IB force is zero;
+// the trapezoidal rule along each side. An independent check of how the load is integrated: the
+// two agree to the integration error of the surface if the IB force sum is the fluid's load.
+Vec2 control_surface_load(const lbm::Lattice& lat, const coupling::BodySpec& b, double half_side, double tau) {
+  const double keep = 1.0 - 0.5 / tau;
+  const auto flux = [&](int x, int y) {  // rows of Pi: {Pi_xx, Pi_xy, Pi_yy}
+    double rho = 0, jx = 0, jy = 0, pxx = 0, pxy = 0, pyy = 0;
+    for (int q = 0; q < d2q9::Q; ++q) {
+      const double f = lat.population(q, x, y);
+      rho += f;
+      jx += d2q9::ex[q] * f;
+      jy += d2q9::ey[q] * f;
+      pxx += d2q9::ex[q] * d2q9::ex[q] * f;
+      pxy += d2q9::ex[q] * d2q9::ey[q] * f;
+      pyy += d2q9::ey[q] * d2q9::ey[q] * f;
+    }
+    const double exx = d2q9::cs2 * rho + jx * jx / rho, exy = jx * jy / rho, eyy = d2q9::cs2 * rho + jy * jy / rho;
+    return std::array<double, 3>{exx + keep * (pxx - exx), exy + keep * (pxy - exy), eyy + keep * (pyy - eyy)};
+  };
+  const auto node = [](double X) { return static_cast<int>(std::lround(X - 0.5)); };
+  const int x0 = node(b.position.x() - half_side), x1 = node(b.position.x() + half_side);
+  const int y0 = node(b.position.y() - half_side), y1 = node(b.position.y() + half_side);
+  Vec2 through(0.0, 0.0);  // surface integral of Pi . n, n outward
+  for (int y = y0; y <= y1; ++y) {
+    const double w = (y == y0 || y == y1) ? 0.5 : 1.0;
+    const auto l = flux(x0, y), r = flux(x1, y);
+    through += w * Vec2(r[0] - l[0], r[1] - l[1]);
+  }
+  for (int x = x0; x <= x1; ++x) {
+    const double w = (x == x0 || x == x1) ? 0.5 : 1.0;
+    const auto bot = flux(x, y0), top = flux(x, y1);
+    through += w * Vec2(top[1] - bot[1], top[2] - bot[2]);
+  }
+  return -through;
+}
+
+// The control-surface loads of two squares (1.5 and 2 radii from the centre: their difference is
+// the integration error), window-averaged as c_D is.
+struct ControlSurfaceLoads {
+  Vec2 near{0.0, 0.0}, far{0.0, 0.0};
+  ControlSurfaceLoads& operator+=(const ControlSurfaceLoads& o) {
+    near += o.near;
+    far += o.far;
+    return *this;
+  }
+};
+
+ControlSurfaceLoads control_surface_loads(const lbm::Lattice& lat, const coupling::BodySpec& b, double tau) {
+  return {control_surface_load(lat, b, 1.5 * b.radius, tau), control_surface_load(lat, b, 2.0 * b.radius, tau)};
+}
+
 // Steady state: the mean of c_D over consecutive windows, compared window to window after the
 // ramp, the change scaled to one convective time D / U_mean; steady once two successive
 // changes are below run.steady_tolerance.  The inlet (a velocity condition) and the outlet (a
@@ -328,21 +385,26 @@ struct DragWindows {
   std::optional<double> tolerance;
   double sum_cd = 0.0, sum_cl = 0.0, prev_mean = NAN, last_change = NAN;
   PressureDifferences sum_dp;
+  ControlSurfaceLoads sum_cs;
   double mean_cd = NAN, mean_cl = NAN;
   PressureDifferences mean_dp{NAN, NAN, NAN};
+  ControlSurfaceLoads mean_cs{Vec2(NAN, NAN), Vec2(NAN, NAN)};
   long in_window = 0;
   int calm = 0;
 
   bool steady() const { return calm >= 2; }
-  void add(double cd, double cl, const PressureDifferences& dp) {
+  void add(double cd, double cl, const PressureDifferences& dp, const ControlSurfaceLoads& cs) {
     sum_cd += cd;
     sum_cl += cl;
     sum_dp += dp;
+    sum_cs += cs;
     if (++in_window < window) return;
     mean_cd = sum_cd / window;
     mean_cl = sum_cl / window;
     mean_dp = {sum_dp.extrapolated / window, sum_dp.alternative / window, sum_dp.at_surface_nodes / window};
+    mean_cs = {sum_cs.near / static_cast<double>(window), sum_cs.far / static_cast<double>(window)};
     sum_dp = {};
+    sum_cs = {};
     if (!std::isnan(prev_mean)) {
       last_change = std::abs(mean_cd - prev_mean) / std::abs(mean_cd) * per_convective_time;
       calm = (tolerance && last_change < *tolerance) ? calm + 1 : 0;
@@ -392,7 +454,9 @@ struct DragRun {
     rms_slip_sum += d.rms_slip;
   }
   void average(long step) {
-    if (step > windows.ramp_steps) windows.add(cd, cl, pressure_difference(solver.lattice(), s.units, body, band));
+    if (step > windows.ramp_steps)
+      windows.add(cd, cl, pressure_difference(solver.lattice(), s.units, body, band),
+                  control_surface_loads(solver.lattice(), body, c.fluid->tau));
   }
   void record(long step) {
     const LatticeUnits& u = s.units;
@@ -443,6 +507,13 @@ json drag_metrics(const DragRun& r, double u_max_lu) {
   m["pressure_difference"] = w.mean_dp.extrapolated;
   m["pressure_difference_alt"] = w.mean_dp.alternative;
   m["pressure_difference_at_surface_nodes"] = w.mean_dp.at_surface_nodes;
+  // The same coefficients from the momentum balance over two control surfaces (the loads in
+  // lattice units, coef per physical force).
+  const auto coefficient = [&](double f_lu) { return r.coef * u.force_to_phys(f_lu); };
+  m["drag_coefficient_control_surface"] = coefficient(w.mean_cs.near.x());
+  m["lift_coefficient_control_surface"] = coefficient(w.mean_cs.near.y());
+  m["drag_coefficient_control_surface_far"] = coefficient(w.mean_cs.far.x());
+  m["lift_coefficient_control_surface_far"] = coefficient(w.mean_cs.far.y());
   m["drag_coefficient_last_step"] = r.cd;
   m["drag_change_per_convective_time"] = std::isnan(w.last_change) ? json(nullptr) : json(w.last_change);
   m["steady"] = w.steady() ? 1 : 0;
@@ -456,6 +527,7 @@ json drag_metrics(const DragRun& r, double u_max_lu) {
   m["mean_velocity"] = r.u_mean;
   m["cells_per_diameter"] = u.length_to_lu(body.diameter);
   m["inlet_mach"] = u_max_lu / std::sqrt(d2q9::cs2);
+  m["inlet_mach_squared"] = u_max_lu * u_max_lu / d2q9::cs2;
   m["max_mach"] = r.max_mach;
   m["ib_max_slip"] = u.velocity_to_phys(r.max_slip);
   m["ib_final_max_slip_over_mean_velocity"] = u.velocity_to_phys(r.solver.diagnostics().max_slip) / r.u_mean;
@@ -713,13 +785,15 @@ GapErrors gap_errors(const lbm::Lattice& lat, const LatticeUnits& u, const analy
   return e;
 }
 
-// Azimuthal profile: node values binned by radius (bins one lattice spacing wide).
+// Azimuthal profile: node values binned by radius (bins one lattice spacing wide); abs_error is
+// the bin's mean of |u_theta - u_theta_exact(r)| node by node (the error across the gap, where
+// the band of the kernel's support next to each circle shows as the O(h) part).
 std::string azimuthal_profile_csv(const CaseSpec& c, const lbm::Lattice& lat, const LatticeUnits& u,
                                   const analytic::CircularCouette& exact, const Vec2& centre) {
   const Grid& g = lat.grid();
   const double r_max = std::min({centre.x(), c.domain.width - centre.x(), centre.y(), c.domain.height - centre.y()});
   const int bins = std::max(1, static_cast<int>(std::floor(r_max / u.dx())));
-  std::vector<double> sum_r(bins, 0.0), sum_u(bins, 0.0);
+  std::vector<double> sum_r(bins, 0.0), sum_u(bins, 0.0), sum_err(bins, 0.0);
   std::vector<int> count(bins, 0);
   for (int y = 0; y < g.ny; ++y)
     for (int x = 0; x < g.nx; ++x) {
@@ -729,17 +803,19 @@ std::string azimuthal_profile_csv(const CaseSpec& c, const lbm::Lattice& lat, co
       const int k = static_cast<int>(r / u.dx());
       if (k >= bins || r == 0.0) continue;
       const Vec2 v = lat.velocity(x, y);
+      const double u_theta = u.velocity_to_phys(-v.x() * d.y() / r + v.y() * d.x() / r);
       sum_r[k] += r;
-      sum_u[k] += u.velocity_to_phys(-v.x() * d.y() / r + v.y() * d.x() / r);
+      sum_u[k] += u_theta;
+      sum_err[k] += std::abs(u_theta - exact.azimuthal_velocity(r));
       ++count[k];
     }
-  std::string csv = "r,u_theta,u_theta_exact,nodes\n";
+  std::string csv = "r,u_theta,u_theta_exact,nodes,abs_error\n";
   for (int k = 0; k < bins; ++k) {
     if (!count[k]) continue;
     const double r = sum_r[k] / count[k];
-    char line[160];
-    std::snprintf(line, sizeof line, "%.9g,%.9g,%.9g,%d\n", r, sum_u[k] / count[k], exact.azimuthal_velocity(r),
-                  count[k]);
+    char line[200];
+    std::snprintf(line, sizeof line, "%.9g,%.9g,%.9g,%d,%.9g\n", r, sum_u[k] / count[k], exact.azimuthal_velocity(r),
+                  count[k], sum_err[k] / count[k]);
     csv += line;
   }
   return csv;
@@ -748,7 +824,7 @@ std::string azimuthal_profile_csv(const CaseSpec& c, const lbm::Lattice& lat, co
 struct CouetteResult {
   GapErrors errors;
   EffectiveRadii radii;
-  double change = NAN, torque = NAN, slip_scale = 1.0, u_wall = 0.0;
+  double change = NAN, torque = NAN, slip_scale = 1.0, u_wall = 0.0, support = 0.0;
 };
 
 json couette_metrics(const CaseSpec& c, const lbm::Lattice& lat, const LatticeUnits& u,
@@ -770,6 +846,10 @@ json couette_metrics(const CaseSpec& c, const lbm::Lattice& lat, const LatticeUn
   m["effective_radius_shift_outer"] = r.radii.outer_shift;
   m["profile_fit_nodes"] = r.radii.nodes;
   m["gap_cells"] = u.length_to_lu(exact.r2 - exact.r1);
+  // The bands of the gap within the kernel's support of either circle, which l2_error_velocity_core
+  // leaves out (the shading of the error-across-the-gap figure).
+  m["support_band_inner"] = {exact.r1, exact.r1 + r.support};
+  m["support_band_outer"] = {exact.r2 - r.support, exact.r2};
   m["reynolds"] = r.u_wall * (exact.r2 - exact.r1) / f.kinematic_viscosity;
   m["max_mach"] = lattice_mach(lat);
   return m;
@@ -796,6 +876,7 @@ RunOutput run_circular_couette(const CaseSpec& c, Progress& progress) {
   if (f.inlet) set_inflow(lat, *f.inlet, u.velocity_to_lu(f.inlet->max_velocity), 1.0);
   CouetteForcing fc(c, cc, u, s.grid);
   const double support = u.length_to_phys(ib::half_width(fc.forcing.options().transfer.kernel));
+  res.support = support;
 
   RunOutput out;
   out.series.columns = {"t", "l2_error_velocity", "ib_max_slip", "ib_rms_slip", "inner_torque"};
