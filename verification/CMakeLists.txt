@@ -14,7 +14,8 @@ endif()
 
 # The harness: run/ (one run of a case), suite/ (benchmarks, checks, report), app/ (the CLI).
 file(GLOB _harness_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/run/*.cpp
-     ${CMAKE_CURRENT_SOURCE_DIR}/suite/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
+     ${CMAKE_CURRENT_SOURCE_DIR}/suite/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/suite/checks/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
 list(REMOVE_ITEM _harness_src ${CMAKE_CURRENT_SOURCE_DIR}/app/main.cpp)
 add_library(ibdem_harness STATIC ${_harness_src})
 target_include_directories(ibdem_harness PUBLIC ${PROJECT_SOURCE_DIR})
