@@ -224,6 +224,21 @@ void timeseries_series(json& fig, const json& spec, const std::vector<Run>& runs
   }
 }
 
+// Shaded x intervals of a figure, one per run shown and span: each span names a metric that is
+// a pair [from, to] of the run's summary (e.g. the band of a kernel's support next to a wall).
+void span_bands(json& fig, const json& spec, const std::vector<Run>& runs) {
+  if (!spec.contains("spans")) return;
+  fig["spans"] = json::array();
+  for (const auto& r : runs) {
+    if (r.summary.is_null() || !shows_run(spec, r)) continue;
+    for (const auto& sp : spec["spans"]) {
+      const json* v = find_path(r.summary, sp.at("metric").get<std::string>());
+      if (!v || !v->is_array() || v->size() != 2 || !(*v)[0].is_number() || !(*v)[1].is_number()) continue;
+      fig["spans"].push_back({{"from", (*v)[0]}, {"to", (*v)[1]}, {"run", r.label}, {"label", sp.value("label", "")}});
+    }
+  }
+}
+
 // Literature marks of a time-series figure: points or segments whose coordinates are numbers or
 // reference specs ({"data": FILE, "key": ...}), e.g. a published peak speed as a line across the plot.
 void literature_marks(json& fig, const json& spec, const std::vector<Run>& runs, ReferenceStore& refs) {
@@ -324,7 +339,7 @@ json figure_data(const json& spec, const std::string& bench, int index, const st
                  const json& checks, ReferenceStore& refs, const fs::path& out_dir) {
   json fig;
   fig["file"] = bench + "_" + std::to_string(index) + ".png";
-  for (const char* k : {"title", "xlabel", "ylabel", "xscale", "yscale", "caption"})
+  for (const char* k : {"title", "xlabel", "ylabel", "xscale", "yscale", "caption", "x_range"})
     if (spec.contains(k)) fig[k] = spec[k];
   fig["series"] = json::array();
   const std::string type = spec.at("type");
@@ -333,6 +348,7 @@ json figure_data(const json& spec, const std::string& bench, int index, const st
   } else if (type == "timeseries") {
     timeseries_series(fig, spec, runs);
     literature_marks(fig, spec, runs, refs);
+    span_bands(fig, spec, runs);
   } else if (type == "fields") {
     fields_figure(fig, spec, runs, out_dir);
   } else {
