@@ -32,6 +32,7 @@
 #include "solver/lbm/lattice.hpp"
 #include "verification/analytic/couette.hpp"
 #include "verification/analytic/periodic_array.hpp"
+#include "verification/run/control_surface.hpp"
 #include "verification/run/errors.hpp"
 #include "verification/run/fluid_setup.hpp"
 #include "verification/run/loop.hpp"
@@ -315,46 +316,12 @@ PressureDifferences pressure_difference(const lbm::Lattice& lat, const LatticeUn
   return PressureDifferences{dp(0), dp(1), u.pressure_to_phys(d2q9::cs2 * at_nodes)};
 }
 
-// The fluid's load on the body from a momentum balance over a control surface instead of the sum
-// of the IB forces: in a steady flow the body's load is minus the momentum flux through any
-// closed surface around it, F = -(surface integral of Pi . n), with the momentum flux of the
-// lattice Pi = Pi_eq + (1 - 1/(2 tau)) Pi_neq at the nodes (Pi_eq = rho c_s^2 I + rho u u, Pi_neq
-// the second moment of f - f_eq; the Chapman-Enskog stress, TRT's symmetric part relaxing at tau
-// as BGK's does). The surface is the square of node rows and columns nearest to `half_side`
-// (lattice spacings) from the centre, outside the kernel's reach, where the IB force is zero;
-// the trapezoidal rule along each side. An independent check of how the load is integrated: the
-// two agree to the integration error of the surface if the IB force sum is the fluid's load.
-Vec2 control_surface_load(const lbm::Lattice& lat, const coupling::BodySpec& b, double half_side, double tau) {
-  const double keep = 1.0 - 0.5 / tau;
-  const auto flux = [&](int x, int y) {  // rows of Pi: {Pi_xx, Pi_xy, Pi_yy}
-    double rho = 0, jx = 0, jy = 0, pxx = 0, pxy = 0, pyy = 0;
-    for (int q = 0; q < d2q9::Q; ++q) {
-      const double f = lat.population(q, x, y);
-      rho += f;
-      jx += d2q9::ex[q] * f;
-      jy += d2q9::ey[q] * f;
-      pxx += d2q9::ex[q] * d2q9::ex[q] * f;
-      pxy += d2q9::ex[q] * d2q9::ey[q] * f;
-      pyy += d2q9::ey[q] * d2q9::ey[q] * f;
-    }
-    const double exx = d2q9::cs2 * rho + jx * jx / rho, exy = jx * jy / rho, eyy = d2q9::cs2 * rho + jy * jy / rho;
-    return std::array<double, 3>{exx + keep * (pxx - exx), exy + keep * (pxy - exy), eyy + keep * (pyy - eyy)};
-  };
-  const auto node = [](double X) { return static_cast<int>(std::lround(X - 0.5)); };
-  const int x0 = node(b.position.x() - half_side), x1 = node(b.position.x() + half_side);
-  const int y0 = node(b.position.y() - half_side), y1 = node(b.position.y() + half_side);
-  Vec2 through(0.0, 0.0);  // surface integral of Pi . n, n outward
-  for (int y = y0; y <= y1; ++y) {
-    const double w = (y == y0 || y == y1) ? 0.5 : 1.0;
-    const auto l = flux(x0, y), r = flux(x1, y);
-    through += w * Vec2(r[0] - l[0], r[1] - l[1]);
-  }
-  for (int x = x0; x <= x1; ++x) {
-    const double w = (x == x0 || x == x1) ? 0.5 : 1.0;
-    const auto bot = flux(x, y0), top = flux(x, y1);
-    through += w * Vec2(top[1] - bot[1], top[2] - bot[2]);
-  }
-  return -through;
+// The control-surface load (control_surface.hpp) of a body: the load from a momentum balance
+// instead of the sum of the IB forces; the two agree to the integration error of the surface if
+// the IB force sum is the fluid's load.
+Vec2 body_control_surface_load(const lbm::Lattice& lat, const coupling::BodySpec& b, double half_side, double tau) {
+  const auto pop = [&](int q, int x, int y) { return lat.population(q, x, y); };
+  return control_surface_load(pop, b.position.x(), b.position.y(), half_side, tau);
 }
 
 // The control-surface loads of two squares (1.5 and 2 radii from the centre: their difference is
@@ -369,7 +336,7 @@ struct ControlSurfaceLoads {
 };
 
 ControlSurfaceLoads control_surface_loads(const lbm::Lattice& lat, const coupling::BodySpec& b, double tau) {
-  return {control_surface_load(lat, b, 1.5 * b.radius, tau), control_surface_load(lat, b, 2.0 * b.radius, tau)};
+  return {body_control_surface_load(lat, b, 1.5 * b.radius, tau), body_control_surface_load(lat, b, 2.0 * b.radius, tau)};
 }
 
 // Steady state: the mean of c_D over consecutive windows, compared window to window after the
