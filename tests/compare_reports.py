@@ -14,7 +14,9 @@ machine rather than the results:
 - TUNE.md: its Performance section left out;
 - everything else (figures, time series, field files) byte for byte.
 
-Prints one line per difference and exits 1 if there is any, 0 if none.
+Prints one line per difference and exits 1 if there is any, 0 if none. It says only whether two
+directories are the same; what moved between two results.json (verdicts, metrics, check values,
+by how much) is `ibdem compare A/results.json B/results.json`, the one implementation of that.
 """
 import json
 import os

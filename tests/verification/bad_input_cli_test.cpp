@@ -239,7 +239,7 @@ std::vector<BadInput> rows() {
   r.push_back({"verify_list_with_plan", "", {"verify", "--list", "--plan", "p"}, "--plan", "has no effect with --list"});
   r.push_back({"list_outside_verify", "", {"run", "x.json", "--list"}, "--list", "is an option of ibdem verify only"});
   r.push_back({"collect_with_other_option", "", {"collect", ".", "--label", "acceptance"}, "--label",
-               "is no option of ibdem collect (allowed: --out, --partial)"});
+               "is no option of ibdem collect (allowed: --out, --partial, --baseline, --moved)"});
   return r;
 }
 

@@ -140,6 +140,44 @@ TEST(Collect, NamesMissingAndCorruptJobsResubmitsExactlyThoseAndWritesNoReport) 
   EXPECT_NE(read_text(c.tmp / "collected" / "VALIDATION.md").find("failed: MISSING: not started"), std::string::npos);
 }
 
+// A channel of 8 cells: a body force of 1000 makes the run diverge (exit 3) within 200 steps.
+void write_channel(const fs::path& file) {
+  write_text(file, R"({ "name": "channel",
+    "domain": { "width": 1.0, "height": 0.5, "cells_across_width": 8, "periodic": ["y"] },
+    "fluid": { "density": 1.0, "kinematic_viscosity": 0.1, "tau": 0.8, "body_force": [0.0, 0.1] },
+    "run": { "end_time": 5.0, "output_interval": 0.5 } })");
+}
+
+// collect --baseline writes what verify --baseline writes: the section of the changes at the
+// top of VALIDATION.md and meta.baseline; a tune plan has nothing to compare and is refused.
+TEST(Collect, TakesABaselineAsTheLocalVerifyDoes) {
+  Collected c;
+  ASSERT_EQ(run_ibdem({"collect", "p", "--out", "first"}, c.tmp.path()).status.code, 0);
+  const RunResult col =
+      run_ibdem({"collect", "p", "--out", "second", "--baseline", "first/results.json", "--moved", "1e-6"}, c.tmp.path());
+  ASSERT_EQ(col.status.code, 0) << col.err;
+  const std::string md = read_text(c.tmp / "second" / "VALIDATION.md");
+  const auto section = md.find("## Changes since the baseline\n");
+  ASSERT_NE(section, std::string::npos) << md;
+  EXPECT_LT(md.find("**Verdict: "), section);
+  EXPECT_NE(md.find("**No change:** ", section), std::string::npos) << md.substr(section, 600);
+  const json results = json::parse(read_text(c.tmp / "second" / "results.json"));
+  EXPECT_EQ(results["meta"]["baseline"]["path"], "first/results.json");
+  EXPECT_EQ(results["meta"]["baseline"]["moved"], 1e-6);
+  EXPECT_EQ(results["meta"]["baseline"]["counts"]["values_moved"], 0);
+
+  write_channel(c.tmp / "channel.json");
+  ASSERT_EQ(run_ibdem({"tune", "channel.json", "--param", "fluid.tau", "--values", "0.8,0.9", "--metric",
+                       "lattice.steps", "--plan", "t"},
+                      c.tmp.path())
+                .status.code,
+            0);
+  const RunResult tune = run_ibdem({"collect", "t", "--baseline", "first/results.json"}, c.tmp.path());
+  EXPECT_EQ(tune.status.code, 2);
+  EXPECT_NE(tune.err.find("--baseline: applies to a verify plan; t is a tune plan"), std::string::npos) << tune.err;
+  EXPECT_EQ(lines_of(tune.err).size(), 1u) << tune.err;
+}
+
 TEST(Collect, RefusesAnEditedCaseByNameAndAcceptsAReformattedOne) {
   Collected c;
   const fs::path file = c.tmp / "p" / "runs" / "2" / "case.json";
@@ -160,14 +198,6 @@ TEST(Collect, RefusesAnEditedCaseByNameAndAcceptsAReformattedOne) {
   EXPECT_FALSE(fs::exists(c.tmp / "collected2"));
   // run-plan refuses it as well, before running anything.
   EXPECT_EQ(run_ibdem({"run-plan", "p", "--quiet"}, c.tmp.path()).status.code, 2);
-}
-
-// A channel of 8 cells: a body force of 1000 makes the run diverge (exit 3) within 200 steps.
-void write_channel(const fs::path& file) {
-  write_text(file, R"({ "name": "channel",
-    "domain": { "width": 1.0, "height": 0.5, "cells_across_width": 8, "periodic": ["y"] },
-    "fluid": { "density": 1.0, "kinematic_viscosity": 0.1, "tau": 0.8, "body_force": [0.0, 0.1] },
-    "run": { "end_time": 5.0, "output_interval": 0.5 } })");
 }
 
 TEST(Collect, TuneWithADivergingValueReportsThatRunsFailureAsTheLocalTune) {

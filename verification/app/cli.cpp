@@ -19,6 +19,7 @@
 #include "verification/run/errors.hpp"
 #include "verification/suite/plan.hpp"
 #include "verification/run/runner.hpp"
+#include "verification/suite/baseline.hpp"
 #include "verification/suite/suite.hpp"
 #include "verification/suite/tune.hpp"
 
@@ -32,13 +33,15 @@ const char* kUsage =
     "usage:\n"
     "  ibdem run CASE.json [--out DIR] [--set KEY=VALUE]... [--threads N] [--quiet] [--resume]\n"
     "  ibdem verify [--label LABEL] [--only ID|NAME]... [--out DIR] [--threads N] [--jobs N] [--quiet]\n"
+    "               [--baseline RESULTS.json [--moved X]]\n"
     "  ibdem verify --list [--only ID|NAME]...\n"
     "  ibdem tune CASE.json --param KEY --values V1,V2,... [--metric NAME[:TOL]]... [--out DIR]\n"
     "             [--reference V] [--tolerance TOL] [--prefer largest|smallest] [--jobs N]\n"
     "             [--set KEY=VALUE]... [--threads N] [--quiet]\n"
     "  ibdem verify|tune ... --plan DIR [--partition P] [--account A] [--time-factor F]\n"
     "             [--max-parallel N] [--cpus-per-task N] [--sbatch OPTION]...\n"
-    "  ibdem collect DIR [--out REPORTDIR] [--partial]\n"
+    "  ibdem collect DIR [--out REPORTDIR] [--partial] [--baseline RESULTS.json [--moved X]]\n"
+    "  ibdem compare BASELINE.json RESULTS.json [--moved X]\n"
     "  ibdem run-plan DIR [--jobs N] [--threads N] [--quiet]\n"
     "  ibdem schema\n"
     "  ibdem --help | --version\n"
@@ -67,6 +70,11 @@ const char* kUsage =
     "        DIR/resubmit.sbatch for exactly those; exit 1 then, and no report unless --partial\n"
     "        (the report then marks them MISSING); a job whose case.json was edited is refused\n"
     "run-plan  run the jobs of a plan on this machine with the local pool, instead of Slurm\n"
+    "compare what changed from BASELINE.json to RESULTS.json (results.json of verify or collect):\n"
+    "        the verdicts that changed, worst first; the values that moved (each run's summary\n"
+    "        metrics, runs matched by benchmark and label, and each check's value; timings never);\n"
+    "        the benchmarks, runs, checks and metrics added or removed. Prints it as Markdown;\n"
+    "        exit 1 if a verdict got worse (PASS -> XFAIL, XPASS or FAIL, ...), else 0\n"
     "schema  print the JSON Schema of the case format (verification/cases/case.schema.json)\n"
     "\n"
     "--set KEY=VALUE   override one value of the case; KEY is a dotted path (particles.0.density),\n"
@@ -79,13 +87,19 @@ const char* kUsage =
     "                  them, sharing --threads; once the queue is empty the threads of an idle job\n"
     "                  go to the runs still going (default: one per thread)\n"
     "--quiet           no progress bar (verify: nor the line per finished run)\n"
+    "--baseline RESULTS.json  (verify, collect) the same comparison as ibdem compare, from\n"
+    "                  RESULTS.json to this report, as the section \"Changes since the baseline\" at\n"
+    "                  the top of VALIDATION.md, and meta.baseline (path, commit, label, counts) in\n"
+    "                  results.json; the exit code is still the checks'\n"
+    "--moved X         a value moved if |now - baseline| > X |baseline| (default 1e-9)\n"
     "--resume          (run) continue from DIR/checkpoint.bin, written every run.checkpoint_interval\n"
     "                  of simulated time (case key, 0 or absent: no checkpoints) and when SIGINT or\n"
     "                  SIGTERM stops the run; give the same CASE and --set overrides (another case is\n"
     "                  refused, exit 2); the outputs equal those of a run straight through (cases\n"
     "                  with particles in a fluid only)\n"
     "\n"
-    "exit codes: 0 success, 1 a check failed (collect: or a job has no result), 2 bad input,\n"
+    "exit codes: 0 success, 1 a check failed (collect: or a job has no result; compare: a verdict\n"
+    "            got worse), 2 bad input,\n"
     "            3 the run diverged, 4 interrupted (SIGINT or SIGTERM; a second signal kills at\n"
     "            once; no summary is written)\n"
     "environment: IBDEM_SOURCE_DIR (cases, benchmarks, reference data; default: the source tree of\n"
@@ -104,6 +118,8 @@ struct Args {
   bool resume = false;
   bool partial = false;
   bool list = false;  // verify --list
+  std::string baseline;          // --baseline RESULTS.json
+  double moved = default_moved_threshold;
   std::string plan;              // --plan DIR
   SlurmOptions slurm;
   std::vector<std::string> plan_flags;  // the options of --plan given, to refuse them elsewhere
@@ -177,6 +193,8 @@ Args parse_args(int argc, char** argv, int first) {
     else if (s == "--plan") a.plan = value("--plan");
     else if (s == "--partial") a.partial = true;
     else if (s == "--list") a.list = true;
+    else if (s == "--baseline") a.baseline = value("--baseline");
+    else if (s == "--moved") a.moved = parse_moved_threshold(value("--moved"));
     else if (parse_plan_option(a, s, value)) a.plan_flags.push_back(s);
     else if (s == "--tolerance") {
       const std::string v = value("--tolerance");
@@ -248,6 +266,10 @@ void allow_only(const Args& a, const std::string& cmd, std::initializer_list<con
 
 // The options that only some commands take.
 void check_command_options(const Args& a, const std::string& cmd) {
+  if (cmd != "verify" && cmd != "collect") refuse(a, {"--baseline"}, "is an option of ibdem verify and ibdem collect");
+  if (cmd != "compare" && !given(a, "--baseline"))
+    refuse(a, {"--moved"}, "is an option of --baseline (ibdem verify|collect ... --baseline RESULTS.json --moved X) "
+                           "and of ibdem compare");
   const bool planning = (cmd == "verify" || cmd == "tune") && given(a, "--plan");
   if (!planning && !a.plan_flags.empty())
     throw InputError(a.plan_flags.front(), "is an option of --plan (ibdem verify|tune ... --plan DIR)");
@@ -256,14 +278,16 @@ void check_command_options(const Args& a, const std::string& cmd) {
   if (cmd != "run") refuse(a, {"--resume"}, "is an option of ibdem run only");
   if (cmd != "verify") refuse(a, {"--list"}, "is an option of ibdem verify only");
   if (cmd == "verify" && a.list)
-    refuse(a, {"--plan", "--out", "--jobs", "--threads", "--label"}, "has no effect with --list (it runs nothing "
+    refuse(a, {"--plan", "--out", "--jobs", "--threads", "--label", "--baseline"}, "has no effect with --list (it runs nothing "
                                                                      "and lists every label)");
   if (planning) {
     refuse(a, {"--jobs", "--threads"},
            "has no effect with --plan (each run is one job of the array: --cpus-per-task, --max-parallel)");
     refuse(a, {"--out"}, "has no effect with --plan (the report is written by ibdem collect DIR --out REPORTDIR)");
+    refuse(a, {"--baseline"}, "has no effect with --plan (give it to ibdem collect DIR --baseline RESULTS.json)");
   }
-  if (cmd == "collect") allow_only(a, cmd, {"--out", "--partial"});
+  if (cmd == "collect") allow_only(a, cmd, {"--out", "--partial", "--baseline", "--moved"});
+  if (cmd == "compare") allow_only(a, cmd, {"--moved"});
   if (cmd == "run-plan") allow_only(a, cmd, {"--jobs", "--threads", "--quiet"});
   if (cmd == "schema") allow_only(a, cmd, {});
 }
@@ -320,6 +344,16 @@ int list_verify(const SuiteOptions& opt) {
   return exit_code::ok;
 }
 
+// --baseline and --moved, the baseline read (InputError naming the file if it is refused).
+BaselineOptions baseline_options(const Args& a) {
+  BaselineOptions b;
+  if (a.baseline.empty()) return b;
+  b.path = a.baseline;
+  b.doc = read_results_file(b.path);
+  b.moved = a.moved;
+  return b;
+}
+
 int cmd_verify(const Args& a) {
   if (!a.positional.empty()) throw InputError(a.positional[0], "verify takes no positional argument");
   if (a.list) {
@@ -340,6 +374,7 @@ int cmd_verify(const Args& a) {
   opt.progress = show_progress(a.quiet);
   opt.log_runs = !a.quiet;
   if (!a.plan.empty()) return plan_verify(a, opt);
+  opt.baseline = baseline_options(a);  // before anything runs: a bad baseline is refused at once
   const json results = run_suite(opt);
   int pass = 0, fail = 0;
   for (const auto& b : results["benchmarks"])
@@ -410,7 +445,18 @@ int cmd_collect(const Args& a) {
   opt.out_dir = a.out;
   opt.source_dir = source_dir();
   opt.partial = a.partial;
+  opt.baseline = baseline_options(a);
   return collect_plan(opt);
+}
+
+int cmd_compare(const Args& a) {
+  if (a.positional.size() != 2)
+    throw InputError("compare", "needs exactly two results files (BASELINE.json RESULTS.json)");
+  const json baseline = read_results_file(a.positional[0]);
+  const json current = read_results_file(a.positional[1]);
+  const BaselineComparison c = compare_results(baseline, current, a.moved);
+  std::cout << comparison_markdown(c, baseline_origin(a.positional[0], baseline));
+  return c.worsened() ? exit_code::check_failed : exit_code::ok;
 }
 
 int cmd_schema(const Args& a) {
@@ -452,14 +498,14 @@ int main(int argc, char** argv) {
     }
     const std::vector<std::pair<std::string, int (*)(const Args&)>> commands = {
         {"run", cmd_run}, {"verify", cmd_verify}, {"tune", cmd_tune}, {"collect", cmd_collect}, {"run-plan", cmd_run_plan},
-        {"schema", cmd_schema}};
+        {"schema", cmd_schema}, {"compare", cmd_compare}};
     for (const auto& [name, fn] : commands)
       if (cmd == name) {
         const Args a = parse_args(argc, argv, 2);
         check_command_options(a, cmd);
         return fn(a);
       }
-    throw InputError(cmd, "unknown command (allowed: run, verify, tune, collect, run-plan, schema, --help, --version)");
+    throw InputError(cmd, "unknown command (allowed: run, verify, tune, collect, run-plan, compare, schema, --help, --version)");
   } catch (const InputError& e) {
     std::cerr << "ibdem: error: " << one_line(e.what()) << "\n";
     return exit_code::bad_input;

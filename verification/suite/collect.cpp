@@ -273,6 +273,7 @@ int collect_verify(const CollectOptions& opt, const Collected& c, const fs::path
   so.out_dir = out;
   so.label = cmd.at("label");
   so.only = cmd.value("only", std::vector<std::string>{});
+  so.baseline = opt.baseline;
   SuiteRuns suite(so);
   std::size_t matched = 0;
   for (const SuiteRuns::Entry& e : suite.entries()) {
@@ -342,6 +343,9 @@ int collect_tune(const CollectOptions& opt, const Collected& c, const fs::path& 
 }  // namespace
 
 int collect_plan(const CollectOptions& opt) {
+  // Refused before anything is read or written: a tune has no results.json to compare.
+  if (!opt.baseline.doc.is_null() && read_plan(opt.plan_dir)["command"].value("command", "") == "tune")
+    throw InputError("--baseline", "applies to a verify plan; " + opt.plan_dir.string() + " is a tune plan");
   const Collected c = read_outcomes(opt.plan_dir);
   const fs::path out = opt.out_dir.empty() ? opt.plan_dir / "report" : opt.out_dir;
   if (c.missing > 0 && !opt.partial) {

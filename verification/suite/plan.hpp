@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "verification/run/json_io.hpp"
+#include "verification/suite/baseline.hpp"
 
 namespace ibdem {
 
@@ -91,6 +92,7 @@ struct CollectOptions {
   std::filesystem::path out_dir;     // empty: DIR/report
   std::filesystem::path source_dir;  // benchmarks, reference data, figure script
   bool partial = false;              // a report even with jobs missing, marked MISSING
+  BaselineOptions baseline;          // verify plans: what changed since it (suite.hpp)
 };
 
 // `ibdem collect DIR`: names every job without a result (index, benchmark, run, reason), writes

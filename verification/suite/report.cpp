@@ -125,7 +125,7 @@ void benchmark_summary(std::ostringstream& md, const json& results) {
   md << "\n";
 }
 
-// The title, the verdict over every check and the table of the build and the machine.
+// The title and the verdict over every check.
 void report_header(std::ostringstream& md, const json& results) {
   const json& meta = results["meta"];
   md << "# ibdem validation report\n\n";
@@ -148,6 +148,11 @@ void report_header(std::ostringstream& md, const json& results) {
   if (n_xfail) md << ", " << n_xfail << " known disagreement(s) with the paper (XFAIL)";
   if (n_xpass) md << ", " << n_xpass << " known disagreement(s) now reproduced (XPASS, fails the run)";
   md << ".\n\n";
+}
+
+// The table of the build and the machine.
+void build_table(std::ostringstream& md, const json& results) {
+  const json& meta = results["meta"];
   md << "| | |\n|---|---|\n";
   md << "| commit | `" << meta.value("commit", "") << "`" << (meta.value("working_tree_clean", false) ? "" : " (uncommitted changes)") << " |\n";
   md << "| version | " << meta.value("version", "") << " |\n";
@@ -274,12 +279,14 @@ void benchmark_section(std::ostringstream& md, const json& b, bool figures_ok, c
 
 }  // namespace
 
-void write_report(const json& results, const fs::path& out_dir, const fs::path& source_dir) {
+void write_report(const json& results, const fs::path& out_dir, const fs::path& source_dir, const std::string& changes) {
   const fs::path fig_dir = out_dir / "figures";
   fs::create_directories(fig_dir);
   const bool figures_ok = draw_figures(out_dir / "results.json", fig_dir, source_dir);
   std::ostringstream md;
   report_header(md, results);
+  md << changes;
+  build_table(md, results);
   findings_section(md, results);
   md << "## Summary by benchmark\n\n";
   benchmark_summary(md, results);

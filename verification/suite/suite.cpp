@@ -193,6 +193,7 @@ std::string trim(std::string s) {
 
 json run_metadata(const SuiteOptions& opt) {
   json m;
+  m["schema_version"] = results_schema_version;  // of this layout (baseline.hpp read_results_file)
   m["version"] = IBDEM_VERSION;
   const auto git = run_process({"git", "-C", opt.source_dir.string(), "rev-parse", "--short", "HEAD"}, true);
   m["commit"] = git.exit_code == 0 ? trim(git.output) : "unknown";
@@ -377,8 +378,9 @@ json SuiteRuns::finish(double wall_seconds) {
   results["meta"]["wall_seconds"] =
       wall_seconds >= 0 ? wall_seconds
                         : std::chrono::duration<double>(std::chrono::steady_clock::now() - s_->start).count();
+  const std::string changes = apply_baseline(results, s_->opt.baseline);
   write_file_atomic(s_->opt.out_dir / "results.json", results.dump(1) + "\n");
-  write_report(results, s_->opt.out_dir, s_->opt.source_dir);
+  write_report(results, s_->opt.out_dir, s_->opt.source_dir, changes);
   return results;
 }
 

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "verification/run/json_io.hpp"
+#include "verification/suite/baseline.hpp"
 #include "verification/suite/references.hpp"
 
 namespace ibdem {
@@ -26,6 +27,7 @@ struct SuiteOptions {
   int jobs = 1;     // runs at once (at most `threads`), from one queue of every benchmark's runs
   bool progress = false;  // progress bars (a terminal)
   bool log_runs = false;  // one line on stderr per finished run, terminal or log file
+  BaselineOptions baseline;  // what changed since it, at the top of VALIDATION.md (none: no section)
 };
 
 // Runs the selected benchmarks (all their runs from one pool, the longest first, the threads of a
@@ -108,7 +110,7 @@ class SuiteRuns {
   void run_local();
   // Evaluates checks and figures of the finished runs, writes out_dir/results.json,
   // VALIDATION.md and the figures; meta.wall_seconds is `wall_seconds` if >= 0, else the time
-  // since construction.
+  // since construction. With opt.baseline: meta.baseline and the section of the changes.
   json finish(double wall_seconds = -1.0);
 
  private:
@@ -123,8 +125,9 @@ json run_metadata(const SuiteOptions& opt);
 // Least-squares slope of log(error) against log(h): the observed order of convergence.
 double observed_order(const std::vector<double>& h, const std::vector<double>& error);
 
-// Writes VALIDATION.md for a results document (and calls the figure script).
+// Writes VALIDATION.md for a results document (and calls the figure script); `changes` (the
+// section of comparison_markdown, or "") goes right after the verdict line.
 void write_report(const json& results, const std::filesystem::path& out_dir,
-                  const std::filesystem::path& source_dir);
+                  const std::filesystem::path& source_dir, const std::string& changes = "");
 
 }  // namespace ibdem
