@@ -192,6 +192,36 @@ TEST(KnownDisagreement, TheReportListsItUnderFindingsAtTheTop) {
   EXPECT_EQ(report(claim_check(), growing).find("## Findings"), std::string::npos);
 }
 
+// D3 at the coarse resolution: the claim reproduced where it does not gate is no failure, and
+// neither the verdict line nor the findings may read as one; where it gates it fails the run.
+TEST(KnownDisagreement, AnXpassWhereItDoesNotGateIsReportedAsInformativeNotAsAFailure) {
+  json c = disagreement();
+  c["gating_labels"] = {"acceptance"};
+  const json n = ibdem::verdict_counts(evaluate(c, shrinking).checks);
+  EXPECT_EQ(n["xpass"], 1);
+  EXPECT_EQ(n["xpass_informative"], 1);
+  EXPECT_EQ(n["fail"], 0);
+  const std::string md = report(c, shrinking);
+  const std::string verdict = md.substr(md.find("**Verdict: "), md.find("\n", md.find("**Verdict: ")) - md.find("**Verdict: "));
+  EXPECT_EQ(verdict, "**Verdict: every check passed** — 0 passed, 0 failed, 1 known disagreement(s) reproduced where "
+                     "it does not gate (XPASS, informative: does not fail the run).");
+  EXPECT_EQ(md.find("fails the run"), std::string::npos) << md;
+  EXPECT_NE(md.find("— XPASS (the claim was reproduced where it does not gate: the finding must be re-examined; "
+                    "informative: does not fail the run)."),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| 0 | 1 (1 informative) | PASS |"), std::string::npos) << md;
+  EXPECT_EQ(ibdem::verdict_counts_text(n), verdict.substr(verdict.find("— ") + 4, verdict.size() - verdict.find("— ") - 5));
+
+  const std::string gating = report(disagreement(), shrinking);
+  EXPECT_NE(gating.find("**Verdict: SOME CHECKS FAIL** — 0 passed, 0 failed, 1 known disagreement(s) now reproduced "
+                        "(XPASS, fails the run)."),
+            std::string::npos)
+      << gating;
+  EXPECT_NE(gating.find("(the claim was reproduced: the finding must be re-examined; fails the run)."), std::string::npos);
+  EXPECT_EQ(ibdem::verdict_counts(evaluate(disagreement(), shrinking).checks)["xpass_informative"], 0);
+}
+
 TEST(KnownDisagreement, TheSuiteMarksTheD3OverlapClaim) {
   bool found = false;
   for (const auto& b : ibdem::load_benchmarks(IBDEM_SOURCE_DIR))

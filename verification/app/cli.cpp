@@ -376,12 +376,9 @@ int cmd_verify(const Args& a) {
   if (!a.plan.empty()) return plan_verify(a, opt);
   opt.baseline = baseline_options(a);  // before anything runs: a bad baseline is refused at once
   const json results = run_suite(opt);
-  int pass = 0, fail = 0;
-  for (const auto& b : results["benchmarks"])
-    for (const auto& c : b["checks"])
-      if (c["gating"].get<bool>()) (c["verdict"] == "PASS" ? pass : fail)++;
-  std::cerr << "ibdem verify: " << results["benchmarks"].size() << " benchmark(s), " << pass << " check(s) passed, "
-            << fail << " failed; report " << (opt.out_dir / "VALIDATION.md").string() << "\n";
+  std::cerr << "ibdem verify: " << results["benchmarks"].size() << " benchmark(s), checks: "
+            << verdict_counts_text(total_verdict_counts(results)) << "; report "
+            << (opt.out_dir / "VALIDATION.md").string() << "\n";
   return results["passed"].get<bool>() ? exit_code::ok : exit_code::check_failed;
 }
 

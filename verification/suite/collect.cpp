@@ -296,12 +296,9 @@ int collect_verify(const CollectOptions& opt, const Collected& c, const fs::path
   if (results["meta"]["commit"] != c.plan["ibdem"]["commit"])
     std::cerr << "ibdem collect: warning: the plan was written at commit " << c.plan["ibdem"]["commit"].get<std::string>()
               << ", this ibdem is at " << results["meta"]["commit"].get<std::string>() << "\n";
-  int pass = 0, fail = 0;
-  for (const auto& b : results["benchmarks"])
-    for (const auto& ch : b["checks"])
-      if (ch["gating"].get<bool>()) (ch["verdict"] == "PASS" ? pass : fail)++;
-  std::cerr << "ibdem collect: " << results["benchmarks"].size() << " benchmark(s), " << pass << " check(s) passed, "
-            << fail << " failed; report " << (out / "VALIDATION.md").string() << "\n";
+  std::cerr << "ibdem collect: " << results["benchmarks"].size() << " benchmark(s), checks: "
+            << verdict_counts_text(total_verdict_counts(results)) << "; report " << (out / "VALIDATION.md").string()
+            << "\n";
   return results["passed"].get<bool>() && c.problems.empty() ? exit_code::ok : exit_code::check_failed;
 }
 

@@ -59,10 +59,18 @@ struct BenchmarkRun {
 json evaluate_checks(const json& bench, const std::vector<BenchmarkRun>& runs, const std::string& label,
                      ReferenceStore& refs, bool& passed);
 
-// Check records by verdict: {"pass", "fail", "informative", "xfail", "xpass"}. A known
-// disagreement counts as xfail or xpass whether it gates or not; any other record that does not
-// gate counts as informative.
+// Check records by verdict: {"pass", "fail", "informative", "xfail", "xpass", "xpass_informative"}.
+// A known disagreement counts as xfail or xpass whether it gates or not, and an xpass that does
+// not gate (it fails nothing) as xpass_informative too; any other record that does not gate
+// counts as informative.
 json verdict_counts(const json& checks);
+
+// verdict_counts over every benchmark of a results document.
+json total_verdict_counts(const json& results);
+
+// The counts as the report's verdict line and the last line of verify and collect say them:
+// "137 passed, 0 failed, 85 informative (reported, not gated), ...".
+std::string verdict_counts_text(const json& counts);
 
 struct CaseSpec;
 

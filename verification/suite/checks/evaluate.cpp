@@ -25,11 +25,14 @@ void apply_expectation(json& rec, const json& check) {
 }  // namespace
 
 json verdict_counts(const json& checks) {
-  json n = {{"pass", 0}, {"fail", 0}, {"informative", 0}, {"xfail", 0}, {"xpass", 0}};
+  json n = {{"pass", 0}, {"fail", 0}, {"informative", 0}, {"xfail", 0}, {"xpass", 0}, {"xpass_informative", 0}};
   for (const auto& c : checks) {
     const std::string v = c["verdict"];
-    const char* key = v == "XFAIL" ? "xfail" : v == "XPASS" ? "xpass" : !c["gating"].get<bool>() ? "informative" : v == "PASS" ? "pass" : "fail";
+    const bool gating = c["gating"].get<bool>();
+    const char* key = v == "XFAIL" ? "xfail" : v == "XPASS" ? "xpass" : !gating ? "informative" : v == "PASS" ? "pass" : "fail";
     n[key] = n[key].get<int>() + 1;
+    // An XPASS where the check does not gate is reported, and fails nothing.
+    if (v == "XPASS" && !gating) n["xpass_informative"] = n["xpass_informative"].get<int>() + 1;
   }
   return n;
 }
