@@ -119,7 +119,7 @@ void findings_section(std::ostringstream& md, const json& results) {
       items << "  *Finding:* " << c.value("finding", "") << "\n";
     }
   if (items.str().empty()) return;
-  md << "## Findings: claims of the paper not reproduced\n\n" << items.str() << "\n";
+  md << "## Findings: known disagreements with the paper (claims it makes that this code does not reproduce)\n\n" << items.str() << "\n";
 }
 
 // One row per benchmark: the checks by verdict, with the known disagreements in their own columns.
