@@ -9,47 +9,26 @@
 
 #include <array>
 
+#include "solver/lbm/velocity_set.hpp"
+
 namespace ibdem::d2q9 {
 
-inline constexpr int Q = 9;
-inline constexpr std::array<int, Q> ex = {0, 1, 0, -1, 0, 1, -1, -1, 1};
-inline constexpr std::array<int, Q> ey = {0, 0, 1, 0, -1, 1, 1, -1, -1};
-inline constexpr std::array<double, Q> w = {4.0 / 9.0,  1.0 / 9.0,  1.0 / 9.0,
-                                            1.0 / 9.0,  1.0 / 9.0,  1.0 / 36.0,
-                                            1.0 / 36.0, 1.0 / 36.0, 1.0 / 36.0};
-inline constexpr std::array<int, Q> opposite = {0, 3, 4, 1, 2, 7, 8, 5, 6};
-inline constexpr double cs2 = 1.0 / 3.0;  // speed of sound squared, lattice units
-
+// The table of lbm::D2Q9 (velocity_set.hpp), one array per component, as the hand-unrolled 2D
+// kernels read it.
+inline constexpr int Q = lbm::D2Q9::Q;
 namespace detail {
-constexpr double sum_w() {
-  double s = 0.0;
-  for (int i = 0; i < Q; ++i) s += w[i];
-  return s;
+constexpr std::array<int, Q> component(int a) {
+  std::array<int, Q> c{};
+  for (int q = 0; q < Q; ++q) c[q] = lbm::D2Q9::e[q][a];
+  return c;
 }
-constexpr double sum_we(int a) {
-  double s = 0.0;
-  for (int i = 0; i < Q; ++i) s += w[i] * (a == 0 ? ex[i] : ey[i]);
-  return s;
-}
-constexpr double sum_wee(int a, int b) {
-  double s = 0.0;
-  for (int i = 0; i < Q; ++i) s += w[i] * (a == 0 ? ex[i] : ey[i]) * (b == 0 ? ex[i] : ey[i]);
-  return s;
-}
-constexpr bool opposites_reverse() {
-  for (int i = 0; i < Q; ++i)
-    if (ex[opposite[i]] != -ex[i] || ey[opposite[i]] != -ey[i]) return false;
-  return true;
-}
-constexpr bool near(double a, double b) { return (a - b) < 1e-15 && (b - a) < 1e-15; }
 }  // namespace detail
+inline constexpr std::array<int, Q> ex = detail::component(0);
+inline constexpr std::array<int, Q> ey = detail::component(1);
+inline constexpr std::array<double, Q> w = lbm::D2Q9::w;
+inline constexpr std::array<int, Q> opposite = lbm::D2Q9::opposite;
+inline constexpr double cs2 = lbm::D2Q9::cs2;  // speed of sound squared, lattice units
 
-static_assert(detail::near(detail::sum_w(), 1.0), "sum w = 1");
-static_assert(detail::near(detail::sum_we(0), 0.0) && detail::near(detail::sum_we(1), 0.0),
-              "sum w e = 0");
-static_assert(detail::near(detail::sum_wee(0, 0), cs2) && detail::near(detail::sum_wee(1, 1), cs2) &&
-                  detail::near(detail::sum_wee(0, 1), 0.0),
-              "sum w e e = c_s^2 I");
-static_assert(detail::opposites_reverse(), "opposite(i) reverses e_i");
+// Its moment conditions, opposites and distinct directions: valid_velocity_set<lbm::D2Q9>().
 
 }  // namespace ibdem::d2q9

@@ -2,7 +2,8 @@
 // Velocity sets as types (STYLE.md "The dimension is a parameter"): D, Q, the velocities e_i,
 // the weights w_i as exact fractions, the opposite of each direction and c_s^2, with the moment
 // conditions that the second-order equilibrium (METHOD.md Eq. 3) needs checked at compile time.
-// D2Q9 keeps the ordering of d2q9.hpp, which the 2D kernels are written against.
+// D2Q9 in the ordering documented in d2q9.hpp, whose per-component arrays the hand-unrolled 2D
+// kernels read (they are taken from this table).
 //
 // D3Q19 ordering: 0 rest; 1-6 the axes +x, -x, +y, -y, +z, -z; 7-18 the twelve edge diagonals in
 // pairs (+x+y, -x-y), (+x-y, -x+y), (+x+z, -x-z), (+x-z, -x+z), (+y+z, -y-z), (+y-z, -y+z):

@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "tests/verification/cli_process.hpp"
+#include "tests/verification/scoped_env.hpp"
 #include "tests/verification/two_disk_case.hpp"
 #include "verification/run/case.hpp"
 #include "verification/run/runner.hpp"
@@ -266,25 +267,6 @@ TEST(ThreadIndependence, CoupledRunTwoDisksThroughAContact) {
 
 // --- The suite: results do not depend on --jobs -----------------------------------------------
 
-// Sets an environment variable for its lifetime (restoring what was there).
-class ScopedEnv {
- public:
-  ScopedEnv(const char* name, const char* value) : name_(name) {
-    if (const char* old = std::getenv(name)) old_ = old, had_ = true;
-    ::setenv(name, value, 1);
-  }
-  ~ScopedEnv() {
-    if (had_) ::setenv(name_, old_.c_str(), 1);
-    else ::unsetenv(name_);
-  }
-  ScopedEnv(const ScopedEnv&) = delete;
-  ScopedEnv& operator=(const ScopedEnv&) = delete;
-
- private:
-  const char* name_;
-  std::string old_;
-  bool had_ = false;
-};
 
 // results.json without what measures time (the suite's elapsed time and date, each benchmark's
 // run seconds and MLUPS, each run's performance section) and without the thread setting.

@@ -12,6 +12,7 @@
 #include <cstdlib>
 
 #include "tests/verification/cli_process.hpp"
+#include "tests/verification/scoped_env.hpp"
 #include "tests/verification/two_disk_case.hpp"
 
 namespace ibdem::test {
@@ -40,17 +41,6 @@ std::string deterministic_summary(const fs::path& file) {
   return s.dump(1);
 }
 
-// Sets an environment variable for the children started within its lifetime.
-class ScopedEnv {
- public:
-  ScopedEnv(const char* name, const std::string& value) : name_(name) { ::setenv(name, value.c_str(), 1); }
-  ~ScopedEnv() { ::unsetenv(name_); }
-  ScopedEnv(const ScopedEnv&) = delete;
-  ScopedEnv& operator=(const ScopedEnv&) = delete;
-
- private:
-  const char* name_;
-};
 
 std::vector<std::string> run_args(const std::string& out, std::vector<std::string> extra = {}) {
   std::vector<std::string> a{"run", "case.json", "--out", out, "--quiet", "--threads", "1"};
