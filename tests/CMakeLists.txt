@@ -17,7 +17,7 @@ function(ibdem_unit_tests module dir)
 endfunction()
 
 ibdem_unit_tests(core core ibdem_core)
-ibdem_unit_tests(lbm lbm ibdem_lbm)
+ibdem_unit_tests(lbm lbm ibdem_lbm ibdem_analytic)
 ibdem_unit_tests(ib ib ibdem_ib)
 ibdem_unit_tests(dem dem ibdem_dem)
 ibdem_unit_tests(coupling coupling ibdem_coupling)

@@ -1,32 +1,35 @@
 // Fused collide-and-stream sweep (METHOD.md §1 stages 2-4 in one pass), the run-time hot spot,
-// for both collision operators (BGK, TRT: lattice.hpp, Collision).
+// for both collision operators (BGK, TRT: lattice.hpp, Collision) and every velocity set.
 //
-// Push scheme on the structure-of-arrays layout: a node's nine pre-collision populations are
-// read from nine contiguous arrays and its post-collision values written to the neighbours,
-// which along a row are again nine contiguous arrays shifted by e_x.  Every node runs the same
+// Push scheme on the structure-of-arrays layout: a node's Q pre-collision populations are
+// read from Q contiguous arrays and its post-collision values written to the neighbours,
+// which along a row are again Q contiguous arrays shifted by e_x.  Every node runs the same
 // branch-free vectorised loop; only the destination pointers differ.  Along the inside of a row
 // (x = 1 .. nx-2) they are one shifted set for the whole row; the two end nodes get their own.
 // A link that leaves through a wall lands in the opposite direction of its own node (halfway
 // bounce-back), which is again just a destination.  Nodes with a link through an inlet or an
 // outlet take the generic per-node path (collide_stream_node), which applies those rules.
+//
+// The collision of a run of nodes is written once for any velocity set (collide_run below, its
+// direction loops unrolled at compile time); D2Q9 has a hand-unrolled specialisation of it
+// (collide_nodes), which groups the nine directions by their projections and is faster.
 
 #include <algorithm>
+#include <type_traits>
 #include <utility>
 
 #include "solver/lbm/lattice.hpp"
 
 namespace ibdem::lbm {
 
-using d2q9::opposite;
-using d2q9::Q;
-
 namespace {
 
-// Source and destination row pointers of the nine directions, in the d2q9.hpp ordering:
-// s[q][x] is f_q at (x, y); d[q][x] is where f_q of (x, y) lands, (x + e_qx, y + e_qy).
+// Source and destination row pointers of the Q directions of a velocity set: s[q][x] is f_q at
+// node x of the row; d[q][x] is where f_q of that node lands, x + e_q.
+template <int Q>
 struct RowStreams {
-  const double* s[d2q9::Q];
-  double* d[d2q9::Q];
+  const double* s[Q];
+  double* d[Q];
 };
 
 // Rates of one collision (lattice.hpp, Collision).  BGK uses omega for every population; TRT
@@ -210,7 +213,7 @@ template <bool Forced, bool Trt>
 //   d_a = f_a + even + odd,  d_b = f_b + even - odd,
 // which is the BGK line when omega- = omega.
 template <bool Forced, bool Trt, bool InPlace>
-void collide_nodes(const RowStreams& p, const Rates& r, const double* fxr, const double* fyr,
+void collide_nodes(const RowStreams<9>& p, const Rates& r, const double* fxr, const double* fyr,
                    double body_x, double body_y, int x0, int x1) {
   using In = typename Pointers<InPlace>::In;
   using Out = typename Pointers<InPlace>::Out;
@@ -241,7 +244,7 @@ void collide_nodes(const RowStreams& p, const Rates& r, const double* fxr, const
 
 // collide_nodes with the operator and the sweep chosen at run time.
 template <bool Forced>
-void collide_segment(bool trt, bool in_place, const RowStreams& p, const Rates& r, const double* fxr,
+void collide_segment(bool trt, bool in_place, const RowStreams<9>& p, const Rates& r, const double* fxr,
                      const double* fyr, double body_x, double body_y, int x0, int x1) {
   if (in_place) {
     if (trt) collide_nodes<Forced, true, true>(p, r, fxr, fyr, body_x, body_y, x0, x1);
@@ -252,26 +255,161 @@ void collide_segment(bool trt, bool in_place, const RowStreams& p, const Rates& 
   }
 }
 
+// ---- The collision of a run of nodes for any velocity set S ----
+
+// f(integral_constant<int, i>) for i = 0 .. N-1, unrolled at compile time.
+template <int N, class F>
+[[gnu::always_inline]] inline void unrolled(F&& f) {
+  [&]<int... i>(std::integer_sequence<int, i...>) {
+    (f(std::integral_constant<int, i>{}), ...);
+  }(std::make_integer_sequence<int, N>{});
+}
+
+// e_q . v with e_q known at compile time: the non-zero components added or subtracted, no
+// multiplications (0 for the rest direction).
+template <class S, int q>
+[[gnu::always_inline]] inline double project(const double* v) {
+  double sum = 0.0;
+  bool first = true;
+  unrolled<S::D>([&](auto a) {
+    constexpr int c = S::e[q][a];
+    if constexpr (c != 0) {
+      const double term = c > 0 ? v[a] : -v[a];
+      sum = first ? term : sum + term;
+      first = false;
+    }
+  });
+  return sum;
+}
+
+// Rates of one collision for the generic run (lattice.hpp, Collision).
+struct GenericRates {
+  double omega, keep, omega_minus, guo, guo_minus;  // keep = 1 - omega, guo = 1 - omega/2
+};
+
+GenericRates generic_rates(double omega, double omega_minus) {
+  return {omega, 1.0 - omega, omega_minus, 1.0 - 0.5 * omega, 1.0 - 0.5 * omega_minus};
+}
+
+// One collision of nodes [x0, x1) of one row for the velocity set S: BGK or TRT (Trt), with the
+// split Guo force (Eqs. 4, 8-10) or without it (Forced); force[a]: the row of component a of the
+// force density field, body: the uniform body force density (both unused unless Forced).  BGK:
+//   d_i = (1 - omega) f_i + omega f_i^eq + (1 - omega/2) S_i;
+// TRT, per pair (i, i') with e_i.u = c, e_i.f = F:
+//   even = omega (w rho (1 - 3/2 u.u + 9/2 c^2) - (f_i + f_i')/2) + (1 - omega/2) w (9 c F - 3 u.f),
+//   odd  = omega- (3 w rho c - (f_i - f_i')/2) + (1 - omega-/2) 3 w F,
+//   d_i = f_i + even + odd,  d_i' = f_i' + even - odd.
+template <class S, bool Forced, bool Trt, bool InPlace>
+void collide_run(const RowStreams<S::Q>& p, const GenericRates& r, const std::array<const double*, S::D>& force,
+                 const std::array<double, S::D>& body, int x0, int x1) {
+  constexpr int Q = S::Q, D = S::D;
+  using In = typename Pointers<InPlace>::In;
+  using Out = typename Pointers<InPlace>::Out;
+  In src[Q];
+  Out dst[Q];
+  for (int q = 0; q < Q; ++q) src[q] = p.s[q], dst[q] = p.d[q];
+  const GenericRates k = r;
+#pragma omp simd
+  for (int x = x0; x < x1; ++x) {
+    double f[Q];
+    unrolled<Q>([&](auto q) { f[q] = src[q][x]; });
+    double rho = 0.0;
+    unrolled<Q>([&](auto q) { rho += f[q]; });
+    double u[D], F[D];
+    unrolled<D>([&](auto a) {
+      double j = 0.0;
+      unrolled<Q>([&](auto q) {
+        constexpr int c = S::e[q][a];
+        if constexpr (c > 0) j += f[q];
+        else if constexpr (c < 0) j -= f[q];
+      });
+      F[a] = 0.0;
+      if constexpr (Forced) {
+        F[a] = force[a][x] + body[a];
+        j += 0.5 * F[a];  // Stage 1 (Eq. 8): rho u = sum e_i f_i + f/2
+      }
+      u[a] = j / rho;
+    });
+    double usq = 0.0, uF = 0.0;
+    unrolled<D>([&](auto a) {
+      usq += u[a] * u[a];
+      if constexpr (Forced) uF += u[a] * F[a];
+    });
+    const double base = 1.0 - 1.5 * usq;
+    // The rest direction.
+    {
+      const double eq = S::w[0] * rho * base;
+      double d0 = k.keep * f[0] + k.omega * eq;
+      if constexpr (Forced) d0 -= k.guo * S::w[0] * 3.0 * uF;
+      dst[0][x] = d0;
+    }
+    if constexpr (!Trt) {
+      unrolled<Q - 1>([&](auto qm) {
+        constexpr int q = qm + 1;
+        const double c = project<S, q>(u);
+        double d = k.keep * f[q] + k.omega * S::w[q] * rho * (base + 3.0 * c + 4.5 * c * c);
+        if constexpr (Forced) {
+          const double ef = project<S, q>(F);
+          d += k.guo * S::w[q] * (3.0 * (ef - uF) + 9.0 * c * ef);
+        }
+        dst[q][x] = d;
+      });
+    } else {
+      unrolled<Q - 1>([&](auto qm) {
+        constexpr int q = qm + 1, o = S::opposite[q];
+        if constexpr (q < o) {
+          const double c = project<S, q>(u);
+          double even = k.omega * (S::w[q] * rho * (base + 4.5 * c * c) - 0.5 * (f[q] + f[o]));
+          double odd = k.omega_minus * (3.0 * S::w[q] * rho * c - 0.5 * (f[q] - f[o]));
+          if constexpr (Forced) {
+            const double ef = project<S, q>(F);
+            even += k.guo * S::w[q] * (9.0 * c * ef - 3.0 * uF);
+            odd += k.guo_minus * 3.0 * S::w[q] * ef;
+          }
+          dst[q][x] = f[q] + even + odd;
+          dst[o][x] = f[o] + even - odd;
+        }
+      });
+    }
+  }
+}
+
+// collide_run with the operator and the sweep chosen at run time.
+template <class S, bool Forced>
+void collide_run_as(bool trt, bool in_place, const RowStreams<S::Q>& p, const GenericRates& r,
+                    const std::array<const double*, S::D>& force, const std::array<double, S::D>& body, int x0,
+                    int x1) {
+  if (in_place) {
+    if (trt) collide_run<S, Forced, true, true>(p, r, force, body, x0, x1);
+    else collide_run<S, Forced, false, true>(p, r, force, body, x0, x1);
+  } else {
+    if (trt) collide_run<S, Forced, true, false>(p, r, force, body, x0, x1);
+    else collide_run<S, Forced, false, false>(p, r, force, body, x0, x1);
+  }
+}
+
 }  // namespace
 
-void Lattice::plan_streams() {
-  const int ny = grid_.ny, nx = grid_.nx;
-  stream_plan_.assign(std::size_t{3} * ny * Q, 0);
-  gather_plan_.assign(std::size_t{3} * ny * Q, 0);
+template <class S>
+void BasicLattice<S>::plan_streams() {
+  const int nx = grid_.nx;
+  const std::size_t rows = grid_.rows();
+  stream_plan_.assign(std::size_t{3} * rows * Q, 0);
+  gather_plan_.assign(std::size_t{3} * rows * Q, 0);
   const int xs[3] = {0, std::min(1, nx - 1), nx - 1};
-  for (int y = 0; y < ny; ++y)
+  for (std::size_t r = 0; r < rows; ++r)
     for (int k = 0; k < 3; ++k) {
-      const int x = xs[k];
-      std::size_t* plan = &stream_plan_[(std::size_t{3} * y + k) * Q];
-      const std::size_t here = grid_.index(x, y);
-      // Where f_q of (x, y) is in the swapped layout (edge_slot); >= x as the targets below.
-      std::size_t* from = &gather_plan_[(std::size_t{3} * y + k) * Q];
-      for (int q = 0; q < Q; ++q) from[q] = edge_slot(q, x, y) - static_cast<std::size_t>(x);
+      const int x = xs[k], y = static_cast<int>(r % grid_.ny), z = static_cast<int>(r / grid_.ny);
+      std::size_t* plan = &stream_plan_[(std::size_t{3} * r + k) * Q];
+      const std::size_t here = grid_.index(x, y, z);
+      // Where f_q of (x, y, z) is in the swapped layout (edge_slot); >= x as the targets below.
+      std::size_t* from = &gather_plan_[(std::size_t{3} * r + k) * Q];
+      for (int q = 0; q < Q; ++q) from[q] = edge_slot(q, x, y, z) - static_cast<std::size_t>(x);
       for (int q = 0; q < Q; ++q) {
         std::size_t target;
-        if (const auto to = neighbour(q, x, y)) {
+        if (const auto to = neighbour(q, x, y, z)) {
           target = pop_index(q, *to);
-        } else if (sides_.of(*leaving_side(q, x, y)) == BoundaryKind::wall) {
+        } else if (sides_.of(*leaving_side(q, x, y, z)) == BoundaryKind::wall) {
           target = pop_index(opposite[q], here);
         } else {
           plan[0] = no_plan;
@@ -284,34 +422,44 @@ void Lattice::plan_streams() {
     }
 }
 
-void Lattice::fused_row(const double* in, double* out, int y, Sweep how) const {
+template <class S>
+void BasicLattice<S>::fused_row(const double* in, double* out, int row, Sweep how) const {
   const int nx = grid_.nx;
-  const Rates r = rates(omega_, omega_minus_);
   const bool trt = collision_.relaxation == Relaxation::trt;
-  const double* fxr = fx_.data() + grid_.index(0, y);
-  const double* fyr = fy_.data() + grid_.index(0, y);
-  const bool body = body_x_ != 0.0 || body_y_ != 0.0;
-  // Nodes [x0, x1) of this row with one set of row pointers, forced only where needed.
+  const std::size_t start = static_cast<std::size_t>(row) * static_cast<std::size_t>(nx);
+  const bool body = (body_.array() != 0.0).any();
   const bool in_place = how != Sweep::two_lattice;
-  auto forced = [&](const RowStreams& p, double bx, double by, int x0, int x1) {
-    collide_segment<true>(trt, in_place, p, r, fxr, fyr, bx, by, x0, x1);
+  // Nodes [x0, x1) of this row with one set of row pointers, forced (by the field and the body
+  // force given) or not.
+  auto collide = [&](const RowStreams<Q>& p, bool forced, const Vec& body_force, int x0, int x1) {
+    if constexpr (std::is_same_v<S, D2Q9>) {
+      const Rates r = rates(omega_, omega_minus_);
+      const double* fxr = force_[0].data() + start;
+      const double* fyr = force_[1].data() + start;
+      if (forced) collide_segment<true>(trt, in_place, p, r, fxr, fyr, body_force[0], body_force[1], x0, x1);
+      else collide_segment<false>(trt, in_place, p, r, nullptr, nullptr, 0.0, 0.0, x0, x1);
+    } else {
+      const GenericRates r = generic_rates(omega_, omega_minus_);
+      std::array<const double*, D> f;
+      std::array<double, D> b;
+      for (int a = 0; a < D; ++a) f[a] = force_[a].data() + start, b[a] = body_force[a];
+      if (forced) collide_run_as<S, true>(trt, in_place, p, r, f, b, x0, x1);
+      else collide_run_as<S, false>(trt, in_place, p, r, f, b, x0, x1);
+    }
   };
-  auto unforced = [&](const RowStreams& p, int x0, int x1) {
-    collide_segment<false>(trt, in_place, p, r, nullptr, nullptr, 0.0, 0.0, x0, x1);
-  };
-  auto sweep = [&](const RowStreams& p, int x0, int x1) {
+  auto sweep = [&](const RowStreams<Q>& p, int x0, int x1) {
     if (body) {
-      forced(p, body_x_, body_y_, x0, x1);
+      collide(p, true, body_, x0, x1);
       return;
     }
-    const int lo = std::max(x0, forced_lo_[y]);
-    const int hi = std::min(x1 - 1, forced_hi_[y]);
+    const int lo = std::max(x0, forced_lo_[row]);
+    const int hi = std::min(x1 - 1, forced_hi_[row]);
     if (lo > hi) {
-      unforced(p, x0, x1);
+      collide(p, false, Vec::Zero(), x0, x1);
     } else {
-      unforced(p, x0, lo);
-      forced(p, 0.0, 0.0, lo, hi + 1);
-      unforced(p, hi + 1, x1);
+      collide(p, false, Vec::Zero(), x0, lo);
+      collide(p, true, Vec::Zero(), lo, hi + 1);
+      collide(p, false, Vec::Zero(), hi + 1, x1);
     }
   };
   // Sources and destinations of node class k (0: x = 0, 1: the inside of the row, 2: x = nx-1);
@@ -319,21 +467,21 @@ void Lattice::fused_row(const double* in, double* out, int y, Sweep how) const {
   // write along the stream plan.  In place from the natural layout: read the row, write each
   // population into the opposite slot of its own node.  In place from the swapped layout: read
   // along the gather plan, write along the stream plan (lattice.hpp).
-  RowStreams p;
-  const std::size_t row = grid_.index(0, y);
+  RowStreams<Q> p;
   auto destinations = [&](int k) {
-    const std::size_t* plan = &stream_plan_[(std::size_t{3} * y + k) * Q];
+    const std::size_t* plan = &stream_plan_[(std::size_t{3} * row + k) * Q];
     if (plan[0] == no_plan) return false;
-    const std::size_t* from = &gather_plan_[(std::size_t{3} * y + k) * Q];
+    const std::size_t* from = &gather_plan_[(std::size_t{3} * row + k) * Q];
     for (int q = 0; q < Q; ++q) {
-      p.s[q] = how == Sweep::in_place_swapped ? in + from[q] : in + pop_index(q, row);
-      p.d[q] = how == Sweep::in_place_natural ? out + pop_index(opposite[q], row) : out + plan[q];
+      p.s[q] = how == Sweep::in_place_swapped ? in + from[q] : in + pop_index(q, start);
+      p.d[q] = how == Sweep::in_place_natural ? out + pop_index(opposite[q], start) : out + plan[q];
     }
     return true;
   };
+  const int y = row % grid_.ny, z = row / grid_.ny;
   auto generic = [&](int x) {
-    if (how == Sweep::two_lattice) collide_stream_node(in, out, x, y);
-    else in_place_node(out, x, y);
+    if (how == Sweep::two_lattice) collide_stream_node(in, out, x, y, z);
+    else in_place_node(out, x, y, z);
   };
   auto node = [&](int x, int k) {
     if (destinations(k)) sweep(p, x, x + 1);
@@ -343,7 +491,7 @@ void Lattice::fused_row(const double* in, double* out, int y, Sweep how) const {
   node(0, 0);
   if (nx > 2) {
     // The plan of x = 1 holds for the whole inside of the row: no link of those nodes crosses
-    // an x side, and a y side is crossed the same way by all of them.
+    // an x side, and a y or z side is crossed the same way by all of them.
     if (destinations(1)) sweep(p, 1, nx - 1);
     else
       for (int x = 1; x < nx - 1; ++x) generic(x);
@@ -351,24 +499,35 @@ void Lattice::fused_row(const double* in, double* out, int y, Sweep how) const {
   if (nx > 1) node(nx - 1, 2);
 }
 
-void Lattice::step_fused() {
+template <class S>
+void BasicLattice<S>::step_fused() {
   double* out = second_buffer();
   const double* in = cur_.get();
-  const int ny = grid_.ny;
+  const int rows = static_cast<int>(grid_.rows());
 #pragma omp parallel for schedule(static)
-  for (int y = 0; y < ny; ++y) fused_row(in, out, y, Sweep::two_lattice);
+  for (int r = 0; r < rows; ++r) fused_row(in, out, r, Sweep::two_lattice);
   std::swap(cur_, next_);
 }
 
-void Lattice::step_in_place() {
+template <class S>
+void BasicLattice<S>::step_in_place() {
   prepare_outlets();
   double* a = cur_.get();
   const Sweep how = swapped_ ? Sweep::in_place_swapped : Sweep::in_place_natural;
-  const int ny = grid_.ny;
-  // Each node reads and writes only its own nine slots (lattice.hpp), so rows are independent.
+  const int rows = static_cast<int>(grid_.rows());
+  // Each node reads and writes only its own Q slots (lattice.hpp), so rows are independent.
 #pragma omp parallel for schedule(static)
-  for (int y = 0; y < ny; ++y) fused_row(a, a, y, how);
+  for (int r = 0; r < rows; ++r) fused_row(a, a, r, how);
   swapped_ = !swapped_;
 }
+
+#define IBDEM_FUSED_MEMBERS(S)                                                        \
+  template void BasicLattice<S>::plan_streams();                                      \
+  template void BasicLattice<S>::fused_row(const double*, double*, int, Sweep) const; \
+  template void BasicLattice<S>::step_fused();                                        \
+  template void BasicLattice<S>::step_in_place();
+IBDEM_FUSED_MEMBERS(D2Q9)
+IBDEM_FUSED_MEMBERS(D3Q19)
+#undef IBDEM_FUSED_MEMBERS
 
 }  // namespace ibdem::lbm

@@ -9,18 +9,12 @@
 
 namespace ibdem::lbm {
 
-using d2q9::ex;
-using d2q9::ey;
-using d2q9::opposite;
-using d2q9::Q;
-using d2q9::w;
-
 BoundarySpec BoundarySpec::from_grid(const Grid& g) {
   BoundarySpec s;
-  const BoundaryKind kx = g.periodic_x ? BoundaryKind::periodic : BoundaryKind::wall;
-  const BoundaryKind ky = g.periodic_y ? BoundaryKind::periodic : BoundaryKind::wall;
-  s.left = s.right = kx;
-  s.bottom = s.top = ky;
+  const auto kind = [](bool periodic) { return periodic ? BoundaryKind::periodic : BoundaryKind::wall; };
+  s.left = s.right = kind(g.periodic_x);
+  s.bottom = s.top = kind(g.periodic_y);
+  s.back = s.front = kind(g.periodic_z);
   return s;
 }
 
@@ -30,11 +24,11 @@ BoundaryKind BoundarySpec::of(Side s) const {
     case Side::right: return right;
     case Side::bottom: return bottom;
     case Side::top: return top;
+    case Side::back: return back;
+    case Side::front: return front;
   }
   return BoundaryKind::wall;
 }
-
-namespace {
 
 const char* side_name(Side s) {
   switch (s) {
@@ -42,11 +36,15 @@ const char* side_name(Side s) {
     case Side::right: return "right";
     case Side::bottom: return "bottom";
     case Side::top: return "top";
+    case Side::back: return "back";
+    case Side::front: return "front";
   }
   return "?";
 }
 
-// Which side decides a population leaving through a corner (see lattice.hpp).
+namespace {
+
+// Which side decides a population leaving through an edge or a corner (see lattice.hpp).
 int corner_rank(BoundaryKind k) {
   switch (k) {
     case BoundaryKind::velocity_inlet: return 0;
@@ -59,9 +57,13 @@ int corner_rank(BoundaryKind k) {
 
 }  // namespace
 
-void Lattice::FreeDeleter::operator()(double* p) const { std::free(p); }
+template <class S>
+void BasicLattice<S>::FreeDeleter::operator()(double* p) const {
+  std::free(p);
+}
 
-Lattice::Buffer Lattice::allocate(std::size_t n) {
+template <class S>
+typename BasicLattice<S>::Buffer BasicLattice<S>::allocate(std::size_t n) {
   // 64-byte alignment: the start of every direction's array on a cache line when cells is a
   // multiple of 8, and never a split line at the base.
   const std::size_t bytes = ((n * sizeof(double) + 63) / 64) * 64;
@@ -70,7 +72,8 @@ Lattice::Buffer Lattice::allocate(std::size_t n) {
   return Buffer(static_cast<double*>(p));
 }
 
-Lattice::Lattice(const Grid& grid, double tau, const BoundarySpec& sides, const Collision& collision)
+template <class S>
+BasicLattice<S>::BasicLattice(const Grid& grid, double tau, const BoundarySpec& sides, const Collision& collision)
     : grid_(grid),
       tau_(tau),
       collision_(collision),
@@ -78,7 +81,11 @@ Lattice::Lattice(const Grid& grid, double tau, const BoundarySpec& sides, const 
       omega_minus_(1.0 / collision.tau_minus(tau)),
       sides_(sides),
       cells_(grid.cells()) {
-  if (grid.nx < 1 || grid.ny < 1) throw std::invalid_argument("lattice: grid must be at least 1 x 1");
+  if (grid.nx < 1 || grid.ny < 1 || grid.nz < 1)
+    throw std::invalid_argument(D == 2 ? "lattice: grid must be at least 1 x 1"
+                                       : "lattice: grid must be at least 1 x 1 x 1");
+  if (D == 2 && (grid.nz != 1 || grid.periodic_z))
+    throw std::invalid_argument("lattice: a plane (D2Q9) lattice needs nz = 1 and no periodic z");
   if (!(tau > 0.5)) throw std::invalid_argument("lattice: tau must be > 1/2 (Eq. 7)");
   if (collision.relaxation == Relaxation::trt && !(collision.magic > 0.0 && std::isfinite(collision.magic)))
     throw std::invalid_argument("lattice: the TRT magic parameter must be > 0");
@@ -92,25 +99,23 @@ Lattice::Lattice(const Grid& grid, double tau, const BoundarySpec& sides, const 
   };
   check_axis(sides.left, sides.right, grid.periodic_x, "x");
   check_axis(sides.bottom, sides.top, grid.periodic_y, "y");
+  if constexpr (D == 3) check_axis(sides.back, sides.front, grid.periodic_z, "z");
 
   cur_ = allocate(Q * cells_);
-  fx_.assign(cells_, 0.0);
-  fy_.assign(cells_, 0.0);
-  forced_lo_.assign(grid.ny, grid.nx);
-  forced_hi_.assign(grid.ny, -1);
+  for (auto& f : force_) f.assign(cells_, 0.0);
+  forced_lo_.assign(grid.rows(), grid.nx);
+  forced_hi_.assign(grid.rows(), -1);
   plan_streams();
-  for (int s = 0; s < 4; ++s) {
-    const std::size_t n = s < 2 ? grid.ny : grid.nx;
-    inlet_ux_[s].assign(n, 0.0);
-    inlet_uy_[s].assign(n, 0.0);
+  for (int s = 0; s < nsides(); ++s) {
+    for (auto& u : inlet_u_[s]) u.assign(face_size(s), 0.0);
+    outlet_rho_[s] = 1.0;
+    if (sides_.of(static_cast<Side>(s)) == BoundaryKind::pressure_outlet) outlet_inner_[s].resize(face_size(s));
   }
-  for (int s = 0; s < 4; ++s)
-    if (sides_.of(static_cast<Side>(s)) == BoundaryKind::pressure_outlet)
-      outlet_inner_[s].resize(s < 2 ? grid.ny : grid.nx);
-  initialise_uniform(1.0, 0.0, 0.0);
+  initialise_uniform(1.0, Vec::Zero());
 }
 
-Lattice::Lattice(const Lattice& o)
+template <class S>
+BasicLattice<S>::BasicLattice(const BasicLattice& o)
     : grid_(o.grid_),
       tau_(o.tau_),
       collision_(o.collision_),
@@ -121,49 +126,86 @@ Lattice::Lattice(const Lattice& o)
       kernel_(o.kernel_),
       cur_(allocate(Q * o.cells_)),
       swapped_(o.swapped_),
-      fx_(o.fx_),
-      fy_(o.fy_),
+      force_(o.force_),
       forced_lo_(o.forced_lo_),
       forced_hi_(o.forced_hi_),
       stream_plan_(o.stream_plan_),
       gather_plan_(o.gather_plan_),
-      body_x_(o.body_x_),
-      body_y_(o.body_y_) {
+      body_(o.body_) {
   std::copy(o.cur_.get(), o.cur_.get() + Q * cells_, cur_.get());
-  for (int s = 0; s < 4; ++s) {
-    inlet_ux_[s] = o.inlet_ux_[s];
-    inlet_uy_[s] = o.inlet_uy_[s];
+  for (int s = 0; s < 2 * D; ++s) {
+    inlet_u_[s] = o.inlet_u_[s];
     outlet_rho_[s] = o.outlet_rho_[s];
     outlet_inner_[s] = o.outlet_inner_[s];
   }
 }
 
-Lattice& Lattice::operator=(const Lattice& o) {
+template <class S>
+BasicLattice<S>& BasicLattice<S>::operator=(const BasicLattice& o) {
   if (this != &o) {
-    Lattice copy(o);
+    BasicLattice copy(o);
     *this = std::move(copy);
   }
   return *this;
 }
 
-void Lattice::initialise_equilibrium(const std::function<double(int, int)>& rho,
-                                     const std::function<Vec2(int, int)>& u) {
-  for (int y = 0; y < grid_.ny; ++y)
-    for (int x = 0; x < grid_.nx; ++x) {
-      const double r = rho(x, y);
-      const Vec2 v = u(x, y);
-      const double usq = v.squaredNorm();
-      const std::size_t c = grid_.index(x, y);
-      for (int q = 0; q < Q; ++q) {
-        const double eu = ex[q] * v.x() + ey[q] * v.y();
-        cur_[pop_index(q, c)] = w[q] * r * (1.0 + 3.0 * eu + 4.5 * eu * eu - 1.5 * usq);  // Eq. 3
+template <class S>
+typename BasicLattice<S>::Node BasicLattice<S>::node_of(std::size_t cell) const {
+  const std::size_t nx = static_cast<std::size_t>(grid_.nx), ny = static_cast<std::size_t>(grid_.ny);
+  return {static_cast<int>(cell % nx), static_cast<int>((cell / nx) % ny), static_cast<int>(cell / (nx * ny))};
+}
+
+template <class S>
+std::size_t BasicLattice<S>::face_size(int side) const {
+  const std::size_t n[3] = {static_cast<std::size_t>(grid_.nx), static_cast<std::size_t>(grid_.ny),
+                            static_cast<std::size_t>(grid_.nz)};
+  const int axis = side / 2;
+  if constexpr (D == 2) return n[1 - axis];
+  else return n[axis == 0 ? 1 : 0] * n[axis == 2 ? 1 : 2];
+}
+
+template <class S>
+std::size_t BasicLattice<S>::face_index(int side, int x, int y, int z) const {
+  const int axis = side / 2;
+  if constexpr (D == 2) return static_cast<std::size_t>(axis == 0 ? y : x);
+  else {
+    if (axis == 0) return static_cast<std::size_t>(y) + static_cast<std::size_t>(grid_.ny) * z;
+    if (axis == 1) return static_cast<std::size_t>(x) + static_cast<std::size_t>(grid_.nx) * z;
+    return static_cast<std::size_t>(x) + static_cast<std::size_t>(grid_.nx) * y;
+  }
+}
+
+template <class S>
+void BasicLattice<S>::initialise_equilibrium(const std::function<double(int, int, int)>& rho,
+                                             const std::function<Vec(int, int, int)>& u) {
+  for (int z = 0; z < grid_.nz; ++z)
+    for (int y = 0; y < grid_.ny; ++y)
+      for (int x = 0; x < grid_.nx; ++x) {
+        const double r = rho(x, y, z);
+        const Vec v = u(x, y, z);
+        const double usq = v.squaredNorm();
+        const std::size_t c = grid_.index(x, y, z);
+        for (int q = 0; q < Q; ++q) {
+          const double eu = dot_e(q, v.data());
+          cur_[pop_index(q, c)] = w[q] * r * (1.0 + 3.0 * eu + 4.5 * eu * eu - 1.5 * usq);  // Eq. 3
+        }
       }
-    }
   swapped_ = false;  // every slot written in the natural layout
 }
 
-void Lattice::initialise_equilibrium(const std::vector<double>& rho, const std::vector<double>& ux,
-                                     const std::vector<double>& uy) {
+template <class S>
+void BasicLattice<S>::initialise_equilibrium(const std::function<double(int, int)>& rho,
+                                             const std::function<Vec2(int, int)>& u)
+  requires(D == 2)
+{
+  initialise_equilibrium([&](int x, int y, int) { return rho(x, y); }, [&](int x, int y, int) { return u(x, y); });
+}
+
+template <class S>
+void BasicLattice<S>::initialise_equilibrium(const std::vector<double>& rho, const std::vector<double>& ux,
+                                             const std::vector<double>& uy)
+  requires(D == 2)
+{
   if (rho.size() != cells_ || ux.size() != cells_ || uy.size() != cells_)
     throw std::invalid_argument("lattice: initial fields must have grid().cells() entries");
   initialise_equilibrium([&](int x, int y) { return rho[grid_.index(x, y)]; },
@@ -173,25 +215,32 @@ void Lattice::initialise_equilibrium(const std::vector<double>& rho, const std::
                          });
 }
 
-void Lattice::initialise_uniform(double rho, double ux, double uy) {
-  initialise_equilibrium([rho](int, int) { return rho; }, [ux, uy](int, int) { return Vec2(ux, uy); });
+template <class S>
+void BasicLattice<S>::initialise_uniform(double rho, const Vec& u) {
+  initialise_equilibrium([rho](int, int, int) { return rho; }, [u](int, int, int) { return u; });
 }
 
-void Lattice::set_inlet_velocity(Side side, const std::vector<double>& ux,
-                                 const std::vector<double>& uy) {
+template <class S>
+void BasicLattice<S>::set_inlet_velocity(Side side, const std::array<std::vector<double>, D>& u) {
   const int s = static_cast<int>(side);
+  if (s >= nsides()) throw std::invalid_argument(std::string("lattice: a plane lattice has no ") + side_name(side) + " side");
   if (sides_.of(side) != BoundaryKind::velocity_inlet)
     throw std::invalid_argument(std::string("lattice: side ") + side_name(side) +
                                 " is not a velocity inlet");
-  if (ux.size() != inlet_ux_[s].size() || uy.size() != inlet_uy_[s].size())
-    throw std::invalid_argument(std::string("lattice: inlet profile on ") + side_name(side) +
-                                " needs " + std::to_string(inlet_ux_[s].size()) + " values");
-  inlet_ux_[s] = ux;
-  inlet_uy_[s] = uy;
+  for (int a = 0; a < D; ++a)
+    if (u[a].size() != inlet_u_[s][a].size())
+      throw std::invalid_argument(std::string("lattice: inlet profile on ") + side_name(side) +
+                                  " needs " + std::to_string(inlet_u_[s][a].size()) + " values");
+  inlet_u_[s] = u;
 }
 
-void Lattice::set_inlet_velocity(Side side, const std::function<Vec2(double)>& u_of_s) {
-  const std::size_t n = inlet_ux_[static_cast<int>(side)].size();
+template <class S>
+void BasicLattice<S>::set_inlet_velocity(Side side, const std::function<Vec2(double)>& u_of_s)
+  requires(D == 2)
+{
+  const int s = static_cast<int>(side);
+  if (s >= nsides()) throw std::invalid_argument(std::string("lattice: a plane lattice has no ") + side_name(side) + " side");
+  const std::size_t n = inlet_u_[s][0].size();
   std::vector<double> ux(n), uy(n);
   for (std::size_t i = 0; i < n; ++i) {
     const Vec2 u = u_of_s(Grid::node_position(static_cast<int>(i)));
@@ -201,55 +250,76 @@ void Lattice::set_inlet_velocity(Side side, const std::function<Vec2(double)>& u
   set_inlet_velocity(side, ux, uy);
 }
 
-void Lattice::set_outlet_density(Side side, double rho) {
-  if (sides_.of(side) != BoundaryKind::pressure_outlet)
+template <class S>
+void BasicLattice<S>::set_inlet_velocity(Side side, const std::function<Vec(double, double)>& u_of_st)
+  requires(D == 3)
+{
+  const int s = static_cast<int>(side), axis = s / 2;
+  const int n_s = axis == 0 ? grid_.ny : grid_.nx;  // the lower of the two other axes
+  const std::size_t n = face_size(s);
+  std::array<std::vector<double>, D> u;
+  for (auto& c : u) c.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const int a = static_cast<int>(i % n_s), b = static_cast<int>(i / n_s);
+    const Vec v = u_of_st(Grid::node_position(a), Grid::node_position(b));
+    for (int k = 0; k < D; ++k) u[k][i] = v[k];
+  }
+  set_inlet_velocity(side, u);
+}
+
+template <class S>
+void BasicLattice<S>::set_outlet_density(Side side, double rho) {
+  if (static_cast<int>(side) >= nsides() || sides_.of(side) != BoundaryKind::pressure_outlet)
     throw std::invalid_argument(std::string("lattice: side ") + side_name(side) +
                                 " is not a pressure outlet");
   if (!(rho > 0.0)) throw std::invalid_argument("lattice: outlet density must be > 0");
   outlet_rho_[static_cast<int>(side)] = rho;
 }
 
-void Lattice::clear_force_density() {
-  for (int y = 0; y < grid_.ny; ++y) {
-    if (forced_lo_[y] > forced_hi_[y]) continue;
-    const std::size_t a = grid_.index(forced_lo_[y], y);
-    const std::size_t b = grid_.index(forced_hi_[y], y) + 1;
-    std::fill(fx_.begin() + a, fx_.begin() + b, 0.0);
-    std::fill(fy_.begin() + a, fy_.begin() + b, 0.0);
-    forced_lo_[y] = grid_.nx;
-    forced_hi_[y] = -1;
+template <class S>
+void BasicLattice<S>::clear_force_density() {
+  const std::size_t nx = static_cast<std::size_t>(grid_.nx);
+  for (std::size_t r = 0; r < forced_lo_.size(); ++r) {
+    if (forced_lo_[r] > forced_hi_[r]) continue;
+    const std::size_t a = r * nx + static_cast<std::size_t>(forced_lo_[r]);
+    const std::size_t b = r * nx + static_cast<std::size_t>(forced_hi_[r]) + 1;
+    for (auto& f : force_) std::fill(f.begin() + a, f.begin() + b, 0.0);
+    forced_lo_[r] = grid_.nx;
+    forced_hi_[r] = -1;
   }
 }
 
-void Lattice::mark_forced(int x, int y) {
-  forced_lo_[y] = std::min(forced_lo_[y], x);
-  forced_hi_[y] = std::max(forced_hi_[y], x);
+template <class S>
+void BasicLattice<S>::mark_forced(int x, int row) {
+  forced_lo_[row] = std::min(forced_lo_[row], x);
+  forced_hi_[row] = std::max(forced_hi_[row], x);
 }
 
-void Lattice::add_force_density(int x, int y, double fx, double fy) {
-  const std::size_t c = grid_.index(x, y);
-  fx_[c] += fx;
-  fy_[c] += fy;
-  mark_forced(x, y);
+template <class S>
+void BasicLattice<S>::add_force_density(int x, int y, int z, const Vec& f) {
+  const std::size_t c = grid_.index(x, y, z);
+  for (int a = 0; a < D; ++a) force_[a][c] += f[a];
+  mark_forced(x, y + grid_.ny * z);
 }
 
-void Lattice::add_force_density_run(int y, int x0, int count, const double* fx, const double* fy) {
-  double* field_x = fx_.data() + grid_.index(x0, y);
-  double* field_y = fy_.data() + grid_.index(x0, y);
+template <class S>
+void BasicLattice<S>::add_force_density_run(int row, int x0, int count, const std::array<const double*, D>& f) {
+  const std::size_t start = static_cast<std::size_t>(row) * static_cast<std::size_t>(grid_.nx) + static_cast<std::size_t>(x0);
+  for (int a = 0; a < D; ++a) {
+    double* field = force_[a].data() + start;
+    const double* add = f[a];
 #pragma omp simd
-  for (int i = 0; i < count; ++i) {
-    field_x[i] += fx[i];
-    field_y[i] += fy[i];
+    for (int i = 0; i < count; ++i) field[i] += add[i];
   }
+  const auto zero = [&f](int i) {
+    for (int a = 0; a < D; ++a)
+      if (f[a][i] != 0.0) return false;
+    return true;
+  };
   int first = 0, last = count - 1;
-  while (first < count && fx[first] == 0.0 && fy[first] == 0.0) ++first;
-  while (last > first && fx[last] == 0.0 && fy[last] == 0.0) --last;
-  if (first < count) mark_forced(x0 + first, y), mark_forced(x0 + last, y);
-}
-
-void Lattice::set_body_force_density(double fx, double fy) {
-  body_x_ = fx;
-  body_y_ = fy;
+  while (first < count && zero(first)) ++first;
+  while (last > first && zero(last)) --last;
+  if (first < count) mark_forced(x0 + first, row), mark_forced(x0 + last, row);
 }
 
 const char* kernel_name(StepKernel k) {
@@ -264,12 +334,14 @@ const char* kernel_name(StepKernel k) {
   return "unknown";
 }
 
-void Lattice::set_kernel(StepKernel k) {
+template <class S>
+void BasicLattice<S>::set_kernel(StepKernel k) {
   if (k != StepKernel::in_place && swapped_) normalise();
   kernel_ = k;
 }
 
-void Lattice::step() {
+template <class S>
+void BasicLattice<S>::step() {
   switch (kernel_) {
     case StepKernel::fused:
       step_fused();
@@ -283,7 +355,8 @@ void Lattice::step() {
   }
 }
 
-double* Lattice::second_buffer() {
+template <class S>
+double* BasicLattice<S>::second_buffer() {
   if (swapped_) normalise();
   if (!next_) {
     next_ = allocate(Q * cells_);
@@ -292,85 +365,109 @@ double* Lattice::second_buffer() {
   return next_.get();
 }
 
-std::size_t Lattice::edge_slot(int q, int x, int y) const {
+template <class S>
+std::size_t BasicLattice<S>::edge_slot(int q, int x, int y, int z) const {
   // The node f_q comes from is x - e_q = x + e_q'; a link entering through a side has none.
-  if (const auto from = neighbour(opposite[q], x, y)) return pop_index(opposite[q], *from);
-  return pop_index(q, grid_.index(x, y));
+  if (const auto from = neighbour(opposite[q], x, y, z)) return pop_index(opposite[q], *from);
+  return pop_index(q, grid_.index(x, y, z));
 }
 
-void Lattice::normalise() {
+template <class S>
+void BasicLattice<S>::normalise() {
   // In the swapped layout f_q(x) sits in slot q' of z = x - e_q and f_q'(z) in slot q of x, so
   // each such pair of slots trades places; a link entering through a side is in its own slot.
   // One direction of each opposite pair visits every pair once.
-  for (int y = 0; y < grid_.ny; ++y)
-    for (int x = 0; x < grid_.nx; ++x)
-      for (int q : {1, 2, 5, 6})
-        if (const auto from = neighbour(opposite[q], x, y))
-          std::swap(cur_[pop_index(q, grid_.index(x, y))], cur_[pop_index(opposite[q], *from)]);
+  for (int z = 0; z < grid_.nz; ++z)
+    for (int y = 0; y < grid_.ny; ++y)
+      for (int x = 0; x < grid_.nx; ++x)
+        for (int q = 1; q < Q; ++q)
+          if (q < opposite[q])
+            if (const auto from = neighbour(opposite[q], x, y, z))
+              std::swap(cur_[pop_index(q, grid_.index(x, y, z))], cur_[pop_index(opposite[q], *from)]);
   swapped_ = false;
 }
 
-std::pair<int, int> Lattice::row_sources(int y, const double* src[Q]) const {
-  const std::size_t row = grid_.index(0, y);
+template <class S>
+std::pair<int, int> BasicLattice<S>::row_sources(int row, const double* src[Q]) const {
+  const std::size_t start = static_cast<std::size_t>(row) * static_cast<std::size_t>(grid_.nx);
   if (!swapped_) {
-    for (int q = 0; q < Q; ++q) src[q] = cur_.get() + pop_index(q, row);
+    for (int q = 0; q < Q; ++q) src[q] = cur_.get() + pop_index(q, start);
     return {0, grid_.nx - 1};
   }
+  const int y = row % grid_.ny, z = row / grid_.ny;
   if (y < 1 || y > grid_.ny - 2) return {1, 0};
-  // f_q(x) is in slot q' of x - e_q: the row y - e_qy, shifted by -e_qx (x >= 1 keeps it inside).
-  for (int q = 0; q < Q; ++q)
-    src[q] = cur_.get() + pop_index(opposite[q], row - static_cast<std::ptrdiff_t>(ey[q]) * grid_.nx) - ex[q];
+  if (D == 3 && (z < 1 || z > grid_.nz - 2)) return {1, 0};
+  // f_q(x) is in slot q' of x - e_q: the row shifted by -(e_qy + ny e_qz), and by -e_qx along it
+  // (x >= 1 keeps it inside).
+  for (int q = 0; q < Q; ++q) {
+    const std::ptrdiff_t shift = (std::ptrdiff_t{ey[q]} + std::ptrdiff_t{ez[q]} * grid_.ny) * grid_.nx;
+    src[q] = cur_.get() + pop_index(opposite[q], start - shift) - ex[q];
+  }
   return {1, grid_.nx - 2};
 }
 
-void Lattice::gather(int x, int y, double f[Q]) const {
-  for (int q = 0; q < Q; ++q) f[q] = cur_[slot(q, x, y)];
+template <class S>
+void BasicLattice<S>::gather(int x, int y, int z, double f[Q]) const {
+  for (int q = 0; q < Q; ++q) f[q] = cur_[slot(q, x, y, z)];
 }
 
-Lattice::Moments Lattice::moments_of(int x, int y) const {
+template <class S>
+typename BasicLattice<S>::Moments BasicLattice<S>::moments_of(int x, int y, int z) const {
   double f[Q];
-  gather(x, y, f);
-  return moments_from(f, grid_.index(x, y));
+  gather(x, y, z, f);
+  return moments_from(f, grid_.index(x, y, z));
 }
 
-Lattice::Moments Lattice::moments_at(const double* f, std::size_t cell) const {
+template <class S>
+typename BasicLattice<S>::Moments BasicLattice<S>::moments_at(const double* f, std::size_t cell) const {
   double n[Q];
   for (int q = 0; q < Q; ++q) n[q] = f[pop_index(q, cell)];
   return moments_from(n, cell);
 }
 
-Lattice::Moments Lattice::moments_from(const double f[Q], std::size_t cell) const {
-  double rho = 0.0, jx = 0.0, jy = 0.0;
+template <class S>
+typename BasicLattice<S>::Moments BasicLattice<S>::moments_from(const double f[Q], std::size_t cell) const {
+  double rho = 0.0, j[D] = {};
   for (int q = 0; q < Q; ++q) {
     rho += f[q];
-    jx += ex[q] * f[q];
-    jy += ey[q] * f[q];
+    j[0] += ex[q] * f[q];
+    j[1] += ey[q] * f[q];
+    if constexpr (D == 3) j[2] += ez[q] * f[q];
   }
   // Eq. 6: rho u = sum e_i f_i + (dt/2) f
-  return {rho, (jx + 0.5 * total_fx(cell)) / rho, (jy + 0.5 * total_fy(cell)) / rho};
+  Moments m{rho, {}};
+  for (int a = 0; a < D; ++a) m.u[a] = (j[a] + 0.5 * total_force(a, cell)) / rho;
+  return m;
 }
 
-void Lattice::collide_node(const double* fin, double fx, double fy, double* fout,
-                           Moments& m) const {
-  double rho = 0.0, jx = 0.0, jy = 0.0;
+template <class S>
+void BasicLattice<S>::collide_node(const double* fin, const double* force, double* fout, Moments& m) const {
+  double rho = 0.0, j[D] = {};
   for (int q = 0; q < Q; ++q) {
     rho += fin[q];
-    jx += ex[q] * fin[q];
-    jy += ey[q] * fin[q];
+    j[0] += ex[q] * fin[q];
+    j[1] += ey[q] * fin[q];
+    if constexpr (D == 3) j[2] += ez[q] * fin[q];
   }
-  const double ux = (jx + 0.5 * fx) / rho;  // stage 1, Eq. 8
-  const double uy = (jy + 0.5 * fy) / rho;
-  const double usq = ux * ux + uy * uy;
-  m = {rho, ux, uy};
+  double u[D];
+  for (int a = 0; a < D; ++a) u[a] = (j[a] + 0.5 * force[a]) / rho;  // stage 1, Eq. 8
+  double usq = u[0] * u[0] + u[1] * u[1];
+  if constexpr (D == 3) usq += u[2] * u[2];
+  m.rho = rho;
+  for (int a = 0; a < D; ++a) m.u[a] = u[a];
+  // 3 (e_i - u) . f + 9 (e_i . u)(e_i . f): Eq. 4 without its (1 - omega/2) w_i
+  const auto source = [&](int q, double eu) {
+    double emf = (ex[q] - u[0]) * force[0] + (ey[q] - u[1]) * force[1];
+    if constexpr (D == 3) emf += (ez[q] - u[2]) * force[2];
+    return 3.0 * emf + 9.0 * eu * dot_e(q, force);
+  };
   if (collision_.relaxation == Relaxation::bgk) {
     const double guo = 1.0 - 0.5 * omega_;
     for (int q = 0; q < Q; ++q) {
-      const double eu = ex[q] * ux + ey[q] * uy;
+      const double eu = dot_e(q, u);
       const double feq = w[q] * rho * (1.0 + 3.0 * eu + 4.5 * eu * eu - 1.5 * usq);  // Eq. 3
-      const double ef = ex[q] * fx + ey[q] * fy;
-      const double force =
-          guo * w[q] * (3.0 * ((ex[q] - ux) * fx + (ey[q] - uy) * fy) + 9.0 * eu * ef);  // Eq. 4
-      fout[q] = fin[q] - omega_ * (fin[q] - feq) + force;  // stages 2-3, Eqs. 9-10
+      const double force_term = guo * w[q] * source(q, eu);                          // Eq. 4
+      fout[q] = fin[q] - omega_ * (fin[q] - feq) + force_term;  // stages 2-3, Eqs. 9-10
     }
     return;
   }
@@ -378,10 +475,9 @@ void Lattice::collide_node(const double* fin, double fx, double fy, double* fout
   // parts of f, f^eq and the unscaled Guo source S_i relaxed and weighted at their own rates.
   double feq[Q], src[Q];
   for (int q = 0; q < Q; ++q) {
-    const double eu = ex[q] * ux + ey[q] * uy;
-    const double ef = ex[q] * fx + ey[q] * fy;
+    const double eu = dot_e(q, u);
     feq[q] = w[q] * rho * (1.0 + 3.0 * eu + 4.5 * eu * eu - 1.5 * usq);  // Eq. 3
-    src[q] = w[q] * (3.0 * ((ex[q] - ux) * fx + (ey[q] - uy) * fy) + 9.0 * eu * ef);  // Eq. 4 / (1 - omega/2)
+    src[q] = w[q] * source(q, eu);                                      // Eq. 4 / (1 - omega/2)
   }
   const double guo_plus = 1.0 - 0.5 * omega_, guo_minus = 1.0 - 0.5 * omega_minus_;
   for (int q = 0; q < Q; ++q) {
@@ -394,55 +490,68 @@ void Lattice::collide_node(const double* fin, double fx, double fy, double* fout
   }
 }
 
-std::optional<std::size_t> Lattice::neighbour(int q, int x, int y) const {
-  int tx = x + ex[q], ty = y + ey[q];
+template <class S>
+std::optional<std::size_t> BasicLattice<S>::neighbour(int q, int x, int y, int z) const {
+  int tx = x + ex[q], ty = y + ey[q], tz = z + ez[q];
   if (grid_.periodic_x) tx = grid_.wrap_x(tx);
   if (grid_.periodic_y) ty = grid_.wrap_y(ty);
+  if (grid_.periodic_z) tz = grid_.wrap_z(tz);
   if (tx < 0 || tx >= grid_.nx || ty < 0 || ty >= grid_.ny) return std::nullopt;
-  return grid_.index(tx, ty);
+  if constexpr (D == 3)
+    if (tz < 0 || tz >= grid_.nz) return std::nullopt;
+  return grid_.index(tx, ty, tz);
 }
 
-std::optional<Side> Lattice::leaving_side(int q, int x, int y) const {
-  const int tx = x + ex[q];
-  const int ty = y + ey[q];
-  const bool out_x = !grid_.periodic_x && (tx < 0 || tx >= grid_.nx);
-  const bool out_y = !grid_.periodic_y && (ty < 0 || ty >= grid_.ny);
-  if (!out_x && !out_y) return std::nullopt;
-  const Side sx = tx < 0 ? Side::left : Side::right;
-  const Side sy = ty < 0 ? Side::bottom : Side::top;
-  if (out_x && out_y && corner_rank(sides_.of(sy)) < corner_rank(sides_.of(sx))) return sy;
-  return out_x ? sx : sy;
+template <class S>
+std::optional<Side> BasicLattice<S>::leaving_side(int q, int x, int y, int z) const {
+  const int to[3] = {x + ex[q], y + ey[q], z + ez[q]};
+  const int n[3] = {grid_.nx, grid_.ny, grid_.nz};
+  const bool periodic[3] = {grid_.periodic_x, grid_.periodic_y, grid_.periodic_z};
+  // The crossed side of the highest rank; the first axis on a tie.
+  std::optional<Side> best;
+  for (int a = 0; a < D; ++a) {
+    if (periodic[a] || (to[a] >= 0 && to[a] < n[a])) continue;
+    const Side s = static_cast<Side>(2 * a + (to[a] < 0 ? 0 : 1));
+    if (!best || corner_rank(sides_.of(s)) < corner_rank(sides_.of(*best))) best = s;
+  }
+  return best;
 }
 
-void Lattice::reflect(const double* in, double* out, int q, double post, int x, int y,
-                      const Moments& m) const {
-  const Side side = *leaving_side(q, x, y);
-  const std::size_t c = grid_.index(x, y);
+template <class S>
+void BasicLattice<S>::reflect(const double* in, double* out, int q, double post, int x, int y, int z,
+                              const Moments& m) const {
+  const Side side = *leaving_side(q, x, y, z);
+  const std::size_t c = grid_.index(x, y, z);
   double& target = out[pop_index(opposite[q], c)];
   const int s = static_cast<int>(side);
+  const std::size_t along = face_index(s, x, y, z);
   switch (sides_.of(side)) {
     case BoundaryKind::wall:
       target = post;
       return;
     case BoundaryKind::velocity_inlet: {
-      const int along = s < 2 ? y : x;
-      const double eu = ex[q] * inlet_ux_[s][along] + ey[q] * inlet_uy_[s][along];
+      double uw[D];
+      for (int a = 0; a < D; ++a) uw[a] = inlet_u_[s][a][along];
+      const double eu = dot_e(q, uw);
       // Moving-wall bounce-back: -2 w_i rho (e_i . u_w) / c_s^2
       target = post - 6.0 * w[q] * m.rho * eu;
       return;
     }
     case BoundaryKind::pressure_outlet: {
-      double uwx = m.ux, uwy = m.uy;
-      const int ix = side == Side::left ? x + 1 : (side == Side::right ? x - 1 : x);
-      const int iy = side == Side::bottom ? y + 1 : (side == Side::top ? y - 1 : y);
-      if (ix >= 0 && ix < grid_.nx && iy >= 0 && iy < grid_.ny) {
+      double uw[D];
+      for (int a = 0; a < D; ++a) uw[a] = m.u[a];
+      // The inward neighbour: one step back along the side's axis.
+      int inner[3] = {x, y, z};
+      inner[s / 2] += (s % 2 == 0) ? 1 : -1;
+      const int n[3] = {grid_.nx, grid_.ny, grid_.nz};
+      if (inner[s / 2] >= 0 && inner[s / 2] < n[s / 2]) {
         // Linear extrapolation half a spacing beyond the boundary node, onto the edge.
-        const Moments inner = in ? moments_at(in, grid_.index(ix, iy)) : outlet_inner_[s][s < 2 ? y : x];
-        uwx = 1.5 * m.ux - 0.5 * inner.ux;
-        uwy = 1.5 * m.uy - 0.5 * inner.uy;
+        const Moments in_m = in ? moments_at(in, grid_.index(inner[0], inner[1], inner[2])) : outlet_inner_[s][along];
+        for (int a = 0; a < D; ++a) uw[a] = 1.5 * m.u[a] - 0.5 * in_m.u[a];
       }
-      const double eu = ex[q] * uwx + ey[q] * uwy;
-      const double usq = uwx * uwx + uwy * uwy;
+      const double eu = dot_e(q, uw);
+      double usq = uw[0] * uw[0] + uw[1] * uw[1];
+      if constexpr (D == 3) usq += uw[2] * uw[2];
       // Anti-bounce-back: twice the even part of f^eq(rho_w, u_w) (Eq. 3) minus the leaving value.
       target = -post + 2.0 * w[q] * outlet_rho_[s] * (1.0 + 4.5 * eu * eu - 1.5 * usq);
       return;
@@ -452,186 +561,238 @@ void Lattice::reflect(const double* in, double* out, int q, double post, int x, 
   }
 }
 
-void Lattice::collide_stream_node(const double* in, double* out, int x, int y) const {
-  const std::size_t c = grid_.index(x, y);
-  double fin[Q], post[Q];
+template <class S>
+void BasicLattice<S>::collide_stream_node(const double* in, double* out, int x, int y, int z) const {
+  const std::size_t c = grid_.index(x, y, z);
+  double fin[Q], post[Q], force[D];
   for (int q = 0; q < Q; ++q) fin[q] = in[pop_index(q, c)];
+  total_force(c, force);
   Moments m;
-  collide_node(fin, total_fx(c), total_fy(c), post, m);
+  collide_node(fin, force, post, m);
   for (int q = 0; q < Q; ++q) {
-    if (const auto to = neighbour(q, x, y))
+    if (const auto to = neighbour(q, x, y, z))
       out[pop_index(q, *to)] = post[q];  // stage 4, Eq. 11
     else
-      reflect(in, out, q, post[q], x, y, m);
+      reflect(in, out, q, post[q], x, y, z, m);
   }
 }
 
-void Lattice::in_place_node(double* a, int x, int y) const {
-  const std::size_t c = grid_.index(x, y);
-  double fin[Q], post[Q];
-  for (int q = 0; q < Q; ++q) fin[q] = a[slot(q, x, y)];
+template <class S>
+void BasicLattice<S>::in_place_node(double* a, int x, int y, int z) const {
+  const std::size_t c = grid_.index(x, y, z);
+  double fin[Q], post[Q], force[D];
+  for (int q = 0; q < Q; ++q) fin[q] = a[slot(q, x, y, z)];
+  total_force(c, force);
   Moments m;
-  collide_node(fin, total_fx(c), total_fy(c), post, m);
+  collide_node(fin, force, post, m);
   for (int q = 0; q < Q; ++q) {
-    if (const auto to = neighbour(q, x, y))
+    if (const auto to = neighbour(q, x, y, z))
       a[swapped_ ? pop_index(q, *to) : pop_index(opposite[q], c)] = post[q];  // stage 4, Eq. 11
     else
-      reflect(nullptr, a, q, post[q], x, y, m);  // slot q' of this node in both layouts
+      reflect(nullptr, a, q, post[q], x, y, z, m);  // slot q' of this node in both layouts
   }
 }
 
-void Lattice::prepare_outlets() {
-  for (int s = 0; s < 4; ++s)
+template <class S>
+typename BasicLattice<S>::Node BasicLattice<S>::face_node(int side, std::size_t i) const {
+  const int axis = side / 2, k = static_cast<int>(i);
+  const int n[3] = {grid_.nx, grid_.ny, grid_.nz};
+  const int at = side % 2 == 0 ? 0 : n[axis] - 1;
+  if constexpr (D == 2) return axis == 0 ? Node{at, k, 0} : Node{k, at, 0};
+  else {
+    if (axis == 0) return {at, k % grid_.ny, k / grid_.ny};
+    if (axis == 1) return {k % grid_.nx, at, k / grid_.nx};
+    return {k % grid_.nx, k / grid_.nx, at};
+  }
+}
+
+template <class S>
+void BasicLattice<S>::prepare_outlets() {
+  const int n[3] = {grid_.nx, grid_.ny, grid_.nz};
+  for (int s = 0; s < nsides(); ++s)
     for (std::size_t i = 0; i < outlet_inner_[s].size(); ++i) {
-      const int along = static_cast<int>(i);
-      const int x = s == 0 ? 0 : (s == 1 ? grid_.nx - 1 : along);
-      const int y = s < 2 ? along : (s == 2 ? 0 : grid_.ny - 1);
-      const int ix = x + (s == 0) - (s == 1), iy = y + (s == 2) - (s == 3);
-      if (ix >= 0 && ix < grid_.nx && iy >= 0 && iy < grid_.ny) outlet_inner_[s][i] = moments_of(ix, iy);
+      Node p = face_node(s, i);
+      p[s / 2] += s % 2 == 0 ? 1 : -1;
+      if (p[s / 2] >= 0 && p[s / 2] < n[s / 2]) outlet_inner_[s][i] = moments_of(p[0], p[1], p[2]);
     }
 }
 
-void Lattice::step_reference() {
+template <class S>
+void BasicLattice<S>::step_reference() {
   double* out = second_buffer();
   const double* in = cur_.get();
   std::vector<double> post(Q * cells_);
   std::vector<Moments> mom(cells_);
 
   for (std::size_t c = 0; c < cells_; ++c) {
-    double fin[Q], fout[Q];
+    double fin[Q], fout[Q], force[D];
     for (int q = 0; q < Q; ++q) fin[q] = in[pop_index(q, c)];
-    collide_node(fin, total_fx(c), total_fy(c), fout, mom[c]);
+    total_force(c, force);
+    collide_node(fin, force, fout, mom[c]);
     for (int q = 0; q < Q; ++q) post[pop_index(q, c)] = fout[q];
   }
 
-  for (int y = 0; y < grid_.ny; ++y)
-    for (int x = 0; x < grid_.nx; ++x)
-      for (int q = 0; q < Q; ++q)
-        if (const auto to = neighbour(q, x, y)) out[pop_index(q, *to)] = post[pop_index(q, grid_.index(x, y))];
+  for (int z = 0; z < grid_.nz; ++z)
+    for (int y = 0; y < grid_.ny; ++y)
+      for (int x = 0; x < grid_.nx; ++x)
+        for (int q = 0; q < Q; ++q)
+          if (const auto to = neighbour(q, x, y, z))
+            out[pop_index(q, *to)] = post[pop_index(q, grid_.index(x, y, z))];
 
-  for (int y = 0; y < grid_.ny; ++y)
-    for (int x = 0; x < grid_.nx; ++x) {
-      const bool edge = x == 0 || y == 0 || x == grid_.nx - 1 || y == grid_.ny - 1;
-      if (!edge) continue;
-      const std::size_t c = grid_.index(x, y);
-      for (int q = 0; q < Q; ++q) {
-        const int tx = x + ex[q], ty = y + ey[q];
-        const bool leaves = (!grid_.periodic_x && (tx < 0 || tx >= grid_.nx)) ||
-                            (!grid_.periodic_y && (ty < 0 || ty >= grid_.ny));
-        if (leaves) reflect(in, out, q, post[pop_index(q, c)], x, y, mom[c]);
+  for (int z = 0; z < grid_.nz; ++z)
+    for (int y = 0; y < grid_.ny; ++y)
+      for (int x = 0; x < grid_.nx; ++x) {
+        bool edge = x == 0 || y == 0 || x == grid_.nx - 1 || y == grid_.ny - 1;
+        if constexpr (D == 3) edge = edge || z == 0 || z == grid_.nz - 1;
+        if (!edge) continue;
+        const std::size_t c = grid_.index(x, y, z);
+        for (int q = 0; q < Q; ++q)
+          if (leaving_side(q, x, y, z)) reflect(in, out, q, post[pop_index(q, c)], x, y, z, mom[c]);
       }
-    }
 
   std::swap(cur_, next_);
 }
 
-double Lattice::density(int x, int y) const { return moments_of(x, y).rho; }
-
-Vec2 Lattice::velocity(int x, int y) const {
-  const Moments m = moments_of(x, y);
-  return Vec2(m.ux, m.uy);
+template <class S>
+double BasicLattice<S>::density(int x, int y, int z) const {
+  return moments_of(x, y, z).rho;
 }
 
-Vec2 Lattice::unforced_velocity(int x, int y) const {
-  double rho = 0.0, jx = 0.0, jy = 0.0;
+template <class S>
+typename BasicLattice<S>::Vec BasicLattice<S>::velocity(int x, int y, int z) const {
+  const Moments m = moments_of(x, y, z);
+  return Eigen::Map<const Vec>(m.u.data());
+}
+
+template <class S>
+typename BasicLattice<S>::Vec BasicLattice<S>::unforced_velocity(int x, int y, int z) const {
+  double rho = 0.0, j[D] = {};
   for (int q = 0; q < Q; ++q) {
-    const double v = population(q, x, y);
+    const double v = population(q, x, y, z);
     rho += v;
-    jx += ex[q] * v;
-    jy += ey[q] * v;
+    j[0] += ex[q] * v;
+    j[1] += ey[q] * v;
+    if constexpr (D == 3) j[2] += ez[q] * v;
   }
-  return Vec2(jx / rho, jy / rho);
+  Vec u;
+  for (int a = 0; a < D; ++a) u[a] = j[a] / rho;
+  return u;
 }
 
-void Lattice::density_field(std::vector<double>& rho) const {
+template <class S>
+void BasicLattice<S>::density_field(std::vector<double>& rho) const {
   rho.resize(cells_);
-  for (int y = 0; y < grid_.ny; ++y)
-    for (int x = 0; x < grid_.nx; ++x) rho[grid_.index(x, y)] = moments_of(x, y).rho;
+  for (std::size_t c = 0; c < cells_; ++c) {
+    const Node n = node_of(c);
+    rho[c] = moments_of(n[0], n[1], n[2]).rho;
+  }
 }
 
-void Lattice::velocity_field(std::vector<double>& ux, std::vector<double>& uy) const {
-  ux.resize(cells_);
-  uy.resize(cells_);
-  for (int y = 0; y < grid_.ny; ++y)
-    for (int x = 0; x < grid_.nx; ++x) {
-      const Moments m = moments_of(x, y);
-      ux[grid_.index(x, y)] = m.ux;
-      uy[grid_.index(x, y)] = m.uy;
-    }
+template <class S>
+void BasicLattice<S>::velocity_field(std::array<std::vector<double>, D>& u) const {
+  for (auto& c : u) c.resize(cells_);
+  for (std::size_t c = 0; c < cells_; ++c) {
+    const Node n = node_of(c);
+    const Moments m = moments_of(n[0], n[1], n[2]);
+    for (int a = 0; a < D; ++a) u[a][c] = m.u[a];
+  }
 }
 
-double Lattice::total_mass() const {
+template <class S>
+void BasicLattice<S>::velocity_field(std::vector<double>& ux, std::vector<double>& uy) const
+  requires(D == 2)
+{
+  std::array<std::vector<double>, 2> u{std::move(ux), std::move(uy)};
+  velocity_field(u);
+  ux = std::move(u[0]);
+  uy = std::move(u[1]);
+}
+
+template <class S>
+double BasicLattice<S>::total_mass() const {
   // Every slot holds one population in either layout, so the sum is the same.
   double s = 0.0;
   for (std::size_t i = 0; i < Q * cells_; ++i) s += cur_[i];
   return s;
 }
 
-Vec2 Lattice::total_momentum() const {
-  Vec2 p = total_unforced_momentum();
-  double fx = 0.0, fy = 0.0;
-  for (std::size_t c = 0; c < cells_; ++c) {
-    fx += total_fx(c);
-    fy += total_fy(c);
-  }
-  return p + 0.5 * Vec2(fx, fy);
+template <class S>
+typename BasicLattice<S>::Vec BasicLattice<S>::total_momentum() const {
+  Vec p = total_unforced_momentum();
+  Vec f = Vec::Zero();
+  for (std::size_t c = 0; c < cells_; ++c)
+    for (int a = 0; a < D; ++a) f[a] += total_force(a, c);
+  return p + 0.5 * f;
 }
 
-Vec2 Lattice::total_unforced_momentum() const {
-  double jx = 0.0, jy = 0.0;
+template <class S>
+typename BasicLattice<S>::Vec BasicLattice<S>::total_unforced_momentum() const {
+  Vec j = Vec::Zero();
   for (int q = 0; q < Q; ++q) {
-    if (ex[q] == 0 && ey[q] == 0) continue;
+    if (q == 0) continue;  // the rest direction (valid_velocity_set: e_0 = 0)
     double s = 0.0;
     if (!swapped_)
       for (std::size_t c = 0; c < cells_; ++c) s += cur_[pop_index(q, c)];
     else
-      for (int y = 0; y < grid_.ny; ++y)
-        for (int x = 0; x < grid_.nx; ++x) s += population(q, x, y);
-    jx += ex[q] * s;
-    jy += ey[q] * s;
+      for (int z = 0; z < grid_.nz; ++z)
+        for (int y = 0; y < grid_.ny; ++y)
+          for (int x = 0; x < grid_.nx; ++x) s += population(q, x, y, z);
+    j[0] += ex[q] * s;
+    j[1] += ey[q] * s;
+    if constexpr (D == 3) j[2] += ez[q] * s;
   }
-  return Vec2(jx, jy);
+  return j;
 }
 
-Vec2 Lattice::wall_momentum_transfer() const {
-  double jx = 0.0, jy = 0.0;
-  auto node = [&](int x, int y) {
+template <class S>
+typename BasicLattice<S>::Vec BasicLattice<S>::wall_momentum_transfer() const {
+  Vec j = Vec::Zero();
+  auto node = [&](int x, int y, int z) {
     for (int q = 1; q < Q; ++q) {
-      const std::optional<Side> side = leaving_side(q, x, y);
+      const std::optional<Side> side = leaving_side(q, x, y, z);
       if (!side || sides_.of(*side) != BoundaryKind::wall) continue;
-      const double back = population(opposite[q], x, y);
-      jx += 2.0 * ex[q] * back;
-      jy += 2.0 * ey[q] * back;
+      const double back = population(opposite[q], x, y, z);
+      j[0] += 2.0 * ex[q] * back;
+      j[1] += 2.0 * ey[q] * back;
+      if constexpr (D == 3) j[2] += 2.0 * ez[q] * back;
     }
   };
-  // The perimeter, each node once: the bottom and top rows, then the two columns between them.
-  for (int y : {0, grid_.ny - 1}) {
-    for (int x = 0; x < grid_.nx; ++x) node(x, y);
-    if (grid_.ny == 1) break;
+  // The boundary nodes, each once, slab by slab in z: a slab on a z side whole, any other (and
+  // the one slab of a plane lattice) its first and last rows, then the two columns between them.
+  for (int z = 0; z < grid_.nz; ++z) {
+    if (D == 3 && (z == 0 || z == grid_.nz - 1)) {
+      for (int y = 0; y < grid_.ny; ++y)
+        for (int x = 0; x < grid_.nx; ++x) node(x, y, z);
+      continue;
+    }
+    for (int y : {0, grid_.ny - 1}) {
+      for (int x = 0; x < grid_.nx; ++x) node(x, y, z);
+      if (grid_.ny == 1) break;
+    }
+    for (int y = 1; y < grid_.ny - 1; ++y) {
+      node(0, y, z);
+      if (grid_.nx > 1) node(grid_.nx - 1, y, z);
+    }
   }
-  for (int y = 1; y < grid_.ny - 1; ++y) {
-    node(0, y);
-    if (grid_.nx > 1) node(grid_.nx - 1, y);
-  }
-  return Vec2(jx, jy);
+  return j;
 }
 
-std::optional<HealthIssue> Lattice::check_health(double rho_min, double rho_max) const {
-  for (int y = 0; y < grid_.ny; ++y)
-    for (int x = 0; x < grid_.nx; ++x) {
-      double rho = 0.0;
-      for (int q = 0; q < Q; ++q) rho += population(q, x, y);
-      // A NaN population makes the sum NaN, so one comparison catches both failures.
-      if (std::isnan(rho)) return HealthIssue{x, y, rho, "NaN"};
-      if (!(rho >= rho_min && rho <= rho_max))
-        return HealthIssue{x, y, rho, "density out of range"};
-    }
+template <class S>
+std::optional<HealthIssue> BasicLattice<S>::check_health(double rho_min, double rho_max) const {
+  for (int z = 0; z < grid_.nz; ++z)
+    for (int y = 0; y < grid_.ny; ++y)
+      for (int x = 0; x < grid_.nx; ++x) {
+        double rho = 0.0;
+        for (int q = 0; q < Q; ++q) rho += population(q, x, y, z);
+        // A NaN population makes the sum NaN, so one comparison catches both failures.
+        if (std::isnan(rho)) return HealthIssue{x, y, rho, "NaN", z};
+        if (!(rho >= rho_min && rho <= rho_max)) return HealthIssue{x, y, rho, "density out of range", z};
+      }
   return std::nullopt;
 }
 
 namespace {
 
-constexpr const char* lattice_section = "lbm.Lattice";
 // Version 2: the collision operator (relaxation, magic parameter) after tau.  Version 3: the
 // layout of the populations (swapped or not, kernel in_place) after the kernel.
 constexpr int lattice_section_version = 3;
@@ -648,55 +809,67 @@ std::pair<StepKernel, bool> read_kernel(Reader& in) {
   return {static_cast<StepKernel>(kernel), swapped};
 }
 
+template <int D>
+constexpr const char* lattice_section() {
+  return D == 2 ? "lbm.Lattice" : "lbm.Lattice3";
+}
+
 }  // namespace
 
-void Lattice::save(Archive& out) const {
-  out.section(lattice_section, lattice_section_version);
+template <class S>
+void BasicLattice<S>::save(Archive& out) const {
+  out.section(lattice_section<D>(), lattice_section_version);
   out.put(grid_.nx);
   out.put(grid_.ny);
+  if constexpr (D == 3) out.put(grid_.nz);
   out.put(grid_.periodic_x);
   out.put(grid_.periodic_y);
+  if constexpr (D == 3) out.put(grid_.periodic_z);
   out.put(tau_);
   out.put(static_cast<int>(collision_.relaxation));
   out.put(collision_.magic);
-  for (Side s : {Side::left, Side::right, Side::bottom, Side::top}) out.put(static_cast<int>(sides_.of(s)));
+  for (int s = 0; s < nsides(); ++s) out.put(static_cast<int>(sides_.of(static_cast<Side>(s))));
   out.put(static_cast<int>(kernel_));
   out.put(swapped_);
   out.put(cur_.get(), Q * cells_);
   // The field is zero outside the forced ranges (add_force_density marks what it writes,
   // clear_force_density zeroes what was marked), so the ranges and their values are the field.
-  std::vector<double> fx, fy;
-  for (int y = 0; y < grid_.ny; ++y)
-    for (int x = forced_lo_[y]; x <= forced_hi_[y]; ++x) {
-      fx.push_back(fx_[grid_.index(x, y)]);
-      fy.push_back(fy_[grid_.index(x, y)]);
-    }
+  std::array<std::vector<double>, D> f;
+  const std::size_t nx = static_cast<std::size_t>(grid_.nx);
+  for (std::size_t r = 0; r < forced_lo_.size(); ++r)
+    for (int x = forced_lo_[r]; x <= forced_hi_[r]; ++x)
+      for (int a = 0; a < D; ++a) f[a].push_back(force_[a][r * nx + static_cast<std::size_t>(x)]);
   out.put(forced_lo_);
   out.put(forced_hi_);
-  out.put(fx);
-  out.put(fy);
-  out.put(body_x_);
-  out.put(body_y_);
-  for (int s = 0; s < 4; ++s) {
-    out.put(inlet_ux_[s]);
-    out.put(inlet_uy_[s]);
+  for (int a = 0; a < D; ++a) out.put(f[a]);
+  for (int a = 0; a < D; ++a) out.put(body_[a]);
+  for (int s = 0; s < nsides(); ++s) {
+    for (int a = 0; a < D; ++a) out.put(inlet_u_[s][a]);
     out.put(outlet_rho_[s]);
   }
 }
 
-void Lattice::load(Reader& in) {
-  in.section(lattice_section, lattice_section_version);
+template <class S>
+void BasicLattice<S>::check_saved_setup(Reader& in) const {
   const auto check = [&in](bool same, const std::string& what, const std::string& saved,
                            const std::string& here) {
     if (!same) in.fail("lattice " + what + " " + saved + " in the checkpoint, " + here + " here");
   };
+  const auto dims = [](int nx, int ny, int nz) {
+    return std::to_string(nx) + " x " + std::to_string(ny) + (D == 3 ? " x " + std::to_string(nz) : "");
+  };
   const int nx = in.get_int(), ny = in.get_int();
-  check(nx == grid_.nx && ny == grid_.ny, "grid", std::to_string(nx) + " x " + std::to_string(ny),
-        std::to_string(grid_.nx) + " x " + std::to_string(grid_.ny));
+  const int nz = D == 3 ? in.get_int() : 1;
+  check(nx == grid_.nx && ny == grid_.ny && nz == grid_.nz, "grid", dims(nx, ny, nz),
+        dims(grid_.nx, grid_.ny, grid_.nz));
   const bool px = in.get_bool(), py = in.get_bool();
-  check(px == grid_.periodic_x && py == grid_.periodic_y, "periodicity (x, y)",
-        std::to_string(px) + ", " + std::to_string(py),
-        std::to_string(grid_.periodic_x) + ", " + std::to_string(grid_.periodic_y));
+  const bool pz = D == 3 ? in.get_bool() : false;
+  const auto flags = [](bool x, bool y, bool z) {
+    return std::to_string(x) + ", " + std::to_string(y) + (D == 3 ? ", " + std::to_string(z) : "");
+  };
+  check(px == grid_.periodic_x && py == grid_.periodic_y && pz == grid_.periodic_z,
+        D == 2 ? "periodicity (x, y)" : "periodicity (x, y, z)", flags(px, py, pz),
+        flags(grid_.periodic_x, grid_.periodic_y, grid_.periodic_z));
   const double tau = in.get_double();
   // Bitwise: any other tau gives another trajectory.
   check(tau == tau_, "tau", exact_digits(tau), exact_digits(tau_));
@@ -710,56 +883,64 @@ void Lattice::load(Reader& in) {
   check(relaxation == static_cast<int>(collision_.relaxation), "relaxation", relaxation_name(relaxation),
         relaxation_name(static_cast<int>(collision_.relaxation)));
   check(collision_.relaxation == Relaxation::bgk || magic == collision_.magic, "TRT magic parameter", exact_digits(magic), exact_digits(collision_.magic));
-  for (Side s : {Side::left, Side::right, Side::bottom, Side::top}) {
+  for (int si = 0; si < nsides(); ++si) {
+    const Side s = static_cast<Side>(si);
     const int k = in.get_int();
     check(k == static_cast<int>(sides_.of(s)), std::string("boundary kind on the ") + side_name(s) +
           " side", std::to_string(k), std::to_string(static_cast<int>(sides_.of(s))));
   }
+}
+
+template <class S>
+void BasicLattice<S>::load(Reader& in) {
+  in.section(lattice_section<D>(), lattice_section_version);
+  check_saved_setup(in);
   const auto [kernel, swapped] = read_kernel(in);
 
   // Everything is read before anything changes, so that a failed load leaves the lattice as it was.
   std::vector<double> f = in.get_doubles(Q * cells_);
-  const std::vector<int> lo = in.get_ints(grid_.ny), hi = in.get_ints(grid_.ny);
+  const std::size_t rows = grid_.rows();
+  const std::vector<int> lo = in.get_ints(rows), hi = in.get_ints(rows);
   std::size_t forced = 0;
-  for (int y = 0; y < grid_.ny; ++y) {
-    if (lo[y] > hi[y]) continue;
-    if (lo[y] < 0 || hi[y] >= grid_.nx) in.fail("forced range of row " + std::to_string(y) + " outside the grid");
-    forced += static_cast<std::size_t>(hi[y] - lo[y] + 1);
+  for (std::size_t r = 0; r < rows; ++r) {
+    if (lo[r] > hi[r]) continue;
+    if (lo[r] < 0 || hi[r] >= grid_.nx) in.fail("forced range of row " + std::to_string(r) + " outside the grid");
+    forced += static_cast<std::size_t>(hi[r] - lo[r] + 1);
   }
-  const std::vector<double> fx = in.get_doubles(forced), fy = in.get_doubles(forced);
-  const double bx = in.get_double(), by = in.get_double();
-  std::vector<double> iux[4], iuy[4];
-  double orho[4];
-  for (int s = 0; s < 4; ++s) {
-    iux[s] = in.get_doubles(inlet_ux_[s].size());
-    iuy[s] = in.get_doubles(inlet_uy_[s].size());
+  std::array<std::vector<double>, D> force;
+  for (int a = 0; a < D; ++a) force[a] = in.get_doubles(forced);
+  Vec body;
+  for (int a = 0; a < D; ++a) body[a] = in.get_double();
+  std::array<std::vector<double>, D> inlet[2 * D];
+  double orho[2 * D];
+  for (int s = 0; s < nsides(); ++s) {
+    for (int a = 0; a < D; ++a) inlet[s][a] = in.get_doubles(inlet_u_[s][a].size());
     orho[s] = in.get_double();
   }
 
   kernel_ = kernel;
   swapped_ = swapped;
   std::copy(f.begin(), f.end(), cur_.get());
-  std::fill(fx_.begin(), fx_.end(), 0.0);
-  std::fill(fy_.begin(), fy_.end(), 0.0);
-  forced_lo_.assign(grid_.ny, grid_.nx);
-  forced_hi_.assign(grid_.ny, -1);
+  for (auto& c : force_) std::fill(c.begin(), c.end(), 0.0);
+  forced_lo_.assign(rows, grid_.nx);
+  forced_hi_.assign(rows, -1);
   std::size_t k = 0;
-  for (int y = 0; y < grid_.ny; ++y) {
-    if (lo[y] > hi[y]) continue;
-    forced_lo_[y] = lo[y];
-    forced_hi_[y] = hi[y];
-    for (int x = lo[y]; x <= hi[y]; ++x, ++k) {
-      fx_[grid_.index(x, y)] = fx[k];
-      fy_[grid_.index(x, y)] = fy[k];
-    }
+  const std::size_t nxs = static_cast<std::size_t>(grid_.nx);
+  for (std::size_t r = 0; r < rows; ++r) {
+    if (lo[r] > hi[r]) continue;
+    forced_lo_[r] = lo[r];
+    forced_hi_[r] = hi[r];
+    for (int x = lo[r]; x <= hi[r]; ++x, ++k)
+      for (int a = 0; a < D; ++a) force_[a][r * nxs + static_cast<std::size_t>(x)] = force[a][k];
   }
-  body_x_ = bx;
-  body_y_ = by;
-  for (int s = 0; s < 4; ++s) {
-    inlet_ux_[s] = std::move(iux[s]);
-    inlet_uy_[s] = std::move(iuy[s]);
+  body_ = body;
+  for (int s = 0; s < nsides(); ++s) {
+    inlet_u_[s] = std::move(inlet[s]);
     outlet_rho_[s] = orho[s];
   }
 }
+
+template class BasicLattice<D2Q9>;
+template class BasicLattice<D3Q19>;
 
 }  // namespace ibdem::lbm
