@@ -271,7 +271,7 @@ template <class S, int q>
 [[gnu::always_inline]] inline double project(const double* v) {
   double sum = 0.0;
   bool first = true;
-  unrolled<S::D>([&](auto a) {
+  unrolled<S::D>([&](auto a) [[gnu::always_inline]] {
     constexpr int c = S::e[q][a];
     if constexpr (c != 0) {
       const double term = c > 0 ? v[a] : -v[a];
@@ -291,101 +291,104 @@ GenericRates generic_rates(double omega, double omega_minus) {
   return {omega, 1.0 - omega, omega_minus, 1.0 - 0.5 * omega, 1.0 - 0.5 * omega_minus};
 }
 
-// One collision of nodes [x0, x1) of one row for the velocity set S: BGK or TRT (Trt), with the
-// split Guo force (Eqs. 4, 8-10) or without it (Forced); force[a]: the row of component a of the
-// force density field, body: the uniform body force density (both unused unless Forced).  BGK:
+// The post-collision value of direction q of one node for the velocity set S: BGK or TRT (Trt),
+// with the split Guo force (Eqs. 4, 8-10) or without it (Forced).  f: the node's populations,
+// u and F its velocity and force density, base = 1 - 3/2 u.u, uF = u.F.  BGK:
 //   d_i = (1 - omega) f_i + omega f_i^eq + (1 - omega/2) S_i;
-// TRT, per pair (i, i') with e_i.u = c, e_i.f = F:
+// TRT, per pair (i, i') with i < i', e_i.u = c, e_i.f = F:
 //   even = omega (w rho (1 - 3/2 u.u + 9/2 c^2) - (f_i + f_i')/2) + (1 - omega/2) w (9 c F - 3 u.f),
 //   odd  = omega- (3 w rho c - (f_i - f_i')/2) + (1 - omega-/2) 3 w F,
-//   d_i = f_i + even + odd,  d_i' = f_i' + even - odd.
-template <class S, bool Forced, bool Trt, bool InPlace>
-void collide_run(const RowStreams<S::Q>& p, const GenericRates& r, const std::array<const double*, S::D>& force,
-                 const std::array<double, S::D>& body, int x0, int x1) {
-  constexpr int Q = S::Q, D = S::D;
-  using In = typename Pointers<InPlace>::In;
-  using Out = typename Pointers<InPlace>::Out;
-  In src[Q];
-  Out dst[Q];
-  for (int q = 0; q < Q; ++q) src[q] = p.s[q], dst[q] = p.d[q];
+//   d_i = f_i + even + odd,  d_i' = f_i' + even - odd
+// (both members of a pair evaluate the same even and odd parts, which the compiler shares).
+template <class S, bool Forced, bool Trt, int q>
+[[gnu::always_inline]] inline double collided(const double* f, double rho, const double* u, const double* F,
+                                              double base, double uF, const GenericRates& k) {
+  if constexpr (q == 0) {
+    double d = k.keep * f[0] + k.omega * (S::w[0] * rho * base);
+    if constexpr (Forced) d -= k.guo * S::w[0] * 3.0 * uF;
+    return d;
+  } else if constexpr (!Trt) {
+    const double c = project<S, q>(u);
+    double d = k.keep * f[q] + k.omega * S::w[q] * rho * (base + 3.0 * c + 4.5 * c * c);
+    if constexpr (Forced) {
+      const double ef = project<S, q>(F);
+      d += k.guo * S::w[q] * (3.0 * (ef - uF) + 9.0 * c * ef);
+    }
+    return d;
+  } else {
+    constexpr int o = S::opposite[q], i = q < o ? q : o, j = q < o ? o : q;
+    const double c = project<S, i>(u);
+    double even = k.omega * (S::w[i] * rho * (base + 4.5 * c * c) - 0.5 * (f[i] + f[j]));
+    double odd = k.omega_minus * (3.0 * S::w[i] * rho * c - 0.5 * (f[i] - f[j]));
+    if constexpr (Forced) {
+      const double ef = project<S, i>(F);
+      even += k.guo * S::w[i] * (9.0 * c * ef - 3.0 * uF);
+      odd += k.guo_minus * 3.0 * S::w[i] * ef;
+    }
+    return q == i ? f[i] + even + odd : f[j] + even - odd;
+  }
+}
+
+// Source and destination of one direction along a row segment: d[x] = collided(s[x], ...).
+struct Lane {
+  const double* s;
+  double* d;
+};
+
+// One collision of nodes [x0, x1) of one row, one Lane per direction (a parameter each, so that
+// every pointer is a scalar of the vectorised loop); fa, fb, fc: the rows of the force density's
+// components (fc unused in a plane set), b: the uniform body force density.
+template <class S, bool Forced, bool Trt, int... q, class... L>
+void collide_lanes(std::integer_sequence<int, q...>, const GenericRates& r, const double* fa, const double* fb,
+                   const double* fc, const std::array<double, 3>& b, int x0, int x1, L... lane) {
+  constexpr int D = S::D;
   const GenericRates k = r;
-#pragma omp simd
+  const double b0 = b[0], b1 = b[1], b2 = b[2];
+  // No iteration touches another's slots (as for the plane kernel's omp simd); ivdep rather than
+  // omp simd, which would keep the node's local arrays in memory instead of registers.
+#pragma GCC ivdep
   for (int x = x0; x < x1; ++x) {
-    double f[Q];
-    unrolled<Q>([&](auto q) { f[q] = src[q][x]; });
-    double rho = 0.0;
-    unrolled<Q>([&](auto q) { rho += f[q]; });
+    const double f[] = {lane.s[x]...};
+    const double rho = (f[q] + ...);
     double u[D], F[D];
-    unrolled<D>([&](auto a) {
+    unrolled<D>([&](auto a) [[gnu::always_inline]] {
       double j = 0.0;
-      unrolled<Q>([&](auto q) {
-        constexpr int c = S::e[q][a];
-        if constexpr (c > 0) j += f[q];
-        else if constexpr (c < 0) j -= f[q];
+      unrolled<S::Q>([&](auto p) [[gnu::always_inline]] {
+        constexpr int c = S::e[p][a];
+        if constexpr (c > 0) j += f[p];
+        else if constexpr (c < 0) j -= f[p];
       });
       F[a] = 0.0;
       if constexpr (Forced) {
-        F[a] = force[a][x] + body[a];
+        F[a] = a == 0 ? fa[x] + b0 : (a == 1 ? fb[x] + b1 : fc[x] + b2);
         j += 0.5 * F[a];  // Stage 1 (Eq. 8): rho u = sum e_i f_i + f/2
       }
       u[a] = j / rho;
     });
     double usq = 0.0, uF = 0.0;
-    unrolled<D>([&](auto a) {
+    unrolled<D>([&](auto a) [[gnu::always_inline]] {
       usq += u[a] * u[a];
       if constexpr (Forced) uF += u[a] * F[a];
     });
     const double base = 1.0 - 1.5 * usq;
-    // The rest direction.
-    {
-      const double eq = S::w[0] * rho * base;
-      double d0 = k.keep * f[0] + k.omega * eq;
-      if constexpr (Forced) d0 -= k.guo * S::w[0] * 3.0 * uF;
-      dst[0][x] = d0;
-    }
-    if constexpr (!Trt) {
-      unrolled<Q - 1>([&](auto qm) {
-        constexpr int q = qm + 1;
-        const double c = project<S, q>(u);
-        double d = k.keep * f[q] + k.omega * S::w[q] * rho * (base + 3.0 * c + 4.5 * c * c);
-        if constexpr (Forced) {
-          const double ef = project<S, q>(F);
-          d += k.guo * S::w[q] * (3.0 * (ef - uF) + 9.0 * c * ef);
-        }
-        dst[q][x] = d;
-      });
-    } else {
-      unrolled<Q - 1>([&](auto qm) {
-        constexpr int q = qm + 1, o = S::opposite[q];
-        if constexpr (q < o) {
-          const double c = project<S, q>(u);
-          double even = k.omega * (S::w[q] * rho * (base + 4.5 * c * c) - 0.5 * (f[q] + f[o]));
-          double odd = k.omega_minus * (3.0 * S::w[q] * rho * c - 0.5 * (f[q] - f[o]));
-          if constexpr (Forced) {
-            const double ef = project<S, q>(F);
-            even += k.guo * S::w[q] * (9.0 * c * ef - 3.0 * uF);
-            odd += k.guo_minus * 3.0 * S::w[q] * ef;
-          }
-          dst[q][x] = f[q] + even + odd;
-          dst[o][x] = f[o] + even - odd;
-        }
-      });
-    }
+    ((lane.d[x] = collided<S, Forced, Trt, q>(f, rho, u, F, base, uF, k)), ...);
   }
 }
 
-// collide_run with the operator and the sweep chosen at run time.
+// collide_lanes with the operator chosen at run time, the Lanes taken from the row streams.
 template <class S, bool Forced>
-void collide_run_as(bool trt, bool in_place, const RowStreams<S::Q>& p, const GenericRates& r,
+void collide_run_as(bool trt, const RowStreams<S::Q>& p, const GenericRates& r,
                     const std::array<const double*, S::D>& force, const std::array<double, S::D>& body, int x0,
                     int x1) {
-  if (in_place) {
-    if (trt) collide_run<S, Forced, true, true>(p, r, force, body, x0, x1);
-    else collide_run<S, Forced, false, true>(p, r, force, body, x0, x1);
-  } else {
-    if (trt) collide_run<S, Forced, true, false>(p, r, force, body, x0, x1);
-    else collide_run<S, Forced, false, false>(p, r, force, body, x0, x1);
-  }
+  const double* fa = force[0];
+  const double* fb = force[1];
+  const double* fc = S::D == 3 ? force[S::D - 1] : nullptr;
+  std::array<double, 3> b = {0.0, 0.0, 0.0};
+  for (int a = 0; a < S::D; ++a) b[a] = body[a];
+  [&]<int... q>(std::integer_sequence<int, q...> seq) {
+    if (trt) collide_lanes<S, Forced, true>(seq, r, fa, fb, fc, b, x0, x1, Lane{p.s[q], p.d[q]}...);
+    else collide_lanes<S, Forced, false>(seq, r, fa, fb, fc, b, x0, x1, Lane{p.s[q], p.d[q]}...);
+  }(std::make_integer_sequence<int, S::Q>{});
 }
 
 }  // namespace
@@ -443,8 +446,8 @@ void BasicLattice<S>::fused_row(const double* in, double* out, int row, Sweep ho
       std::array<const double*, D> f;
       std::array<double, D> b;
       for (int a = 0; a < D; ++a) f[a] = force_[a].data() + start, b[a] = body_force[a];
-      if (forced) collide_run_as<S, true>(trt, in_place, p, r, f, b, x0, x1);
-      else collide_run_as<S, false>(trt, in_place, p, r, f, b, x0, x1);
+      if (forced) collide_run_as<S, true>(trt, p, r, f, b, x0, x1);
+      else collide_run_as<S, false>(trt, p, r, f, b, x0, x1);
     }
   };
   auto sweep = [&](const RowStreams<Q>& p, int x0, int x1) {

@@ -86,7 +86,8 @@ TEST(Lattice3Fluid, PlaneChannelHasTheSteadyStateOfThePlaneLattice) {
   const double slip = exact.bounce_back_slip(1.0, (tau - 0.5) * (tau - 0.5));
   for (int y = 0; y < ny; ++y) {
     const double u3 = lat3.velocity(0, y, 1)[0], u2 = lat2.velocity(0, y)[0];
-    EXPECT_NEAR(u3, u2, 1e-11 * exact.centreline_velocity()) << "y = " << y;
+    // Roundoff: the two sum other populations (of size ~1/9) in other orders, a few hundred eps.
+    EXPECT_NEAR(u3, u2, 1e-14) << "y = " << y;
     EXPECT_NEAR(u3, exact.profile(y + 0.5) + slip, 1e-10 * exact.centreline_velocity()) << "y = " << y;
     EXPECT_NEAR(lat3.velocity(0, y, 0)[2], 0.0, 1e-15);
   }
