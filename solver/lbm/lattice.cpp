@@ -150,12 +150,6 @@ BasicLattice<S>& BasicLattice<S>::operator=(const BasicLattice& o) {
 }
 
 template <class S>
-typename BasicLattice<S>::Node BasicLattice<S>::node_of(std::size_t cell) const {
-  const std::size_t nx = static_cast<std::size_t>(grid_.nx), ny = static_cast<std::size_t>(grid_.ny);
-  return {static_cast<int>(cell % nx), static_cast<int>((cell / nx) % ny), static_cast<int>(cell / (nx * ny))};
-}
-
-template <class S>
 std::size_t BasicLattice<S>::face_size(int side) const {
   const std::size_t n[3] = {static_cast<std::size_t>(grid_.nx), static_cast<std::size_t>(grid_.ny),
                             static_cast<std::size_t>(grid_.nz)};
@@ -682,20 +676,22 @@ typename BasicLattice<S>::Vec BasicLattice<S>::unforced_velocity(int x, int y, i
 template <class S>
 void BasicLattice<S>::density_field(std::vector<double>& rho) const {
   rho.resize(cells_);
-  for (std::size_t c = 0; c < cells_; ++c) {
-    const Node n = node_of(c);
-    rho[c] = moments_of(n[0], n[1], n[2]).rho;
-  }
+  std::size_t c = 0;
+  for (int z = 0; z < grid_.nz; ++z)
+    for (int y = 0; y < grid_.ny; ++y)
+      for (int x = 0; x < grid_.nx; ++x, ++c) rho[c] = moments_of(x, y, z).rho;
 }
 
 template <class S>
 void BasicLattice<S>::velocity_field(std::array<std::vector<double>, D>& u) const {
-  for (auto& c : u) c.resize(cells_);
-  for (std::size_t c = 0; c < cells_; ++c) {
-    const Node n = node_of(c);
-    const Moments m = moments_of(n[0], n[1], n[2]);
-    for (int a = 0; a < D; ++a) u[a][c] = m.u[a];
-  }
+  for (auto& component : u) component.resize(cells_);
+  std::size_t c = 0;
+  for (int z = 0; z < grid_.nz; ++z)
+    for (int y = 0; y < grid_.ny; ++y)
+      for (int x = 0; x < grid_.nx; ++x, ++c) {
+        const Moments m = moments_of(x, y, z);
+        for (int a = 0; a < D; ++a) u[a][c] = m.u[a];
+      }
 }
 
 template <class S>

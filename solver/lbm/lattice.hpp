@@ -344,8 +344,7 @@ class BasicLattice {
     return edge_slot(q, x, y, z);
   }
   std::size_t edge_slot(int q, int x, int y, int z) const;
-  // The node of a cell index, and the face index of a boundary node on a side.
-  Node node_of(std::size_t cell) const;
+  // The face index of a boundary node on a side.
   std::size_t face_index(int side, int x, int y, int z) const;
   std::size_t face_size(int side) const;
   // Boundary node i of a side, in the face order of face_index().
