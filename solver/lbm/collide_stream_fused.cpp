@@ -434,15 +434,18 @@ void BasicLattice<S>::fused_row(const double* in, double* out, int row, Sweep ho
   const bool in_place = how != Sweep::two_lattice;
   // Nodes [x0, x1) of this row with one set of row pointers, forced (by the field and the body
   // force given) or not.
+  // The rates of the row's collisions (the plane kernel's or the generic one's).
+  const auto r = [&] {
+    if constexpr (std::is_same_v<S, D2Q9>) return rates(omega_, omega_minus_);
+    else return generic_rates(omega_, omega_minus_);
+  }();
   auto collide = [&](const RowStreams<Q>& p, bool forced, const Vec& body_force, int x0, int x1) {
     if constexpr (std::is_same_v<S, D2Q9>) {
-      const Rates r = rates(omega_, omega_minus_);
       const double* fxr = force_[0].data() + start;
       const double* fyr = force_[1].data() + start;
       if (forced) collide_segment<true>(trt, in_place, p, r, fxr, fyr, body_force[0], body_force[1], x0, x1);
       else collide_segment<false>(trt, in_place, p, r, nullptr, nullptr, 0.0, 0.0, x0, x1);
     } else {
-      const GenericRates r = generic_rates(omega_, omega_minus_);
       std::array<const double*, D> f;
       std::array<double, D> b;
       for (int a = 0; a < D; ++a) f[a] = force_[a].data() + start, b[a] = body_force[a];

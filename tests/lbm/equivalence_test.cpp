@@ -93,9 +93,8 @@ L random_lattice(const Config& c, Relaxation relaxation, int nx, int ny, int nz 
   ibdem::lbm::testing::randomise(lat, 7);
   set_boundary_data(lat);
   if (c.body_force) {
-    typename L::Vec b;
-    for (int a = 0; a < L::D; ++a) b[a] = (a == 0 ? 2e-5 : -1e-5) / (a + 1);
-    lat.set_body_force_density(b);
+    const double body[3] = {2e-5, -1e-5, 5e-6};
+    lat.set_body_force_density(Eigen::Map<const typename L::Vec>(body));
   }
   return lat;
 }
