@@ -13,6 +13,7 @@
 #include <cmath>
 #include <initializer_list>
 #include <limits>
+#include <ostream>
 #include <string>
 #include <tuple>
 #include <utility>
@@ -43,6 +44,7 @@ struct Config {
   BoundarySpec sides;
   bool body_force;
 };
+void PrintTo(const Config& c, std::ostream* os) { *os << c.name; }
 
 // Largest difference over all populations, in units of eps * w_q (the ulp of a population of
 // direction q near rho = 1).

@@ -107,9 +107,12 @@ TEST(CaseLoader, TypesAndRanges) {
                     "[4, 100000]");
   expect_case_error(edit([](json& d) { d["domain"]["cells_across_width"] = 8.5; }), "domain.cells_across_width",
                     "[4, 100000]");
-  expect_case_error(edit([](json& d) { d["domain"]["periodic"] = json::array({"z"}); }), "domain.periodic.0", "allowed: x, y");
+  expect_case_error(edit([](json& d) { d["domain"]["periodic"] = json::array({"z"}); }), "domain.periodic.0",
+                    "\"z\" needs domain.dimension = 3 (allowed here: \"x\", \"y\")");
   expect_case_error(edit([](json& d) { d["domain"]["height"] = 0.51; }), "domain.height", "whole number");
   expect_case_error(edit([](json& d) { d["fluid"]["body_force"] = {1, 2, 3}; }), "fluid.body_force",
+                    "has three components: that needs domain.dimension = 3");
+  expect_case_error(edit([](json& d) { d["fluid"]["body_force"] = {1, 2, 3, 4}; }), "fluid.body_force",
                     "array of two numbers");
   expect_case_error(edit([](json& d) { d["fluid"]["body_force"] = {1, "x"}; }), "fluid.body_force.1",
                     "must be a number");

@@ -58,6 +58,17 @@ json wet() {
   })");
 }
 
+// A box (domain.dimension 3) with the keys only a box has.
+json box() {
+  return json::parse(R"({
+    "name": "schema_box",
+    "domain": { "dimension": 3, "width": 1.0, "height": 1.0, "depth": 0.25, "cells_across_width": 8,
+                "periodic": ["x"], "boundaries": { "back": "wall", "front": "wall" } },
+    "fluid": { "kinematic_viscosity": 0.1, "tau": 0.8, "body_force": [0.0, 0.0, 0.1] },
+    "run": { "end_time": 1.0, "analysis": "duct_poiseuille" }
+  })");
+}
+
 json dry() {
   return json::parse(R"({
     "name": "schema_dry", "domain": { "width": 10.0, "height": 10.0 }, "fluid": null,
@@ -81,6 +92,7 @@ std::string pointer_of(std::string dotted) {
 
 // The base document that holds a key (dry-only keys in the dry case).
 json base_for(const std::string& key) {
+  if (key == "domain.depth" || key == "domain.boundaries.back" || key == "domain.boundaries.front") return box();
   return key == "run.dt" || key == "particles.0.mass" ? dry() : wet();
 }
 
@@ -95,7 +107,7 @@ TEST(CaseSchema, TheCommittedSchemaIsTheGeneratedOne) {
 
 TEST(CaseSchema, TheFullDocumentsUseEveryKeyOfTheTable) {
   std::set<std::string> used;
-  for (const json& d : {wet(), dry()}) {
+  for (const json& d : {wet(), dry(), box()}) {
     const json flat = d.flatten();
     for (const auto& [path, v] : flat.items()) {
       (void)v;
@@ -116,6 +128,7 @@ TEST(CaseSchema, TheFullDocumentsUseEveryKeyOfTheTable) {
     }
   EXPECT_NO_THROW(parse_case(wet()));
   EXPECT_NO_THROW(parse_case(dry()));
+  EXPECT_NO_THROW(parse_case(box()));
 }
 
 TEST(CaseSchema, ACaseMayNameItsSchemaForEditors) {
@@ -175,7 +188,7 @@ TEST(CaseSchema, TheCheckerFindsWhatTheLoaderRefuses) {
   EXPECT_FALSE(violations([](json& d) { d["fluid"]["tau"] = 0.5; }).empty());
   EXPECT_FALSE(violations([](json& d) { d["fluid"]["initial"] = "vortex"; }).empty());
   EXPECT_FALSE(violations([](json& d) { d["domain"]["cells_across_width"] = 8.5; }).empty());
-  EXPECT_FALSE(violations([](json& d) { d["fluid"]["body_force"] = {1, 2, 3}; }).empty());
+  EXPECT_FALSE(violations([](json& d) { d["fluid"]["body_force"] = {1, 2, 3, 4}; }).empty());
   EXPECT_FALSE(violations([](json& d) { d["run"].erase("end_time"); }).empty());
   EXPECT_FALSE(violations([](json& d) { d["run"]["analysis"] = {"dkt", "dkt"}; }).empty());
   EXPECT_FALSE(violations([](json& d) { d["run"]["analysis"] = {"none"}; }).empty());

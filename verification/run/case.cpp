@@ -125,21 +125,36 @@ void parse_boundaries(const json* given, DomainSpec& s) {
   BoundariesSpec& b = s.boundaries;
   if (s.periodic_x) b.left = b.right = "periodic";
   if (s.periodic_y) b.bottom = b.top = "periodic";
+  if (s.periodic_z) b.back = b.front = "periodic";
   if (!given) return;
   const json& bj = *given;
   require_known_keys(bj, "domain.boundaries");
-  for (auto [name, side] : {std::pair{"left", &b.left}, {"right", &b.right}, {"bottom", &b.bottom}, {"top", &b.top}})
-    if (bj.contains(name)) *side = name_at(bj[name], std::string("domain.boundaries.") + name);
+  for (auto [name, side] : {std::pair{"left", &b.left}, {"right", &b.right}, {"bottom", &b.bottom}, {"top", &b.top},
+                            {"back", &b.back}, {"front", &b.front}})
+    if (bj.contains(name)) {
+      const bool z_side = std::string_view(name) == "back" || std::string_view(name) == "front";
+      if (z_side && s.dimension != 3)
+        throw InputError(std::string("domain.boundaries.") + name, "is a side of a box: it needs domain.dimension = 3");
+      *side = name_at(bj[name], std::string("domain.boundaries.") + name);
+    }
   check_periodic_pair(b.left, b.right, "left", "x", s.periodic_x);
   check_periodic_pair(b.bottom, b.top, "bottom", "y", s.periodic_y);
+  check_periodic_pair(b.back, b.front, "back", "z", s.periodic_z);
 }
 
 // A dry case has no lattice: domain.cells_across_width is needed with a fluid only.
 DomainSpec parse_domain(const json& d, bool dry, std::vector<std::string>* warnings) {
   require_known_keys(d, "domain");
   DomainSpec s;
+  if (d.contains("dimension")) {
+    s.dimension = integer(d["dimension"], "domain.dimension");
+    if (s.dimension != 2 && s.dimension != 3) throw InputError("domain.dimension", "must be 2 or 3");
+  }
   s.width = number_at(d, "domain", "width");
   s.height = number_at(d, "domain", "height");
+  if (s.dimension == 3) s.depth = number_at(d, "domain", "depth");
+  else if (d.contains("depth"))
+    throw InputError("domain.depth", "is the extent along z of a box: it needs domain.dimension = 3");
   if (d.contains("cells_across_width")) {
     const int cells = integer(d["cells_across_width"], "domain.cells_across_width");
     if (!dry) s.cells_across_width = cells;
@@ -153,7 +168,9 @@ DomainSpec parse_domain(const json& d, bool dry, std::vector<std::string>* warni
     const auto& axes = key_of("domain.periodic").names;
     for (std::size_t i = 0; i < p.size(); ++i) {
       const auto axis = string_in(p[i], "domain.periodic." + std::to_string(i), {axes.begin(), axes.end()});
-      (axis == "x" ? s.periodic_x : s.periodic_y) = true;
+      if (axis == "z" && s.dimension != 3)
+        throw InputError("domain.periodic." + std::to_string(i), "\"z\" needs domain.dimension = 3 (allowed here: \"x\", \"y\")");
+      (axis == "x" ? s.periodic_x : axis == "y" ? s.periodic_y : s.periodic_z) = true;
     }
   }
   parse_boundaries(d.contains("boundaries") ? &d["boundaries"] : nullptr, s);
@@ -178,7 +195,15 @@ FluidSpec parse_fluid(const json& f) {
   s.kinematic_viscosity = number_at(f, "fluid", "kinematic_viscosity");
   // BGK is accurate for tau of order one; far above, the halfway wall error grows like tau^2.
   s.tau = number_at(f, "fluid", "tau");
-  if (f.contains("body_force")) s.body_force = vec2(f["body_force"], "fluid.body_force");
+  if (f.contains("body_force")) {
+    const json& b = f["body_force"];
+    if (b.is_array() && b.size() == 3) {
+      s.body_force_z = number(b[2], "fluid.body_force.2", any());
+      s.body_force = vec2(json::array({b[0], b[1]}), "fluid.body_force");
+    } else {
+      s.body_force = vec2(b, "fluid.body_force");
+    }
+  }
   if (f.contains("initial")) s.initial = name_at(f["initial"], "fluid.initial");
   s.initial_amplitude = number_or(f, "fluid", "initial_amplitude", 0.0);
   // Every kernel path (in_place, fused, reference) implements both collision operators.
@@ -332,7 +357,12 @@ void parse_blocks(const json& doc, CaseSpec& c, std::vector<std::string>* warnin
   if (!doc.contains("domain")) throw InputError("domain", "is required");
   const bool dry = !doc.contains("fluid") || doc["fluid"].is_null();
   c.domain = parse_domain(doc["domain"], dry, warnings);
-  if (!dry) c.fluid = parse_fluid(doc["fluid"]);
+  if (!dry) {
+    c.fluid = parse_fluid(doc["fluid"]);
+    const json& f = doc["fluid"];
+    if (c.domain.dimension == 2 && f.contains("body_force") && f["body_force"].is_array() && f["body_force"].size() == 3)
+      throw InputError("fluid.body_force", "has three components: that needs domain.dimension = 3 (here [x, y])");
+  }
   if (doc.contains("gravity")) c.gravity = vec2(doc["gravity"], "gravity");
   if (doc.contains("particles")) {
     const auto& ps = doc["particles"];
@@ -350,8 +380,40 @@ void parse_blocks(const json& doc, CaseSpec& c, std::vector<std::string>* warnin
   c.analysis = parse_analysis(doc["run"]);
 }
 
+// What a three-dimensional case may have so far: a fluid without bodies between walls and
+// periodic sides, analysed as the duct flow; and the duct analysis only in three dimensions.
+void check_dimension(const CaseSpec& c) {
+  if (c.domain.dimension == 2) {
+    if (c.has_analysis("duct_poiseuille"))
+      throw InputError("run.analysis", "\"duct_poiseuille\" is the flow through a duct: it needs domain.dimension = 3");
+    return;
+  }
+  if (c.dry()) throw InputError("fluid", "is required with domain.dimension = 3 (three-dimensional cases are fluid runs)");
+  if (!c.particles.empty())
+    throw InputError("particles", "spheres are not supported yet: a case with domain.dimension = 3 has no particles");
+  const auto& b = c.domain.boundaries;
+  for (auto [name, side] : {std::pair{"left", &b.left}, {"right", &b.right}, {"bottom", &b.bottom}, {"top", &b.top},
+                            {"back", &b.back}, {"front", &b.front}})
+    if (*side != "wall" && *side != "periodic")
+      throw InputError(std::string("domain.boundaries.") + name,
+                       "is " + *side + "; a case with domain.dimension = 3 allows wall or periodic so far");
+  if (c.analysis_outside({"none", "duct_poiseuille"}) != "")
+    throw InputError("run.analysis", "\"" + c.analysis_outside({"none", "duct_poiseuille"}) +
+                                         "\" is not available with domain.dimension = 3 (allowed: duct_poiseuille, none)");
+  if (c.fluid->initial != "rest")
+    throw InputError("fluid.initial", "a case with domain.dimension = 3 starts from rest so far (allowed: rest)");
+  if (!c.run.field_output.empty())
+    throw InputError("run.field_output", "fields of a case with domain.dimension = 3 are not written yet (allowed: [])");
+  const double dx = c.domain.width / c.domain.cells_across_width;
+  const double nz = c.domain.depth / dx;
+  if (std::abs(nz - std::round(nz)) > 1e-6 * nz)
+    throw InputError("domain.depth", "must be a whole number of lattice spacings (width / cells_across_width = " +
+                                         format_number(dx) + "), got " + format_number(nz) + " spacings");
+}
+
 // What the blocks allow only together.
 void check_combinations(const CaseSpec& c, std::vector<std::string>* warnings) {
+  check_dimension(c);
   // Open boundaries and nested bodies are handled by the obstacle runner only
   // (verification/run/obstacle_run.hpp); the other runners would ignore them.
   const bool obstacle_run = std::any_of(c.analysis.begin(), c.analysis.end(), is_obstacle_analysis);

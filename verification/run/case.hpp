@@ -23,20 +23,25 @@ struct BoundariesSpec {
   std::string right = "wall";
   std::string bottom = "wall";
   std::string top = "wall";
+  std::string back = "wall";   // z = 0, three-dimensional cases only
+  std::string front = "wall";  // z = depth
 
   bool open() const {
-    for (const auto* s : {&left, &right, &bottom, &top})
+    for (const auto* s : {&left, &right, &bottom, &top, &back, &front})
       if (*s == "velocity_inlet" || *s == "pressure_outlet") return true;
     return false;
   }
 };
 
 struct DomainSpec {
+  int dimension = 2;   // domain.dimension: 2 (the plane, D2Q9) or 3 (a box, D3Q19)
   double width = 0.0;
   double height = 0.0;
+  double depth = 0.0;  // along z, three-dimensional cases only
   int cells_across_width = 0;
   bool periodic_x = false;
   bool periodic_y = false;
+  bool periodic_z = false;
   BoundariesSpec boundaries;
 };
 
@@ -51,7 +56,8 @@ struct FluidSpec {
   double density = 1.0;
   double kinematic_viscosity = 0.0;
   double tau = 0.0;
-  Vec2 body_force{0.0, 0.0};  // acceleration driving the fluid (not the particles)
+  Vec2 body_force{0.0, 0.0};  // acceleration driving the fluid (not the particles), x and y
+  double body_force_z = 0.0;  // its z component (three-dimensional cases)
   std::string initial = "rest";  // "rest" or "taylor_green"
   double initial_amplitude = 0.0;  // velocity scale of the initial field
   std::string collision = "in_place";  // kernel path: "in_place", "fused" or "reference"

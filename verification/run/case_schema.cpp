@@ -22,7 +22,7 @@ const KeyRange kNonNegative{0.0, INFINITY, false, false};
 const std::vector<std::string> kAnalyses = {"none",     "poiseuille", "taylor_green",  "head_on",
                                             "rolling",  "oblique",    "dkt",           "cylinder_drag",
                                             "circular_couette", "periodic_array", "body_forces",
-                                            "momentum_budget",  "suspension"};
+                                            "momentum_budget",  "suspension", "duct_poiseuille"};
 const std::vector<std::string> kSides = {"wall", "periodic", "velocity_inlet", "pressure_outlet"};
 
 // Builders of the table's rows.
@@ -78,18 +78,25 @@ json vec(const Vec2& v) { return json::array({v.x(), v.y()}); }
 
 void add_domain(std::vector<CaseKey>& t) {
   const DomainSpec d;
-  t.push_back(block("domain", "The rectangle [0, width] x [0, height] and its sides.", true));
+  t.push_back(block("domain", "The rectangle [0, width] x [0, height] (or the box [0, width] x [0, height] x [0, depth]) and its sides.", true));
+  t.push_back(integer("domain.dimension", 2, 3,
+                      "2: the plane (D2Q9); 3: a box (D3Q19; so far a fluid without bodies, walls and periodic "
+                      "sides, run.analysis duct_poiseuille).", d.dimension));
   t.push_back(required_num("domain.width", kPositive, "Width of the domain (case units)."));
   t.push_back(required_num("domain.height", kPositive,
                            "Height of the domain; with a fluid a whole number of lattice spacings."));
+  CaseKey depth = num("domain.depth", kPositive,
+                      "Depth of a box along z (domain.dimension = 3 only, required there); a whole number of lattice "
+                      "spacings.", nullptr, false);
+  t.push_back(depth);
   t.push_back(integer("domain.cells_across_width", 4, 100000,
                       "Lattice spacings across the width. Required with a fluid; ignored (with a warning) "
                       "without one."));
-  CaseKey periodic = of_kind(KeyKind::enum_array, "domain.periodic", "Periodic axes.", json::array(), {"x", "y"});
+  CaseKey periodic = of_kind(KeyKind::enum_array, "domain.periodic", "Periodic axes (\"z\" in a box only).", json::array(), {"x", "y", "z"});
   t.push_back(periodic);
   t.push_back(block("domain.boundaries", "Kind of each side; periodic sides come in pairs and agree with "
                                           "domain.periodic."));
-  for (const char* side : {"left", "right", "bottom", "top"})
+  for (const char* side : {"left", "right", "bottom", "top", "back", "front"})
     t.push_back(of_kind(KeyKind::enumeration, std::string("domain.boundaries.") + side,
                         std::string("Kind of the ") + side + " side (velocity_inlet and pressure_outlet: "
                         "run.analysis cylinder_drag or circular_couette only).", d.boundaries.left, kSides));
@@ -102,7 +109,8 @@ void add_fluid(std::vector<CaseKey>& t) {
   t.push_back(num("fluid.density", kPositive, "Fluid density.", f.density));
   t.push_back(required_num("fluid.kinematic_viscosity", kPositive, "Kinematic viscosity (case units)."));
   t.push_back(required_num("fluid.tau", {0.5, 1e6, true, false}, "Relaxation time (lattice units); sets dt."));
-  t.push_back(of_kind(KeyKind::vec2, "fluid.body_force", "Acceleration driving the fluid (not the particles).",
+  t.push_back(of_kind(KeyKind::vector, "fluid.body_force",
+                      "Acceleration driving the fluid (not the particles): [x, y], or [x, y, z] in a box.",
                       vec(f.body_force)));
   t.push_back(of_kind(KeyKind::enumeration, "fluid.initial", "Initial velocity field.", f.initial,
                       {"rest", "taylor_green"}));
@@ -259,7 +267,7 @@ std::string with_indices(const std::string& schema_path, const std::string& dott
 }
 
 bool is_array_value(KeyKind k) {
-  return k == KeyKind::vec2 || k == KeyKind::number_array || k == KeyKind::enum_array || k == KeyKind::name_or_list;
+  return k == KeyKind::vec2 || k == KeyKind::vector || k == KeyKind::number_array || k == KeyKind::enum_array || k == KeyKind::name_or_list;
 }
 
 [[noreturn]] void unknown_key(const std::string& dotted) {

@@ -33,6 +33,7 @@ enum class KeyKind {
   string,          // free text (`pattern` if not empty)
   enumeration,     // one of `names`
   vec2,            // [x, y], finite numbers
+  vector,          // [x, y] or, in a box (domain.dimension 3), [x, y, z]
   number_array,    // numbers in `range`
   enum_array,      // names from `names`
   name_or_number,  // one of `names` or a number in `range`

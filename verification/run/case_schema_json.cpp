@@ -69,10 +69,11 @@ ojson value_schema(const CaseKey& k) {
       s["enum"] = k.names;
       break;
     case KeyKind::vec2:
+    case KeyKind::vector:  // [x, y], or [x, y, z] in a box
       s["type"] = "array";
       s["items"] = {{"type", "number"}};
       s["minItems"] = 2;
-      s["maxItems"] = 2;
+      s["maxItems"] = k.kind == KeyKind::vector ? 3 : 2;
       break;
     case KeyKind::number_array:
       s["type"] = "array";

@@ -28,18 +28,6 @@ double kinetic_energy_lu(const std::vector<double>& rho, const std::vector<doubl
   return e;
 }
 
-// The lattice alone, stepped.
-class LatticeSimulation : public Simulation {
- public:
-  LatticeSimulation(lbm::Lattice& lat, const LatticeUnits& u) : lat_(lat), u_(u) {}
-  void advance(long) override { lat_.step(); }
-  double time(long step) const override { return u_.time_to_phys(static_cast<double>(step)); }
-
- private:
-  lbm::Lattice& lat_;
-  const LatticeUnits& u_;
-};
-
 // The case's lattice with its body force and initial field (rest or the Taylor-Green vortex).
 lbm::Lattice initial_lattice(const CaseSpec& c, const FluidSetup& s, const analytic::TaylorGreen& tg) {
   const FluidSpec& f = *c.fluid;
@@ -158,7 +146,7 @@ RunOutput run_fluid_only(const CaseSpec& c, Progress& progress) {
   record(0);
   if (field_steps.count(0)) snapshot(0);
 
-  LatticeSimulation sim(lat, u);
+  LatticeSimulation<lbm::Lattice> sim(lat, u);
   LatticeHealth health(lat, u, c.run.mach_limit);
   Every series(s.output_every, record);
   AtSteps snapshots(field_steps, snapshot);

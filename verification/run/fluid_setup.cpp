@@ -22,9 +22,13 @@ FluidSetup make_fluid_setup(const CaseSpec& c) {
   s.grid.ny = static_cast<int>(std::lround(c.domain.height / s.units.dx()));
   s.grid.periodic_x = c.domain.periodic_x;
   s.grid.periodic_y = c.domain.periodic_y;
+  if (c.domain.dimension == 3) {
+    s.grid.nz = static_cast<int>(std::lround(c.domain.depth / s.units.dx()));
+    s.grid.periodic_z = c.domain.periodic_z;
+  }
   // Refuse, before allocating, a lattice larger than the machine could hold (the estimate of
   // check_run_size, which callers of run_case have passed already).
-  const double bytes = lattice_bytes_per_node(c) * s.grid.nx * static_cast<double>(s.grid.ny);
+  const double bytes = lattice_bytes_per_node(c) * s.grid.nx * static_cast<double>(s.grid.ny) * s.grid.nz;
   const double limit = machine_memory_bytes();
   if (bytes > limit)
     throw InputError("domain.cells_across_width",
@@ -47,11 +51,14 @@ FluidSetup make_fluid_setup(const CaseSpec& c) {
   return s;
 }
 
-lbm::Lattice make_lattice(const FluidSetup& s, const lbm::BoundarySpec& sides) {
-  lbm::Lattice lat(s.grid, s.units.tau(), sides, s.collision);
+template <class L>
+L make_lattice(const FluidSetup& s, const lbm::BoundarySpec& sides) {
+  L lat(s.grid, s.units.tau(), sides, s.collision);
   lat.set_kernel(s.kernel);
   return lat;
 }
+template lbm::Lattice make_lattice<lbm::Lattice>(const FluidSetup&, const lbm::BoundarySpec&);
+template lbm::Lattice3 make_lattice<lbm::Lattice3>(const FluidSetup&, const lbm::BoundarySpec&);
 
 void check_immersed_body_tau(const FluidSpec& f, const char* what) {
   constexpr double lo = 0.51, hi = 2.0;
@@ -69,32 +76,40 @@ void check_mach(const CaseSpec& c, const LatticeUnits& u, double velocity_scale,
                          " (allowed (0, 0.5]; refine domain.cells_across_width or lower fluid.tau)");
 }
 
-void check_lattice_health(const lbm::Lattice& lat, const LatticeUnits& u, long step, double mach_limit) {
+template <class L>
+void check_lattice_health(const L& lat, const LatticeUnits& u, long step, double mach_limit) {
+  const auto node = [](int x, int y, int z) {
+    return "(" + std::to_string(x) + ", " + std::to_string(y) + (L::D == 3 ? ", " + std::to_string(z) : "") + ")";
+  };
   if (auto issue = lat.check_health(0.5, 1.5)) {
     throw Divergence(step, u.time_to_phys(static_cast<double>(step)),
-                     issue->what + " (density " + std::to_string(issue->value) + ") at node (" +
-                         std::to_string(issue->x) + ", " + std::to_string(issue->y) +
-                         "); likely cause: fluid.tau too close to 1/2 or a lattice Mach number too high");
+                     issue->what + " (density " + std::to_string(issue->value) + ") at node " +
+                         node(issue->x, issue->y, issue->z) +
+                         "; likely cause: fluid.tau too close to 1/2 or a lattice Mach number too high");
   }
   double umax = 0.0;
-  int bx = 0, by = 0;
+  int bx = 0, by = 0, bz = 0;
   const Grid& g = lat.grid();
-  for (int y = 0; y < g.ny; ++y)
-    for (int x = 0; x < g.nx; ++x) {
-      const double m = lat.velocity(x, y).norm();
-      if (m > umax) {
-        umax = m;
-        bx = x;
-        by = y;
+  for (int z = 0; z < g.nz; ++z)
+    for (int y = 0; y < g.ny; ++y)
+      for (int x = 0; x < g.nx; ++x) {
+        const double m = lat.velocity(x, y, z).norm();
+        if (m > umax) {
+          umax = m;
+          bx = x;
+          by = y;
+          bz = z;
+        }
       }
-    }
   const double ma = umax / std::sqrt(d2q9::cs2);
   if (ma > mach_limit)
     throw Divergence(step, u.time_to_phys(static_cast<double>(step)),
                      "lattice Mach number " + std::to_string(ma) + " above run.mach_limit " +
-                         std::to_string(mach_limit) + " at node (" + std::to_string(bx) + ", " + std::to_string(by) +
-                         "); likely cause: the flow is faster than the lattice resolves (refine the grid)");
+                         std::to_string(mach_limit) + " at node " + node(bx, by, bz) +
+                         "; likely cause: the flow is faster than the lattice resolves (refine the grid)");
 }
+template void check_lattice_health(const lbm::Lattice&, const LatticeUnits&, long, double);
+template void check_lattice_health(const lbm::Lattice3&, const LatticeUnits&, long, double);
 
 json ib_summary(const CaseSpec& c) {
   return {{"kernel", c.ib.kernel}, {"ib_iterations", c.ib.iterations}, {"ib_retraction", c.ib.retraction}};
@@ -103,6 +118,7 @@ json ib_summary(const CaseSpec& c) {
 json lattice_summary(const FluidSetup& s, long steps) {
   json j = {{"dx", s.units.dx()}, {"dt", s.units.dt()}, {"tau", s.units.tau()}, {"nx", s.grid.nx},
             {"ny", s.grid.ny},    {"steps", steps},     {"viscosity_lu", s.units.viscosity_lu()}};
+  if (s.grid.nz > 1) j["nz"] = s.grid.nz;
   const bool trt = s.collision.relaxation == lbm::Relaxation::trt;
   j["relaxation"] = trt ? "trt" : "bgk";
   if (trt) {

@@ -9,6 +9,7 @@
 #include "solver/lbm/lattice.hpp"
 #include "verification/run/case.hpp"
 #include "verification/run/json_io.hpp"
+#include "verification/run/loop.hpp"
 #include "verification/run/runner.hpp"
 #include "verification/run/vtk.hpp"
 
@@ -24,9 +25,23 @@ struct FluidSetup {
 };
 
 FluidSetup make_fluid_setup(const CaseSpec& c);
+
+// The lattice alone, stepped (fluid runs without bodies, plane or box), on the shared time loop.
+template <class L>
+class LatticeSimulation : public Simulation {
+ public:
+  LatticeSimulation(L& lat, const LatticeUnits& u) : lat_(lat), u_(u) {}
+  void advance(long) override { lat_.step(); }
+  double time(long step) const override { return u_.time_to_phys(static_cast<double>(step)); }
+
+ private:
+  L& lat_;
+  const LatticeUnits& u_;
+};
 // The case's lattice at rest (density 1): grid, tau, collision operator and kernel path of the
 // set-up, with the given sides.
-lbm::Lattice make_lattice(const FluidSetup& s, const lbm::BoundarySpec& sides);
+template <class L = lbm::Lattice>
+L make_lattice(const FluidSetup& s, const lbm::BoundarySpec& sides);
 // Refuses (exit 2) a case whose expected velocity scale exceeds the lattice Mach limit.
 void check_mach(const CaseSpec& c, const LatticeUnits& u, double velocity_scale, const char* what);
 // The relaxation times accepted with immersed bodies, [0.51, 2]: below, BGK is at the edge of
@@ -34,7 +49,8 @@ void check_mach(const CaseSpec& c, const LatticeUnits& u, double velocity_scale,
 // of halfway bounce-back and of the diffuse direct forcing dominate. `what` ends the message.
 void check_immersed_body_tau(const FluidSpec& f, const char* what);
 // Throws Divergence (exit 3) on NaN, density outside (0.5, 1.5) or Mach above the limit.
-void check_lattice_health(const lbm::Lattice& lat, const LatticeUnits& u, long step, double mach_limit);
+template <class L>
+void check_lattice_health(const L& lat, const LatticeUnits& u, long step, double mach_limit);
 json lattice_summary(const FluidSetup& s, long steps);
 // The immersed-boundary options of the case for summary.json's lattice section.
 json ib_summary(const CaseSpec& c);

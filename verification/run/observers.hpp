@@ -28,10 +28,11 @@ class ProgressObserver : public Observer {
 
 // Every 200 steps and at the last: Divergence on NaN, a density outside (0.5, 1.5) or a Mach
 // number above run.mach_limit; `on_check` (if set) runs after each check that passed.
-class LatticeHealth : public Observer {
+template <class L>
+class BasicLatticeHealth : public Observer {
  public:
   static constexpr long every = 200;
-  LatticeHealth(const lbm::Lattice& lat, const LatticeUnits& u, double mach_limit, std::function<void()> on_check = {})
+  BasicLatticeHealth(const L& lat, const LatticeUnits& u, double mach_limit, std::function<void()> on_check = {})
       : lat_(lat), u_(u), mach_limit_(mach_limit), on_check_(std::move(on_check)) {}
   void after_step(long step, long last) override {
     if (step % every != 0 && step != last) return;
@@ -40,11 +41,12 @@ class LatticeHealth : public Observer {
   }
 
  private:
-  const lbm::Lattice& lat_;
+  const L& lat_;
   const LatticeUnits& u_;
   double mach_limit_;
   std::function<void()> on_check_;
 };
+using LatticeHealth = BasicLatticeHealth<lbm::Lattice>;
 
 // Largest lattice Mach number |u| / c_s over the nodes.
 double lattice_mach(const lbm::Lattice& lat);

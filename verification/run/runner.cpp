@@ -51,6 +51,8 @@ std::string fmt_g(double v) {
 
 double lattice_bytes_per_node(const CaseSpec& c) {
   const bool two_buffers = c.fluid && c.fluid->collision != "in_place";
+  // D3Q19: 19 populations (twice on two lattices) and a force density of three components.
+  if (c.domain.dimension == 3) return two_buffers ? 2 * 152.0 + 24.0 + 32.0 : 152.0 + 24.0 + 32.0;
   return two_buffers ? 184.0 : 112.0;
 }
 
@@ -68,6 +70,7 @@ namespace {
 struct LatticeSize {
   LatticeUnits units;
   double nx, ny, steps;
+  double nz = 1.0;
 };
 
 LatticeSize lattice_size(const CaseSpec& c) {
@@ -75,7 +78,7 @@ LatticeSize lattice_size(const CaseSpec& c) {
   const LatticeUnits u = LatticeUnits::from_viscosity(
       {c.domain.width, c.domain.cells_across_width, f.kinematic_viscosity, f.tau, f.density});
   return {u, static_cast<double>(c.domain.cells_across_width), std::round(c.domain.height / u.dx()),
-          std::round(c.run.end_time / u.dt())};
+          std::round(c.run.end_time / u.dt()), c.domain.dimension == 3 ? std::round(c.domain.depth / u.dx()) : 1.0};
 }
 
 }  // namespace
@@ -132,15 +135,15 @@ void check_run_size(const CaseSpec& c) {
     }
     return;
   }
-  const auto [u, nx, ny, steps] = lattice_size(c);
-  const double nodes = nx * ny;
+  const auto [u, nx, ny, steps, nz] = lattice_size(c);
+  const double nodes = nx * ny * nz;
   const double per_node = lattice_bytes_per_node(c);
   const double need = per_node * nodes;
   const double have = machine_memory_bytes();
   if (!(ny >= 1) || ny > INT_MAX || !(need <= have)) {
     // An elongated domain is most likely a mistyped height; otherwise the resolution is too fine.
     const std::string key = ny > 100 * nx ? "domain.height" : "domain.cells_across_width";
-    throw InputError(key, "the lattice " + fmt_g(nx) + " x " + fmt_g(ny) + " (" + fmt_g(nodes) +
+    throw InputError(key, "the lattice " + fmt_g(nx) + " x " + fmt_g(ny) + (nz > 1 ? " x " + fmt_g(nz) : "") + " (" + fmt_g(nodes) +
                               " nodes) needs about " + fmt_g(need / 1e9) + " GB of memory, more than the " +
                               fmt_g(have / 1e9) + " GB of this machine (allowed: at most " +
                               fmt_g(std::floor(have / per_node)) + " nodes)");
@@ -170,7 +173,7 @@ double estimated_lattice_bytes(const CaseSpec& c) {
   if (c.dry()) return 0.0;
   try {
     const LatticeSize s = lattice_size(c);
-    const double bytes = lattice_bytes_per_node(c) * s.nx * s.ny;
+    const double bytes = lattice_bytes_per_node(c) * s.nx * s.ny * s.nz;
     return std::isfinite(bytes) ? bytes : 0.0;
   } catch (const std::exception&) {
     return 0.0;
@@ -185,7 +188,8 @@ double estimated_work(const CaseSpec& c) {
   }
   try {
     const LatticeSize s = lattice_size(c);
-    const double work = s.nx * s.ny * std::max(1.0, s.steps);
+    // A D3Q19 node update costs about 19/9 of a D2Q9 one.
+    const double work = s.nx * s.ny * s.nz * std::max(1.0, s.steps) * (c.domain.dimension == 3 ? 19.0 / 9.0 : 1.0);
     return std::isfinite(work) ? work : 0.0;
   } catch (const std::exception&) {
     return 0.0;
@@ -221,6 +225,7 @@ std::string TimeSeries::to_csv() const {
 // analyses cylinder_drag, periodic_array, circular_couette), or particles in a fluid.
 RunOutput run_simulation(const CaseSpec& c, Progress& progress, const Checkpointing& checkpoints) {
   if (c.dry()) return run_dry(c, progress);
+  if (c.domain.dimension == 3) return run_fluid_box(c, progress);
   if (c.particles.empty()) return run_fluid_only(c, progress);
   if (!supports_checkpoints(c)) return run_obstacle(c, progress);
   return run_coupled(c, progress, checkpoints);
@@ -257,7 +262,8 @@ json run_case(const CaseSpec& c, const RunOptions& opt) {
   struct rusage usage {};
   if (getrusage(RUSAGE_SELF, &usage) == 0) perf["peak_rss_bytes"] = static_cast<std::int64_t>(usage.ru_maxrss) * 1024;
   if (s.contains("lattice") && s["lattice"].contains("nx")) {
-    const double cells = s["lattice"]["nx"].get<double>() * s["lattice"]["ny"].get<double>();
+    const double cells = s["lattice"]["nx"].get<double>() * s["lattice"]["ny"].get<double>() *
+                         s["lattice"].value("nz", 1.0);
     perf["mlups"] = wall > 0 ? cells * s["lattice"]["steps"].get<double>() / wall / 1e6 : 0.0;
   } else {
     perf["mlups"] = nullptr;

@@ -56,6 +56,9 @@ struct RunOutput {
 // The simulation kinds; each fills summary (without "performance") and series.
 RunOutput run_dry(const CaseSpec& c, class Progress& progress);
 RunOutput run_fluid_only(const CaseSpec& c, class Progress& progress);
+// A three-dimensional (domain.dimension 3) fluid without bodies: the D3Q19 lattice, run.analysis
+// duct_poiseuille (verification/run/fluid_box_run.cpp).
+RunOutput run_fluid_box(const CaseSpec& c, class Progress& progress);
 // Particles in a fluid (verification/run/coupled_run.cpp), with checkpoints.
 RunOutput run_coupled(const CaseSpec& c, class Progress& progress, const Checkpointing& checkpoints);
 

@@ -1,0 +1,95 @@
+// The case format in three dimensions (domain.dimension 3): a duct case parses to a box with its
+// depth, z periodicity and three-component body force; a plane case keeps its meaning without the
+// key; every key or combination a box does not have yet is refused naming the key.
+
+#include <gtest/gtest.h>
+
+#include "tests/verification/input_error.hpp"
+#include "verification/run/case.hpp"
+#include "verification/run/errors.hpp"
+
+namespace ibdem {
+namespace {
+
+json duct() {
+  return json::parse(R"({
+    "name": "box",
+    "domain": { "dimension": 3, "width": 1.0, "height": 1.0, "depth": 0.25, "cells_across_width": 8,
+                "periodic": ["z"] },
+    "fluid": { "kinematic_viscosity": 0.1, "tau": 0.8, "body_force": [0.0, 0.0, 0.1] },
+    "run": { "end_time": 1.0, "analysis": "duct_poiseuille" }
+  })");
+}
+
+void expect_box_error(json doc, const std::string& key, const std::string& reason) {
+  test::expect_input_error([&] { parse_case(doc); }, key, reason);
+}
+
+TEST(CaseBox, DuctParsesToABox) {
+  const CaseSpec c = parse_case(duct());
+  EXPECT_EQ(c.domain.dimension, 3);
+  EXPECT_DOUBLE_EQ(c.domain.depth, 0.25);
+  EXPECT_TRUE(c.domain.periodic_z);
+  EXPECT_FALSE(c.domain.periodic_x);
+  EXPECT_EQ(c.domain.boundaries.back, "periodic");
+  EXPECT_EQ(c.domain.boundaries.left, "wall");
+  EXPECT_DOUBLE_EQ(c.fluid->body_force_z, 0.1);
+  EXPECT_DOUBLE_EQ(c.fluid->body_force.y(), 0.0);
+}
+
+TEST(CaseBox, APlaneCaseStaysPlane) {
+  json d = duct();
+  d["domain"].erase("dimension");
+  d["domain"].erase("depth");
+  d["domain"]["periodic"] = json::array({"y"});
+  d["fluid"]["body_force"] = json::array({0.0, 0.1});
+  d["run"]["analysis"] = "poiseuille";
+  const CaseSpec c = parse_case(d);
+  EXPECT_EQ(c.domain.dimension, 2);
+  EXPECT_FALSE(c.domain.periodic_z);
+  EXPECT_DOUBLE_EQ(c.fluid->body_force_z, 0.0);
+}
+
+TEST(CaseBox, KeysOfABoxNeedDimensionThree) {
+  json d = duct();
+  d["domain"].erase("dimension");
+  expect_box_error(d, "domain.depth", "needs domain.dimension = 3");
+  d["domain"].erase("depth");
+  expect_box_error(d, "domain.periodic.0", "\"z\" needs domain.dimension = 3");
+  d["domain"]["periodic"] = json::array({"y"});
+  expect_box_error(d, "fluid.body_force", "needs domain.dimension = 3");
+  d["fluid"]["body_force"] = json::array({0.0, 0.1});
+  d["domain"]["boundaries"] = {{"back", "wall"}};
+  expect_box_error(d, "domain.boundaries.back", "needs domain.dimension = 3");
+  d["domain"].erase("boundaries");
+  expect_box_error(d, "run.analysis", "needs domain.dimension = 3");
+}
+
+TEST(CaseBox, WhatABoxDoesNotHaveYetIsRefused) {
+  json d = duct();
+  d["domain"]["dimension"] = 4;
+  expect_box_error(d, "domain.dimension", "[2, 3]");
+  d = duct();
+  d["domain"].erase("depth");
+  expect_box_error(d, "domain.depth", "required");
+  d = duct();
+  d["domain"]["depth"] = 0.3;
+  expect_box_error(d, "domain.depth", "whole number of lattice spacings");
+  d = duct();
+  d["particles"] = json::array({{{"diameter", 0.2}, {"density", 2.0}, {"position", {0.5, 0.5}}}});
+  expect_box_error(d, "particles", "spheres are not supported yet");
+  d = duct();
+  d["run"]["analysis"] = "taylor_green";
+  expect_box_error(d, "run.analysis", "allowed: duct_poiseuille, none");
+  d = duct();
+  d["run"]["field_output"] = json::array({0.5});
+  expect_box_error(d, "run.field_output", "not written yet");
+  d = duct();
+  d["domain"]["periodic"] = json::array();
+  d["domain"]["boundaries"] = {{"back", "velocity_inlet"}, {"front", "pressure_outlet"}};
+  d["fluid"]["inlet"] = {{"max_velocity", 0.1}};
+  expect_box_error(d, "domain.boundaries.back", "allows wall or periodic so far");
+}
+
+}  // namespace
+}  // namespace ibdem
