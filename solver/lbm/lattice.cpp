@@ -211,7 +211,18 @@ void BasicLattice<S>::initialise_equilibrium(const std::vector<double>& rho, con
 
 template <class S>
 void BasicLattice<S>::initialise_uniform(double rho, const Vec& u) {
-  initialise_equilibrium([rho](int, int, int) { return rho; }, [u](int, int, int) { return u; });
+  // Eq. 3 once per direction (the expression of initialise_equilibrium, so the same bits), then
+  // each direction's array filled with it.
+  const double usq = u.squaredNorm();
+  for (int q = 0; q < Q; ++q) {
+    const double eu = dot_e(q, u.data());
+    const double f = w[q] * rho * (1.0 + 3.0 * eu + 4.5 * eu * eu - 1.5 * usq);
+    double* a = cur_.get() + pop_index(q, 0);
+    const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(cells_);
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t c = 0; c < n; ++c) a[c] = f;
+  }
+  swapped_ = false;
 }
 
 template <class S>
@@ -676,22 +687,28 @@ typename BasicLattice<S>::Vec BasicLattice<S>::unforced_velocity(int x, int y, i
 template <class S>
 void BasicLattice<S>::density_field(std::vector<double>& rho) const {
   rho.resize(cells_);
-  std::size_t c = 0;
-  for (int z = 0; z < grid_.nz; ++z)
-    for (int y = 0; y < grid_.ny; ++y)
-      for (int x = 0; x < grid_.nx; ++x, ++c) rho[c] = moments_of(x, y, z).rho;
+  const int rows = static_cast<int>(grid_.rows());
+#pragma omp parallel for schedule(static)
+  for (int r = 0; r < rows; ++r) {
+    const int y = r % grid_.ny, z = r / grid_.ny;
+    std::size_t c = static_cast<std::size_t>(r) * static_cast<std::size_t>(grid_.nx);
+    for (int x = 0; x < grid_.nx; ++x, ++c) rho[c] = moments_of(x, y, z).rho;
+  }
 }
 
 template <class S>
 void BasicLattice<S>::velocity_field(std::array<std::vector<double>, D>& u) const {
   for (auto& component : u) component.resize(cells_);
-  std::size_t c = 0;
-  for (int z = 0; z < grid_.nz; ++z)
-    for (int y = 0; y < grid_.ny; ++y)
-      for (int x = 0; x < grid_.nx; ++x, ++c) {
-        const Moments m = moments_of(x, y, z);
-        for (int a = 0; a < D; ++a) u[a][c] = m.u[a];
-      }
+  const int rows = static_cast<int>(grid_.rows());
+#pragma omp parallel for schedule(static)
+  for (int r = 0; r < rows; ++r) {
+    const int y = r % grid_.ny, z = r / grid_.ny;
+    std::size_t c = static_cast<std::size_t>(r) * static_cast<std::size_t>(grid_.nx);
+    for (int x = 0; x < grid_.nx; ++x, ++c) {
+      const Moments m = moments_of(x, y, z);
+      for (int a = 0; a < D; ++a) u[a][c] = m.u[a];
+    }
+  }
 }
 
 template <class S>
@@ -775,15 +792,29 @@ typename BasicLattice<S>::Vec BasicLattice<S>::wall_momentum_transfer() const {
 
 template <class S>
 std::optional<HealthIssue> BasicLattice<S>::check_health(double rho_min, double rho_max) const {
-  for (int z = 0; z < grid_.nz; ++z)
-    for (int y = 0; y < grid_.ny; ++y)
-      for (int x = 0; x < grid_.nx; ++x) {
-        double rho = 0.0;
-        for (int q = 0; q < Q; ++q) rho += population(q, x, y, z);
-        // A NaN population makes the sum NaN, so one comparison catches both failures.
-        if (std::isnan(rho)) return HealthIssue{x, y, rho, "NaN", z};
-        if (!(rho >= rho_min && rho <= rho_max)) return HealthIssue{x, y, rho, "density out of range", z};
+  // The rows in parallel, each its first failing node (or -1); then the first row that has one.
+  const auto density_at = [&](int x, int y, int z) {
+    double rho = 0.0;
+    for (int q = 0; q < Q; ++q) rho += population(q, x, y, z);
+    return rho;
+  };
+  // A NaN population makes the sum NaN, so one comparison catches both failures.
+  const auto fails = [&](double rho) { return !(rho >= rho_min && rho <= rho_max); };
+  const int rows = static_cast<int>(grid_.rows());
+  std::vector<int> first(static_cast<std::size_t>(rows), -1);
+#pragma omp parallel for schedule(static)
+  for (int r = 0; r < rows; ++r)
+    for (int x = 0; x < grid_.nx; ++x)
+      if (fails(density_at(x, r % grid_.ny, r / grid_.ny))) {
+        first[r] = x;
+        break;
       }
+  for (int r = 0; r < rows; ++r) {
+    if (first[r] < 0) continue;
+    const int x = first[r], y = r % grid_.ny, z = r / grid_.ny;
+    const double rho = density_at(x, y, z);
+    return HealthIssue{x, y, rho, std::isnan(rho) ? "NaN" : "density out of range", z};
+  }
   return std::nullopt;
 }
 

@@ -32,12 +32,17 @@ void counters(benchmark::State& state, double nodes, int steps, int threads) {
   state.counters["threads"] = threads;
 }
 
+// The lattice's in-place step on a periodic box; with "forced" the square duct of S1 instead
+// (walls on the x and y sides, periodic along z, a body force along z at every node), the set-up
+// whose MLUPS `ibdem run verification/cases/duct_poiseuille.json` reports.
 void BM_Lattice3InPlace(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0)), threads = static_cast<int>(state.range(1));
+  const bool duct = state.range(2) != 0;
   omp_set_num_threads(threads);
-  const Grid g = Grid::box(n, n, n, true, true, true);
+  const Grid g = Grid::box(n, n, n, !duct, !duct, true);
   Lattice3 lat(g, 0.6, ibdem::lbm::BoundarySpec::from_grid(g));
   lat.initialise_uniform(1.0, Lattice3::Vec(0.01, -0.005, 0.002));
+  if (duct) lat.set_body_force_density(Lattice3::Vec(0.0, 0.0, 1e-6));
   lat.set_kernel(ibdem::lbm::StepKernel::in_place);
   for (int i = 0; i < 2; ++i) lat.step();
   for (auto _ : state) {
@@ -143,5 +148,6 @@ void sizes(benchmark::internal::Benchmark* b) {
 
 }  // namespace
 
-BENCHMARK(BM_Lattice3InPlace)->Apply(sizes);
+BENCHMARK(BM_Lattice3InPlace)->ArgNames({"n", "threads", "duct"})->ArgsProduct({{64, 200}, {1, 2}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Bare3TwoLattice)->Apply(sizes);

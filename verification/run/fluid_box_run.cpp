@@ -4,8 +4,10 @@
 // axis; the steady field against the series solution of analytic::DuctPoiseuille.  Physical
 // inputs are converted once through LatticeUnits; the metrics are converted back.
 
+#include <array>
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "solver/core/units.hpp"
 #include "solver/lbm/lattice.hpp"
@@ -42,20 +44,27 @@ double component(const CaseSpec& c, int axis) {
 
 // The steady field against the series: relative L2 and largest error of the velocity along the
 // flow, the largest cross-flow velocity, and the mean velocity against the series' mean.
-void add_duct_errors(const CaseSpec& c, const FluidSetup& s, const lbm::Lattice3& lat, json& metrics) {
+void add_duct_errors(const CaseSpec& c, const FluidSetup& s, const Grid& g,
+                     const std::array<std::vector<double>, 3>& velocity, json& metrics) {
   const LatticeUnits& u = s.units;
-  const Grid& g = lat.grid();
   const Duct d = duct_of(c);
   const double extent[3] = {c.domain.width, c.domain.height, c.domain.depth};
   const analytic::DuctPoiseuille exact{extent[d.a], extent[d.b], component(c, d.flow), c.fluid->kinematic_viscosity};
+  // The series at the nodes of one section (it does not vary along the flow).
+  const int size[3] = {g.nx, g.ny, g.nz};
+  std::vector<double> section(static_cast<std::size_t>(size[d.a]) * size[d.b]);
+  for (int j = 0; j < size[d.b]; ++j)
+    for (int i = 0; i < size[d.a]; ++i)
+      section[static_cast<std::size_t>(j) * size[d.a] + i] =
+          exact.velocity(u.length_to_phys(Grid::node_position(i)), u.length_to_phys(Grid::node_position(j)));
   double num = 0.0, den = 0.0, linf = 0.0, cross = 0.0, mean = 0.0;
   for (int z = 0; z < g.nz; ++z)
     for (int y = 0; y < g.ny; ++y)
       for (int x = 0; x < g.nx; ++x) {
         const int n[3] = {x, y, z};
-        const double ue = exact.velocity(u.length_to_phys(Grid::node_position(n[d.a])),
-                                         u.length_to_phys(Grid::node_position(n[d.b])));
-        const lbm::Lattice3::Vec v = lat.velocity(x, y, z);
+        const double ue = section[static_cast<std::size_t>(n[d.b]) * size[d.a] + n[d.a]];
+        const std::size_t i = g.index(x, y, z);
+        const double v[3] = {velocity[0][i], velocity[1][i], velocity[2][i]};
         const double along = u.velocity_to_phys(v[d.flow]);
         num += (along - ue) * (along - ue);
         den += ue * ue;
@@ -91,7 +100,7 @@ RunOutput run_fluid_box(const CaseSpec& c, Progress& progress) {
   lat.set_body_force_density(lbm::Lattice3::Vec(u.acceleration_to_lu(f.body_force.x()),
                                                 u.acceleration_to_lu(f.body_force.y()),
                                                 u.acceleration_to_lu(f.body_force_z)));
-  lat.initialise_uniform(1.0, lbm::Lattice3::Vec::Zero());
+  // At rest with density 1: the state of a new lattice.
 
   RunOutput out;
   out.series.columns = {"t", "fluid_kinetic_energy", "mean_ux", "mean_uy", "mean_uz"};
@@ -124,14 +133,14 @@ RunOutput run_fluid_box(const CaseSpec& c, Progress& progress) {
   sum["particles"] = json::array();
   sum["contacts"] = json::array();
   json metrics = json::object();
+  std::array<std::vector<double>, 3> v;
+  lat.velocity_field(v);
   double umax = 0.0;
-  const Grid& g = lat.grid();
-  for (int z = 0; z < g.nz; ++z)
-    for (int y = 0; y < g.ny; ++y)
-      for (int x = 0; x < g.nx; ++x) umax = std::max(umax, lat.velocity(x, y, z).norm());
+  for (std::size_t i = 0; i < v[0].size(); ++i)
+    umax = std::max(umax, std::sqrt(v[0][i] * v[0][i] + v[1][i] * v[1][i] + v[2][i] * v[2][i]));
   metrics["max_mach"] = umax / std::sqrt(d2q9::cs2);
   metrics["end_time"] = u.time_to_phys(static_cast<double>(s.steps));
-  add_duct_errors(c, s, lat, metrics);
+  add_duct_errors(c, s, lat.grid(), v, metrics);
   sum["metrics"] = metrics;
   return out;
 }

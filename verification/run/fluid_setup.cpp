@@ -6,6 +6,7 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
 
 #include "verification/run/errors.hpp"
 #include "verification/run/fluid_setup.hpp"
@@ -87,20 +88,22 @@ void check_lattice_health(const L& lat, const LatticeUnits& u, long step, double
                          node(issue->x, issue->y, issue->z) +
                          "; likely cause: fluid.tau too close to 1/2 or a lattice Mach number too high");
   }
+  // The fastest node, the first in row-major order on a tie: each row's in parallel, then the rows
+  // in order.
+  const Grid& g = lat.grid();
+  const int rows = static_cast<int>(g.rows());
+  std::vector<double> row_max(static_cast<std::size_t>(rows), 0.0);
+  std::vector<int> row_at(static_cast<std::size_t>(rows), 0);
+#pragma omp parallel for schedule(static)
+  for (int r = 0; r < rows; ++r)
+    for (int x = 0; x < g.nx; ++x) {
+      const double m = lat.velocity(x, r % g.ny, r / g.ny).norm();
+      if (m > row_max[r]) row_max[r] = m, row_at[r] = x;
+    }
   double umax = 0.0;
   int bx = 0, by = 0, bz = 0;
-  const Grid& g = lat.grid();
-  for (int z = 0; z < g.nz; ++z)
-    for (int y = 0; y < g.ny; ++y)
-      for (int x = 0; x < g.nx; ++x) {
-        const double m = lat.velocity(x, y, z).norm();
-        if (m > umax) {
-          umax = m;
-          bx = x;
-          by = y;
-          bz = z;
-        }
-      }
+  for (int r = 0; r < rows; ++r)
+    if (row_max[r] > umax) umax = row_max[r], bx = row_at[r], by = r % g.ny, bz = r / g.ny;
   const double ma = umax / std::sqrt(d2q9::cs2);
   if (ma > mach_limit)
     throw Divergence(step, u.time_to_phys(static_cast<double>(step)),
