@@ -82,9 +82,6 @@ TEST(CaseBox, WhatABoxDoesNotHaveYetIsRefused) {
   d["run"]["analysis"] = "taylor_green";
   expect_box_error(d, "run.analysis", "allowed: duct_poiseuille, none");
   d = duct();
-  d["run"]["field_output"] = json::array({0.5});
-  expect_box_error(d, "run.field_output", "not written yet");
-  d = duct();
   d["domain"]["periodic"] = json::array();
   d["domain"]["boundaries"] = {{"back", "velocity_inlet"}, {"front", "pressure_outlet"}};
   d["fluid"]["inlet"] = {{"max_velocity", 0.1}};

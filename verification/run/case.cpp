@@ -402,8 +402,6 @@ void check_dimension(const CaseSpec& c) {
                                          "\" is not available with domain.dimension = 3 (allowed: duct_poiseuille, none)");
   if (c.fluid->initial != "rest")
     throw InputError("fluid.initial", "a case with domain.dimension = 3 starts from rest so far (allowed: rest)");
-  if (!c.run.field_output.empty())
-    throw InputError("run.field_output", "fields of a case with domain.dimension = 3 are not written yet (allowed: [])");
   const double dx = c.domain.width / c.domain.cells_across_width;
   const double nz = c.domain.depth / dx;
   if (std::abs(nz - std::round(nz)) > 1e-6 * nz)

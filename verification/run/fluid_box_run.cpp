@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cmath>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -120,13 +121,19 @@ RunOutput run_fluid_box(const CaseSpec& c, Progress& progress) {
                                u.velocity_to_phys(m[0] / n), u.velocity_to_phys(m[1] / n),
                                u.velocity_to_phys(m[2] / n)});
   };
+  FieldSnapshots fields;
+  auto snapshot = [&](long step) { fields.add(fluid_image(lat, u, u.time_to_phys(static_cast<double>(step))), out.files); };
+  const std::set<long> field_steps = field_output_steps(c, u, s.steps);
   record(0);
+  if (field_steps.count(0)) snapshot(0);
 
   LatticeSimulation<lbm::Lattice3> sim(lat, u);
   BasicLatticeHealth<lbm::Lattice3> health(lat, u, c.run.mach_limit);
   Every series(s.output_every, record);
+  AtSteps snapshots(field_steps, snapshot);
   ProgressObserver shown(progress, sim);
-  run_time_loop(sim, 1, s.steps, {&health, &series, &shown});
+  run_time_loop(sim, 1, s.steps, {&health, &series, &snapshots, &shown});
+  fields.finish(out.files);
 
   json& sum = out.summary;
   sum["lattice"] = lattice_summary(s, s.steps);

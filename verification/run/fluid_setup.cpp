@@ -3,6 +3,7 @@
 // units, and the fluid fields as a VTK image.
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -183,6 +184,29 @@ vtk::Image fluid_image(const lbm::Lattice& lat, const LatticeUnits& u, double ti
   vtk::Field vort{"vorticity", 1, vtk::vorticity(g.nx, g.ny, u.dx(), ux, uy, g.periodic_x, g.periodic_y)};
   im.fields = {std::move(density), std::move(velocity), std::move(vort)};
   if (rho_lu) *rho_lu = std::move(rho);
+  return im;
+}
+
+vtk::Image fluid_image(const lbm::Lattice3& lat, const LatticeUnits& u, double time) {
+  const Grid& g = lat.grid();
+  std::vector<double> rho;
+  std::array<std::vector<double>, 3> v;
+  lat.density_field(rho);
+  lat.velocity_field(v);
+  const std::size_t n = rho.size();
+  vtk::Image im;
+  im.nx = g.nx;
+  im.ny = g.ny;
+  im.nz = g.nz;
+  im.origin_x = im.origin_y = im.origin_z = 0.5 * u.dx();
+  im.spacing = u.dx();
+  im.time = time;
+  vtk::Field density{"density", 1, std::vector<double>(n)}, velocity{"velocity", 3, std::vector<double>(3 * n)};
+  for (std::size_t i = 0; i < n; ++i) {
+    density.values[i] = u.density_to_phys(rho[i]);
+    for (int a = 0; a < 3; ++a) velocity.values[3 * i + a] = u.velocity_to_phys(v[a][i]);
+  }
+  im.fields = {std::move(density), std::move(velocity)};
   return im;
 }
 

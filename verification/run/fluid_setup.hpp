@@ -66,6 +66,8 @@ ib::ForcingOptions forcing_options(const CaseSpec& c);
 // callers append fields of their own (solid fraction, pressure).  rho_lu receives the lattice
 // densities for such further fields.
 vtk::Image fluid_image(const lbm::Lattice& lat, const LatticeUnits& u, double time, std::vector<double>* rho_lu = nullptr);
+// The same for a box: density and velocity (no vorticity yet).
+vtk::Image fluid_image(const lbm::Lattice3& lat, const LatticeUnits& u, double time);
 
 RunOutput run_coupled(const CaseSpec& c, class Progress& progress);
 

@@ -7,7 +7,8 @@
 namespace ibdem::vtk {
 
 std::string image_data(const Image& im) {
-  const std::size_t points = static_cast<std::size_t>(im.nx) * static_cast<std::size_t>(im.ny);
+  const std::size_t points =
+      static_cast<std::size_t>(im.nx) * static_cast<std::size_t>(im.ny) * static_cast<std::size_t>(im.nz);
   for (const auto& f : im.fields)
     if (f.values.size() != points * static_cast<std::size_t>(f.components) || (f.components != 1 && f.components != 3))
       throw std::invalid_argument("vtk field '" + f.name + "' has " + std::to_string(f.values.size()) +
@@ -17,15 +18,17 @@ std::string image_data(const Image& im) {
   char buf[256];
   out += "<?xml version=\"1.0\"?>\n<VTKFile type=\"ImageData\" version=\"1.0\" byte_order=\"LittleEndian\">\n";
   std::snprintf(buf, sizeof buf,
-                "  <ImageData WholeExtent=\"0 %d 0 %d 0 0\" Origin=\"%.10g %.10g 0\" Spacing=\"%.10g %.10g %.10g\">\n",
-                im.nx - 1, im.ny - 1, im.origin_x, im.origin_y, im.spacing, im.spacing, im.spacing);
+                "  <ImageData WholeExtent=\"0 %d 0 %d 0 %d\" Origin=\"%.10g %.10g %.10g\" Spacing=\"%.10g %.10g %.10g\">\n",
+                im.nx - 1, im.ny - 1, im.nz - 1, im.origin_x, im.origin_y, im.origin_z, im.spacing, im.spacing,
+                im.spacing);
   out += buf;
   std::snprintf(buf, sizeof buf,
                 "    <FieldData>\n      <DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" "
                 "format=\"ascii\">%.10g</DataArray>\n    </FieldData>\n",
                 im.time);
   out += buf;
-  std::snprintf(buf, sizeof buf, "    <Piece Extent=\"0 %d 0 %d 0 0\">\n      <PointData>\n", im.nx - 1, im.ny - 1);
+  std::snprintf(buf, sizeof buf, "    <Piece Extent=\"0 %d 0 %d 0 %d\">\n      <PointData>\n", im.nx - 1, im.ny - 1,
+                im.nz - 1);
   out += buf;
   for (const auto& f : im.fields) {
     std::snprintf(buf, sizeof buf,
