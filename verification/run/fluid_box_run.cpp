@@ -6,7 +6,6 @@
 
 #include <array>
 #include <cmath>
-#include <set>
 #include <string>
 #include <vector>
 
@@ -15,6 +14,7 @@
 #include "verification/analytic/duct.hpp"
 #include "verification/run/errors.hpp"
 #include "verification/run/fluid_setup.hpp"
+#include "verification/run/lattice_loop.hpp"
 #include "verification/run/loop.hpp"
 #include "verification/run/observers.hpp"
 #include "verification/run/progress.hpp"
@@ -121,24 +121,9 @@ RunOutput run_fluid_box(const CaseSpec& c, Progress& progress) {
                                u.velocity_to_phys(m[0] / n), u.velocity_to_phys(m[1] / n),
                                u.velocity_to_phys(m[2] / n)});
   };
-  FieldSnapshots fields;
-  auto snapshot = [&](long step) { fields.add(fluid_image(lat, u, u.time_to_phys(static_cast<double>(step))), out.files); };
-  const std::set<long> field_steps = field_output_steps(c, u, s.steps);
-  record(0);
-  if (field_steps.count(0)) snapshot(0);
-
-  LatticeSimulation<lbm::Lattice3> sim(lat, u);
-  BasicLatticeHealth<lbm::Lattice3> health(lat, u, c.run.mach_limit);
-  Every series(s.output_every, record);
-  AtSteps snapshots(field_steps, snapshot);
-  ProgressObserver shown(progress, sim);
-  run_time_loop(sim, 1, s.steps, {&health, &series, &snapshots, &shown});
-  fields.finish(out.files);
+  run_lattice_loop(c, s, lat, progress, record, out);
 
   json& sum = out.summary;
-  sum["lattice"] = lattice_summary(s, s.steps);
-  sum["particles"] = json::array();
-  sum["contacts"] = json::array();
   json metrics = json::object();
   std::array<std::vector<double>, 3> v;
   lat.velocity_field(v);

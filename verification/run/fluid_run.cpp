@@ -12,6 +12,7 @@
 #include "verification/analytic/fluid.hpp"
 #include "verification/run/errors.hpp"
 #include "verification/run/fluid_setup.hpp"
+#include "verification/run/lattice_loop.hpp"
 #include "verification/run/loop.hpp"
 #include "verification/run/observers.hpp"
 #include "verification/run/progress.hpp"
@@ -140,24 +141,9 @@ RunOutput run_fluid_only(const CaseSpec& c, Progress& progress) {
     lat.velocity_field(ux, uy);
     out.series.rows.push_back({u.time_to_phys(static_cast<double>(step)), kinetic_energy_lu(rho, ux, uy) * energy_to_phys});
   };
-  FieldSnapshots fields;
-  auto snapshot = [&](long step) { fields.add(fluid_image(lat, u, u.time_to_phys(static_cast<double>(step))), out.files); };
-  const std::set<long> field_steps = field_output_steps(c, u, s.steps);
-  record(0);
-  if (field_steps.count(0)) snapshot(0);
-
-  LatticeSimulation<lbm::Lattice> sim(lat, u);
-  LatticeHealth health(lat, u, c.run.mach_limit);
-  Every series(s.output_every, record);
-  AtSteps snapshots(field_steps, snapshot);
-  ProgressObserver shown(progress, sim);
-  run_time_loop(sim, 1, s.steps, {&health, &series, &snapshots, &shown});
-  fields.finish(out.files);
+  run_lattice_loop(c, s, lat, progress, record, out);
 
   json& sum = out.summary;
-  sum["lattice"] = lattice_summary(s, s.steps);
-  sum["particles"] = json::array();
-  sum["contacts"] = json::array();
   json metrics = json::object();
   lat.density_field(rho);
   lat.velocity_field(ux, uy);
