@@ -33,4 +33,28 @@ inline double kinetic_energy(const Particles& p) {
   return sum;
 }
 
+// Spheres: the same sums with vectors of three (the angular momentum about o is a vector).
+inline Vec3 total_momentum(const Particles3& p) {
+  Vec3 sum = Vec3::Zero();
+  for (int i = 0; i < p.size(); ++i)
+    if (!p.prescribed[i]) sum += p.mass[i] * p.velocity(i);
+  return sum;
+}
+
+inline Vec3 total_angular_momentum(const Particles3& p, const Vec3& o) {
+  Vec3 sum = Vec3::Zero();
+  for (int i = 0; i < p.size(); ++i)
+    if (!p.prescribed[i])
+      sum += p.mass[i] * (p.position(i) - o).cross(p.velocity(i)) + p.inertia[i] * p.angular_velocity(i);
+  return sum;
+}
+
+inline double kinetic_energy(const Particles3& p) {
+  double sum = 0.0;
+  for (int i = 0; i < p.size(); ++i)
+    if (!p.prescribed[i])
+      sum += 0.5 * p.mass[i] * p.velocity(i).squaredNorm() + 0.5 * p.inertia[i] * p.angular_velocity(i).squaredNorm();
+  return sum;
+}
+
 }  // namespace ibdem::dem

@@ -1,39 +1,49 @@
 #pragma once
-// Disk–disk contact search.  The cell list is the fast path; brute_force_pairs is its O(N²)
-// twin, kept so that the cell list can be changed and checked against it (STYLE.md).
-// Both return the pairs (i < j) whose disks overlap (δ > 0), sorted, minimum image on
+// Contact search for disks and spheres.  The cell list is the fast path; brute_force_pairs is its
+// O(N²) twin, kept so that the cell list can be changed and checked against it (STYLE.md).
+// Both return the pairs (i < j) whose bodies overlap (δ > 0), sorted, minimum image on
 // periodic axes.  Pairs where both bodies have prescribed motion are left out: no contact
 // force can change their motion.
 
+#include <array>
 #include <utility>
 #include <vector>
 
-#include "solver/dem/particles.hpp"
+#include "solver/dem/dimension.hpp"
 
 namespace ibdem::dem {
 
 using PairList = std::vector<std::pair<int, int>>;
 
 void brute_force_pairs(const Particles& p, const Box& box, PairList& out);
+void brute_force_pairs(const Particles3& p, const Box3& box, PairList& out);
 
-class CellList {
+template <class D>
+class BasicCellList {
  public:
-  // Bins the particles into square-ish cells no smaller than the largest diameter, so that
+  // Bins the particles into cells no smaller than the largest diameter along each axis, so that
   // every overlapping pair lies in the same or a neighbouring cell, and no more than about
-  // four cells per particle (coarser in a sparse box).  Positions outside the box (a disk
+  // four cells per particle (coarser in a sparse box).  Positions outside the box (a body
   // pressed into a wall) go to the nearest edge cell.
-  void build(const Particles& p, const Box& box);
-  void pairs(const Particles& p, const Box& box, PairList& out) const;
+  void build(const typename D::Particles& p, const typename D::Box& box);
+  void pairs(const typename D::Particles& p, const typename D::Box& box, PairList& out) const;
 
-  int cells_x() const { return nx_; }
-  int cells_y() const { return ny_; }
+  int cells_x() const { return n_[0]; }
+  int cells_y() const { return n_[1]; }
+  int cells_z() const { return n_[2]; }
 
  private:
-  int cell_index(double x, double y) const;
-  int nx_ = 0, ny_ = 0;
-  double hx_ = 0.0, hy_ = 0.0;
+  int cell_index(const typename D::Particles& p, int i) const;
+  std::array<int, 3> n_{0, 0, 1};      // cells along x, y, z (one along z in the plane)
+  std::array<double, 3> h_{0, 0, 0};   // cell size
   std::vector<int> head_;  // first particle in each cell, −1 if none
   std::vector<int> next_;  // next particle in the same cell
 };
+
+using CellList = BasicCellList<Disks>;
+using SphereCellList = BasicCellList<Spheres>;
+
+extern template class BasicCellList<Disks>;
+extern template class BasicCellList<Spheres>;
 
 }  // namespace ibdem::dem

@@ -10,110 +10,120 @@ namespace ibdem::dem {
 
 namespace {
 
-constexpr Wall all_walls[] = {Wall::left, Wall::right, Wall::bottom, Wall::top};
-
-Vec2 wall_normal(Wall w) {
-  switch (w) {
-    case Wall::left: return Vec2(-1.0, 0.0);
-    case Wall::right: return Vec2(1.0, 0.0);
-    case Wall::bottom: return Vec2(0.0, -1.0);
-    case Wall::top: return Vec2(0.0, 1.0);
-  }
-  return Vec2::Zero();
-}
-
-// Distance from a centre to the wall plane (negative beyond it).
-double wall_gap(const Box& box, Wall w, double x, double y) {
-  switch (w) {
-    case Wall::left: return x;
-    case Wall::right: return box.width - x;
-    case Wall::bottom: return y;
-    case Wall::top: return box.height - y;
-  }
-  return 0.0;
-}
-
 double wrap(double x, double length) { return x - length * std::floor(x / length); }
 
 // Fraction of a step at which a distance that went from d0 to d1 crosses zero, in [0, 1].
 double crossing_fraction(double d0, double d1) { return d0 == d1 ? 0.0 : std::clamp(d0 / (d0 - d1), 0.0, 1.0); }
 
+template <class T>
+T zero_of() {
+  if constexpr (std::is_same_v<T, double>) return 0.0;
+  else return T::Zero();
+}
+
 }  // namespace
 
-System::System(ContactModel model, Box box) : model_(std::move(model)), box_(box) { box_.validate(); }
+template <class D>
+BasicSystem<D>::BasicSystem(ContactModel model, BoxType box) : model_(std::move(model)), box_(box) {
+  box_.validate();
+}
 
-int System::add_particle(const ParticleSpec& s) {
+template <class D>
+int BasicSystem<D>::add_particle(const typename D::Spec& s) {
   dirty_ = true;
   return p_.add(s);
 }
 
-void System::set_external_load(int i, const Vec2& force, double torque) {
-  p_.fx_ext[i] = force.x();
-  p_.fy_ext[i] = force.y();
-  p_.torque_ext[i] = torque;
+template <class D>
+void BasicSystem<D>::set_external_load(int i, const Vec& force, const Spin& torque) {
+  auto f = D::force_ext(p_);
+  auto t = D::torque_ext(p_);
+  for (int k = 0; k < D::dim; ++k) (*f[k])[i] = force[k];
+  if constexpr (D::spin_dim == 1) (*t[0])[i] = torque;
+  else for (int k = 0; k < D::spin_dim; ++k) (*t[k])[i] = torque[k];
 }
 
-std::uint64_t System::key_of(int a, int b) {
-  // Walls (b = −1 … −4) sort before the particles of the same a.
+template <class D>
+std::uint64_t BasicSystem<D>::key_of(int a, int b) {
+  // The plane's walls (b = −1 … −4) sort before the particles of the same a; the back and front
+  // walls of a box (−5, −6) after them.
   return (static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b + 4);
 }
 
-System::ContactState System::state_of(std::uint64_t key) {
+template <class D>
+typename BasicSystem<D>::ContactState BasicSystem<D>::state_of(std::uint64_t key) {
   ContactState c;
   c.key = key;
   c.a = static_cast<int>(key >> 32);
-  c.b = static_cast<int>(key & 0xffffffffu) - 4;
+  c.b = static_cast<int>(static_cast<std::uint32_t>(key & 0xffffffffu)) - 4;
   return c;
 }
 
-double System::equivalent_radius(int a, int b) const {
+template <class D>
+double BasicSystem<D>::equivalent_radius(int a, int b) const {
   return is_wall(b) ? ContactModel::wall_equivalent_radius(p_.radius[a])
                     : ContactModel::equivalent_radius(p_.radius[a], p_.radius[b]);
 }
 
-double System::effective_mass(int a, int b) const {
+template <class D>
+double BasicSystem<D>::effective_mass(int a, int b) const {
   const double m_b = is_wall(b) ? ContactModel::infinite_mass : p_.contact_mass(b);
   return ContactModel::reduced_mass(p_.contact_mass(a), m_b);
 }
 
-PairCoefficients System::coefficients(int a, int b) const {
+template <class D>
+PairCoefficients BasicSystem<D>::coefficients(int a, int b) const {
   return model_.pair(equivalent_radius(a, b), effective_mass(a, b));
 }
 
-double System::shortest_contact_duration() const {
+template <class D>
+double BasicSystem<D>::shortest_contact_duration() const {
   if (p_.size() == 0) throw std::logic_error("no particles");
   const double r_min = *std::min_element(p_.radius.begin(), p_.radius.end());
   return model_.contact_duration(r_min);
 }
 
-ContactFrame System::frame(int a, int b, const std::vector<double>& X,
-                           const std::vector<double>& Y) const {
+// The frame of the pair at positions x (component arrays).
+template <class D>
+template <class X>
+typename D::Frame BasicSystem<D>::frame(int a, int b, const X& x) const {
+  const Vec xa = value_at<Vec>(x, a);
   if (is_wall(b)) {
     const Wall w = wall_of(b);
-    return disk_wall_frame(wall_normal(w), wall_gap(box_, w, X[a], Y[a]), p_.radius[a]);
+    return D::wall_frame(wall_normal<D>(w), wall_gap<D>(box_, w, xa), p_.radius[a]);
   }
-  return disk_disk_frame(box_.separation(X[a], Y[a], X[b], Y[b]), p_.radius[a], p_.radius[b]);
+  return D::pair_frame(D::separation(box_, xa, value_at<Vec>(x, b)), p_.radius[a], p_.radius[b]);
 }
 
 // Geometry half-way through the step, for the tangential increment dt U_t(n+½).
-ContactFrame System::mid_frame(int a, int b) const {
+template <class D>
+typename D::Frame BasicSystem<D>::mid_frame(int a, int b) const {
+  const auto x1 = D::position(p_);
   if (is_wall(b)) {
     const Wall w = wall_of(b);
-    const double gap = 0.5 * (wall_gap(box_, w, x0_[a], y0_[a]) + wall_gap(box_, w, p_.x[a], p_.y[a]));
-    return disk_wall_frame(wall_normal(w), gap, p_.radius[a]);
+    const double gap = 0.5 * (wall_gap<D>(box_, w, value_at<Vec>(x0_, a)) + wall_gap<D>(box_, w, value_at<Vec>(x1, a)));
+    return D::wall_frame(wall_normal<D>(w), gap, p_.radius[a]);
   }
-  const Vec2 d0 = box_.separation(x0_[a], y0_[a], x0_[b], y0_[b]);
-  const Vec2 d1 = box_.separation(p_.x[a], p_.y[a], p_.x[b], p_.y[b]);
-  return disk_disk_frame(0.5 * (d0 + d1), p_.radius[a], p_.radius[b]);
+  const Vec d0 = D::separation(box_, value_at<Vec>(x0_, a), value_at<Vec>(x0_, b));
+  const Vec d1 = D::separation(box_, value_at<Vec>(x1, a), value_at<Vec>(x1, b));
+  return D::pair_frame(0.5 * (d0 + d1), p_.radius[a], p_.radius[b]);
 }
 
-Vec2 System::velocity_difference(int a, int b, const std::vector<double>& U,
-                                 const std::vector<double>& V) const {
-  const Vec2 ua(U[a], V[a]);
-  return is_wall(b) ? ua : Vec2(ua - Vec2(U[b], V[b]));
+template <class D>
+template <class U>
+typename D::Vec BasicSystem<D>::velocity_difference(int a, int b, const U& u) const {
+  const Vec ua = value_at<Vec>(u, a);
+  return is_wall(b) ? ua : Vec(ua - value_at<Vec>(u, b));
 }
 
-void System::candidates(std::vector<std::uint64_t>& keys) {
+template <class D>
+template <class W>
+typename D::Spin BasicSystem<D>::spin_of(int b, const W& w) const {
+  return is_wall(b) ? zero_of<Spin>() : value_at<Spin>(w, b);
+}
+
+template <class D>
+void BasicSystem<D>::candidates(std::vector<std::uint64_t>& keys) {
   keys.clear();
   if (search_ == SearchMethod::cell_list) {
     cells_.build(p_, box_);
@@ -122,51 +132,62 @@ void System::candidates(std::vector<std::uint64_t>& keys) {
     brute_force_pairs(p_, box_, pairs_);
   }
   for (const auto& [i, j] : pairs_) keys.push_back(key_of(i, j));
+  const auto x = D::position(p_);
   for (int i = 0; i < p_.size(); ++i) {
     if (p_.prescribed[i]) continue;
-    for (Wall w : all_walls)
-      if (box_.has_wall(w) && p_.radius[i] > wall_gap(box_, w, p_.x[i], p_.y[i]))
+    for (Wall w : D::wall_list)
+      if (box_.has_wall(w) && p_.radius[i] > wall_gap<D>(box_, w, value_at<Vec>(x, i)))
         keys.push_back(key_of(i, wall_body(w)));
   }
   std::sort(keys.begin(), keys.end());
 }
 
-void System::apply(int a, int b, const ContactFrame& f, double f_n, double f_t,
-                   std::vector<double>& fx, std::vector<double>& fy, std::vector<double>& tq, Vec2& wall) const {
-  const Vec2 force = f_n * f.n + f_t * f.t;
-  fx[a] += force.x();
-  fy[a] += force.y();
-  tq[a] += torque_on_i(f, f_t);
+template <class D>
+template <class F, class T>
+void BasicSystem<D>::apply(int a, int b, const Frame& f, double f_n, const Tangent& f_t, F& forces, T& torques,
+                           Vec& wall) const {
+  const Vec force = f_n * f.n + D::tangential_vector(f, f_t);
+  add_at(forces, a, force);
+  add_at(torques, a, Spin(torque_on_i(f, f_t)));
   if (is_wall(b) && !p_.prescribed[a]) wall += force;
   if (!is_wall(b)) {
-    fx[b] -= force.x();
-    fy[b] -= force.y();
-    tq[b] += torque_on_j(f, f_t);
+    add_at(forces, b, Vec(-force));
+    add_at(torques, b, Spin(torque_on_j(f, f_t)));
   }
 }
 
+// The contact's force into the particles' contact forces (the force at the current time).
+template <class D>
+void BasicSystem<D>::apply_now(const ContactState& c, const Frame& f) {
+  auto forces = D::force_contact(p_);
+  auto torques = D::torque_contact(p_);
+  apply(c.a, c.b, f, c.f_n, c.f_t, forces, torques, wall_force_);
+}
+
 // Force of the contact at the new positions, damping on the predicted velocities.
-void System::evaluate(ContactState& c, const ContactFrame& f1, double history) const {
+template <class D>
+void BasicSystem<D>::evaluate(ContactState& c, const Frame& f1, const Tangent& history) const {
   const PairCoefficients k = coefficients(c.a, c.b);
-  const RelativeVelocity rv =
-      relative_velocity(f1, velocity_difference(c.a, c.b, up_, vp_), wp_[c.a], omega_of(c.b, wp_));
+  const auto rv = relative_velocity(f1, velocity_difference(c.a, c.b, up_), spin_of(c.a, wp_), spin_of(c.b, wp_));
   c.overlap = f1.overlap;
   c.elastic = normal_elastic(k.k_n, f1.overlap);
   c.f_n = normal_force(k.k_n, k.gamma_n, k.m_eff, f1.overlap, rv.normal);
-  const TangentialForce tf =
-      tangential_force(k.k_t, k.gamma_t, k.m_eff, k.mu, c.elastic, history, rv.tangential);
+  const auto tf = tangential_force(k.k_t, k.gamma_t, k.m_eff, k.mu, c.elastic, history, rv.tangential);
   c.f_t = tf.force;
   c.history = tf.history;
   c.sliding = tf.sliding;
 }
 
-void System::refresh() {
-  up_ = p_.u;
-  vp_ = p_.v;
-  wp_ = p_.omega;
+template <class D>
+void BasicSystem<D>::refresh() {
+  const auto vel = D::velocity(p_);
+  const auto spin = D::spin(p_);
+  for (int k = 0; k < D::dim; ++k) up_[k] = *vel[k];
+  for (int k = 0; k < D::spin_dim; ++k) wp_[k] = *spin[k];
   clear_contact_forces();
   candidates(keys_);
   next_.clear();
+  const auto x = D::position(p_);
   std::size_t is = 0, ik = 0;
   while (is < states_.size() || ik < keys_.size()) {
     const std::uint64_t ks = is < states_.size() ? states_[is].key : UINT64_MAX;
@@ -180,42 +201,42 @@ void System::refresh() {
         c.t_on = time_;
       }
       ++ik;
-      const ContactFrame f1 = frame(c.a, c.b, p_.x, p_.y);
+      const Frame f1 = frame(c.a, c.b, x);
       const bool is_new = c.key != ks;
       evaluate(c, f1, c.history);
-      if (is_new) log_onset(c, time_, velocity_difference(c.a, c.b, p_.u, p_.v).dot(f1.n));
-      apply(c.a, c.b, f1, c.f_n, c.f_t, p_.fx_contact, p_.fy_contact, p_.torque_contact, wall_force_);
+      if (is_new) log_onset(c, time_, velocity_difference(c.a, c.b, vel).dot(f1.n));
+      apply_now(c, f1);
       log_overlap(c);
       next_.push_back(c);
     } else {
       const ContactState& c = states_[is++];
-      const ContactFrame f1 = frame(c.a, c.b, p_.x, p_.y);
-      log_exit(c, time_, velocity_difference(c.a, c.b, p_.u, p_.v).dot(f1.n));
+      const Frame f1 = frame(c.a, c.b, x);
+      log_exit(c, time_, velocity_difference(c.a, c.b, vel).dot(f1.n));
     }
   }
   states_.swap(next_);
   dirty_ = false;
 }
 
-void System::clear_contact_forces() {
-  wall_force_ = Vec2::Zero();
-  std::fill(p_.fx_contact.begin(), p_.fx_contact.end(), 0.0);
-  std::fill(p_.fy_contact.begin(), p_.fy_contact.end(), 0.0);
-  std::fill(p_.torque_contact.begin(), p_.torque_contact.end(), 0.0);
+template <class D>
+void BasicSystem<D>::clear_contact_forces() {
+  wall_force_ = Vec::Zero();
+  for (auto* a : D::force_contact(p_)) std::fill(a->begin(), a->end(), 0.0);
+  for (auto* a : D::torque_contact(p_)) std::fill(a->begin(), a->end(), 0.0);
 }
 
-void System::step(double dt) {
+template <class D>
+void BasicSystem<D>::step(double dt) {
   if (!(dt > 0.0)) throw std::invalid_argument("time step must be > 0");
   if (dirty_) refresh();
   first_half_kick_and_drift(dt);
   wall_impulse_ += 0.5 * dt * wall_force_;  // the first half-kick's share, at t_n
   candidates(keys_);
   clear_contact_forces();
-  wall_kick_ = Vec2::Zero();
+  wall_kick_ = Vec::Zero();
   const int n = p_.size();
-  kx_.assign(n, 0.0);
-  ky_.assign(n, 0.0);
-  kt_.assign(n, 0.0);
+  for (auto& a : k_) a.assign(n, 0.0);
+  for (auto& a : kt_) a.assign(n, 0.0);
   next_.clear();
   transitions_.clear();
   std::size_t is = 0, ik = 0;
@@ -241,113 +262,121 @@ void System::step(double dt) {
 }
 
 // The state at t_n kept; first half-kick with the force at t_n, drift, and the velocity
-// predicted for t_{n+1}.
-void System::first_half_kick_and_drift(double dt) {
+// predicted for t_{n+1}.  Each component array is updated with the same scalar arithmetic.
+template <class D>
+void BasicSystem<D>::first_half_kick_and_drift(double dt) {
   const int n = p_.size();
-  x0_ = p_.x;
-  y0_ = p_.y;
-  u0_ = p_.u;
-  v0_ = p_.v;
-  w0_ = p_.omega;
-  up_.resize(n);
-  vp_.resize(n);
-  wp_.resize(n);
+  const auto x = D::position(p_), u = D::velocity(p_), w = D::spin(p_);
+  const auto fc = D::force_contact(p_), fe = D::force_ext(p_);
+  const auto tc = D::torque_contact(p_), te = D::torque_ext(p_);
+  for (int k = 0; k < D::dim; ++k) x0_[k] = *x[k], u0_[k] = *u[k], up_[k].resize(n);
+  for (int k = 0; k < D::spin_dim; ++k) w0_[k] = *w[k], wp_[k].resize(n);
   for (int i = 0; i < n; ++i) {
     if (!p_.prescribed[i]) {
-      const double ax = (p_.fx_contact[i] + p_.fx_ext[i]) / p_.mass[i];
-      const double ay = (p_.fy_contact[i] + p_.fy_ext[i]) / p_.mass[i];
-      const double aw = (p_.torque_contact[i] + p_.torque_ext[i]) / p_.inertia[i];
-      p_.u[i] += 0.5 * dt * ax;
-      p_.v[i] += 0.5 * dt * ay;
-      p_.omega[i] += 0.5 * dt * aw;
-      up_[i] = p_.u[i] + 0.5 * dt * ax;
-      vp_[i] = p_.v[i] + 0.5 * dt * ay;
-      wp_[i] = p_.omega[i] + 0.5 * dt * aw;
+      for (int k = 0; k < D::dim; ++k) {
+        const double a = ((*fc[k])[i] + (*fe[k])[i]) / p_.mass[i];
+        (*u[k])[i] += 0.5 * dt * a;
+        up_[k][i] = (*u[k])[i] + 0.5 * dt * a;
+      }
+      for (int k = 0; k < D::spin_dim; ++k) {
+        const double a = ((*tc[k])[i] + (*te[k])[i]) / p_.inertia[i];
+        (*w[k])[i] += 0.5 * dt * a;
+        wp_[k][i] = (*w[k])[i] + 0.5 * dt * a;
+      }
     } else {
-      up_[i] = p_.u[i];
-      vp_[i] = p_.v[i];
-      wp_[i] = p_.omega[i];
+      for (int k = 0; k < D::dim; ++k) up_[k][i] = (*u[k])[i];
+      for (int k = 0; k < D::spin_dim; ++k) wp_[k][i] = (*w[k])[i];
     }
-    p_.x[i] += dt * p_.u[i];
-    p_.y[i] += dt * p_.v[i];
-    p_.theta[i] += dt * p_.omega[i];
-    if (box_.periodic_x) p_.x[i] = wrap(p_.x[i], box_.width);
-    if (box_.periodic_y) p_.y[i] = wrap(p_.y[i], box_.height);
+    for (int k = 0; k < D::dim; ++k) (*x[k])[i] += dt * (*u[k])[i];
+    D::turn(p_, i, dt);
+    for (int k = 0; k < D::dim; ++k)
+      if (D::periodic(box_, k)) (*x[k])[i] = wrap((*x[k])[i], D::length(box_, k));
   }
 }
 
 // Tangential relative velocity at the mid-step geometry, for the increment dt U_t(n+½).
-double System::mid_step_tangential_velocity(int a, int b) const {
-  return relative_velocity(mid_frame(a, b), velocity_difference(a, b, p_.u, p_.v), p_.omega[a],
-                           omega_of(b, p_.omega)).tangential;
+template <class D>
+typename D::Tangent BasicSystem<D>::mid_step_tangential_velocity(int a, int b) const {
+  const auto u = D::velocity(p_);
+  const auto w = D::spin(p_);
+  return relative_velocity(mid_frame(a, b), velocity_difference(a, b, u), spin_of(a, w), spin_of(b, w)).tangential;
 }
 
 // Relative normal velocity at the zero crossing, interpolated between t_n and the prediction.
-double System::crossing_normal_velocity(int a, int b, const Vec2& nrm, double s) const {
-  const Vec2 du = (1.0 - s) * velocity_difference(a, b, u0_, v0_) + s * velocity_difference(a, b, up_, vp_);
+template <class D>
+double BasicSystem<D>::crossing_normal_velocity(int a, int b, const Vec& nrm, double s) const {
+  const Vec du = (1.0 - s) * velocity_difference(a, b, u0_) + s * velocity_difference(a, b, up_);
   return du.dot(nrm);
 }
 
 // A contact active at t_n and t_{n+1}: its force at the new positions, in both kicks.
-void System::continue_contact(ContactState c, double dt) {
-  const ContactFrame f1 = frame(c.a, c.b, p_.x, p_.y);
-  const double ut = mid_step_tangential_velocity(c.a, c.b);
-  evaluate(c, f1, c.history + dt * ut);
-  apply(c.a, c.b, f1, c.f_n, c.f_t, p_.fx_contact, p_.fy_contact, p_.torque_contact, wall_force_);
-  apply(c.a, c.b, f1, c.f_n, c.f_t, kx_, ky_, kt_, wall_kick_);
+template <class D>
+void BasicSystem<D>::continue_contact(ContactState c, double dt) {
+  const Frame f1 = frame(c.a, c.b, D::position(p_));
+  const Tangent ut = mid_step_tangential_velocity(c.a, c.b);
+  evaluate(c, f1, D::turn_history(c.history, f1) + D::in_plane(dt * ut, f1));
+  apply_now(c, f1);
+  apply(c.a, c.b, f1, c.f_n, c.f_t, k_, kt_, wall_kick_);
   next_.push_back(c);
 }
 
 // A contact that starts inside the step: its history and second-kick force from the crossing on,
 // with the damping impulse of the onset.
-void System::start_contact(std::uint64_t key, double dt) {
+template <class D>
+void BasicSystem<D>::start_contact(std::uint64_t key, double dt) {
   ContactState c = state_of(key);
-  const ContactFrame f0 = frame(c.a, c.b, x0_, y0_);
-  const ContactFrame f1 = frame(c.a, c.b, p_.x, p_.y);
+  const Frame f0 = frame(c.a, c.b, x0_);
+  const Frame f1 = frame(c.a, c.b, D::position(p_));
   const double s = f0.overlap > 0.0 ? 0.0 : crossing_fraction(f0.overlap, f1.overlap);
-  const double ut = mid_step_tangential_velocity(c.a, c.b);
-  evaluate(c, f1, (1.0 - s) * dt * ut);
+  const Tangent ut = mid_step_tangential_velocity(c.a, c.b);
+  evaluate(c, f1, D::in_plane((1.0 - s) * dt * ut, f1));
   c.t_on = time_ + s * dt;
   const PairCoefficients k = coefficients(c.a, c.b);
   const double f_on = -2.0 * k.gamma_n * k.m_eff * crossing_normal_velocity(c.a, c.b, f1.n, s);
-  apply(c.a, c.b, f1, c.f_n, c.f_t, p_.fx_contact, p_.fy_contact, p_.torque_contact, wall_force_);
+  apply_now(c, f1);
   const double kn = (1.0 - s) * (f_on + c.f_n);
-  const double kt = (1.0 - s) * c.f_t;
-  apply(c.a, c.b, f1, kn, kt, kx_, ky_, kt_, wall_kick_);
+  const Tangent kt = (1.0 - s) * c.f_t;
+  apply(c.a, c.b, f1, kn, kt, k_, kt_, wall_kick_);
   transitions_.push_back({c.a, c.b, true, s, 0.5 * dt * kn, f1.n, c.t_on});
   next_.push_back(c);
 }
 
 // A contact that ends inside the step: the second kick takes back the force after the crossing
 // and adds the damping impulse of the exit.
-void System::end_contact(const ContactState& c, double dt) {
-  const ContactFrame f1 = frame(c.a, c.b, p_.x, p_.y);
+template <class D>
+void BasicSystem<D>::end_contact(const ContactState& c, double dt) {
+  const Frame f1 = frame(c.a, c.b, D::position(p_));
   const double s = crossing_fraction(c.overlap, f1.overlap);
   const PairCoefficients k = coefficients(c.a, c.b);
   const double f_off = -2.0 * k.gamma_n * k.m_eff * crossing_normal_velocity(c.a, c.b, f1.n, s);
   const double kn = s * (c.f_n + f_off) - c.f_n;
-  const double kt = s * c.f_t - c.f_t;
-  apply(c.a, c.b, f1, kn, kt, kx_, ky_, kt_, wall_kick_);
+  const Tangent kt = s * c.f_t - c.f_t;
+  apply(c.a, c.b, f1, kn, kt, k_, kt_, wall_kick_);
   transitions_.push_back({c.a, c.b, false, s, 0.5 * dt * (c.f_n + kn), f1.n, c.t_on});
 }
 
 // Second half-kick; the external load is the same as in the first (held over the step).
-void System::second_half_kick(double dt) {
+template <class D>
+void BasicSystem<D>::second_half_kick(double dt) {
+  const auto u = D::velocity(p_), w = D::spin(p_);
+  const auto fe = D::force_ext(p_);
+  const auto te = D::torque_ext(p_);
   for (int i = 0; i < p_.size(); ++i) {
     if (p_.prescribed[i]) continue;
-    p_.u[i] += 0.5 * dt * (kx_[i] + p_.fx_ext[i]) / p_.mass[i];
-    p_.v[i] += 0.5 * dt * (ky_[i] + p_.fy_ext[i]) / p_.mass[i];
-    p_.omega[i] += 0.5 * dt * (kt_[i] + p_.torque_ext[i]) / p_.inertia[i];
+    for (int k = 0; k < D::dim; ++k) (*u[k])[i] += 0.5 * dt * (k_[k][i] + (*fe[k])[i]) / p_.mass[i];
+    for (int k = 0; k < D::spin_dim; ++k) (*w[k])[i] += 0.5 * dt * (kt_[k][i] + (*te[k])[i]) / p_.inertia[i];
   }
 }
 
 // Normal velocities at the crossings for the log.  Over the step the relative normal
 // velocity changed by the contact's own impulse (all of it before an exit, all after an
 // onset) plus whatever else acted, taken as uniform over the step.
-void System::log_transitions(double dt) {
+template <class D>
+void BasicSystem<D>::log_transitions(double dt) {
+  const auto u = D::velocity(p_);
   for (const Transition& tr : transitions_) {
-    const double u_start = velocity_difference(tr.a, tr.b, u0_, v0_).dot(tr.n);
-    const double u_end = velocity_difference(tr.a, tr.b, p_.u, p_.v).dot(tr.n);
+    const double u_start = velocity_difference(tr.a, tr.b, u0_).dot(tr.n);
+    const double u_end = velocity_difference(tr.a, tr.b, u).dot(tr.n);
     const double own = tr.impulse_n / effective_mass(tr.a, tr.b);
     const double other = u_end - u_start - own;
     ContactState c = state_of(key_of(tr.a, tr.b));
@@ -358,7 +387,8 @@ void System::log_transitions(double dt) {
   }
 }
 
-void System::log_onset(const ContactState& c, double t_on, double u_n_before) {
+template <class D>
+void BasicSystem<D>::log_onset(const ContactState& c, double t_on, double u_n_before) {
   auto [it, inserted] = log_.try_emplace(c.key);
   ContactRecord& r = it->second;
   if (inserted) {
@@ -370,7 +400,8 @@ void System::log_onset(const ContactState& c, double t_on, double u_n_before) {
   ++r.count;
 }
 
-void System::log_exit(const ContactState& c, double t_off, double u_n_after) {
+template <class D>
+void BasicSystem<D>::log_exit(const ContactState& c, double t_off, double u_n_after) {
   ContactRecord& r = log_[c.key];
   r.duration += t_off - c.t_on;
   r.last_time = t_off;
@@ -380,7 +411,8 @@ void System::log_exit(const ContactState& c, double t_off, double u_n_after) {
   }
 }
 
-void System::log_overlap(const ContactState& c) {
+template <class D>
+void BasicSystem<D>::log_overlap(const ContactState& c) {
   ContactRecord& r = log_[c.key];
   if (c.overlap > r.max_overlap) {
     r.max_overlap = c.overlap;
@@ -388,7 +420,8 @@ void System::log_overlap(const ContactState& c) {
   }
 }
 
-std::vector<ContactRecord> System::contact_log() const {
+template <class D>
+std::vector<ContactRecord> BasicSystem<D>::contact_log() const {
   std::map<std::uint64_t, ContactRecord> now = log_;
   for (const ContactState& c : states_) {
     ContactRecord& r = now[c.key];
@@ -402,22 +435,25 @@ std::vector<ContactRecord> System::contact_log() const {
   return out;
 }
 
-std::vector<PairOverlap> System::overlaps() const {
+template <class D>
+std::vector<PairOverlap> BasicSystem<D>::overlaps() const {
   std::vector<PairOverlap> out;
   out.reserve(states_.size());
   for (const ContactState& c : states_) out.push_back({c.a, c.b, c.overlap});
   return out;
 }
 
-double System::overlap(int a, int b) const {
+template <class D>
+double BasicSystem<D>::overlap(int a, int b) const {
   if (is_wall(a)) std::swap(a, b);  // a wall id may be given first
   if (is_wall(a)) throw std::invalid_argument("overlap: at least one body must be a particle");
   if (!is_wall(b) && b < a) std::swap(a, b);
-  return std::max(0.0, frame(a, b, p_.x, p_.y).overlap);
+  return std::max(0.0, frame(a, b, D::position(p_)).overlap);
 }
 
-std::vector<ContactSnapshot> System::contacts() const {
-  std::vector<ContactSnapshot> out;
+template <class D>
+std::vector<typename BasicSystem<D>::Snapshot> BasicSystem<D>::contacts() const {
+  std::vector<Snapshot> out;
   out.reserve(states_.size());
   for (const ContactState& c : states_)
     out.push_back({c.a, c.b, c.overlap, c.f_n, c.f_t, c.elastic, c.history, c.sliding});
@@ -426,32 +462,73 @@ std::vector<ContactSnapshot> System::contacts() const {
 
 namespace {
 
-constexpr const char* system_section = "dem.System";
 constexpr int system_section_version = 2;  // 2: the walls' force and impulse
 
 // A field added to one of these must be added to save() and load() too (bit-exact restarts).
 static_assert(sizeof(Particles) == 16 * sizeof(std::vector<double>), "Particles changed: update save/load");
+static_assert(sizeof(Particles3) == 29 * sizeof(std::vector<double>), "Particles3 changed: update save/load");
 static_assert(sizeof(ContactRecord) == 88, "ContactRecord changed: update save/load");
 
-// Every array of Particles, in one order for save and load.
+// Every array of the particles but the prescribed flags, in one order for save and load.
 template <class P, class F>
 void for_each_array(P& p, F&& f) {
-  f("x", p.x), f("y", p.y), f("u", p.u), f("v", p.v), f("omega", p.omega), f("theta", p.theta);
-  f("radius", p.radius), f("mass", p.mass), f("inertia", p.inertia);
-  f("fx_ext", p.fx_ext), f("fy_ext", p.fy_ext), f("torque_ext", p.torque_ext);
-  f("fx_contact", p.fx_contact), f("fy_contact", p.fy_contact), f("torque_contact", p.torque_contact);
+  if constexpr (std::is_same_v<std::remove_const_t<P>, Particles>) {
+    f("x", p.x), f("y", p.y), f("u", p.u), f("v", p.v), f("omega", p.omega), f("theta", p.theta);
+    f("radius", p.radius), f("mass", p.mass), f("inertia", p.inertia);
+    f("fx_ext", p.fx_ext), f("fy_ext", p.fy_ext), f("torque_ext", p.torque_ext);
+    f("fx_contact", p.fx_contact), f("fy_contact", p.fy_contact), f("torque_contact", p.torque_contact);
+  } else {
+    f("x", p.x), f("y", p.y), f("z", p.z), f("u", p.u), f("v", p.v), f("w", p.w);
+    f("omega_x", p.omega_x), f("omega_y", p.omega_y), f("omega_z", p.omega_z);
+    f("q_w", p.q_w), f("q_x", p.q_x), f("q_y", p.q_y), f("q_z", p.q_z);
+    f("radius", p.radius), f("mass", p.mass), f("inertia", p.inertia);
+    f("fx_ext", p.fx_ext), f("fy_ext", p.fy_ext), f("fz_ext", p.fz_ext);
+    f("tx_ext", p.tx_ext), f("ty_ext", p.ty_ext), f("tz_ext", p.tz_ext);
+    f("fx_contact", p.fx_contact), f("fy_contact", p.fy_contact), f("fz_contact", p.fz_contact);
+    f("tx_contact", p.tx_contact), f("ty_contact", p.ty_contact), f("tz_contact", p.tz_contact);
+  }
+}
+
+// The box's sizes and flags, in one order for save and the check of load.
+std::vector<double> box_sizes(const Box& b) { return {b.width, b.height}; }
+std::vector<double> box_sizes(const Box3& b) { return {b.width, b.height, b.depth}; }
+std::vector<std::pair<const char*, bool>> box_flags(const Box& b) {
+  return {{"periodic_x", b.periodic_x}, {"periodic_y", b.periodic_y}, {"wall_left", b.wall_left},
+          {"wall_right", b.wall_right}, {"wall_bottom", b.wall_bottom}, {"wall_top", b.wall_top}};
+}
+std::vector<std::pair<const char*, bool>> box_flags(const Box3& b) {
+  return {{"periodic_x", b.periodic_x}, {"periodic_y", b.periodic_y}, {"periodic_z", b.periodic_z},
+          {"wall_left", b.wall_left},   {"wall_right", b.wall_right}, {"wall_bottom", b.wall_bottom},
+          {"wall_top", b.wall_top},     {"wall_back", b.wall_back},   {"wall_front", b.wall_front}};
+}
+const char* const box_size_names[] = {"box width", "box height", "box depth"};
+
+// Tangential values of the contacts: one array of doubles in the plane, three in space.
+void put_tangents(Archive& out, const std::vector<double>& t) { out.put(t); }
+void put_tangents(Archive& out, const std::vector<Vec3>& t) {
+  for (int k = 0; k < 3; ++k) {
+    std::vector<double> c(t.size());
+    for (std::size_t i = 0; i < t.size(); ++i) c[i] = t[i][k];
+    out.put(c);
+  }
+}
+void get_tangents(Reader& in, std::size_t n, std::vector<double>& t) { t = in.get_doubles(n); }
+void get_tangents(Reader& in, std::size_t n, std::vector<Vec3>& t) {
+  t.assign(n, Vec3::Zero());
+  for (int k = 0; k < 3; ++k) {
+    const std::vector<double> c = in.get_doubles(n);
+    for (std::size_t i = 0; i < n; ++i) t[i][k] = c[i];
+  }
 }
 
 }  // namespace
 
-void System::save(Archive& out) const {
-  static_assert(sizeof(ContactState) == 72, "ContactState changed: update save/load");
-  out.section(system_section, system_section_version);
-  out.put(box_.width);
-  out.put(box_.height);
-  for (bool b : {box_.periodic_x, box_.periodic_y, box_.wall_left, box_.wall_right, box_.wall_bottom,
-                 box_.wall_top})
-    out.put(b);
+template <class D>
+void BasicSystem<D>::save(Archive& out) const {
+  if constexpr (std::is_same_v<D, Disks>) static_assert(sizeof(ContactState) == 72, "ContactState changed: update save/load");
+  out.section(D::section, system_section_version);
+  for (double v : box_sizes(box_)) out.put(v);
+  for (const auto& [name, flag] : box_flags(box_)) out.put(flag);
   const ContactParameters& m = model_.parameters();
   for (double v : {m.delta_max_over_radius, m.restitution, m.friction, m.impact_velocity,
                    m.tangential_stiffness_ratio, m.tangential_damping})
@@ -463,22 +540,9 @@ void System::save(Archive& out) const {
   out.put(time_);
   out.put(dirty_);
   out.put(static_cast<int>(search_));
-  for (double v : {wall_force_.x(), wall_force_.y(), wall_impulse_.x(), wall_impulse_.y()}) out.put(v);
-
-  const std::size_t nc = states_.size();
-  std::vector<std::uint64_t> keys(nc);
-  std::vector<double> history(nc), f_n(nc), f_t(nc), elastic(nc), overlap(nc), t_on(nc);
-  std::vector<std::uint8_t> sliding(nc);
-  for (std::size_t i = 0; i < nc; ++i) {
-    const ContactState& c = states_[i];
-    keys[i] = c.key;
-    history[i] = c.history, f_n[i] = c.f_n, f_t[i] = c.f_t, elastic[i] = c.elastic;
-    overlap[i] = c.overlap, t_on[i] = c.t_on, sliding[i] = c.sliding ? 1 : 0;
-  }
-  out.put(static_cast<std::uint64_t>(nc));
-  for (std::uint64_t k : keys) out.put(k);
-  for (const auto* a : {&history, &f_n, &f_t, &elastic, &overlap, &t_on}) out.put(*a);
-  out.put(sliding);
+  for (const Vec* v : {&wall_force_, &wall_impulse_})
+    for (int k = 0; k < D::dim; ++k) out.put((*v)[k]);
+  save_contacts(out);
 
   out.put(static_cast<std::uint64_t>(log_.size()));
   for (const auto& [key, r] : log_) {
@@ -493,19 +557,43 @@ void System::save(Archive& out) const {
   }
 }
 
-void System::load(Reader& in) {
-  in.section(system_section, system_section_version);
+template <class D>
+void BasicSystem<D>::save_contacts(Archive& out) const {
+  const std::size_t nc = states_.size();
+  std::vector<std::uint64_t> keys(nc);
+  std::vector<Tangent> history(nc), f_t(nc);
+  std::vector<double> f_n(nc), elastic(nc), overlap(nc), t_on(nc);
+  std::vector<std::uint8_t> sliding(nc);
+  for (std::size_t i = 0; i < nc; ++i) {
+    const ContactState& c = states_[i];
+    keys[i] = c.key;
+    history[i] = c.history, f_n[i] = c.f_n, f_t[i] = c.f_t, elastic[i] = c.elastic;
+    overlap[i] = c.overlap, t_on[i] = c.t_on, sliding[i] = c.sliding ? 1 : 0;
+  }
+  out.put(static_cast<std::uint64_t>(nc));
+  for (std::uint64_t k : keys) out.put(k);
+  put_tangents(out, history);
+  out.put(f_n);
+  put_tangents(out, f_t);
+  for (const auto* a : {&elastic, &overlap, &t_on}) out.put(*a);
+  out.put(sliding);
+}
+
+template <class D>
+void BasicSystem<D>::load(Reader& in) {
+  in.section(D::section, system_section_version);
   check_configuration(in);
   // Read everything into new values first; commit only at the end.
-  Particles p = read_particles(in);
+  ParticlesType p = read_particles(in);
   const int n = p.size();
   const double time = in.get_double();
   const bool dirty = in.get_bool();
   const int search = in.get_int();
   if (search != static_cast<int>(SearchMethod::cell_list) && search != static_cast<int>(SearchMethod::brute_force))
     in.fail("unknown search method " + std::to_string(search));
-  double w[4];
-  for (double& v : w) v = in.get_double();
+  Vec w[2];
+  for (Vec& v : w)
+    for (int k = 0; k < D::dim; ++k) v[k] = in.get_double();
   std::vector<ContactState> states = read_contacts(in, n);
   std::map<std::uint64_t, ContactRecord> log = read_contact_log(in, n);
 
@@ -513,21 +601,19 @@ void System::load(Reader& in) {
   time_ = time;
   dirty_ = dirty;
   search_ = static_cast<SearchMethod>(search);
-  wall_force_ = Vec2(w[0], w[1]);
-  wall_impulse_ = Vec2(w[2], w[3]);
+  wall_force_ = w[0];
+  wall_impulse_ = w[1];
   states_ = std::move(states);
   log_ = std::move(log);
 }
 
 // Configuration: bitwise equal, or the trajectory is another one.
-void System::check_configuration(Reader& in) const {
-  in.expect_equal(in.get_double(), box_.width, "box width");
-  in.expect_equal(in.get_double(), box_.height, "box height");
-  const char* flags[] = {"periodic_x", "periodic_y", "wall_left", "wall_right", "wall_bottom", "wall_top"};
-  const bool here[] = {box_.periodic_x, box_.periodic_y, box_.wall_left, box_.wall_right, box_.wall_bottom,
-                       box_.wall_top};
-  for (int i = 0; i < 6; ++i)
-    if (in.get_bool() != here[i]) in.fail(std::string("box ") + flags[i] + " differs from the checkpoint");
+template <class D>
+void BasicSystem<D>::check_configuration(Reader& in) const {
+  const std::vector<double> sizes = box_sizes(box_);
+  for (std::size_t k = 0; k < sizes.size(); ++k) in.expect_equal(in.get_double(), sizes[k], box_size_names[k]);
+  for (const auto& [name, flag] : box_flags(box_))
+    if (in.get_bool() != flag) in.fail(std::string("box ") + name + " differs from the checkpoint");
   const ContactParameters& m = model_.parameters();
   in.expect_equal(in.get_double(), m.delta_max_over_radius, keys::delta_max_over_radius);
   in.expect_equal(in.get_double(), m.restitution, keys::restitution);
@@ -539,12 +625,13 @@ void System::check_configuration(Reader& in) const {
 
 // The particle arrays; if this system has particles, their count, radii, masses, inertias and
 // prescribed flags must be the saved ones.
-Particles System::read_particles(Reader& in) const {
+template <class D>
+typename D::Particles BasicSystem<D>::read_particles(Reader& in) const {
   const int n = in.get_int();
   if (n < 0) in.fail("negative particle count");
   if (p_.size() != 0 && p_.size() != n)
     in.fail(std::to_string(n) + " particles in the checkpoint, " + std::to_string(p_.size()) + " here");
-  Particles p;
+  ParticlesType p;
   for_each_array(p, [&](const char*, std::vector<double>& a) { a = in.get_doubles(n); });
   p.prescribed = in.get_bytes(n);
   if (p_.size() != 0) {
@@ -563,10 +650,14 @@ Particles System::read_particles(Reader& in) const {
 }
 
 // A contact between bodies of a system of n particles: a particle a and another particle or a wall.
-bool System::valid_pair(const ContactState& c, int n) { return c.a >= 0 && c.a < n && c.b >= -4 && c.b < n && c.a != c.b; }
+template <class D>
+bool BasicSystem<D>::valid_pair(const ContactState& c, int n) {
+  return c.a >= 0 && c.a < n && c.b >= -D::walls && c.b < n && c.a != c.b;
+}
 
 // The active contacts, sorted by key, with their state.
-std::vector<System::ContactState> System::read_contacts(Reader& in, int n) const {
+template <class D>
+std::vector<typename BasicSystem<D>::ContactState> BasicSystem<D>::read_contacts(Reader& in, int n) const {
   const std::size_t nc = in.get_uint64();
   if (nc > in.bytes_left()) in.fail("contact count larger than the checkpoint");
   std::vector<ContactState> states(nc);
@@ -576,9 +667,11 @@ std::vector<System::ContactState> System::read_contacts(Reader& in, int n) const
     if (!valid_pair(c, n) || c.key != key_of(c.a, c.b) || (i > 0 && c.key <= states[i - 1].key))
       in.fail("contact " + std::to_string(i) + " names an invalid or unsorted pair");
   }
-  const std::vector<double> history = in.get_doubles(nc), f_n = in.get_doubles(nc), f_t = in.get_doubles(nc),
-                            elastic = in.get_doubles(nc), overlap = in.get_doubles(nc),
-                            t_on = in.get_doubles(nc);
+  std::vector<Tangent> history, f_t;
+  get_tangents(in, nc, history);
+  const std::vector<double> f_n = in.get_doubles(nc);
+  get_tangents(in, nc, f_t);
+  const std::vector<double> elastic = in.get_doubles(nc), overlap = in.get_doubles(nc), t_on = in.get_doubles(nc);
   const std::vector<std::uint8_t> sliding = in.get_bytes(nc);
   for (std::size_t i = 0; i < nc; ++i) {
     ContactState& c = states[i];
@@ -589,7 +682,8 @@ std::vector<System::ContactState> System::read_contacts(Reader& in, int n) const
 }
 
 // The contact log, one record per pair that ever touched.
-std::map<std::uint64_t, ContactRecord> System::read_contact_log(Reader& in, int n) const {
+template <class D>
+std::map<std::uint64_t, ContactRecord> BasicSystem<D>::read_contact_log(Reader& in, int n) const {
   const std::size_t nl = in.get_uint64();
   if (nl > in.bytes_left()) in.fail("contact log size larger than the checkpoint");
   std::map<std::uint64_t, ContactRecord> log;
@@ -610,5 +704,8 @@ std::map<std::uint64_t, ContactRecord> System::read_contact_log(Reader& in, int 
   }
   return log;
 }
+
+template class BasicSystem<Disks>;
+template class BasicSystem<Spheres>;
 
 }  // namespace ibdem::dem

@@ -1,6 +1,8 @@
 #pragma once
 // The DEM system: particles, box walls, the contact model and the per-pair contact histories,
-// advanced by a second-order step (METHOD.md §4).
+// advanced by a second-order step (METHOD.md §4).  One algorithm for disks in a plane (System)
+// and spheres in space (SphereSystem), the dimension a type (dimension.hpp); the plane's
+// trajectories are those of the 2D-only code it replaced, bit for bit.
 //
 // Integrator.  Velocity Verlet (kick–drift–kick) with the velocity-dependent damping evaluated
 // on the predicted velocity v_n + dt a_n, which keeps the scheme second order.  Velocity
@@ -19,7 +21,9 @@
 // dt = T_c/100 it cannot occur for impacts near U_0.
 //
 // Tangential history (Eq. 23): ε_{n+1} = ε_n + dt U_t(n+½), with U_t from the half-step
-// velocities and the mid-step geometry, then the Coulomb truncation at the new positions.
+// velocities and the mid-step geometry, then the Coulomb truncation at the new positions.  For
+// spheres ε_n is first turned into the new tangent plane (its length kept) and the increment
+// projected onto it, so that the spring stays in the contact plane as the pair rolls.
 //
 // Bodies with prescribed motion move with their own velocity and act as infinite masses.
 // External loads (fx_ext, fy_ext, torque_ext) are held fixed over a step: the caller sets them
@@ -33,6 +37,7 @@
 #include "solver/core/archive.hpp"
 #include "solver/dem/contact_kernel.hpp"
 #include "solver/dem/contact_model.hpp"
+#include "solver/dem/dimension.hpp"
 #include "solver/dem/neighbor_search.hpp"
 #include "solver/dem/particles.hpp"
 
@@ -63,32 +68,44 @@ struct PairOverlap {
   double overlap = 0.0;
 };
 
-// A contact as it stands at the current time (for tests and diagnostics).
-struct ContactSnapshot {
+// A contact as it stands at the current time (for tests and diagnostics).  T: the tangential
+// value, a double along t = e_z × n in the plane, a Vec3 in the tangent plane in space.
+template <class T>
+struct BasicContactSnapshot {
   int body_a = 0;
   int body_b = 0;
   double overlap = 0.0;
-  double normal_force = 0.0;      // on body_a along n (a → b)
-  double tangential_force = 0.0;  // on body_a along t = e_z × n
-  double elastic_normal = 0.0;    // k_n δ
-  double history = 0.0;           // ε
+  double normal_force = 0.0;  // on body_a along n (a → b)
+  T tangential_force{};       // on body_a
+  double elastic_normal = 0.0;  // k_n δ
+  T history{};                  // ε
   bool sliding = false;
 };
+using ContactSnapshot = BasicContactSnapshot<double>;
 
 enum class SearchMethod { cell_list, brute_force };
 
-class System {
+template <class D>
+class BasicSystem {
  public:
-  System(ContactModel model, Box box);
+  using Vec = typename D::Vec;
+  using Spin = typename D::Spin;
+  using Tangent = typename D::Tangent;
+  using Frame = typename D::Frame;
+  using ParticlesType = typename D::Particles;
+  using BoxType = typename D::Box;
+  using Snapshot = BasicContactSnapshot<Tangent>;
 
-  int add_particle(const ParticleSpec& s);
-  Particles& particles() { return p_; }
-  const Particles& particles() const { return p_; }
-  const Box& box() const { return box_; }
+  BasicSystem(ContactModel model, BoxType box);
+
+  int add_particle(const typename D::Spec& s);
+  ParticlesType& particles() { return p_; }
+  const ParticlesType& particles() const { return p_; }
+  const BoxType& box() const { return box_; }
   const ContactModel& model() const { return model_; }
 
   // External load of particle i, held fixed over the following steps until set again.
-  void set_external_load(int i, const Vec2& force, double torque);
+  void set_external_load(int i, const Vec& force, const Spin& torque);
 
   // Recompute the contact forces at the current state.  Needed after editing positions or
   // velocities by hand; adding a particle does it on the next step.  Contacts already
@@ -100,7 +117,7 @@ class System {
   // load times dt plus its contact impulse, and the contact impulses between particles cancel, so
   // sum_i m_i u_i - (external impulse) - wall_impulse() stays constant over the free particles
   // when none is prescribed (a prescribed particle acts on the others as a wall would; tests/dem/conservation_test.cpp).
-  const Vec2& wall_impulse() const { return wall_impulse_; }
+  const Vec& wall_impulse() const { return wall_impulse_; }
   double time() const { return time_; }
   void set_time(double t) { time_ = t; }
 
@@ -119,9 +136,9 @@ class System {
   }
 
   std::vector<ContactRecord> contact_log() const;
-  std::vector<PairOverlap> overlaps() const;      // contacts active now
-  double overlap(int a, int b) const;             // max(δ, 0) for any pair, active or not
-  std::vector<ContactSnapshot> contacts() const;  // contacts active now
+  std::vector<PairOverlap> overlaps() const;   // contacts active now
+  double overlap(int a, int b) const;          // max(δ, 0) for any pair, active or not
+  std::vector<Snapshot> contacts() const;      // contacts active now
   int active_contacts() const { return static_cast<int>(states_.size()); }
 
   // Checkpoint (solver/core/archive.hpp): every particle array, the time, the active contacts
@@ -133,38 +150,47 @@ class System {
   void load(Reader& in);
 
  private:
+  // Component arrays of the work state: one std::vector per component.
+  using Components = std::array<std::vector<double>, D::dim>;
+  using SpinComponents = std::array<std::vector<double>, D::spin_dim>;
+
   struct ContactState {
     std::uint64_t key = 0;
     int a = 0, b = 0;
-    double history = 0.0;  // ε
-    double f_n = 0.0;      // force on a at the current time, along n and t
-    double f_t = 0.0;
+    Tangent history{};  // ε
+    double f_n = 0.0;   // force on a at the current time, along n, and its tangential part
+    Tangent f_t{};
     double elastic = 0.0;
     double overlap = 0.0;
     bool sliding = false;
-    double t_on = 0.0;     // start of the current episode
+    double t_on = 0.0;  // start of the current episode
   };
   struct Transition {  // a contact that started or ended inside the last step
     int a = 0, b = 0;
     bool onset = false;
     double s = 0.0;          // fraction of the step at the zero crossing
     double impulse_n = 0.0;  // this contact's own normal impulse over the step (on a, along n)
-    Vec2 n = Vec2::Zero();
+    Vec n = Vec::Zero();
     double t_on = 0.0;       // start of the episode
   };
 
   static std::uint64_t key_of(int a, int b);
   static ContactState state_of(std::uint64_t key);  // key, a and b of the contact of `key`
   static bool valid_pair(const ContactState& c, int n);
-  ContactFrame frame(int a, int b, const std::vector<double>& X, const std::vector<double>& Y) const;
-  ContactFrame mid_frame(int a, int b) const;
-  Vec2 velocity_difference(int a, int b, const std::vector<double>& U, const std::vector<double>& V) const;
-  double omega_of(int b, const std::vector<double>& W) const { return is_wall(b) ? 0.0 : W[b]; }
+  template <class X>
+  Frame frame(int a, int b, const X& x) const;
+  Frame mid_frame(int a, int b) const;
+  template <class U>
+  Vec velocity_difference(int a, int b, const U& u) const;
+  template <class W>
+  Spin spin_of(int b, const W& w) const;
   void candidates(std::vector<std::uint64_t>& keys);
-  // Adds the contact's force to fx, fy, tq (both bodies) and, for a wall on a free particle, to wall.
-  void apply(int a, int b, const ContactFrame& f, double f_n, double f_t, std::vector<double>& fx,
-             std::vector<double>& fy, std::vector<double>& tq, Vec2& wall) const;
-  void evaluate(ContactState& c, const ContactFrame& f1, double history) const;
+  // Adds the contact's force to forces and torques (both bodies) and, for a wall on a free
+  // particle, to wall.
+  template <class F, class T>
+  void apply(int a, int b, const Frame& f, double f_n, const Tangent& f_t, F& forces, T& torques, Vec& wall) const;
+  void apply_now(const ContactState& c, const Frame& f);
+  void evaluate(ContactState& c, const Frame& f1, const Tangent& history) const;
   void log_onset(const ContactState& c, double t_on, double u_n_before);
   void log_exit(const ContactState& c, double t_off, double u_n_after);
   void log_overlap(const ContactState& c);
@@ -172,42 +198,52 @@ class System {
 
   // The stages of step().
   void first_half_kick_and_drift(double dt);
-  double mid_step_tangential_velocity(int a, int b) const;
-  double crossing_normal_velocity(int a, int b, const Vec2& nrm, double s) const;
+  Tangent mid_step_tangential_velocity(int a, int b) const;
+  double crossing_normal_velocity(int a, int b, const Vec& nrm, double s) const;
   void continue_contact(ContactState c, double dt);
   void start_contact(std::uint64_t key, double dt);
   void end_contact(const ContactState& c, double dt);
   void second_half_kick(double dt);
   void log_transitions(double dt);
 
-  // The parts of load().
+  // The parts of save() and load().
+  void save_contacts(Archive& out) const;
   void check_configuration(Reader& in) const;
-  Particles read_particles(Reader& in) const;
+  ParticlesType read_particles(Reader& in) const;
   std::vector<ContactState> read_contacts(Reader& in, int n) const;
   std::map<std::uint64_t, ContactRecord> read_contact_log(Reader& in, int n) const;
 
   ContactModel model_;
-  Box box_;
-  Particles p_;
+  BoxType box_;
+  ParticlesType p_;
   double time_ = 0.0;
   bool dirty_ = true;
   SearchMethod search_ = SearchMethod::cell_list;
-  CellList cells_;
+  BasicCellList<D> cells_;
 
-  Vec2 wall_force_ = Vec2::Zero();    // walls' part of the contact forces (fx_contact, fy_contact)
-  Vec2 wall_kick_ = Vec2::Zero();     // walls' part of the second half-kick forces (kx_, ky_)
-  Vec2 wall_impulse_ = Vec2::Zero();  // see wall_impulse()
+  Vec wall_force_ = Vec::Zero();    // walls' part of the contact forces
+  Vec wall_kick_ = Vec::Zero();     // walls' part of the second half-kick forces (k_)
+  Vec wall_impulse_ = Vec::Zero();  // see wall_impulse()
   std::vector<ContactState> states_;  // active contacts, sorted by key
   std::map<std::uint64_t, ContactRecord> log_;
 
   // Work arrays of a step, kept to avoid reallocating.
-  std::vector<double> x0_, y0_, u0_, v0_, w0_;  // state at t_n
-  std::vector<double> up_, vp_, wp_;            // predicted velocities at t_{n+1}
-  std::vector<double> kx_, ky_, kt_;            // contact forces of the second half-kick
+  Components x0_, u0_;   // state at t_n
+  SpinComponents w0_;
+  Components up_;        // predicted velocities at t_{n+1}
+  SpinComponents wp_;
+  Components k_;         // contact forces and torques of the second half-kick
+  SpinComponents kt_;
   std::vector<ContactState> next_;
   std::vector<std::uint64_t> keys_;
   std::vector<Transition> transitions_;
   PairList pairs_;
 };
+
+using System = BasicSystem<Disks>;
+using SphereSystem = BasicSystem<Spheres>;
+
+extern template class BasicSystem<Disks>;
+extern template class BasicSystem<Spheres>;
 
 }  // namespace ibdem::dem

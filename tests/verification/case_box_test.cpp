@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include "tests/verification/input_error.hpp"
 #include "verification/run/case.hpp"
 #include "verification/run/errors.hpp"
@@ -77,6 +79,8 @@ TEST(CaseBox, WhatABoxDoesNotHaveYetIsRefused) {
   expect_box_error(d, "domain.depth", "whole number of lattice spacings");
   d = duct();
   d["particles"] = json::array({{{"diameter", 0.2}, {"density", 2.0}, {"position", {0.5, 0.5}}}});
+  expect_box_error(d, "particles.0.position", "needs three components [x, y, z]");
+  d["particles"][0]["position"] = {0.5, 0.5, 0.5};
   expect_box_error(d, "particles", "\"settling_sphere\" only so far");
   d = duct();
   d["run"]["analysis"] = "taylor_green";
@@ -86,6 +90,35 @@ TEST(CaseBox, WhatABoxDoesNotHaveYetIsRefused) {
   d["domain"]["boundaries"] = {{"back", "velocity_inlet"}, {"front", "pressure_outlet"}};
   d["fluid"]["inlet"] = {{"max_velocity", 0.1}};
   expect_box_error(d, "domain.boundaries.back", "allows wall or periodic so far");
+}
+
+// The committed case of S5's rolling sphere.
+json dry_spheres() {
+  std::ifstream in(std::string(IBDEM_SOURCE_DIR) + "/verification/cases/dry_spheres_rolling.json");
+  return json::parse(in);
+}
+
+TEST(CaseBox, DrySpheresHaveThreeComponentVelocitiesAndSixWalls) {
+  const CaseSpec c = parse_case(dry_spheres());
+  ASSERT_EQ(c.particles.size(), 1u);
+  EXPECT_TRUE(c.particles[0].velocity_has_z);
+  EXPECT_DOUBLE_EQ(c.particles[0].velocity_z, 1.6);
+  EXPECT_DOUBLE_EQ(c.domain.depth, 10.0);
+  json d = dry_spheres();
+  d["particles"][0]["position"] = {1.0, 0.5, 0.4};
+  expect_box_error(d, "particles.0.position", "overlaps wall_back");
+  d["particles"][0]["position"] = {1.0, 0.5, 10.5};
+  expect_box_error(d, "particles.0.position", "x [0, 10]");
+  d = dry_spheres();
+  d["run"]["analysis"] = "duct_poiseuille";
+  expect_box_error(d, "run.analysis", "allowed: head_on, rolling, oblique");
+  // A plane's disk cannot have a third velocity component.
+  d = dry_spheres();
+  d["domain"].erase("dimension");
+  d["domain"].erase("depth");
+  d["gravity"] = {0.0, -9.81};
+  d["particles"][0]["position"] = {1.0, 0.5};
+  expect_box_error(d, "particles.0.velocity", "has three components");
 }
 
 json sphere_array() {

@@ -221,6 +221,17 @@ FluidSpec parse_fluid(const json& f) {
   return s;
 }
 
+// [x, y] into xy, or [x, y, z] into xy and z; whether z was given.
+bool vec2_or_3(const json& v, const std::string& key, Vec2& xy, double& z) {
+  if (v.is_array() && v.size() == 3) {
+    z = number(v[2], key + ".2", any());
+    xy = vec2(json::array({v[0], v[1]}), key);
+    return true;
+  }
+  xy = vec2(v, key);
+  return false;
+}
+
 ParticleSpec parse_particle(const json& p, const std::string& where, bool dry) {
   require_known_keys(p, where);
   ParticleSpec s;
@@ -234,15 +245,8 @@ ParticleSpec parse_particle(const json& p, const std::string& where, bool dry) {
   if (!s.density && !s.mass)
     throw InputError(where + ".density", dry ? "is required (or mass), > 0" : "is required, > 0");
   if (!p.contains("position")) throw InputError(where + ".position", "is required ([x, y] inside the domain)");
-  const json& at = p["position"];
-  if (at.is_array() && at.size() == 3) {
-    s.position_z = number(at[2], where + ".position.2", any());
-    s.position = vec2(json::array({at[0], at[1]}), where + ".position");
-    s.position_has_z = true;
-  } else {
-    s.position = vec2(at, where + ".position");
-  }
-  if (p.contains("velocity")) s.velocity = vec2(p["velocity"], where + ".velocity");
+  s.position_has_z = vec2_or_3(p["position"], where + ".position", s.position, s.position_z);
+  if (p.contains("velocity")) s.velocity_has_z = vec2_or_3(p["velocity"], where + ".velocity", s.velocity, s.velocity_z);
   s.angular_velocity = number_or(p, where, "angular_velocity", 0.0);
   if (p.contains("markers")) s.markers = integer(p["markers"], where + ".markers");
   if (p.contains("fixed")) s.fixed = boolean(p["fixed"], where + ".fixed");
@@ -405,29 +409,35 @@ void parse_blocks(const json& doc, CaseSpec& c, std::vector<std::string>* warnin
 
 // What a three-dimensional case may have so far: a fluid between walls and periodic sides,
 // analysed as the duct flow, or the spheres of the sphere analyses (held in an array or a
-// Couette cell, or one settling); and the box analyses and three-component positions only in
-// three dimensions.
+// Couette cell, or one settling); dry spheres with the dry analyses; and the box analyses and
+// three-component positions and velocities only in three dimensions.
 void check_dimension(const CaseSpec& c) {
   if (c.domain.dimension == 2) {
     for (const std::string& a : c.analysis)
       if (is_box_analysis(a))
         throw InputError("run.analysis", "\"" + a + "\" is a flow in a box: it needs domain.dimension = 3");
     for (std::size_t i = 0; i < c.particles.size(); ++i)
-      if (c.particles[i].position_has_z)
-        throw InputError("particles." + std::to_string(i) + ".position",
-                         "has three components: that needs domain.dimension = 3 (here [x, y])");
+      for (auto [has_z, name] : {std::pair{c.particles[i].position_has_z, "position"}, {c.particles[i].velocity_has_z, "velocity"}})
+        if (has_z)
+          throw InputError("particles." + std::to_string(i) + "." + name,
+                           "has three components: that needs domain.dimension = 3 (here [x, y])");
     return;
   }
-  if (c.dry()) throw InputError("fluid", "is required with domain.dimension = 3 (three-dimensional cases are fluid runs)");
-  const bool spheres =
-      c.has_analysis("sphere_array") || c.has_analysis("spherical_couette") || c.has_analysis("settling_sphere");
-  if (!c.particles.empty() && !spheres)
-    throw InputError("particles", "spheres are supported in run.analysis \"sphere_array\", \"spherical_couette\" "
-                                  "or \"settling_sphere\" only so far");
   for (std::size_t i = 0; i < c.particles.size(); ++i)
     if (!c.particles[i].position_has_z)
       throw InputError("particles." + std::to_string(i) + ".position", "needs three components [x, y, z] with "
                                                                        "domain.dimension = 3");
+  if (c.dry()) {
+    const std::string other = c.analysis_outside({"none", "head_on", "rolling", "oblique"});
+    if (!other.empty())
+      throw InputError("run.analysis", "\"" + other + "\" is not available in a dry box (allowed: head_on, rolling, oblique)");
+    return;
+  }
+  const bool spheres =
+      c.has_analysis("sphere_array") || c.has_analysis("spherical_couette") || c.has_analysis("settling_sphere");
+  if (!c.particles.empty() && !spheres)
+    throw InputError("particles", "spheres in a fluid are supported in run.analysis \"sphere_array\", "
+                                  "\"spherical_couette\" or \"settling_sphere\" only so far (or dry, without a fluid)");
   const auto& b = c.domain.boundaries;
   for (auto [name, side] : {std::pair{"left", &b.left}, {"right", &b.right}, {"bottom", &b.bottom}, {"top", &b.top},
                             {"back", &b.back}, {"front", &b.front}})
@@ -496,8 +506,11 @@ void check_particle(const CaseSpec& c, std::size_t i) {
   const std::string key = "particles." + std::to_string(i) + ".position";
   const bool in_x = c.domain.periodic_x || (p.position.x() >= 0 && p.position.x() <= c.domain.width);
   const bool in_y = c.domain.periodic_y || (p.position.y() >= 0 && p.position.y() <= c.domain.height);
-  if (!in_x || !in_y)
-    throw InputError(key, "is outside the domain [0, " + format_number(c.domain.width) + "] x [0, " + format_number(c.domain.height) + "]");
+  const bool box = c.domain.dimension == 3;
+  const bool in_z = !box || c.domain.periodic_z || (p.position_z >= 0 && p.position_z <= c.domain.depth);
+  if (!in_x || !in_y || !in_z)
+    throw InputError(key, "is outside the domain [0, " + format_number(c.domain.width) + "] x [0, " + format_number(c.domain.height) + "]" +
+                              (box ? " x [0, " + format_number(c.domain.depth) + "]" : std::string()));
   const double tol = c.contact.delta_max_over_radius * r;
   if (!c.domain.periodic_x) {
     check_overlap(p.position.x() - r, tol, key, "wall_left");
@@ -506,6 +519,10 @@ void check_particle(const CaseSpec& c, std::size_t i) {
   if (!c.domain.periodic_y) {
     check_overlap(p.position.y() - r, tol, key, "wall_bottom");
     check_overlap(c.domain.height - p.position.y() - r, tol, key, "wall_top");
+  }
+  if (box && !c.domain.periodic_z) {
+    check_overlap(p.position_z - r, tol, key, "wall_back");
+    check_overlap(c.domain.depth - p.position_z - r, tol, key, "wall_front");
   }
   for (std::size_t j = 0; j < i; ++j) {
     const auto& q = c.particles[j];

@@ -75,7 +75,9 @@ struct ParticleSpec {
   double position_z = 0.0;   // a sphere's third coordinate (domain.dimension 3)
   bool position_has_z = false;  // position was given as [x, y, z]
   Vec2 velocity{0.0, 0.0};
-  double angular_velocity = 0.0;
+  double velocity_z = 0.0;       // a sphere's third component (domain.dimension 3)
+  bool velocity_has_z = false;   // velocity was given as [x, y, z]
+  double angular_velocity = 0.0;  // about z
   int markers = 0;  // 0: choose from the diameter
   bool fixed = false;
   bool prescribed = false;  // keeps its given velocity and angular velocity (coupled cases)

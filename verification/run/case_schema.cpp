@@ -148,7 +148,7 @@ void add_particles(std::vector<CaseKey>& t) {
   CaseKey pos = of_kind(KeyKind::vector, "particles.*.position", "Centre, inside the domain: [x, y], or [x, y, z] in a box.");
   pos.required = true;
   t.push_back(pos);
-  t.push_back(of_kind(KeyKind::vec2, "particles.*.velocity", "Initial velocity.", vec(p.velocity)));
+  t.push_back(of_kind(KeyKind::vector, "particles.*.velocity", "Initial velocity: [x, y], or [x, y, z] in a box.", vec(p.velocity)));
   t.push_back(num("particles.*.angular_velocity", kAny, "Initial angular velocity (about z in a box).", p.angular_velocity));
   t.push_back(integer("particles.*.markers", 4, 100000, "IB markers on the surface (absent: chosen from the "
                                                         "diameter)."));

@@ -1,6 +1,7 @@
-// Dry DEM runs: particles and walls without fluid (BENCHMARKS.md A1–A6).  The case is in its own
-// units (the paper's dry tests are in "lattice units", M = 20, R = 10) and is handed to the DEM
-// unchanged: a dry case has no lattice to convert to.
+// Dry DEM runs: particles and walls without fluid (BENCHMARKS.md A1–A6, and S5 for spheres in a
+// box, domain.dimension 3).  The case is in its own units (the paper's dry tests are in "lattice
+// units", M = 20, R = 10) and is handed to the DEM unchanged: a dry case has no lattice to
+// convert to.  One run for both dimensions, over dem::System or dem::SphereSystem.
 //
 // Impact velocity "auto" (contact.impact_velocity, U_0 of the calibration, METHOD.md §4): the
 // largest normal speed at which any contact of the case can start, estimated from the initial
@@ -22,6 +23,7 @@
 #include <optional>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "solver/dem/diagnostics.hpp"
 #include "solver/dem/system.hpp"
@@ -40,14 +42,33 @@ namespace {
 constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 
 
-double particle_mass(const ParticleSpec& p) {
+// The given mass, or the density times the area (disk, per unit depth) or the volume (sphere).
+double particle_mass(const ParticleSpec& p, int dimension) {
   const double r = p.diameter / 2;
-  return p.mass ? *p.mass : *p.density * std::numbers::pi * r * r;
+  if (p.mass) return *p.mass;
+  return dimension == 3 ? *p.density * 4.0 / 3.0 * std::numbers::pi * r * r * r : *p.density * std::numbers::pi * r * r;
+}
+
+// |U_i − U_j| of the case's initial velocities (z components in a box).
+double closing_speed(const ParticleSpec& p, const ParticleSpec& q) {
+  const Vec2 d = p.velocity - q.velocity;
+  if (!p.velocity_has_z && !q.velocity_has_z) return d.norm();
+  const double dz = p.velocity_z - q.velocity_z;
+  return std::sqrt(d.squaredNorm() + dz * dz);
+}
+
+double initial_speed_squared(const ParticleSpec& p) {
+  return p.velocity.squaredNorm() + (p.velocity_has_z ? p.velocity_z * p.velocity_z : 0.0);
+}
+
+// |g| of the case (its z component in a box).
+double gravity_magnitude(const CaseSpec& c) {
+  return c.domain.dimension == 3 ? std::sqrt(c.gravity.squaredNorm() + c.gravity_z * c.gravity_z) : c.gravity.norm();
 }
 
 // Distance particle p can fall along gravity before touching a wall (infinite if none).
 double fall_height(const CaseSpec& c, const ParticleSpec& p) {
-  const double g = c.gravity.norm();
+  const double g = gravity_magnitude(c);
   if (g == 0.0) return 0.0;
   const Vec2 dir = c.gravity / g;
   const double r = p.diameter / 2;
@@ -60,6 +81,11 @@ double fall_height(const CaseSpec& c, const ParticleSpec& p) {
     if (dir.y() < 0) h = std::min(h, (p.position.y() - r) / -dir.y());
     if (dir.y() > 0) h = std::min(h, (c.domain.height - p.position.y() - r) / dir.y());
   }
+  if (c.domain.dimension == 3 && !c.domain.periodic_z) {
+    const double dz = c.gravity_z / g;
+    if (dz < 0) h = std::min(h, (p.position_z - r) / -dz);
+    if (dz > 0) h = std::min(h, (c.domain.depth - p.position_z - r) / dz);
+  }
   return std::isfinite(h) ? std::max(0.0, h) : 0.0;
 }
 
@@ -69,11 +95,11 @@ double fall_height(const CaseSpec& c, const ParticleSpec& p) {
 // estimated.
 double estimate_impact_velocity(const CaseSpec& c) {
   double u0 = 0.0;
-  const double g = c.gravity.norm();
+  const double g = gravity_magnitude(c);
   for (std::size_t i = 0; i < c.particles.size(); ++i) {
     const auto& p = c.particles[i];
-    for (std::size_t j = 0; j < i; ++j) u0 = std::max(u0, (p.velocity - c.particles[j].velocity).norm());
-    if (!p.fixed) u0 = std::max(u0, std::sqrt(p.velocity.squaredNorm() + 2.0 * g * fall_height(c, p)));
+    for (std::size_t j = 0; j < i; ++j) u0 = std::max(u0, closing_speed(p, c.particles[j]));
+    if (!p.fixed) u0 = std::max(u0, std::sqrt(initial_speed_squared(p) + 2.0 * g * fall_height(c, p)));
   }
   if (u0 == 0.0 && g > 0.0) {
     double r_min = std::numeric_limits<double>::infinity();
@@ -107,8 +133,12 @@ dem::ContactModel make_model(const CaseSpec& c) {
   }
 }
 
-dem::Box make_box(const CaseSpec& c) {
+dem::Box make_box(const CaseSpec& c, dem::Disks) {
   return dem::Box::closed(c.domain.width, c.domain.height, c.domain.periodic_x, c.domain.periodic_y);
+}
+dem::Box3 make_box(const CaseSpec& c, dem::Spheres) {
+  return dem::Box3::closed(c.domain.width, c.domain.height, c.domain.depth, c.domain.periodic_x, c.domain.periodic_y,
+                           c.domain.periodic_z);
 }
 
 json body_json(int body) {
@@ -121,45 +151,57 @@ std::uint64_t pair_key(int a, int b) {
   return (static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b + 4);
 }
 
-// Unit normal from a disk into a wall and the tangent e_z × n (contact_kernel.hpp convention).
-Vec2 wall_normal(int body) {
-  switch (dem::wall_of(body)) {
-    case dem::Wall::left: return Vec2(-1, 0);
-    case dem::Wall::right: return Vec2(1, 0);
-    case dem::Wall::bottom: return Vec2(0, -1);
-    case dem::Wall::top: return Vec2(0, 1);
-  }
-  return Vec2::Zero();
+// The case's particle as the DEM's body: a disk, or a sphere spinning about z.
+dem::ParticleSpec body_spec(const ParticleSpec& ps, double r, double m, dem::Disks) {
+  dem::ParticleSpec s;
+  s.position = ps.position;
+  s.velocity = ps.velocity;
+  s.angular_velocity = ps.angular_velocity;
+  s.radius = r;
+  s.mass = m;
+  s.prescribed = ps.fixed;
+  return s;
 }
+dem::SphereSpec body_spec(const ParticleSpec& ps, double r, double m, dem::Spheres) {
+  dem::SphereSpec s;
+  s.position = Vec3(ps.position.x(), ps.position.y(), ps.position_z);
+  s.velocity = Vec3(ps.velocity.x(), ps.velocity.y(), ps.velocity_z);
+  s.angular_velocity = Vec3(0.0, 0.0, ps.angular_velocity);
+  s.radius = r;
+  s.mass = m;
+  s.prescribed = ps.fixed;
+  return s;
+}
+
+Vec2 gravity_of(const CaseSpec& c, dem::Disks) { return c.gravity; }
+Vec3 gravity_of(const CaseSpec& c, dem::Spheres) { return Vec3(c.gravity.x(), c.gravity.y(), c.gravity_z); }
 
 }  // namespace
 
 namespace {
 
-// The case's disks in the DEM system, each inside the box and none overlapping another deeper
+// The case's bodies in the DEM system, each inside the box and none overlapping another deeper
 // than the calibrated maximum of that pair; gravity as an external load.
-void add_particles(const CaseSpec& c, const dem::ContactModel& model, dem::System& sys) {
+template <class D>
+void add_particles(const CaseSpec& c, const dem::ContactModel& model, dem::BasicSystem<D>& sys) {
+  const bool box = D::dim == 3;
   for (std::size_t i = 0; i < c.particles.size(); ++i) {
     const auto& ps = c.particles[i];
     const std::string key = "particles." + std::to_string(i);
     const double r = ps.diameter / 2;
-    const double m = particle_mass(ps);
+    const double m = particle_mass(ps, D::dim);
     if (!(m > 0.0) || !std::isfinite(m)) throw InputError(key + ".mass", "is " + format_number(m) + ", allowed > 0");
-    // The disk itself, not only its centre, must lie in the box (up to the tolerated overlap).
+    // The body itself, not only its centre, must lie in the box (up to the tolerated overlap).
     const double tol = model.max_overlap(r);
     const auto outside = [&](double lo_gap, double hi_gap) { return lo_gap < -tol || hi_gap < -tol; };
     if ((!c.domain.periodic_x && outside(ps.position.x() - r, c.domain.width - ps.position.x() - r)) ||
-        (!c.domain.periodic_y && outside(ps.position.y() - r, c.domain.height - ps.position.y() - r)))
-      throw InputError(key + ".position", "puts the disk outside the domain [0, " + format_number(c.domain.width) + "] x [0, " +
-                                              format_number(c.domain.height) + "] by more than delta_max = " + format_number(tol));
-    dem::ParticleSpec s;
-    s.position = ps.position;
-    s.velocity = ps.velocity;
-    s.angular_velocity = ps.angular_velocity;
-    s.radius = r;
-    s.mass = m;
-    s.prescribed = ps.fixed;
-    sys.add_particle(s);
+        (!c.domain.periodic_y && outside(ps.position.y() - r, c.domain.height - ps.position.y() - r)) ||
+        (box && !c.domain.periodic_z && outside(ps.position_z - r, c.domain.depth - ps.position_z - r)))
+      throw InputError(key + ".position", std::string("puts the ") + (box ? "sphere" : "disk") + " outside the domain [0, " +
+                                              format_number(c.domain.width) + "] x [0, " + format_number(c.domain.height) + "]" +
+                                              (box ? " x [0, " + format_number(c.domain.depth) + "]" : std::string()) +
+                                              " by more than delta_max = " + format_number(tol));
+    sys.add_particle(body_spec(ps, r, m, D{}));
   }
   for (int i = 0; i < sys.particles().size(); ++i)
     for (int j = 0; j < i; ++j) {
@@ -171,12 +213,26 @@ void add_particles(const CaseSpec& c, const dem::ContactModel& model, dem::Syste
                              " (allowed: at most the calibrated delta_max = " + format_number(limit) + "; touching is fine)");
     }
   auto& P = sys.particles();
-  for (int i = 0; i < P.size(); ++i) sys.set_external_load(i, P.mass[i] * c.gravity, 0.0);
+  const typename D::Vec g = gravity_of(c, D{});
+  for (int i = 0; i < P.size(); ++i) sys.set_external_load(i, P.mass[i] * g, typename D::Spin{} * 0.0);
 }
 
+// Every component of a body's state is finite.
+template <class D>
+bool finite_state(const typename D::Particles& P, int i) {
+  for (const auto* a : D::position(P))
+    if (!std::isfinite((*a)[i])) return false;
+  for (const auto* a : D::velocity(P))
+    if (!std::isfinite((*a)[i])) return false;
+  for (const auto* a : D::spin(P))
+    if (!std::isfinite((*a)[i])) return false;
+  return true;
+}
+
+template <class D>
 class DemSimulation : public Simulation {
  public:
-  DemSimulation(const CaseSpec& c, dem::System& sys, double dt) : c_(c), sys_(sys), dt_(dt) {}
+  DemSimulation(const CaseSpec& c, dem::BasicSystem<D>& sys, double dt) : c_(c), sys_(sys), dt_(dt) {}
   void advance(long step) override {
     sys_.step(dt_);
     check(step);
@@ -186,32 +242,47 @@ class DemSimulation : public Simulation {
  private:
   void check(long step) const {
     const auto& P = sys_.particles();
+    const auto x = D::position(P);
     for (int i = 0; i < P.size(); ++i) {
-      const double sp = std::hypot(P.u[i], P.v[i]);
-      if (!std::isfinite(sp) || !std::isfinite(P.omega[i]) || !std::isfinite(P.x[i]) || !std::isfinite(P.y[i]))
+      if (!finite_state<D>(P, i))
         throw Divergence(step, sys_.time(), "particle " + std::to_string(i) + " has a non-finite state");
       const double r = P.radius[i];
-      if ((!c_.domain.periodic_x && (P.x[i] < -r || P.x[i] > c_.domain.width + r)) ||
-          (!c_.domain.periodic_y && (P.y[i] < -r || P.y[i] > c_.domain.height + r)))
-        throw Divergence(step, sys_.time(),
-                         "particle " + std::to_string(i) + " left the domain; likely cause: the impact is much faster "
-                         "than contact.impact_velocity, so the contacts are too soft or under-resolved");
+      for (int k = 0; k < D::dim; ++k)
+        if (!D::periodic(sys_.box(), k) && ((*x[k])[i] < -r || (*x[k])[i] > D::length(sys_.box(), k) + r))
+          throw Divergence(step, sys_.time(),
+                           "particle " + std::to_string(i) + " left the domain; likely cause: the impact is much faster "
+                           "than contact.impact_velocity, so the contacts are too soft or under-resolved");
     }
   }
   const CaseSpec& c_;
-  dem::System& sys_;
+  dem::BasicSystem<D>& sys_;
   double dt_;
 };
 
+// The series' particle columns and their values (the disks' fx, fy columns are kept as zeros).
+std::vector<const char*> particle_columns(dem::Disks) { return {"x_", "y_", "u_", "v_", "omega_", "fx_", "fy_"}; }
+std::vector<const char*> particle_columns(dem::Spheres) {
+  return {"x_", "y_", "z_", "u_", "v_", "w_", "omega_x_", "omega_y_", "omega_z_"};
+}
+void append_state(const dem::Particles& P, int i, std::vector<double>& row) {
+  row.insert(row.end(), {P.x[i], P.y[i], P.u[i], P.v[i], P.omega[i], 0.0, 0.0});
+}
+void append_state(const dem::Particles3& P, int i, std::vector<double>& row) {
+  row.insert(row.end(), {P.x[i], P.y[i], P.z[i], P.u[i], P.v[i], P.w[i], P.omega_x[i], P.omega_y[i], P.omega_z[i]});
+}
+double speed(const dem::Particles& P, int i) { return std::hypot(P.u[i], P.v[i]); }
+double speed(const dem::Particles3& P, int i) { return P.velocity(i).norm(); }
+
 // Rows: t and the particle columns while running; the overlap columns, once it is known which
 // pairs touched, at the end (every particle pair of small systems and every pair that touched).
+template <class D>
 class DryRows {
  public:
-  explicit DryRows(const dem::System& sys) : sys_(sys) {}
+  explicit DryRows(const dem::BasicSystem<D>& sys) : sys_(sys) {}
   void record() {
     const auto& P = sys_.particles();
     std::vector<double> row{sys_.time()};
-    for (int i = 0; i < P.size(); ++i) row.insert(row.end(), {P.x[i], P.y[i], P.u[i], P.v[i], P.omega[i], 0.0, 0.0});
+    for (int i = 0; i < P.size(); ++i) append_state(P, i, row);
     std::map<std::uint64_t, double> ov;
     for (const auto& o : sys_.overlaps()) {
       ov[pair_key(o.body_a, o.body_b)] = o.overlap;
@@ -228,10 +299,10 @@ class DryRows {
     TimeSeries ts;
     ts.columns.push_back("t");
     for (int i = 0; i < n; ++i)
-      for (const char* q : {"x_", "y_", "u_", "v_", "omega_", "fx_", "fy_"}) ts.columns.push_back(q + std::to_string(i));
+      for (const char* q : particle_columns(D{})) ts.columns.push_back(q + std::to_string(i));
     const std::vector<std::uint64_t> keys(touched_.begin(), touched_.end());
     for (auto k : keys) {
-      const int a = static_cast<int>(k >> 32), b = static_cast<int>(k & 0xffffffffu) - 4;
+      const int a = static_cast<int>(k >> 32), b = static_cast<int>(static_cast<std::uint32_t>(k & 0xffffffffu)) - 4;
       ts.columns.push_back("overlap_" + std::to_string(a) + "_" + dem::body_name(b));
     }
     for (std::size_t r = 0; r < rows_.size(); ++r)
@@ -244,73 +315,117 @@ class DryRows {
   }
 
  private:
-  const dem::System& sys_;
+  const dem::BasicSystem<D>& sys_;
   std::vector<std::vector<double>> rows_;
   std::vector<std::map<std::uint64_t, double>> overlaps_;
   std::set<std::uint64_t> touched_;
 };
 
+// The frame in which the dry analyses measure a body against a wall: the wall normal n (from the
+// body into the wall), the tangent t and the spin axis n × t.  In the plane t = e_z × n and the
+// spin is about e_z.  In a box t is the direction of the initial velocity's part along the wall
+// (e_z × n, or e_x, if it has none), so that an impact or a slide off the axes is measured along
+// its own direction.
+struct WallFrame2 {
+  Vec2 n, t;
+  double normal(const dem::Particles& P, int i) const { return Vec2(P.u[i], P.v[i]).dot(n); }
+  double tangential(const dem::Particles& P, int i) const { return Vec2(P.u[i], P.v[i]).dot(t); }
+  double spin(const dem::Particles& P, int i) const { return P.omega[i]; }
+};
+struct WallFrame3 {
+  Vec3 n, t, axis;
+  double normal(const dem::Particles3& P, int i) const { return P.velocity(i).dot(n); }
+  double tangential(const dem::Particles3& P, int i) const { return P.velocity(i).dot(t); }
+  double spin(const dem::Particles3& P, int i) const { return P.angular_velocity(i).dot(axis); }
+};
+
+WallFrame2 wall_frame(int wall, const dem::Particles&, int) {
+  const Vec2 n = dem::wall_normal<dem::Disks>(dem::wall_of(wall));
+  return {n, Vec2(-n.y(), n.x())};
+}
+WallFrame3 wall_frame(int wall, const dem::Particles3& P, int i) {
+  const Vec3 n = dem::wall_normal<dem::Spheres>(dem::wall_of(wall));
+  Vec3 t = P.velocity(i) - P.velocity(i).dot(n) * n;
+  if (!(t.norm() > 0.0)) t = Vec3::UnitZ().cross(n);
+  if (!(t.norm() > 0.0)) t = Vec3::UnitX();
+  t.normalize();
+  return {n, t, n.cross(t)};
+}
+template <class D>
+using WallFrame = std::conditional_t<D::dim == 2, WallFrame2, WallFrame3>;
+
+const int bottom_wall = dem::wall_body(dem::Wall::bottom);
+
 // Analysis "rolling": the first zero of the contact-point slip of particle 0 on the bottom
 // wall, and the mean velocities over the last fifth of the run.
+template <class D>
 class RollingProbe : public Observer {
  public:
-  RollingProbe(const CaseSpec& c, const dem::System& sys) : c_(c), sys_(sys) { probe(); }
+  RollingProbe(const CaseSpec& c, const dem::BasicSystem<D>& sys)
+      : c_(c), sys_(sys), frame_(wall_frame(bottom_wall, sys.particles(), 0)) {
+    probe();
+  }
   void after_step(long, long) override { probe(); }
   void add_metrics(json& metrics) const;
 
  private:
   void probe();
+  double slip() const {
+    const auto& P = sys_.particles();
+    return frame_.tangential(P, 0) + frame_.spin(P, 0) * (P.radius[0] - 0.5 * sys_.overlap(0, bottom_wall));
+  }
   const CaseSpec& c_;
-  const dem::System& sys_;
+  const dem::BasicSystem<D>& sys_;
+  WallFrame<D> frame_;
   double slip_prev = nan, t_prev = 0.0, u_prev = 0.0, w_prev = 0.0;
   double t_roll = nan, u_roll = nan, w_roll = nan;
   double u_sum = 0.0, w_sum = 0.0;
   long n_sum = 0;
 };
 
-const int bottom_wall = dem::wall_body(dem::Wall::bottom);
-
-void RollingProbe::probe() {
+template <class D>
+void RollingProbe<D>::probe() {
   const auto& P = sys_.particles();
-  const double d = sys_.overlap(0, bottom_wall);
-  const double slip = P.u[0] + P.omega[0] * (P.radius[0] - 0.5 * d);
-  if (std::isnan(t_roll) && !std::isnan(slip_prev) && slip_prev != 0.0 && slip * slip_prev <= 0.0) {
+  const double s = slip(), u = frame_.tangential(P, 0), w = frame_.spin(P, 0);
+  if (std::isnan(t_roll) && !std::isnan(slip_prev) && slip_prev != 0.0 && s * slip_prev <= 0.0) {
     // First zero of the contact-point slip (either sign), linearly interpolated within the step.
-    const double s = slip_prev / (slip_prev - slip);
-    t_roll = t_prev + s * (sys_.time() - t_prev);
-    u_roll = u_prev + s * (P.u[0] - u_prev);
-    w_roll = w_prev + s * (P.omega[0] - w_prev);
+    const double f = slip_prev / (slip_prev - s);
+    t_roll = t_prev + f * (sys_.time() - t_prev);
+    u_roll = u_prev + f * (u - u_prev);
+    w_roll = w_prev + f * (w - w_prev);
   }
   // Mean over the last fifth of the run: the stuck tangential spring (γ_t = 0) keeps oscillating
-  // about the rolling state with amplitude μ g/ω_t, which the rigid-disk solution does not have.
+  // about the rolling state with amplitude μ g/ω_t, which the rigid-body solution does not have.
   if (sys_.time() >= 0.8 * c_.run.end_time && !std::isnan(t_roll)) {
-    u_sum += P.u[0];
-    w_sum += P.omega[0];
+    u_sum += u;
+    w_sum += w;
     ++n_sum;
   }
-  slip_prev = slip;
+  slip_prev = s;
   t_prev = sys_.time();
-  u_prev = P.u[0];
-  w_prev = P.omega[0];
+  u_prev = u;
+  w_prev = w;
 }
 
-void RollingProbe::add_metrics(json& metrics) const {
+template <class D>
+void RollingProbe<D>::add_metrics(json& metrics) const {
   const auto& P = sys_.particles();
   metrics["rolling_time"] = t_roll;
   metrics["velocity_at_rolling"] = u_roll;
   metrics["angular_velocity_at_rolling"] = w_roll;
-  metrics["velocity_after"] = P.u[0];
-  metrics["angular_velocity_after"] = P.omega[0];
+  metrics["velocity_after"] = frame_.tangential(P, 0);
+  metrics["angular_velocity_after"] = frame_.spin(P, 0);
   metrics["mean_velocity_after"] = n_sum ? u_sum / n_sum : nan;
   metrics["mean_angular_velocity_after"] = n_sum ? w_sum / n_sum : nan;
-  metrics["slip_after"] = P.u[0] + P.omega[0] * (P.radius[0] - 0.5 * sys_.overlap(0, bottom_wall));
+  metrics["slip_after"] = slip();
 }
 
 // Analysis "oblique": how many of the steps in contact with a wall ended sliding (Eq. 26), and
-// the velocities after the first wall contact in its (n, t) frame.
+// the velocities after the first wall contact in its (n, t) frame (t from the initial velocity).
+template <class D>
 class ObliqueProbe : public Observer {
  public:
-  explicit ObliqueProbe(const dem::System& sys) : sys_(sys) {}
+  explicit ObliqueProbe(const dem::BasicSystem<D>& sys) : sys_(sys), initial_(sys.particles()) {}
   void after_step(long, long) override {
     for (const auto& k : sys_.contacts())
       if (k.body_a == 0 && dem::is_wall(k.body_b)) {
@@ -324,12 +439,11 @@ class ObliqueProbe : public Observer {
     for (const auto& rec : log)
       if (rec.body_a == 0 && dem::is_wall(rec.body_b) && (!r || rec.first_time < r->first_time)) r = &rec;
     if (!r) return;
-    const Vec2 nn = wall_normal(r->body_b), tt(-nn.y(), nn.x());
-    const Vec2 u(P.u[0], P.v[0]);
+    const WallFrame<D> f = wall_frame(r->body_b, initial_, 0);
     metrics["wall"] = dem::body_name(r->body_b);
-    metrics["normal_velocity_after"] = u.dot(nn);  // negative: leaving the wall
-    metrics["tangential_velocity_after"] = u.dot(tt);
-    metrics["angular_velocity_after"] = P.omega[0];
+    metrics["normal_velocity_after"] = f.normal(P, 0);  // negative: leaving the wall
+    metrics["tangential_velocity_after"] = f.tangential(P, 0);
+    metrics["angular_velocity_after"] = f.spin(P, 0);
     metrics["restitution"] = number_or_null(r->restitution);
     metrics["contact_time"] = r->duration;
     metrics["collision_complete"] = !r->ongoing && r->count == 1;
@@ -337,14 +451,16 @@ class ObliqueProbe : public Observer {
   }
 
  private:
-  const dem::System& sys_;
+  const dem::BasicSystem<D>& sys_;
+  typename D::Particles initial_;
   long contact_steps_ = 0, sliding_steps_ = 0;
 };
 
 // Eq. 31 with the calibration of the case (computed independently of solver/dem) and the
 // measured approach speed, started at the interpolated first touch; the analytical overlap as
 // the series column overlap_0_1_eq31.
-void add_head_on_overlap(const dem::System& sys, const dem::ContactRecord& r, TimeSeries& series, json& metrics) {
+template <class S>
+void add_head_on_overlap(const S& sys, const dem::ContactRecord& r, TimeSeries& series, json& metrics) {
   const dem::ContactParameters& cp = sys.model().parameters();
   metrics["contact_time"] = r.duration;
   metrics["max_overlap"] = r.max_overlap;
@@ -379,7 +495,8 @@ void add_head_on_overlap(const dem::System& sys, const dem::ContactRecord& r, Ti
 // Analysis "head_on": velocities, restitution and energy after the collision of two disks, the
 // contact time and overlap against Eq. 31, and the overlap history beside the analytical one
 // (a column added to the series).
-void add_head_on_metrics(const CaseSpec& c, const dem::System& sys, const std::vector<dem::ContactRecord>& log,
+template <class S>
+void add_head_on_metrics(const CaseSpec& c, const S& sys, const std::vector<dem::ContactRecord>& log,
                          double ke0, TimeSeries& series, json& metrics) {
   const auto& P = sys.particles();
   if (P.size() != 2)
@@ -406,13 +523,15 @@ void add_head_on_metrics(const CaseSpec& c, const dem::System& sys, const std::v
   if (r) add_head_on_overlap(sys, *r, series, metrics);
 }
 
-json pair_summary(const dem::System& sys, int a, int b) {
+template <class S>
+json pair_summary(const S& sys, int a, int b) {
   const auto k = sys.coefficients(a, b);
   return {{"k_n", k.k_n}, {"gamma_n", k.gamma_n}, {"k_t", k.k_t}, {"m_eff", k.m_eff},
           {"contact_duration", sys.contact_duration(a, b)}, {"max_overlap_target", sys.max_overlap_target(a, b)}};
 }
 
-json dem_summary(const CaseSpec& c, const dem::System& sys, double dt, long steps) {
+template <class S>
+json dem_summary(const CaseSpec& c, const S& sys, double dt, long steps) {
   const dem::ContactModel& model = sys.model();
   const dem::ContactParameters& cp = model.parameters();
   const double tc = sys.shortest_contact_duration();
@@ -432,16 +551,27 @@ json dem_summary(const CaseSpec& c, const dem::System& sys, double dt, long step
   return d;
 }
 
-json dry_particles(const dem::System& sys, const std::vector<double>& max_speed) {
+// The final state: in a box the 3-vectors, the angular velocity as [x, y, z].
+json final_state(const dem::Particles& P, int i) {
+  return {{"final_position", {P.x[i], P.y[i]}}, {"final_velocity", {P.u[i], P.v[i]}}, {"final_angular_velocity", P.omega[i]}};
+}
+json final_state(const dem::Particles3& P, int i) {
+  return {{"final_position", {P.x[i], P.y[i], P.z[i]}},
+          {"final_velocity", {P.u[i], P.v[i], P.w[i]}},
+          {"final_angular_velocity", {P.omega_x[i], P.omega_y[i], P.omega_z[i]}}};
+}
+
+template <class S>
+json dry_particles(const S& sys, const std::vector<double>& max_speed) {
   const auto& P = sys.particles();
   json particles = json::array();
-  for (int i = 0; i < P.size(); ++i)
-    particles.push_back({{"final_position", {P.x[i], P.y[i]}},
-                         {"final_velocity", {P.u[i], P.v[i]}},
-                         {"final_angular_velocity", P.omega[i]},
-                         {"max_speed", max_speed[i]},
-                         {"max_reynolds", nullptr},         // no fluid
-                         {"terminal_velocity", nullptr}});  // no settling in a dry case
+  for (int i = 0; i < P.size(); ++i) {
+    json pj = final_state(P, i);
+    pj["max_speed"] = max_speed[i];
+    pj["max_reynolds"] = nullptr;       // no fluid
+    pj["terminal_velocity"] = nullptr;  // no settling in a dry case
+    particles.push_back(std::move(pj));
+  }
   return particles;
 }
 
@@ -463,7 +593,8 @@ json dry_contacts(const std::vector<dem::ContactRecord>& log) {
 }
 
 // The DEM step (run.dt or from the shortest contact) and the step count to run.end_time.
-std::pair<double, long> dem_steps(const CaseSpec& c, const dem::System& sys) {
+template <class S>
+std::pair<double, long> dem_steps(const CaseSpec& c, const S& sys) {
   const double dt = c.run.dt ? *c.run.dt : sys.time_step(c.run.steps_per_contact);
   const double steps_d = std::ceil(c.run.end_time / dt * (1.0 - 1e-12));
   if (steps_d > 2e9)
@@ -471,30 +602,26 @@ std::pair<double, long> dem_steps(const CaseSpec& c, const dem::System& sys) {
   return {dt, std::max(1L, static_cast<long>(steps_d))};
 }
 
-}  // namespace
-
-RunOutput run_dry(const CaseSpec& c, Progress& progress) {
-  if (c.particles.empty()) throw InputError("particles", "a dry case needs at least one particle");
-  require_analyses(c, {"head_on", "rolling", "oblique"}, "a dry case");
-  require_one_of(c, {"head_on", "rolling", "oblique"});
+template <class D>
+RunOutput run_dry_bodies(const CaseSpec& c, Progress& progress) {
   dem::ContactModel model = make_model(c);
-  dem::System sys(model, make_box(c));
+  dem::BasicSystem<D> sys(model, make_box(c, D{}));
   add_particles(c, model, sys);
   const auto& P = sys.particles();
   const auto [dt, steps] = dem_steps(c, sys);
   const long output_every =
       c.run.output_interval > 0 ? std::max(1L, static_cast<long>(std::llround(c.run.output_interval / dt))) : 1;
 
-  DryRows rows(sys);
+  DryRows<D> rows(sys);
   std::vector<double> max_speed(P.size(), 0.0);
   const double ke0 = dem::kinetic_energy(P);
   rows.record();
-  std::optional<RollingProbe> rolling;
+  std::optional<RollingProbe<D>> rolling;
   if (c.has_analysis("rolling")) rolling.emplace(c, sys);
-  ObliqueProbe oblique(sys);
-  DemSimulation sim(c, sys, dt);
+  ObliqueProbe<D> oblique(sys);
+  DemSimulation<D> sim(c, sys, dt);
   EachStep speeds([&](long) {
-    for (int i = 0; i < P.size(); ++i) max_speed[i] = std::max(max_speed[i], std::hypot(P.u[i], P.v[i]));
+    for (int i = 0; i < P.size(); ++i) max_speed[i] = std::max(max_speed[i], speed(P, i));
   });
   Every series(output_every, [&](long) { rows.record(); });
   ProgressObserver shown(progress, sim);
@@ -525,6 +652,15 @@ RunOutput run_dry(const CaseSpec& c, Progress& progress) {
   return out;
 }
 
+}  // namespace
+
+RunOutput run_dry(const CaseSpec& c, Progress& progress) {
+  if (c.particles.empty()) throw InputError("particles", "a dry case needs at least one particle");
+  require_analyses(c, {"head_on", "rolling", "oblique"}, "a dry case");
+  require_one_of(c, {"head_on", "rolling", "oblique"});
+  return c.domain.dimension == 3 ? run_dry_bodies<dem::Spheres>(c, progress) : run_dry_bodies<dem::Disks>(c, progress);
+}
+
 // ----- analytical references of the dry benchmarks ---------------------------------------------
 
 namespace {
@@ -545,12 +681,27 @@ analytic::SpringDashpot case_contact(const json& doc, double* r_eq_out = nullptr
   return analytic::SpringDashpot::calibrated(c.contact.delta_max_over_radius * r_eq, c.contact.restitution, u0);
 }
 
+// A dry box (domain.dimension 3): spheres, I = 2 m R²/5; else disks, I = m R²/2.
+bool in_box(const json& doc) { return num_at(doc, "domain.dimension", 2.0) == 3.0; }
+double inertia_ratio(const json& doc) { return in_box(doc) ? 0.4 : 0.5; }
+
 double case_mass(const json& doc, int i) {
   const std::string p = "particles." + std::to_string(i);
   const double m = num_at(doc, p + ".mass");
   if (!std::isnan(m)) return m;
   const double r = num_at(doc, p + ".diameter") / 2;
-  return num_at(doc, p + ".density") * std::numbers::pi * r * r;
+  const double rho = num_at(doc, p + ".density");
+  return in_box(doc) ? rho * 4.0 / 3.0 * std::numbers::pi * r * r * r : rho * std::numbers::pi * r * r;
+}
+
+// Particle 0's speed along the bottom wall and its spin about the axis n × t (n = −e_y), with t
+// along that velocity in a box (the dry run's wall frame); in the plane u_x and ω.
+std::pair<double, double> along_bottom_wall(const json& doc) {
+  const double ux = num_at(doc, "particles.0.velocity.0"), omega = num_at(doc, "particles.0.angular_velocity", 0.0);
+  if (!in_box(doc)) return {ux, omega};
+  const double uz = num_at(doc, "particles.0.velocity.2", 0.0), u = std::hypot(ux, uz);
+  const double t_x = u > 0.0 ? ux / u : 1.0;  // (n × t)·e_z = t_x
+  return {u, omega * t_x};
 }
 
 analytic::HeadOnImpact head_on(const json& doc) {
@@ -558,14 +709,14 @@ analytic::HeadOnImpact head_on(const json& doc) {
           num_at(doc, "particles.1.velocity.0"), num_at(doc, "contact.restitution", 1.0)};
 }
 
-// Particle 0 against the bottom wall: u_n = −v, u_t = u (n = (0, −1), t = (1, 0)).
+// Particle 0 against the bottom wall: u_n = −v, u_t = u (n = (0, −1), t = (1, 0); in a box t
+// along the velocity's part in the x-z plane).
 analytic::ObliqueImpact oblique(const json& doc) {
   analytic::ObliqueImpact im;
   im.u_n = -num_at(doc, "particles.0.velocity.1");
-  im.u_t = num_at(doc, "particles.0.velocity.0");
-  im.omega = num_at(doc, "particles.0.angular_velocity", 0.0);
+  std::tie(im.u_t, im.omega) = along_bottom_wall(doc);
   im.radius = num_at(doc, "particles.0.diameter") / 2;
-  im.inertia_ratio = 0.5;
+  im.inertia_ratio = inertia_ratio(doc);
   im.e = num_at(doc, "contact.restitution", 1.0);
   im.mu = num_at(doc, "contact.friction", 0.0);
   return im;
@@ -584,12 +735,12 @@ analytic::StickingImpact sticking(const json& doc) {
 
 analytic::SlidingToRolling rolling_disk(const json& doc) {
   analytic::SlidingToRolling s;
-  s.u0 = num_at(doc, "particles.0.velocity.0");
-  s.omega0 = num_at(doc, "particles.0.angular_velocity", 0.0);
+  std::tie(s.u0, s.omega0) = along_bottom_wall(doc);
   s.radius = num_at(doc, "particles.0.diameter") / 2;
   s.mu = num_at(doc, "contact.friction", 0.0);
-  s.g = std::hypot(num_at(doc, "gravity.0", 0.0), num_at(doc, "gravity.1", 0.0));
-  s.inertia_ratio = 0.5;
+  s.g = in_box(doc) ? std::hypot(num_at(doc, "gravity.0", 0.0), num_at(doc, "gravity.1", 0.0), num_at(doc, "gravity.2", 0.0))
+                    : std::hypot(num_at(doc, "gravity.0", 0.0), num_at(doc, "gravity.1", 0.0));
+  s.inertia_ratio = inertia_ratio(doc);
   return s;
 }
 
@@ -616,11 +767,11 @@ void register_collision_references(std::map<std::string, std::pair<AnalyticFunct
       },
       "delta_max/R of Eq. 34 at the approach speed (the calibration target when U_0 = V_1x)"};
   reg["rolling_time"] = {[](const json& d) { return rolling_disk(d).rolling_time(); },
-                         "t = |u_0 + omega_0 R|/(3 mu g): rigid disk sliding on a wall, Coulomb friction"};
+                         "t = |u_0 + omega_0 R|/((1 + m R^2/I) mu g), 3 mu g for a disk, 7 mu g/2 for a sphere: rigid body sliding on a wall, Coulomb friction"};
   reg["rolling_velocity"] = {[](const json& d) { return rolling_disk(d).rolling_velocity(); },
-                             "u(t_roll) = u_0 - sgn(s_0) mu g t_roll (2 u_0/3 without spin): rigid disk, Coulomb friction"};
+                             "u(t_roll) = u_0 - sgn(s_0) mu g t_roll (without spin 2 u_0/3 for a disk, 5 u_0/7 for a sphere): rigid body, Coulomb friction"};
   reg["rolling_angular_velocity"] = {[](const json& d) { return rolling_disk(d).rolling_angular_velocity(); },
-                                     "omega(t_roll) = -u(t_roll)/R: rigid disk, Coulomb friction"};
+                                     "omega(t_roll) = -u(t_roll)/R: rigid body, Coulomb friction"};
   reg["oblique_normal_velocity_after"] = {[](const json& d) { return oblique(d).normal_velocity_after(); },
                                           "-e_n u_n, impact law"};
   reg["oblique_sliding_tangential_velocity_after"] = {
@@ -628,7 +779,7 @@ void register_collision_references(std::map<std::string, std::pair<AnalyticFunct
       "u_t - mu (1 + e_n) u_n, gross-sliding impulse (Stronge 2000 ch. 5)"};
   reg["oblique_sliding_angular_velocity_after"] = {
       [](const json& d) { return oblique(d).sliding_angular_velocity_after(); },
-      "omega - 2 mu (1 + e_n) u_n / R, gross-sliding impulse (Stronge 2000 ch. 5)"};
+      "omega - mu (1 + e_n) u_n / (j R), j = I/(m R^2) (1/2 disk, 2/5 sphere), gross-sliding impulse (Stronge 2000 ch. 5)"};
   reg["oblique_sticking_tangential_velocity_after"] = {
       [](const json& d) { return sticking(d).tangential_velocity_after(); },
       "stuck tangential spring-dashpot (METHOD 4, Eqs. 22-25), closed form"};
