@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "solver/core/point_bins.hpp"
+#include "solver/dem/dimension.hpp"
 
 namespace ibdem::coupling {
 
@@ -65,6 +66,27 @@ bool surfaces_may_meet_reference(const dem::Particles& p, const dem::Box& box) {
     for (int b = a + 1; b < p.size(); ++b)
       if (pair_may_meet(p, box, a, b, ra, step_reach(p, b))) return true;
   }
+  return false;
+}
+
+double step_reach(const dem::Particles3& p, int b) {
+  if (p.prescribed[b]) return 2.0 * p.velocity(b).norm() + 1e-3;
+  const Vec3 a = Vec3(p.fx_ext[b] + p.fx_contact[b], p.fy_ext[b] + p.fy_contact[b], p.fz_ext[b] + p.fz_contact[b]) / p.mass[b];
+  return 2.0 * (p.velocity(b).norm() + a.norm()) + 1e-3;
+}
+
+bool surfaces_may_meet(const dem::Particles3& p, const dem::Box3& box) {
+  const int n = p.size();
+  std::vector<double> reach(static_cast<std::size_t>(n));
+  for (int a = 0; a < n; ++a) {
+    reach[a] = step_reach(p, a);
+    for (dem::Wall w : dem::Spheres::wall_list)
+      if (box.has_wall(w) && dem::wall_gap<dem::Spheres>(box, w, p.position(a)) - p.radius[a] < reach[a]) return true;
+  }
+  for (int a = 0; a < n; ++a)
+    for (int b = a + 1; b < n; ++b)
+      if (box.separation(p.position(a), p.position(b)).norm() - p.radius[a] - p.radius[b] < reach[a] + reach[b])
+        return true;
   return false;
 }
 

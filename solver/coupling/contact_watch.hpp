@@ -18,4 +18,9 @@ bool surfaces_may_meet(const dem::Particles& p, const dem::Box& box);
 // Plain twin: every pair, O(bodies^2).
 bool surfaces_may_meet_reference(const dem::Particles& p, const dem::Box& box);
 
+// Spheres: the same reach with vectors of three, against the six walls and every pair (O(bodies^2):
+// the sphere runs have a few bodies so far).
+double step_reach(const dem::Particles3& p, int b);
+bool surfaces_may_meet(const dem::Particles3& p, const dem::Box3& box);
+
 }  // namespace ibdem::coupling

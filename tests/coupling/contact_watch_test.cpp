@@ -78,5 +78,38 @@ TEST(ContactWatch, PairWithinTheSumOfReachesMayMeet) {
   }
 }
 
+TEST(ContactWatch, SpheresMayMeetTheSixWallsAndEachOther) {
+  dem::Particles3 p;
+  dem::SphereSpec a;
+  a.radius = 2.0;
+  a.mass = 1.0;
+  a.position = Vec3(10.0, 10.0, 10.0);
+  p.add(a);
+  const dem::Box3 box = dem::Box3::closed(20.0, 20.0, 20.0, false, false, false);
+  EXPECT_FALSE(surfaces_may_meet(p, box));
+  // Reach 2 (|U| + |a|) + 1e-3: a sphere 0.5 from the back wall moving towards it at 0.3 may meet it.
+  p.z[0] = 2.5;
+  p.w[0] = -0.3;
+  EXPECT_TRUE(surfaces_may_meet(p, box));
+  p.w[0] = 0.0;
+  p.fz_ext[0] = -0.2;  // the load: |a| = 0.2 per unit mass
+  EXPECT_FALSE(surfaces_may_meet(p, box));
+  p.fz_ext[0] = -0.3;
+  EXPECT_TRUE(surfaces_may_meet(p, box));
+  // A periodic z has no wall there.
+  EXPECT_FALSE(surfaces_may_meet(p, dem::Box3::closed(20.0, 20.0, 20.0, false, false, true)));
+  // Two spheres closing across the periodic seam along x.
+  p.z[0] = 10.0, p.fz_ext[0] = 0.0;
+  p.x[0] = 1.0;
+  dem::SphereSpec b = a;
+  b.position = Vec3(16.7, 10.0, 10.0);
+  b.velocity = Vec3(0.2, 0.0, 0.0);
+  p.add(b);
+  const dem::Box3 seam = dem::Box3::closed(20.0, 20.0, 20.0, true, false, false);
+  EXPECT_TRUE(surfaces_may_meet(p, seam));   // across the seam the gap is 4.3 - 4 = 0.3 < 0.401 + 0.001
+  p.x[1] = 15.5;
+  EXPECT_FALSE(surfaces_may_meet(p, seam));  // gap 5.5 - 4 = 1.5
+}
+
 }  // namespace
 }  // namespace ibdem::coupling

@@ -1,22 +1,34 @@
-// A sphere settling under gravity through a periodic cubic box (BENCHMARKS.md S2, the first moving
-// sphere): a settling simple cubic array.  The fluid carries a uniform upward force density that
-// balances the sphere's buoyant weight, (m - rho_f V) g / L^3, the mean pressure gradient of the
-// array, so that the box's momentum stays bounded.  In the sphere's frame the fluid flows through
-// the array with the superficial velocity U_rel = Q - U_p (Q the mean velocity through a plane
-// across gravity half a cell from the sphere), and the steady drag (m - rho_f V) g against
-// 6 pi mu a U_rel is the array's K(c) (Hasimoto 1959; Sangani & Acrivos 1982; Zick & Homsy 1982).
+// A sphere settling under gravity through a box (BENCHMARKS.md S6, the first moving sphere).
 //
-// Each step follows METHOD.md §5 for one body without contacts: moments on a patch about the
+// Periodic along every axis (a cube): a settling simple cubic array.  The fluid carries a uniform
+// upward force density that balances the sphere's buoyant weight, (m - rho_f V) g / L^3, the mean
+// pressure gradient of the array, so that the box's momentum stays bounded.  In the sphere's frame
+// the fluid flows through the array with the superficial velocity U_rel = Q - U_p (Q the mean
+// velocity through a plane across gravity half a cell from the sphere), and the steady drag
+// (m - rho_f V) g against 6 pi mu a U_rel is the array's K(c) (Hasimoto 1959; Sangani & Acrivos
+// 1982; Zick & Homsy 1982).
+//
+// With walls (halfway bounce-back on the lattice, the box's walls in the DEM at the faces of the
+// outer nodes): the sphere settles through fluid at rest, lands on the wall below it and comes to
+// rest there on the contact law; no force on the fluid.
+//
+// Each step follows METHOD.md §5 for one body: moments on a patch about the
 // sphere (its inside included), direct forcing, the hydrodynamic load -sum F ds plus the rate of
 // the fluid momentum inside the sphere (§3, solid fractions of solver/ib/solid_fraction.hpp), the
-// lattice step, then Newton-Euler with I = 2 m R^2 / 5 and the markers moved.  Lattice units
-// inside; the case's physical units in and out.
+// lattice step, then the sphere advanced by the DEM for spheres (dem::SphereSystem, I = 2 m R^2 / 5,
+// velocity Verlet with the load held over the fluid step, sub-cycled when a contact can start
+// within it, METHOD.md §4) and the markers moved: the disks' coupling with vectors of three.
+// Lattice units inside; the case's physical units in and out.
 //
 // The torque's internal-fluid term is the rigid-body value (rho_f / rho_p) I d omega / dt, not
 // the lattice's sum alpha rho (x - X_p) x u: with the lattice sum the rotation of a sphere of 6 and
 // 9 cells of radius at density ratio 2 grows by 17 % a step from round-off (stable at 12 cells),
 // while the rigid-body value is stable there (it needs rho_p / rho_f above about 1.2, Uhlmann
-// 2005).  The force keeps the lattice sum, as METHOD.md §3 asks.
+// 2005).  The force keeps the lattice sum, as METHOD.md §3 asks; it is stable from 12 cells per
+// diameter (at 9 the load grows 7-10 % a step from rest, in a periodic box as in a closed one).
+// Measured on the landing (12 cells per diameter, density ratio 2; the benchmark's notes): the
+// contact must last several fluid steps (T_c = 3.2 steps chatters, 12 rests at once), and kernels
+// renormalised at a wall let a resting sphere's lateral velocity grow where truncated ones do not.
 
 #include <array>
 #include <cmath>
@@ -26,6 +38,8 @@
 #include <vector>
 
 #include "solver/core/units.hpp"
+#include "solver/coupling/contact_watch.hpp"
+#include "solver/dem/system.hpp"
 #include "solver/ib/direct_forcing.hpp"
 #include "solver/ib/markers.hpp"
 #include "solver/ib/solid_fraction.hpp"
@@ -56,8 +70,10 @@ void check_settling_case(const CaseSpec& c) {
   const DomainSpec& d = c.domain;
   if (c.particles.size() != 1 || c.particles[0].fixed || c.particles[0].prescribed)
     throw InputError("particles", "\"settling_sphere\" needs exactly one free particle (not fixed or prescribed)");
-  if (!d.periodic_x || !d.periodic_y || !d.periodic_z || d.width != d.height || d.width != d.depth)
-    throw InputError("domain", "\"settling_sphere\" needs a cubic box periodic along all three axes");
+  const bool periodic = d.periodic_x && d.periodic_y && d.periodic_z;
+  if (periodic && (d.width != d.height || d.width != d.depth))
+    throw InputError("domain", "\"settling_sphere\" in a box periodic along all three axes needs a cube (the array's "
+                               "cell); or give the box walls");
   if (c.particles[0].density.value_or(c.fluid->density) == c.fluid->density)
     throw InputError("particles.0.density", "must differ from the fluid's for the sphere to settle");
   if (c.fluid->body_force.norm() != 0.0 || c.fluid->body_force_z != 0.0)
@@ -66,19 +82,21 @@ void check_settling_case(const CaseSpec& c) {
   gravity_axis(c);
 }
 
-// The state of the sphere, lattice units.
+// The sphere's size in lattice units.
 struct Sphere {
-  Vec3 position, velocity = Vec3::Zero(), angular_velocity = Vec3::Zero();
-  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
   double radius = 0.0, mass = 0.0, inertia = 0.0, volume = 0.0;
-  ib::RigidMotion3 motion() const { return {position, orientation, velocity, angular_velocity}; }
 };
+
+ib::RigidMotion3 motion_of(const dem::SphereSystem& dem) {
+  const dem::Particles3& p = dem.particles();
+  return {p.position(0), p.orientation(0), p.velocity(0), p.angular_velocity(0)};
+}
 
 // The fluid momentum inside the sphere on the lattice: sum alpha rho u over the cells it covers,
 // with u the velocity of the patch fields given.
-Vec3 inside_fluid(const Patch& p, const Sphere& s, const std::array<std::vector<double>, 3>& u) {
+Vec3 inside_fluid(const Patch& p, const Vec3& centre, double radius, const std::array<std::vector<double>, 3>& u) {
   Vec3 momentum = Vec3::Zero();
-  ib::for_each_sphere_cell(p.grid, s.position, s.radius, [&](std::size_t n, double alpha, const Vec3&) {
+  ib::for_each_sphere_cell(p.grid, centre, radius, [&](std::size_t n, double alpha, const Vec3&) {
     const std::uint32_t e = p.slot[n];
     if (e == Patch::none) throw std::logic_error("settling sphere: a covered cell lies outside the patch");
     momentum += alpha * p.rho[e] * Vec3(u[0][e], u[1][e], u[2][e]);
@@ -86,20 +104,24 @@ Vec3 inside_fluid(const Patch& p, const Sphere& s, const std::array<std::vector<
   return momentum;
 }
 
-// One sphere moving through the lattice (METHOD.md §5 steps 1-6 without contacts).
+// One sphere moving through the lattice (METHOD.md §5 steps 1-6; contacts with the box's walls
+// through the DEM).
 class SettlingSphere {
  public:
-  SettlingSphere(const Grid& g, const ib::ForcingOptions& o, Sphere s, double marker_radius, const Vec3& gravity)
-      : sphere_(s), forcing_(g, o), patch_(g), marker_radius_(marker_radius), gravity_(gravity),
-        reach_(stencil_reach(o.transfer.kernel)) {
-    ib::add_sphere_markers(markers_, 0, marker_radius_, 1.0, sphere_.motion());
+  SettlingSphere(const Grid& g, const ib::ForcingOptions& o, dem::SphereSystem dem, Sphere s, double marker_radius,
+                 const Vec3& gravity, int steps_per_contact)
+      : dem_(std::move(dem)), sphere_(s), forcing_(g, o), patch_(g), marker_radius_(marker_radius), gravity_(gravity),
+        reach_(stencil_reach(o.transfer.kernel)),
+        substeps_(dem::substeps(1.0, dem_.shortest_contact_duration(), steps_per_contact)) {
+    ib::add_sphere_markers(markers_, 0, marker_radius_, 1.0, motion_of(dem_));
   }
 
   void step(lbm::Lattice3& lat) {
+    const dem::Particles3& p = dem_.particles();
     lat.clear_force_density();
-    patch_.build(sphere_.position, {marker_radius_}, reach_, true);
+    patch_.build(p.position(0), {marker_radius_}, reach_, true);
     patch_.read_moments(lat);
-    if (first_) previous_ = inside_fluid(patch_, sphere_, patch_.u), first_ = false;
+    if (first_) previous_ = inside_fluid(patch_, p.position(0), sphere_.radius, patch_.u), first_ = false;
     last_ = patch_.force(forcing_, markers_);
     // The fluid inside with the velocity the forcing leaves, u^nof + f_ib / (2 rho).
     for (int a = 0; a < 3; ++a) {
@@ -107,33 +129,30 @@ class SettlingSphere {
       for (std::size_t e = 0; e < patch_.size; ++e)
         forced_[a][e] = patch_.u[a][e] + 0.5 * patch_.f[a][e] / patch_.rho[e];
     }
-    const Vec3 now = inside_fluid(patch_, sphere_, forced_);
+    const Vec3 now = inside_fluid(patch_, p.position(0), sphere_.radius, forced_);
     patch_.hand_force(lat);
-    force_ = -last_.force_on_fluid_3d[0] + (now - previous_);
+    const Vec3 force = -last_.force_on_fluid_3d[0] + (now - previous_);
     const double fluid_inertia = sphere_.inertia * sphere_.volume / sphere_.mass;  // (rho_f / rho_p) I
-    torque_ = -last_.torque_on_fluid_3d[0] + fluid_inertia * (sphere_.angular_velocity - previous_omega_);
+    const Vec3 torque = -last_.torque_on_fluid_3d[0] + fluid_inertia * (p.angular_velocity(0) - previous_omega_);
     previous_ = now;
-    previous_omega_ = sphere_.angular_velocity;
+    previous_omega_ = p.angular_velocity(0);
     lat.step();
-    // Newton-Euler (METHOD.md §7) with the load held over the fluid step, dt = 1.
-    sphere_.velocity += (force_ + (sphere_.mass - sphere_.volume) * gravity_) / sphere_.mass;
-    sphere_.angular_velocity += torque_ / sphere_.inertia;
-    sphere_.position += sphere_.velocity;
-    const Grid& g = lat.grid();
-    const double n[3] = {static_cast<double>(g.nx), static_cast<double>(g.ny), static_cast<double>(g.nz)};
-    for (int a = 0; a < 3; ++a) sphere_.position[a] -= n[a] * std::floor(sphere_.position[a] / n[a]);
-    const double turn = sphere_.angular_velocity.norm();
-    if (turn > 0.0)
-      sphere_.orientation = (Eigen::Quaterniond(Eigen::AngleAxisd(turn, sphere_.angular_velocity / turn)) *
-                             sphere_.orientation).normalized();
-    ib::move_markers(markers_, 0, sphere_.motion());
+    // The load held over the fluid step (dt = 1), sub-steps only if a contact can start in it.
+    dem_.set_external_load(0, force + (sphere_.mass - sphere_.volume) * gravity_, torque);
+    const bool contact = dem_.active_contacts() > 0 || coupling::surfaces_may_meet(p, dem_.box());
+    last_substeps_ = contact ? substeps_ : 1;
+    for (int k = 0; k < last_substeps_; ++k) dem_.step(1.0 / last_substeps_);
+
+    ib::move_markers(markers_, 0, motion_of(dem_));
   }
 
-  const Sphere& sphere() const { return sphere_; }
+  const dem::SphereSystem& dem() const { return dem_; }
   std::size_t markers() const { return markers_.size(); }
   const ib::ForcingResult& last() const { return last_; }
+  int last_substeps() const { return last_substeps_; }
 
  private:
+  dem::SphereSystem dem_;
   Sphere sphere_;
   ib::DirectForcing forcing_;
   ib::Markers markers_;
@@ -141,34 +160,86 @@ class SettlingSphere {
   double marker_radius_;
   Vec3 gravity_;
   double reach_;
+  int substeps_ = 1, last_substeps_ = 1;
   bool first_ = true;
   std::array<std::vector<double>, 3> forced_;  // u^nof + f_ib / (2 rho) on the patch
   Vec3 previous_ = Vec3::Zero();
   Vec3 previous_omega_ = Vec3::Zero();
-  Vec3 force_ = Vec3::Zero(), torque_ = Vec3::Zero();
   ib::ForcingResult last_;
 };
+
+// The case's sphere in the DEM of the lattice's box (walls at the faces of the outer nodes).
+dem::SphereSystem sphere_dem(const CaseSpec& c, const LatticeUnits& u, const Grid& g, const Vec3& centre,
+                             const Sphere& s, double u0_phys) {
+  dem::SphereSystem dem(lattice_contact_model(c.contact, u, u0_phys),
+                        dem::Box3::closed(g.nx, g.ny, g.nz, g.periodic_x, g.periodic_y, g.periodic_z));
+  const ParticleSpec& p = c.particles[0];
+  dem::SphereSpec b;
+  b.position = centre;
+  b.velocity = Vec3(u.velocity_to_lu(p.velocity.x()), u.velocity_to_lu(p.velocity.y()), u.velocity_to_lu(p.velocity_z));
+  b.radius = s.radius;
+  b.mass = s.mass;
+  b.inertia = s.inertia;
+  dem.add_particle(b);
+  return dem;
+}
+
+// A box periodic along every axis (the settling array) or one with walls (the sphere lands).
+bool periodic_box(const CaseSpec& c) { return c.domain.periodic_x && c.domain.periodic_y && c.domain.periodic_z; }
+
+// The array's drag of the periodic box: the superficial velocity through the plane across gravity
+// half a cell from the sphere, and K against Sangani & Acrivos' dilute expansion.
+void add_array_metrics(double rel, double drag, double fraction, double k_scale, json& m) {
+  m["relative_velocity"] = rel;
+  m["drag"] = drag;
+  m["drag_dilute_expansion"] = fraction <= 0.25 ? json(k_scale) : json(nullptr);
+  m["drag_error_dilute_expansion"] = fraction <= 0.25 ? json(std::abs(drag / k_scale - 1.0)) : json(nullptr);
+  m["solid_fraction"] = fraction;
+}
+
+// The landing in a box with walls: the wall the sphere touched first, its largest overlap against
+// the calibrated delta_max of the pair, and the overlap it rests at against the static one,
+// (m - rho_f V) |g| / k_n (the fluid carries no gravity, so at rest no hydrodynamic force is left).
+void add_landing_metrics(const dem::SphereSystem& dem, double buoyant_weight_lu, double speed_max_lu, json& m) {
+  const std::vector<dem::ContactRecord> log = dem.contact_log();
+  const dem::ContactRecord* first = nullptr;
+  for (const auto& r : log)
+    if (r.body_a == 0 && dem::is_wall(r.body_b) && (!first || r.first_time < first->first_time)) first = &r;
+  m["contact_duration_steps"] = dem.contact_duration(0, dem::wall_body(dem::Wall::back));  // T_c in fluid steps
+  m["landed"] = first != nullptr;
+  if (!first) return;
+  const int wall = first->body_b;
+  const double resting = dem.overlap(0, wall), target = dem.max_overlap_target(0, wall);
+  const double static_overlap = buoyant_weight_lu / dem.coefficients(0, wall).k_n;
+  m["wall"] = dem::body_name(wall);
+  m["contact_episodes"] = first->count;
+  m["max_overlap_over_radius"] = first->max_overlap_over_radius;
+  m["max_overlap_over_target"] = first->max_overlap / target;
+  m["resting_overlap_over_static"] = resting / static_overlap;
+  m["final_speed_over_max"] = dem.particles().velocity(0).norm() / speed_max_lu;
+}
 
 }  // namespace
 
 RunOutput run_settling_sphere(const CaseSpec& c, Progress& progress) {
   check_settling_case(c);
   const int axis = gravity_axis(c);
+  const bool periodic = periodic_box(c);
   const FluidSpec& f = *c.fluid;
   const FluidSetup s = make_fluid_setup(c);
   const LatticeUnits& u = s.units;
   const CellSphere one = cell_sphere(c, u);
   const ParticleSpec& p = *one.particle;
-  const double a = one.radius, fraction = one.fraction;
+  const double a = one.radius, fraction = periodic ? one.fraction : NAN;
   const double ratio = p.density.value_or(f.density) / f.density;
   const double g_phys = std::abs(axis == 0 ? c.gravity.x() : (axis == 1 ? c.gravity.y() : c.gravity_z));
   const double weight = (ratio - 1.0) * f.density * (4.0 * std::numbers::pi * a * a * a / 3.0) * g_phys;  // buoyant
   const double mu = f.density * f.kinematic_viscosity;
-  const double k_scale = fraction <= 0.25 ? analytic::simple_cubic_resistance(fraction) : 1.0;
-  check_mach(c, u, std::abs(weight) / (6.0 * std::numbers::pi * mu * a * k_scale), "expected settling velocity");
+  const double k_scale = periodic && fraction <= 0.25 ? analytic::simple_cubic_resistance(fraction) : 1.0;
+  const double u_expected = std::abs(weight) / (6.0 * std::numbers::pi * mu * a * k_scale);
+  check_mach(c, u, u_expected, "expected settling velocity");
 
   Sphere sp;
-  sp.position = one.centre_lu;
   sp.radius = u.length_to_lu(a);
   sp.volume = 4.0 * std::numbers::pi * sp.radius * sp.radius * sp.radius / 3.0;
   sp.mass = ratio * sp.volume;
@@ -177,50 +248,52 @@ RunOutput run_settling_sphere(const CaseSpec& c, Progress& progress) {
                   u.acceleration_to_lu(c.gravity_z));
   const Grid& g = s.grid;
   lbm::Lattice3 lat = make_lattice<lbm::Lattice3>(s, lbm::BoundarySpec::from_grid(g));
-  lat.set_body_force_density(-(sp.mass - sp.volume) * g_lu / static_cast<double>(g.cells()));
-  SettlingSphere body(g, forcing_options(c), sp, sp.radius - c.ib.retraction, g_lu);
+  if (periodic) lat.set_body_force_density(-(sp.mass - sp.volume) * g_lu / static_cast<double>(g.cells()));
+  const double u0_phys = c.contact.impact_velocity ? *c.contact.impact_velocity : u_expected;
+  SettlingSphere body(g, forcing_options(c), sphere_dem(c, u, g, one.centre_lu, sp, u0_phys), sp,
+                      sp.radius - c.ib.retraction, g_lu, c.run.steps_per_contact);
+  const dem::Particles3& q = body.dem().particles();
 
   const double sign = g_lu[axis] > 0.0 ? 1.0 : -1.0;  // settling speeds counted along gravity
   auto relative = [&] {  // U_p - Q along gravity, physical
-    return sign * u.velocity_to_phys(body.sphere().velocity[axis] - plane_flux(lat, axis, body.sphere().position));
+    return sign * u.velocity_to_phys(q.velocity(0)[axis] - plane_flux(lat, axis, q.position(0)));
   };
   auto drag = [&](double rel) { return std::abs(weight) / (6.0 * std::numbers::pi * mu * a * rel); };
   RunOutput out;
-  out.series.columns = {"t", "x", "y", "z", "u", "v", "w", "relative_velocity", "drag", "ib_max_slip"};
+  out.series.columns = {"t", "x", "y", "z", "u", "v", "w", "relative_velocity", "drag", "ib_max_slip", "dem_substeps"};
+  double speed_max = 0.0, settling_max = 0.0;
   auto record = [&](long step) {
-    const Sphere& q = body.sphere();
     const double rel = relative();
-    out.series.rows.push_back({u.time_to_phys(static_cast<double>(step)), u.length_to_phys(q.position.x()),
-                               u.length_to_phys(q.position.y()), u.length_to_phys(q.position.z()),
-                               u.velocity_to_phys(q.velocity.x()), u.velocity_to_phys(q.velocity.y()),
-                               u.velocity_to_phys(q.velocity.z()), rel, rel > 0.0 ? drag(rel) : NAN,
-                               u.velocity_to_phys(body.last().max_slip)});
+    out.series.rows.push_back({u.time_to_phys(static_cast<double>(step)), u.length_to_phys(q.x[0]),
+                               u.length_to_phys(q.y[0]), u.length_to_phys(q.z[0]), u.velocity_to_phys(q.u[0]),
+                               u.velocity_to_phys(q.v[0]), u.velocity_to_phys(q.w[0]), rel, rel > 0.0 ? drag(rel) : NAN,
+                               u.velocity_to_phys(body.last().max_slip), static_cast<double>(body.last_substeps())});
   };
-  run_lattice_loop(c, s, lat, progress, record, out, [&](long) { body.step(lat); });
+  run_lattice_loop(c, s, lat, progress, record, out, [&](long) {
+    body.step(lat);
+    speed_max = std::max(speed_max, q.velocity(0).norm());
+    settling_max = std::max(settling_max, sign * q.velocity(0)[axis]);
+  });
 
-  const Sphere& q = body.sphere();
   const double rel = relative();
-  Vec3 lateral = q.velocity;
+  Vec3 lateral = q.velocity(0);
   lateral[axis] = 0.0;
   json m = json::object();
-  m["settling_velocity"] = sign * u.velocity_to_phys(q.velocity[axis]);
-  m["relative_velocity"] = rel;
-  m["drag"] = drag(rel);
-  m["drag_dilute_expansion"] = fraction <= 0.25 ? json(k_scale) : json(nullptr);
-  m["drag_error_dilute_expansion"] = fraction <= 0.25 ? json(std::abs(drag(rel) / k_scale - 1.0)) : json(nullptr);
+  m["settling_velocity"] = sign * u.velocity_to_phys(q.velocity(0)[axis]);
+  m["max_settling_velocity"] = u.velocity_to_phys(settling_max);
+  if (periodic) add_array_metrics(rel, drag(rel), fraction, k_scale, m);
+  else add_landing_metrics(body.dem(), (sp.mass - sp.volume) * g_lu.norm(), speed_max, m);
   m["drag_change_last_tenth"] = change_over_last_tenth(out.series.rows, 8);
-  m["lateral_velocity_ratio"] = lateral.norm() / std::abs(q.velocity[axis]);
-  m["angular_velocity"] = u.angular_velocity_to_phys(q.angular_velocity.norm());
-  m["solid_fraction"] = fraction;
+  m["lateral_velocity_ratio"] = lateral.norm() / std::abs(q.velocity(0)[axis]);
+  m["angular_velocity"] = u.angular_velocity_to_phys(q.angular_velocity(0).norm());
   m["radius_cells"] = sp.radius;
   m["markers"] = body.markers();
   m["density_ratio"] = ratio;
-  m["reynolds"] = rel * p.diameter / f.kinematic_viscosity;
+  m["reynolds"] = (periodic ? rel : u.velocity_to_phys(settling_max)) * p.diameter / f.kinematic_viscosity;
   m["ib_max_slip"] = u.velocity_to_phys(body.last().max_slip);
   m["end_time"] = u.time_to_phys(static_cast<double>(s.steps));
   out.summary["lattice"].update(ib_summary(c));
-  const json at = {u.length_to_phys(q.position.x()), u.length_to_phys(q.position.y()),
-                   u.length_to_phys(q.position.z())};
+  const json at = {u.length_to_phys(q.x[0]), u.length_to_phys(q.y[0]), u.length_to_phys(q.z[0])};
   out.summary["particles"] = json::array(
       {{{"diameter", p.diameter}, {"density", ratio * f.density}, {"position", at}, {"markers", body.markers()}}});
   out.summary["metrics"] = m;

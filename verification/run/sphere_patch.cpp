@@ -15,12 +15,14 @@ void Patch::build(const Vec3& centre, const std::vector<double>& shells, double 
   runs.clear();
   size = 0;
   const int n[3] = {grid.nx, grid.ny, grid.nz};
+  const bool periodic[3] = {grid.periodic_x, grid.periodic_y, grid.periodic_z};
   const double largest = *std::max_element(shells.begin(), shells.end());
   const double outer = largest + reach;
   std::array<std::vector<int>, 3> axis;
   std::array<std::vector<double>, 3> offset;  // node position - centre, the minimum image
   for (int a = 0; a < 3; ++a) {
-    const int lo = static_cast<int>(std::floor(centre[a] - outer)), hi = static_cast<int>(std::ceil(centre[a] + outer));
+    int lo = static_cast<int>(std::floor(centre[a] - outer)), hi = static_cast<int>(std::ceil(centre[a] + outer));
+    if (!periodic[a]) lo = std::max(lo, 0), hi = std::min(hi, n[a] - 1);  // walls: no nodes beyond them
     std::vector<char> seen(n[a], 0);
     for (int j = lo; j <= hi; ++j) {
       const int w = ((j % n[a]) + n[a]) % n[a];
@@ -28,7 +30,7 @@ void Patch::build(const Vec3& centre, const std::vector<double>& shells, double 
       seen[w] = 1;
       axis[a].push_back(w);
       double d = Grid::node_position(w) - centre[a];
-      d -= n[a] * std::round(d / n[a]);
+      if (periodic[a]) d -= n[a] * std::round(d / n[a]);
       offset[a].push_back(d);
     }
   }

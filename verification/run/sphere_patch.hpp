@@ -24,7 +24,7 @@ namespace ibdem {
 double stencil_reach(ib::Kernel kernel);
 
 // The nodes within `reach` of spheres about one centre (radii `shells`, minimum image across the
-// periodic sides; with `inside` also every node inside the largest), as runs of consecutive x
+// periodic sides, none beyond a wall; with `inside` also every node inside the largest), as runs of consecutive x
 // along the lattice's rows.  A node that is not in the patch has the slot `none`, which the
 // forcing refuses.
 struct Patch {
