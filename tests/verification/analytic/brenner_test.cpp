@@ -1,0 +1,59 @@
+// Brenner's (1961) series for a sphere moving towards a wall against the paper's own table and
+// against both limits: the reflection far away and the Cox-Brenner expansion near contact.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <string>
+
+#include "verification/analytic/brenner.hpp"
+
+namespace ibdem::analytic {
+namespace {
+
+nlohmann::json brenner_data() {
+  std::ifstream in(std::string(IBDEM_SOURCE_DIR) + "/reference_data/brenner_1961.json");
+  return nlohmann::json::parse(in).at("values");
+}
+
+TEST(Brenner, SeriesReproducesBrennersTable) {
+  const auto t = brenner_data().at("table");
+  const auto alpha = t.at("alpha").get<std::vector<double>>();
+  const auto lambda = t.at("lambda").get<std::vector<double>>();
+  ASSERT_EQ(alpha.size(), lambda.size());
+  for (std::size_t i = 0; i < alpha.size(); ++i)  // five significant figures: half a unit of the last
+    EXPECT_NEAR(brenner_wall_correction(std::cosh(alpha[i])), lambda[i], 0.5e-4 * std::pow(10.0, std::floor(std::log10(lambda[i]))))
+        << "alpha = " << alpha[i];
+}
+
+TEST(Brenner, NearContactIsTheCoxBrennerExpansion) {
+  const auto c = brenner_data().at("near_contact");
+  const double k = c.at("log_coefficient").get<double>(), c0 = c.at("constant").get<double>();
+  for (double gap : {1e-3, 1e-4, 1e-5}) {
+    const double expansion = 1.0 / gap + k * std::log(1.0 / gap) + c0;
+    // The expansion's next term is O(gap ln gap); its constant is given to four decimals.
+    EXPECT_NEAR(brenner_wall_correction(1.0 + gap), expansion, 1e-4 + 5.0 * gap * std::log(1.0 / gap)) << gap;
+  }
+}
+
+TEST(Brenner, FarFromTheWallIsTheReflection) {
+  // Lorentz's first reflection and the next term of the method of reflections in a/h (Happel &
+  // Brenner 1965): lambda = 1 / (1 - (9/8) x + (1/2) x^3) + O(x^4), x = a/h.
+  for (double h : {30.0, 100.0, 1000.0}) {
+    const double x = 1.0 / h;
+    EXPECT_NEAR(brenner_wall_correction(h), 1.0 / (1.0 - 1.125 * x + 0.5 * x * x * x), 2.0 * std::pow(x, 4)) << h;
+  }
+  EXPECT_NEAR(brenner_wall_correction(1e6), 1.0, 2e-6);
+}
+
+TEST(Brenner, RejectsASphereThroughTheWall) {
+  EXPECT_THROW(brenner_wall_correction(1.0), std::invalid_argument);
+  EXPECT_THROW(brenner_wall_correction(0.5), std::invalid_argument);
+  EXPECT_THROW(brenner_wall_correction(std::nan("")), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace ibdem::analytic
