@@ -5,10 +5,12 @@
 
 #include <cmath>
 #include <fstream>
+#include <numbers>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
 
+#include "solver/dem/lubrication.hpp"
 #include "verification/analytic/brenner.hpp"
 
 namespace ibdem::analytic {
@@ -47,6 +49,16 @@ TEST(Brenner, FarFromTheWallIsTheReflection) {
     EXPECT_NEAR(brenner_wall_correction(h), 1.0 / (1.0 - 1.125 * x + 0.5 * x * x * x), 2.0 * std::pow(x, 4)) << h;
   }
   EXPECT_NEAR(brenner_wall_correction(1e6), 1.0, 2e-6);
+}
+
+TEST(Brenner, ItsNearContactLimitIsTheLubricationCorrectionsSphereWallResistance) {
+  // solver/dem/lubrication.hpp takes 6 pi mu a^2 / h for a sphere and a wall: Brenner's drag
+  // 6 pi mu a U lambda with lambda -> a / h.
+  const double mu = 0.1, a = 6.0;
+  for (double gap : {1e-3, 1e-4}) {
+    const double brenner = 6.0 * std::numbers::pi * mu * a * brenner_wall_correction(1.0 + gap / a);
+    EXPECT_NEAR(dem::lubrication_resistance(3, mu, a, gap) / brenner, 1.0, 3.0 * (gap / a) * std::log(a / gap)) << gap;
+  }
 }
 
 TEST(Brenner, RejectsASphereThroughTheWall) {
