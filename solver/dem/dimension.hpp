@@ -21,6 +21,13 @@
 
 namespace ibdem::dem {
 
+// Zero of a double or of a fixed-size vector (whose default constructor leaves it uninitialised).
+template <class T>
+T zero_value() {
+  if constexpr (std::is_same_v<T, double>) return 0.0;
+  else return T::Zero();
+}
+
 // The types of a dimension: its vector, its spin (also the type of a contact's tangential
 // values), contact frame, particles, box and the description of one body.
 template <class V, class S, class F, class P, class B, class Sp>
@@ -60,7 +67,6 @@ struct Disks : BodyTypes<Vec2, double, ContactFrame, dem::Particles, dem::Box, P
   // The history of the last step in the new frame (a scalar along t turns with the pair).
   static Tangent turn_history(const Tangent& h, const Frame&) { return h; }
   static Tangent in_plane(const Tangent& t, const Frame&) { return t; }
-  static Tangent zero_tangent() { return 0.0; }
   // The orientation advanced by the angular velocity over dt.
   static void turn(Particles& p, int i, double dt) { p.theta[i] += dt * p.omega[i]; }
 };
@@ -87,7 +93,6 @@ struct Spheres : BodyTypes<Vec3, Vec3, ContactFrame3, Particles3, Box3, SphereSp
   // The spring of the last step rotated into the new tangent plane (contact_kernel.hpp).
   static Tangent turn_history(const Tangent& h, const Frame& f) { return history_in_plane(h, f.n); }
   static Tangent in_plane(const Tangent& t, const Frame& f) { return t - t.dot(f.n) * f.n; }
-  static Tangent zero_tangent() { return Vec3::Zero(); }
   // q ← exp(ω dt / 2) q: the rotation by |ω| dt about ω, exact for a constant ω over the step.
   static void turn(Particles& p, int i, double dt) {
     const Vec3 w = p.angular_velocity(i);

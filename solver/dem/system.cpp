@@ -15,12 +15,6 @@ double wrap(double x, double length) { return x - length * std::floor(x / length
 // Fraction of a step at which a distance that went from d0 to d1 crosses zero, in [0, 1].
 double crossing_fraction(double d0, double d1) { return d0 == d1 ? 0.0 : std::clamp(d0 / (d0 - d1), 0.0, 1.0); }
 
-template <class T>
-T zero_of() {
-  if constexpr (std::is_same_v<T, double>) return 0.0;
-  else return T::Zero();
-}
-
 }  // namespace
 
 template <class D>
@@ -119,7 +113,7 @@ typename D::Vec BasicSystem<D>::velocity_difference(int a, int b, const U& u) co
 template <class D>
 template <class W>
 typename D::Spin BasicSystem<D>::spin_of(int b, const W& w) const {
-  return is_wall(b) ? zero_of<Spin>() : value_at<Spin>(w, b);
+  return is_wall(b) ? zero_value<Spin>() : value_at<Spin>(w, b);
 }
 
 template <class D>

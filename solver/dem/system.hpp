@@ -76,9 +76,9 @@ struct BasicContactSnapshot {
   int body_b = 0;
   double overlap = 0.0;
   double normal_force = 0.0;  // on body_a along n (a → b)
-  T tangential_force{};       // on body_a
+  T tangential_force = zero_value<T>();  // on body_a
   double elastic_normal = 0.0;  // k_n δ
-  T history{};                  // ε
+  T history = zero_value<T>();  // ε
   bool sliding = false;
 };
 using ContactSnapshot = BasicContactSnapshot<double>;
@@ -157,9 +157,9 @@ class BasicSystem {
   struct ContactState {
     std::uint64_t key = 0;
     int a = 0, b = 0;
-    Tangent history{};  // ε
+    Tangent history = zero_value<Tangent>();  // ε
     double f_n = 0.0;   // force on a at the current time, along n, and its tangential part
-    Tangent f_t{};
+    Tangent f_t = zero_value<Tangent>();
     double elastic = 0.0;
     double overlap = 0.0;
     bool sliding = false;

@@ -214,7 +214,7 @@ void add_particles(const CaseSpec& c, const dem::ContactModel& model, dem::Basic
     }
   auto& P = sys.particles();
   const typename D::Vec g = gravity_of(c, D{});
-  for (int i = 0; i < P.size(); ++i) sys.set_external_load(i, P.mass[i] * g, typename D::Spin{} * 0.0);
+  for (int i = 0; i < P.size(); ++i) sys.set_external_load(i, P.mass[i] * g, dem::zero_value<typename D::Spin>());
 }
 
 // Every component of a body's state is finite.
