@@ -18,11 +18,12 @@ double step_reach(const dem::Particles& p, int b) {
 
 namespace {
 
-bool near_wall(const dem::Particles& p, const dem::Box& box, int a, double reach) {
-  const double gaps[4] = {p.x[a] - p.radius[a], box.width - p.x[a] - p.radius[a], p.y[a] - p.radius[a],
-                          box.height - p.y[a] - p.radius[a]};
-  for (dem::Wall w : {dem::Wall::left, dem::Wall::right, dem::Wall::bottom, dem::Wall::top})
-    if (box.has_wall(w) && gaps[static_cast<int>(w)] < reach) return true;
+// A wall of the box closer to body a's surface than its reach (disks or spheres).
+template <class D>
+bool near_wall(const typename D::Particles& p, const typename D::Box& box, int a, double reach) {
+  const typename D::Vec x = dem::value_at<typename D::Vec>(D::position(p), a);
+  for (dem::Wall w : D::wall_list)
+    if (box.has_wall(w) && dem::wall_gap<D>(box, w, x) - p.radius[a] < reach) return true;
   return false;
 }
 
@@ -39,7 +40,7 @@ bool surfaces_may_meet(const dem::Particles& p, const dem::Box& box) {
   double r_max = 0.0, reach_max = 0.0;
   for (int a = 0; a < n; ++a) {
     reach[a] = step_reach(p, a);
-    if (near_wall(p, box, a, reach[a])) return true;
+    if (near_wall<dem::Disks>(p, box, a, reach[a])) return true;
     r_max = std::max(r_max, p.radius[a]);
     reach_max = std::max(reach_max, reach[a]);
   }
@@ -62,7 +63,7 @@ bool surfaces_may_meet(const dem::Particles& p, const dem::Box& box) {
 bool surfaces_may_meet_reference(const dem::Particles& p, const dem::Box& box) {
   for (int a = 0; a < p.size(); ++a) {
     const double ra = step_reach(p, a);
-    if (near_wall(p, box, a, ra)) return true;
+    if (near_wall<dem::Disks>(p, box, a, ra)) return true;
     for (int b = a + 1; b < p.size(); ++b)
       if (pair_may_meet(p, box, a, b, ra, step_reach(p, b))) return true;
   }
@@ -80,8 +81,7 @@ bool surfaces_may_meet(const dem::Particles3& p, const dem::Box3& box) {
   std::vector<double> reach(static_cast<std::size_t>(n));
   for (int a = 0; a < n; ++a) {
     reach[a] = step_reach(p, a);
-    for (dem::Wall w : dem::Spheres::wall_list)
-      if (box.has_wall(w) && dem::wall_gap<dem::Spheres>(box, w, p.position(a)) - p.radius[a] < reach[a]) return true;
+    if (near_wall<dem::Spheres>(p, box, a, reach[a])) return true;
   }
   for (int a = 0; a < n; ++a)
     for (int b = a + 1; b < n; ++b)
