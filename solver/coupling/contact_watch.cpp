@@ -27,45 +27,45 @@ bool near_wall(const typename D::Particles& p, const typename D::Box& box, int a
   return false;
 }
 
-bool pair_may_meet(const dem::Particles& p, const dem::Box& box, int a, int b, double ra, double rb) {
+bool pair_may_meet(const dem::Particles& p, const dem::Box& box, int a, int b, double ra, double rb, double margin) {
   const double gap = box.separation(p.x[a], p.y[a], p.x[b], p.y[b]).norm() - p.radius[a] - p.radius[b];
-  return gap < ra + rb;
+  return gap < ra + rb + margin;
 }
 
 }  // namespace
 
-bool surfaces_may_meet(const dem::Particles& p, const dem::Box& box) {
+bool surfaces_may_meet(const dem::Particles& p, const dem::Box& box, double margin) {
   const int n = p.size();
   std::vector<double> reach(static_cast<std::size_t>(n));
   double r_max = 0.0, reach_max = 0.0;
   for (int a = 0; a < n; ++a) {
     reach[a] = step_reach(p, a);
-    if (near_wall<dem::Disks>(p, box, a, reach[a])) return true;
+    if (near_wall<dem::Disks>(p, box, a, reach[a] + margin)) return true;
     r_max = std::max(r_max, p.radius[a]);
     reach_max = std::max(reach_max, reach[a]);
   }
-  // A pair that may meet has its centres closer than 2 (r_max + reach_max).  A non-finite state
-  // is left to the plain twin, whose comparisons it fails in the same way.
-  const double cell = 2.0 * (r_max + reach_max);
-  if (!std::isfinite(cell)) return surfaces_may_meet_reference(p, box);
+  // A pair that may meet has its centres closer than 2 (r_max + reach_max) + margin.  A non-finite
+  // state is left to the plain twin, whose comparisons it fails in the same way.
+  const double cell = 2.0 * (r_max + reach_max) + margin;
+  if (!std::isfinite(cell)) return surfaces_may_meet_reference(p, box, margin);
   PointBins bins;
   bins.build(p.x, p.y, box.width, box.height, box.periodic_x, box.periodic_y, cell);
   for (int a = 0; a < n; ++a) {
     bool meet = false;
     bins.for_each_near(p.x[a], p.y[a], [&](int b) {
-      meet = meet || (b > a && pair_may_meet(p, box, a, b, reach[a], reach[b]));
+      meet = meet || (b > a && pair_may_meet(p, box, a, b, reach[a], reach[b], margin));
     });
     if (meet) return true;
   }
   return false;
 }
 
-bool surfaces_may_meet_reference(const dem::Particles& p, const dem::Box& box) {
+bool surfaces_may_meet_reference(const dem::Particles& p, const dem::Box& box, double margin) {
   for (int a = 0; a < p.size(); ++a) {
     const double ra = step_reach(p, a);
-    if (near_wall<dem::Disks>(p, box, a, ra)) return true;
+    if (near_wall<dem::Disks>(p, box, a, ra + margin)) return true;
     for (int b = a + 1; b < p.size(); ++b)
-      if (pair_may_meet(p, box, a, b, ra, step_reach(p, b))) return true;
+      if (pair_may_meet(p, box, a, b, ra, step_reach(p, b), margin)) return true;
   }
   return false;
 }
@@ -76,16 +76,16 @@ double step_reach(const dem::Particles3& p, int b) {
   return 2.0 * (p.velocity(b).norm() + a.norm()) + 1e-3;
 }
 
-bool surfaces_may_meet(const dem::Particles3& p, const dem::Box3& box) {
+bool surfaces_may_meet(const dem::Particles3& p, const dem::Box3& box, double margin) {
   const int n = p.size();
   std::vector<double> reach(static_cast<std::size_t>(n));
   for (int a = 0; a < n; ++a) {
     reach[a] = step_reach(p, a);
-    if (near_wall<dem::Spheres>(p, box, a, reach[a])) return true;
+    if (near_wall<dem::Spheres>(p, box, a, reach[a] + margin)) return true;
   }
   for (int a = 0; a < n; ++a)
     for (int b = a + 1; b < n; ++b)
-      if (box.separation(p.position(a), p.position(b)).norm() - p.radius[a] - p.radius[b] < reach[a] + reach[b])
+      if (box.separation(p.position(a), p.position(b)).norm() - p.radius[a] - p.radius[b] < reach[a] + reach[b] + margin)
         return true;
   return false;
 }

@@ -71,7 +71,7 @@ int CoupledSolver::add_body(const BodySpec& s) {
   angular_.push_back(0.0);
   angular_prev_.push_back(0.0);
   first_step_ = true;
-  substeps_ = dem::substeps(1.0, dem_.shortest_contact_duration(), options_.steps_per_contact);
+  substeps_ = dem_.substeps(1.0, options_.steps_per_contact);
   return id;
 }
 
@@ -341,7 +341,7 @@ void CoupledSolver::step() {
 }
 
 bool CoupledSolver::contact_possible() const {
-  return dem_.active_contacts() > 0 || surfaces_may_meet(dem_.particles(), dem_.box());
+  return dem_.active_contacts() > 0 || surfaces_may_meet(dem_.particles(), dem_.box(), dem_.lubrication_reach());
 }
 
 std::optional<std::string> CoupledSolver::check_bodies() const {

@@ -8,10 +8,10 @@ namespace ibdem::dem {
 namespace {
 
 template <class D>
-bool overlapping(const typename D::Particles& p, const typename D::Box& box, int i, int j) {
+bool overlapping(const typename D::Particles& p, const typename D::Box& box, int i, int j, double margin) {
   const auto x = D::position(p);
   const typename D::Vec d = D::separation(box, value_at<typename D::Vec>(x, i), value_at<typename D::Vec>(x, j));
-  const double reach = p.radius[i] + p.radius[j];
+  const double reach = p.radius[i] + p.radius[j] + margin;
   return d.squaredNorm() < reach * reach;
 }
 
@@ -19,24 +19,29 @@ template <class P>
 bool both_prescribed(const P& p, int i, int j) { return p.prescribed[i] && p.prescribed[j]; }
 
 template <class D>
-void brute_force(const typename D::Particles& p, const typename D::Box& box, PairList& out) {
+void brute_force(const typename D::Particles& p, const typename D::Box& box, PairList& out, double margin) {
   out.clear();
   const int n = p.size();
   for (int i = 0; i < n; ++i)
     for (int j = i + 1; j < n; ++j)
-      if (!both_prescribed(p, i, j) && overlapping<D>(p, box, i, j)) out.emplace_back(i, j);
+      if (!both_prescribed(p, i, j) && overlapping<D>(p, box, i, j, margin)) out.emplace_back(i, j);
 }
 
 }  // namespace
 
-void brute_force_pairs(const Particles& p, const Box& box, PairList& out) { brute_force<Disks>(p, box, out); }
-void brute_force_pairs(const Particles3& p, const Box3& box, PairList& out) { brute_force<Spheres>(p, box, out); }
+void brute_force_pairs(const Particles& p, const Box& box, PairList& out, double margin) {
+  brute_force<Disks>(p, box, out, margin);
+}
+void brute_force_pairs(const Particles3& p, const Box3& box, PairList& out, double margin) {
+  brute_force<Spheres>(p, box, out, margin);
+}
 
 template <class D>
-void BasicCellList<D>::build(const typename D::Particles& p, const typename D::Box& box) {
+void BasicCellList<D>::build(const typename D::Particles& p, const typename D::Box& box, double margin) {
   double r_max = 0.0;
   for (double r : p.radius) r_max = std::max(r_max, r);
-  const double reach = std::max(2.0 * r_max, 1e-300);
+  margin_ = margin;
+  const double reach = std::max(2.0 * r_max + margin, 1e-300);
   for (int k = 0; k < D::dim; ++k) n_[k] = std::max(1, static_cast<int>(std::floor(D::length(box, k) / reach)));
   // A sparse box (few bodies in a large domain) would otherwise clear and scan far more cells
   // than there are particles at every step.  Larger cells are still correct (every
@@ -93,7 +98,7 @@ void BasicCellList<D>::pairs(const typename D::Particles& p, const typename D::B
                 const int kx = neighbour(cx, 0, ox);
                 if (kx < 0) continue;
                 for (int j = head_[(kz * n_[1] + ky) * n_[0] + kx]; j >= 0; j = next_[j])
-                  if (j > i && !both_prescribed(p, i, j) && overlapping<D>(p, box, i, j)) out.emplace_back(i, j);
+                  if (j > i && !both_prescribed(p, i, j) && overlapping<D>(p, box, i, j, margin_)) out.emplace_back(i, j);
               }
             }
           }

@@ -117,23 +117,81 @@ typename D::Spin BasicSystem<D>::spin_of(int b, const W& w) const {
 }
 
 template <class D>
-void BasicSystem<D>::candidates(std::vector<std::uint64_t>& keys) {
-  keys.clear();
-  if (search_ == SearchMethod::cell_list) {
-    cells_.build(p_, box_);
-    cells_.pairs(p_, box_, pairs_);
-  } else {
-    brute_force_pairs(p_, box_, pairs_);
-  }
-  for (const auto& [i, j] : pairs_) keys.push_back(key_of(i, j));
-  const auto x = D::position(p_);
+void BasicSystem<D>::set_lubrication(const LubricationParameters& p) {
+  p.validate();
+  lub_ = p;
+  dirty_ = true;
+}
+
+template <class D>
+double BasicSystem<D>::lubrication_time_step() const {
+  double dt = std::numeric_limits<double>::infinity();
+  if (!lub_.enabled) return dt;
   for (int i = 0; i < p_.size(); ++i) {
     if (p_.prescribed[i]) continue;
-    for (Wall w : D::wall_list)
-      if (box_.has_wall(w) && p_.radius[i] > wall_gap<D>(box_, w, value_at<Vec>(x, i)))
-        keys.push_back(key_of(i, wall_body(w)));
+    const double a = p_.radius[i];
+    const double r = lubrication_resistance(D::dim, lub_.viscosity, a, lub_.minimum) -
+                     lubrication_resistance(D::dim, lub_.viscosity, a, lub_.cutoff);
+    dt = std::min(dt, 0.5 * p_.mass[i] / r);
+  }
+  return dt;
+}
+
+template <class D>
+int BasicSystem<D>::substeps(double fluid_dt, int steps_per_contact) const {
+  const int n = dem::substeps(fluid_dt, shortest_contact_duration(), steps_per_contact);
+  if (!lub_.enabled) return n;
+  return std::max(n, static_cast<int>(std::ceil(fluid_dt / lubrication_time_step())));
+}
+
+// Contacts (overlapping pairs, sorted keys) and, with lubrication on, every pair closer than h_c
+// (near_, sorted).  Without lubrication the search and its results are those of contacts alone.
+template <class D>
+void BasicSystem<D>::candidates(std::vector<std::uint64_t>& keys) {
+  keys.clear();
+  near_.clear();
+  const double margin = lubrication_reach();
+  if (search_ == SearchMethod::cell_list) {
+    cells_.build(p_, box_, margin);
+    cells_.pairs(p_, box_, pairs_);
+  } else {
+    brute_force_pairs(p_, box_, pairs_, margin);
+  }
+  const auto x = D::position(p_);
+  for (const auto& [i, j] : pairs_) {
+    if (margin > 0.0) near_.push_back(key_of(i, j));
+    if (margin == 0.0 || frame(i, j, x).overlap > 0.0) keys.push_back(key_of(i, j));
+  }
+  for (int i = 0; i < p_.size(); ++i) {
+    if (p_.prescribed[i]) continue;
+    for (Wall w : D::wall_list) {
+      if (!box_.has_wall(w)) continue;
+      const double gap = wall_gap<D>(box_, w, value_at<Vec>(x, i));
+      if (p_.radius[i] > gap) keys.push_back(key_of(i, wall_body(w)));
+      if (margin > 0.0 && gap - p_.radius[i] < margin) near_.push_back(key_of(i, wall_body(w)));
+    }
   }
   std::sort(keys.begin(), keys.end());
+  std::sort(near_.begin(), near_.end());
+}
+
+template <class D>
+template <class U>
+void BasicSystem<D>::add_lubrication(const U& u, bool kick) {
+  auto forces = D::force_contact(p_);
+  auto torques = D::torque_contact(p_);
+  const auto x = D::position(p_);
+  const Tangent none = zero_value<Tangent>();
+  for (std::uint64_t key : near_) {
+    const ContactState c = state_of(key);
+    const Frame f = frame(c.a, c.b, x);
+    const double a_star = is_wall(c.b) ? p_.radius[c.a] : reduced_radius(p_.radius[c.a], p_.radius[c.b]);
+    const double u_n = velocity_difference(c.a, c.b, u).dot(f.n);
+    const double f_n = lubrication_force(lub_, D::dim, a_star, -f.overlap, u_n);
+    if (f_n == 0.0) continue;
+    apply(c.a, c.b, f, f_n, none, forces, torques, wall_force_);
+    if (kick) apply(c.a, c.b, f, f_n, none, k_, kt_, wall_kick_);
+  }
 }
 
 template <class D>
@@ -209,6 +267,7 @@ void BasicSystem<D>::refresh() {
     }
   }
   states_.swap(next_);
+  add_lubrication(vel, false);
   dirty_ = false;
 }
 
@@ -247,6 +306,7 @@ void BasicSystem<D>::step(double dt) {
       end_contact(states_[is++], dt);
     }
   }
+  add_lubrication(up_, true);
   second_half_kick(dt);
   wall_impulse_ += 0.5 * dt * wall_kick_;
   log_transitions(dt);

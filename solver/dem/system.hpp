@@ -25,6 +25,12 @@
 // spheres ε_n is first turned into the new tangent plane (its length kept) and the increment
 // projected onto it, so that the spring stays in the contact plane as the pair rolls.
 //
+// Lubrication (METHOD.md §7, off unless set_lubrication() switches it on): every pair and every
+// body–wall pair with a gap below h_c, in contact or not, gets the correction's normal force
+// (lubrication.hpp), evaluated like the dashpot: at the new positions on the predicted velocities.
+// It is a damping force, explicit in the step: lubrication_time_step() is the longest step that
+// keeps it stable and monotone.
+//
 // Bodies with prescribed motion move with their own velocity and act as infinite masses.
 // External loads (fx_ext, fy_ext, torque_ext) are held fixed over a step: the caller sets them
 // (gravity, the hydrodynamic load) before calling step().
@@ -38,6 +44,7 @@
 #include "solver/dem/contact_kernel.hpp"
 #include "solver/dem/contact_model.hpp"
 #include "solver/dem/dimension.hpp"
+#include "solver/dem/lubrication.hpp"
 #include "solver/dem/neighbor_search.hpp"
 #include "solver/dem/particles.hpp"
 
@@ -123,6 +130,17 @@ class BasicSystem {
 
   void set_search(SearchMethod m) { search_ = m; }
 
+  // The lubrication correction, in the system's units (h_c, h_min and mu).  Throws
+  // std::invalid_argument on parameters lubrication.hpp refuses.
+  void set_lubrication(const LubricationParameters& p);
+  const LubricationParameters& lubrication() const { return lub_; }
+  // Half the shortest relaxation time m / (R(h_min) − R(h_c)) of a free particle against a wall
+  // (a pair of particles relaxes no faster), infinity with the correction off.  A step at most this
+  // long makes the explicit damping decay monotonically (RK2 factor 1 − z + z²/2 with z ≤ 1/2).
+  double lubrication_time_step() const;
+  // Gap below which the correction acts (0 with it off): the contact search's margin.
+  double lubrication_reach() const { return lub_.enabled ? lub_.cutoff : 0.0; }
+
   // Pair coefficients and times of the calibration (a, b: particles or a wall id in b).
   double equivalent_radius(int a, int b) const;
   double effective_mass(int a, int b) const;
@@ -134,6 +152,9 @@ class BasicSystem {
   double time_step(int steps_per_contact = 100) const {
     return dem::time_step(shortest_contact_duration(), steps_per_contact);
   }
+  // DEM steps per fluid step of length fluid_dt while surfaces are close: steps_per_contact per
+  // shortest contact duration, and no step longer than lubrication_time_step().
+  int substeps(double fluid_dt, int steps_per_contact) const;
 
   std::vector<ContactRecord> contact_log() const;
   std::vector<PairOverlap> overlaps() const;   // contacts active now
@@ -185,6 +206,10 @@ class BasicSystem {
   template <class W>
   Spin spin_of(int b, const W& w) const;
   void candidates(std::vector<std::uint64_t>& keys);
+  // The correction's force of every pair in near_ at the current positions on the velocities u,
+  // into the current contact forces and, if kick, the second half-kick's.
+  template <class U>
+  void add_lubrication(const U& u, bool kick);
   // Adds the contact's force to forces and torques (both bodies) and, for a wall on a free
   // particle, to wall.
   template <class F, class T>
@@ -215,6 +240,7 @@ class BasicSystem {
 
   ContactModel model_;
   BoxType box_;
+  LubricationParameters lub_;
   ParticlesType p_;
   double time_ = 0.0;
   bool dirty_ = true;
@@ -236,6 +262,7 @@ class BasicSystem {
   SpinComponents kt_;
   std::vector<ContactState> next_;
   std::vector<std::uint64_t> keys_;
+  std::vector<std::uint64_t> near_;  // pairs within the lubrication's reach (with it on)
   std::vector<Transition> transitions_;
   PairList pairs_;
 };

@@ -4,11 +4,13 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 
 #include "tests/verification/input_error.hpp"
 #include "verification/run/case.hpp"
 #include "verification/run/errors.hpp"
+#include "verification/run/runner.hpp"
 
 namespace ibdem {
 namespace {
@@ -81,10 +83,10 @@ TEST(CaseBox, WhatABoxDoesNotHaveYetIsRefused) {
   d["particles"] = json::array({{{"diameter", 0.2}, {"density", 2.0}, {"position", {0.5, 0.5}}}});
   expect_box_error(d, "particles.0.position", "needs three components [x, y, z]");
   d["particles"][0]["position"] = {0.5, 0.5, 0.5};
-  expect_box_error(d, "particles", "\"settling_sphere\" only so far");
+  expect_box_error(d, "particles", "\"sphere_wall\" only so far");
   d = duct();
   d["run"]["analysis"] = "taylor_green";
-  expect_box_error(d, "run.analysis", "allowed: duct_poiseuille, sphere_array, spherical_couette, settling_sphere, none");
+  expect_box_error(d, "run.analysis", "allowed: duct_poiseuille, sphere_array, spherical_couette, settling_sphere, sphere_wall, none");
   d = duct();
   d["domain"]["periodic"] = json::array();
   d["domain"]["boundaries"] = {{"back", "velocity_inlet"}, {"front", "pressure_outlet"}};
@@ -156,6 +158,54 @@ TEST(CaseBox, ADiskHasTwoCoordinatesAndASphereThree) {
   d["particles"][0]["position"] = {0.5, 0.5};
   d["run"]["analysis"] = "sphere_array";
   expect_box_error(d, "run.analysis", "\"sphere_array\" is a flow in a box: it needs domain.dimension = 3");
+}
+
+}  // namespace
+}  // namespace ibdem
+
+namespace ibdem {
+namespace {
+
+// The committed case of S3 (a sphere held near the wall z = 0, its surface moving towards it).
+json sphere_wall() {
+  std::ifstream in(std::string(IBDEM_SOURCE_DIR) + "/verification/cases/sphere_wall.json");
+  return json::parse(in);
+}
+
+TEST(CaseBox, LubricationIsASwitchOfFluidCasesOnly) {
+  json d = sphere_wall();
+  EXPECT_FALSE(parse_case(d).contact.lubrication);
+  d["contact"]["lubrication"] = true;
+  EXPECT_TRUE(parse_case(d).contact.lubrication);
+  d["contact"]["lubrication"] = 1;
+  expect_box_error(d, "contact.lubrication", "true or false");
+  d["contact"].erase("lubrication");
+  d["contact"]["lubrication_cutoff"] = 2.0;  // h_c is the same for every case
+  expect_box_error(d, "contact.lubrication_cutoff", "");
+  json dry = dry_spheres();
+  dry["contact"]["lubrication"] = true;
+  expect_box_error(dry, "contact.lubrication", "needs a fluid");
+}
+
+// Refused by the run before the lattice is built, naming the key.
+void expect_sphere_wall_error(const json& doc, const std::string& key, const std::string& reason) {
+  const std::filesystem::path out = std::filesystem::temp_directory_path() / "ibdem_sphere_wall_refused";
+  test::expect_input_error([&] { run_case(parse_case(doc), RunOptions{out, 1, false}); }, key, reason);
+  EXPECT_FALSE(std::filesystem::exists(out / "summary.json"));
+}
+
+TEST(CaseBox, SphereWallNeedsAPrescribedApproachTowardsTheWall) {
+  json d = sphere_wall();
+  d["particles"][0]["prescribed"] = false;
+  expect_sphere_wall_error(d, "particles", "\"prescribed\": true");
+  d = sphere_wall();
+  d["particles"][0]["velocity"] = {0.0, 0.0, 0.01};
+  expect_sphere_wall_error(d, "particles.0.velocity", "towards the wall z = 0");
+  d = sphere_wall();
+  d["domain"]["boundaries"]["back"] = "periodic";
+  d["domain"]["boundaries"]["front"] = "periodic";
+  d["domain"]["periodic"] = {"x", "y", "z"};
+  expect_sphere_wall_error(d, "domain.boundaries.back", "back: wall");
 }
 
 }  // namespace

@@ -51,7 +51,7 @@ json wet() {
     "particles": [ { "diameter": 0.2, "density": 1.5, "position": [0.5, 1.0], "velocity": [0, 0],
                      "angular_velocity": 0, "markers": 40, "fixed": false, "prescribed": false } ],
     "contact": { "delta_max_over_radius": 0.003, "restitution": 0.9, "friction": 0.1, "impact_velocity": "auto",
-                 "tangential_stiffness_ratio": 1.0, "tangential_damping": 0.0 },
+                 "tangential_stiffness_ratio": 1.0, "tangential_damping": 0.0, "lubrication": false },
     "run": { "end_time": 0.5, "output_interval": 0.1, "steps_per_contact": 100, "mach_limit": 0.3,
              "analysis": "none", "field_output": [0.5], "steady_tolerance": 0.01, "checkpoint_interval": 0 },
     "ib": { "kernel": "peskin4", "iterations": 1, "walls": "renormalise", "retraction": "calibrated" }

@@ -265,6 +265,7 @@ ContactSpec parse_contact(const json& c) {
     s.impact_velocity = number(c["impact_velocity"], "contact.impact_velocity");
   s.tangential_stiffness_ratio = number_or(c, "contact", "tangential_stiffness_ratio", s.tangential_stiffness_ratio);
   s.tangential_damping = number_or(c, "contact", "tangential_damping", s.tangential_damping);
+  if (c.contains("lubrication")) s.lubrication = boolean(c["lubrication"], "contact.lubrication");
   return s;
 }
 
@@ -300,7 +301,8 @@ bool is_obstacle_analysis(const std::string& a) {
 
 // The analyses that need domain.dimension = 3.
 bool is_box_analysis(const std::string& a) {
-  return a == "duct_poiseuille" || a == "sphere_array" || a == "spherical_couette" || a == "settling_sphere";
+  return a == "duct_poiseuille" || a == "sphere_array" || a == "spherical_couette" || a == "settling_sphere" ||
+         a == "sphere_wall";
 }
 
 // run.analysis: a name ("none": no analysis) or a list of distinct names.
@@ -404,6 +406,8 @@ void parse_blocks(const json& doc, CaseSpec& c, std::vector<std::string>* warnin
                                             c.domain.dimension);
   if (!doc.contains("run")) throw InputError("run", "is required (with end_time)");
   c.run = parse_run(doc["run"], c.dry());
+  if (c.dry() && c.contact.lubrication)
+    throw InputError("contact.lubrication", "needs a fluid (its resistance is the fluid's viscosity); remove it or set false");
   c.analysis = parse_analysis(doc["run"]);
 }
 
@@ -434,10 +438,12 @@ void check_dimension(const CaseSpec& c) {
     return;
   }
   const bool spheres =
-      c.has_analysis("sphere_array") || c.has_analysis("spherical_couette") || c.has_analysis("settling_sphere");
+      c.has_analysis("sphere_array") || c.has_analysis("spherical_couette") || c.has_analysis("settling_sphere") ||
+      c.has_analysis("sphere_wall");
   if (!c.particles.empty() && !spheres)
     throw InputError("particles", "spheres in a fluid are supported in run.analysis \"sphere_array\", "
-                                  "\"spherical_couette\" or \"settling_sphere\" only so far (or dry, without a fluid)");
+                                  "\"spherical_couette\", \"settling_sphere\" or \"sphere_wall\" only so far (or dry, "
+                                  "without a fluid)");
   const auto& b = c.domain.boundaries;
   for (auto [name, side] : {std::pair{"left", &b.left}, {"right", &b.right}, {"bottom", &b.bottom}, {"top", &b.top},
                             {"back", &b.back}, {"front", &b.front}})
@@ -445,11 +451,11 @@ void check_dimension(const CaseSpec& c) {
       throw InputError(std::string("domain.boundaries.") + name,
                        "is " + *side + "; a case with domain.dimension = 3 allows wall or periodic so far");
   const std::string other =
-      c.analysis_outside({"none", "duct_poiseuille", "sphere_array", "spherical_couette", "settling_sphere"});
+      c.analysis_outside({"none", "duct_poiseuille", "sphere_array", "spherical_couette", "settling_sphere", "sphere_wall"});
   if (!other.empty())
     throw InputError("run.analysis", "\"" + other +
                                          "\" is not available with domain.dimension = 3 (allowed: duct_poiseuille, "
-                                         "sphere_array, spherical_couette, settling_sphere, none)");
+                                         "sphere_array, spherical_couette, settling_sphere, sphere_wall, none)");
   if (c.fluid->initial != "rest")
     throw InputError("fluid.initial", "a case with domain.dimension = 3 starts from rest so far (allowed: rest)");
   const double dx = c.domain.width / c.domain.cells_across_width;

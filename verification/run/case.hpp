@@ -90,6 +90,7 @@ struct ContactSpec {
   std::optional<double> impact_velocity;  // nullopt: "auto"
   double tangential_stiffness_ratio = 1.0;
   double tangential_damping = 0.0;
+  bool lubrication = false;  // METHOD.md §7's correction (h_c and h_min fixed for every case)
 };
 
 struct RunSpec {

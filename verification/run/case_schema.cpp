@@ -23,7 +23,7 @@ const std::vector<std::string> kAnalyses = {"none",     "poiseuille", "taylor_gr
                                             "rolling",  "oblique",    "dkt",           "cylinder_drag",
                                             "circular_couette", "periodic_array", "body_forces",
                                             "momentum_budget",  "suspension", "duct_poiseuille", "sphere_array", "spherical_couette",
-                                            "settling_sphere"};
+                                            "settling_sphere", "sphere_wall"};
 const std::vector<std::string> kSides = {"wall", "periodic", "velocity_inlet", "pressure_outlet"};
 
 // Builders of the table's rows.
@@ -173,6 +173,8 @@ void add_contact(std::vector<CaseKey>& t) {
   t.push_back(num("contact.tangential_stiffness_ratio", kNonNegative, "Tangential over normal stiffness.",
                   c.tangential_stiffness_ratio));
   t.push_back(num("contact.tangential_damping", kNonNegative, "Tangential damping.", c.tangential_damping));
+  t.push_back(of_kind(KeyKind::boolean, "contact.lubrication",
+                      "Lubrication correction below a gap h_c (METHOD.md section 7; fluid cases only).", c.lubrication));
 }
 
 void add_run(std::vector<CaseKey>& t) {

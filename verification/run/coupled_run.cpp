@@ -275,7 +275,9 @@ coupling::CoupledSolver make_solver(const CaseSpec& c, const FluidSetup& s, doub
   opt.marker_retraction = c.ib.retraction;
   opt.gravity = Vec2(u.acceleration_to_lu(c.gravity.x()), u.acceleration_to_lu(c.gravity.y()));
   opt.steps_per_contact = c.run.steps_per_contact;
-  coupling::CoupledSolver solver(std::move(lat), dem::System(model, box), opt);
+  dem::System dem(model, box);
+  dem.set_lubrication(lattice_lubrication(c.contact, u));
+  coupling::CoupledSolver solver(std::move(lat), std::move(dem), opt);
   for (std::size_t i = 0; i < c.particles.size(); ++i) {
     const auto& p = c.particles[i];
     coupling::BodySpec b;

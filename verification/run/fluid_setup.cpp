@@ -116,7 +116,12 @@ template void check_lattice_health(const lbm::Lattice&, const LatticeUnits&, lon
 template void check_lattice_health(const lbm::Lattice3&, const LatticeUnits&, long, double);
 
 json ib_summary(const CaseSpec& c) {
-  return {{"kernel", c.ib.kernel}, {"ib_iterations", c.ib.iterations}, {"ib_retraction", c.ib.retraction}};
+  json j = {{"kernel", c.ib.kernel}, {"ib_iterations", c.ib.iterations}, {"ib_retraction", c.ib.retraction}};
+  if (c.contact.lubrication) {
+    const dem::LubricationParameters p;
+    j["lubrication"] = {{"cutoff", p.cutoff}, {"minimum", p.minimum}};  // lattice spacings
+  }
+  return j;
 }
 
 json lattice_summary(const FluidSetup& s, long steps) {
@@ -147,6 +152,13 @@ dem::ContactModel lattice_contact_model(const ContactSpec& contact, const Lattic
     v << e.value();
     throw InputError(e.key(), "is " + v.str() + " (in lattice units), allowed " + e.allowed());
   }
+}
+
+dem::LubricationParameters lattice_lubrication(const ContactSpec& contact, const LatticeUnits& u) {
+  dem::LubricationParameters p;
+  p.enabled = contact.lubrication;
+  p.viscosity = u.viscosity_lu();
+  return p;
 }
 
 ib::ForcingOptions forcing_options(const CaseSpec& c) {

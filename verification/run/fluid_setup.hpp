@@ -8,6 +8,7 @@
 #include "solver/core/grid.hpp"
 #include "solver/core/units.hpp"
 #include "solver/dem/contact_model.hpp"
+#include "solver/dem/lubrication.hpp"
 #include "solver/ib/direct_forcing.hpp"
 #include "solver/lbm/lattice.hpp"
 #include "verification/run/case.hpp"
@@ -71,6 +72,9 @@ json ib_summary(const CaseSpec& c);
 // The contact model of a fluid case in lattice units, with U_0 in the case's units; a parameter
 // outside its range is an InputError naming its key.
 dem::ContactModel lattice_contact_model(const ContactSpec& contact, const LatticeUnits& u, double impact_velocity);
+// The lubrication correction of a fluid case in lattice units: on if contact.lubrication, h_c and
+// h_min as every case has them (solver/dem/lubrication.hpp), mu = rho_f nu with rho_f = 1.
+dem::LubricationParameters lattice_lubrication(const ContactSpec& contact, const LatticeUnits& u);
 // The direct forcing of the case's ib section (kernel, wall treatment, iterations); an unknown
 // kernel is an InputError naming ib.kernel.
 ib::ForcingOptions forcing_options(const CaseSpec& c);

@@ -32,6 +32,8 @@
 #include "solver/ib/direct_forcing.hpp"
 #include "solver/ib/markers.hpp"
 #include "solver/lbm/lattice.hpp"
+#include "solver/dem/lubrication.hpp"
+#include "verification/analytic/brenner.hpp"
 #include "verification/analytic/couette.hpp"
 #include "verification/analytic/periodic_array.hpp"
 #include "verification/run/errors.hpp"
@@ -290,6 +292,101 @@ RunOutput run_spherical_couette(const CaseSpec& c, Progress& progress) {
     ps.push_back({{"diameter", p->diameter}, {"position", {p->position.x(), p->position.y(), p->position_z}},
                   {"angular_velocity", p->angular_velocity}, {"held", true}});
   out.summary["particles"] = ps;
+  out.summary["metrics"] = m;
+  return out;
+}
+
+}  // namespace ibdem
+
+namespace ibdem {
+
+namespace {
+
+// S3's case: one prescribed sphere whose velocity points at the wall z = 0 (domain.boundaries.back).
+double check_sphere_wall_case(const CaseSpec& c) {
+  if (c.particles.size() != 1 || !c.particles[0].prescribed)
+    throw InputError("particles", "\"sphere_wall\" needs exactly one particle with \"prescribed\": true");
+  const ParticleSpec& p = c.particles[0];
+  if (p.velocity.norm() != 0.0 || !(p.velocity_z < 0.0) || p.angular_velocity != 0.0)
+    throw InputError("particles.0.velocity", "\"sphere_wall\" moves the sphere towards the wall z = 0: give [0, 0, < 0] "
+                                             "and no angular velocity");
+  if (c.domain.boundaries.back != "wall")
+    throw InputError("domain.boundaries.back", "\"sphere_wall\" needs the wall z = 0 (back: wall)");
+  if (!(p.position_z > p.diameter / 2))
+    throw InputError("particles.0.position", "the sphere must lie above the wall z = 0 (z > diameter / 2)");
+  if (c.gravity.norm() != 0.0 || c.gravity_z != 0.0) throw InputError("gravity", "\"sphere_wall\" has no gravity");
+  return -p.velocity_z;
+}
+
+}  // namespace
+
+// S3 (BENCHMARKS.md): the instantaneous Stokes problem of a sphere approaching a wall.  The sphere
+// is held at the distance h of its centre from the wall z = 0 while its markers move at the
+// approach velocity U (the quasi-static view of slow motion: in Stokes flow the force depends on
+// the geometry and the boundary velocities at the instant only), until steady.  Its drag
+// lambda = F / (6 pi mu a U) against Brenner's (1961) series at h / a; with contact.lubrication
+// the correction's force (solver/dem/lubrication.hpp, the DEM's h_c and h_min) is added to the
+// resolved one, as the DEM adds it to a moving sphere's load.
+RunOutput run_sphere_wall(const CaseSpec& c, Progress& progress) {
+  const double speed = check_sphere_wall_case(c);
+  const FluidSetup s = make_fluid_setup(c);
+  const LatticeUnits& u = s.units;
+  const Grid& g = s.grid;
+  const CellSphere one = cell_sphere(c, u);
+  const ParticleSpec& p = *one.particle;
+  check_mach(c, u, speed, "sphere speed");
+  lbm::Lattice3 lat = make_lattice<lbm::Lattice3>(s, lbm::BoundarySpec::from_grid(g));
+  ib::RigidMotion3 body;
+  body.position = one.centre_lu;
+  body.velocity = Vec3(0.0, 0.0, -u.velocity_to_lu(speed));
+  const double a = u.length_to_lu(one.radius), U = u.velocity_to_lu(speed);
+  const double marker_radius = a - c.ib.retraction;
+  ib::Markers markers;
+  ib::add_sphere_markers(markers, 0, marker_radius, 1.0, body);
+  HeldSpheres sphere(g, forcing_options(c), std::move(markers), body.position, {marker_radius});
+  const double stokes = 6.0 * std::numbers::pi * u.viscosity_lu() * a * U;  // rho_f = 1 on the lattice
+  const double gap = body.position.z() - a;                                // lattice spacings
+  const dem::LubricationParameters lub = lattice_lubrication(c.contact, u);
+  const double correction = -dem::lubrication_force(lub, 3, a, gap, U) / stokes;  // along +z, over 6 pi mu a U
+  auto resolved = [&] {
+    const auto& f = sphere.last().force_on_fluid_3d;
+    return f.empty() ? 0.0 : -f[0].z() / stokes;
+  };
+
+  RunOutput out;
+  out.series.columns = {"t", "drag_resolved", "ib_max_slip"};
+  auto record = [&](long step) {
+    out.series.rows.push_back(
+        {u.time_to_phys(static_cast<double>(step)), resolved(), u.velocity_to_phys(sphere.last().max_slip)});
+  };
+  run_lattice_loop(c, s, lat, progress, record, out, [&](long) { sphere.apply(lat); });
+
+  const double h_over_a = body.position.z() / a;
+  const double brenner = analytic::brenner_wall_correction(h_over_a);
+  const double drag = resolved() + correction;
+  json m = json::object();
+  m["h_over_a"] = h_over_a;
+  m["gap_cells"] = gap;
+  m["drag"] = drag;
+  m["drag_resolved"] = resolved();
+  m["drag_correction"] = correction;
+  m["drag_brenner"] = brenner;
+  m["drag_error"] = drag / brenner - 1.0;
+  m["drag_resolved_error"] = resolved() / brenner - 1.0;
+  m["lubrication"] = c.contact.lubrication;
+  m["drag_change_last_tenth"] = change_over_last_tenth(out.series.rows, 1);
+  m["radius_cells"] = a;
+  m["marker_radius_cells"] = marker_radius;
+  m["markers"] = sphere.markers();
+  m["reynolds"] = speed * p.diameter / c.fluid->kinematic_viscosity;
+  m["ib_max_slip"] = u.velocity_to_phys(sphere.last().max_slip);
+  m["end_time"] = u.time_to_phys(static_cast<double>(s.steps));
+  out.summary["lattice"].update(ib_summary(c));
+  out.summary["particles"] = json::array({{{"diameter", p.diameter},
+                                           {"position", {p.position.x(), p.position.y(), p.position_z}},
+                                           {"velocity", {0.0, 0.0, p.velocity_z}},
+                                           {"markers", sphere.markers()},
+                                           {"held", true}}});
   out.summary["metrics"] = m;
   return out;
 }

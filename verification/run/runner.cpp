@@ -228,6 +228,7 @@ RunOutput run_simulation(const CaseSpec& c, Progress& progress, const Checkpoint
   if (c.domain.dimension == 3) {
     if (c.has_analysis("sphere_array")) return run_sphere_array(c, progress);
     if (c.has_analysis("spherical_couette")) return run_spherical_couette(c, progress);
+    if (c.has_analysis("sphere_wall")) return run_sphere_wall(c, progress);
     if (c.has_analysis("settling_sphere")) return run_settling_sphere(c, progress);
     return run_fluid_box(c, progress);
   }

@@ -112,7 +112,7 @@ class SettlingSphere {
                  const Vec3& gravity, int steps_per_contact)
       : dem_(std::move(dem)), sphere_(s), forcing_(g, o), patch_(g), marker_radius_(marker_radius), gravity_(gravity),
         reach_(stencil_reach(o.transfer.kernel)),
-        substeps_(dem::substeps(1.0, dem_.shortest_contact_duration(), steps_per_contact)) {
+        substeps_(dem_.substeps(1.0, steps_per_contact)) {
     ib::add_sphere_markers(markers_, 0, marker_radius_, 1.0, motion_of(dem_));
   }
 
@@ -139,7 +139,8 @@ class SettlingSphere {
     lat.step();
     // The load held over the fluid step (dt = 1), sub-steps only if a contact can start in it.
     dem_.set_external_load(0, force + (sphere_.mass - sphere_.volume) * gravity_, torque);
-    const bool contact = dem_.active_contacts() > 0 || coupling::surfaces_may_meet(p, dem_.box());
+    const bool contact =
+        dem_.active_contacts() > 0 || coupling::surfaces_may_meet(p, dem_.box(), dem_.lubrication_reach());
     last_substeps_ = contact ? substeps_ : 1;
     for (int k = 0; k < last_substeps_; ++k) dem_.step(1.0 / last_substeps_);
 
@@ -173,6 +174,7 @@ dem::SphereSystem sphere_dem(const CaseSpec& c, const LatticeUnits& u, const Gri
                              const Sphere& s, double u0_phys) {
   dem::SphereSystem dem(lattice_contact_model(c.contact, u, u0_phys),
                         dem::Box3::closed(g.nx, g.ny, g.nz, g.periodic_x, g.periodic_y, g.periodic_z));
+  dem.set_lubrication(lattice_lubrication(c.contact, u));
   const ParticleSpec& p = c.particles[0];
   dem::SphereSpec b;
   b.position = centre;
