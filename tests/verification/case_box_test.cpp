@@ -208,5 +208,22 @@ TEST(CaseBox, SphereWallNeedsAPrescribedApproachTowardsTheWall) {
   expect_sphere_wall_error(d, "domain.boundaries.back", "back: wall");
 }
 
+// S3's plane: the disk held near the wall y = 0 (verification/cases/disk_wall.json).
+TEST(CaseBox, DiskWallNeedsAPrescribedApproachTowardsTheWall) {
+  std::ifstream in(std::string(IBDEM_SOURCE_DIR) + "/verification/cases/disk_wall.json");
+  const json base = json::parse(in);
+  json d = base;
+  d["particles"][0]["velocity"] = {0.01, -0.01};
+  expect_sphere_wall_error(d, "particles.0.velocity", "towards the wall y = 0");
+  d = base;
+  d["domain"]["boundaries"]["bottom"] = "periodic";
+  d["domain"]["boundaries"]["top"] = "periodic";
+  d["domain"]["periodic"] = {"x", "y"};
+  expect_sphere_wall_error(d, "domain.boundaries.bottom", "bottom: wall");
+  d = base;
+  d["particles"][0]["prescribed"] = false;
+  expect_sphere_wall_error(d, "particles", "\"prescribed\": true");
+}
+
 }  // namespace
 }  // namespace ibdem

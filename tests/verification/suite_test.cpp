@@ -232,3 +232,30 @@ TEST(KnownDisagreement, TheSuiteMarksTheD3OverlapClaim) {
 }
 
 }  // namespace
+
+namespace {
+
+// "closer" (S3's disk at a wall): the second run's value nearer the first's than the third's is.
+json closer_check() {
+  return {{"id", "corrected_closer"},
+          {"type", "relation"},
+          {"relation", "closer"},
+          {"metric", "metrics.peak_overlap_over_radius"},
+          {"runs", {"e_n=0", "e_n=1", "e_n=2"}},
+          {"reason", "reference, candidate, alternative"}};
+}
+
+TEST(RelationCloser, PassesOnlyWhenTheCandidateIsNearerTheReference) {
+  auto e = evaluate(closer_check(), {10.0, 10.5, 9.0});
+  ASSERT_EQ(e.checks.size(), 1u);
+  EXPECT_EQ(e.checks[0]["verdict"], "PASS");
+  EXPECT_DOUBLE_EQ(e.checks[0]["value"].get<double>(), 0.5);
+  e = evaluate(closer_check(), {10.0, 11.5, 9.0});  // overshoots by more than the alternative falls short
+  EXPECT_EQ(e.checks[0]["verdict"], "FAIL");
+  EXPECT_FALSE(e.passed);
+  json two = closer_check();
+  two["runs"] = {"e_n=0", "e_n=1"};
+  EXPECT_THROW(evaluate(two, {10.0, 10.5}), ibdem::InputError);
+}
+
+}  // namespace

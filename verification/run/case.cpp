@@ -296,7 +296,7 @@ RunSpec parse_run(const json& r, bool dry) {
 
 // The analyses that choose the obstacle runner (verification/run/obstacle_run.hpp).
 bool is_obstacle_analysis(const std::string& a) {
-  return a == "cylinder_drag" || a == "circular_couette" || a == "periodic_array";
+  return a == "cylinder_drag" || a == "circular_couette" || a == "periodic_array" || a == "disk_wall";
 }
 
 // The analyses that need domain.dimension = 3.
@@ -547,8 +547,8 @@ void check_particle(const CaseSpec& c, std::size_t i) {
 }  // namespace
 
 bool supports_checkpoints(const CaseSpec& c) {
-  return !c.dry() && !c.particles.empty() && !c.has_analysis("cylinder_drag") && !c.has_analysis("circular_couette") &&
-         !c.has_analysis("periodic_array") && c.domain.dimension == 2;
+  return !c.dry() && !c.particles.empty() && c.domain.dimension == 2 &&
+         std::none_of(c.analysis.begin(), c.analysis.end(), is_obstacle_analysis);
 }
 
 CaseSpec parse_case(const json& doc, std::vector<std::string>* warnings) {

@@ -23,7 +23,7 @@ const std::vector<std::string> kAnalyses = {"none",     "poiseuille", "taylor_gr
                                             "rolling",  "oblique",    "dkt",           "cylinder_drag",
                                             "circular_couette", "periodic_array", "body_forces",
                                             "momentum_budget",  "suspension", "duct_poiseuille", "sphere_array", "spherical_couette",
-                                            "settling_sphere", "sphere_wall"};
+                                            "settling_sphere", "sphere_wall", "disk_wall"};
 const std::vector<std::string> kSides = {"wall", "periodic", "velocity_inlet", "pressure_outlet"};
 
 // Builders of the table's rows.

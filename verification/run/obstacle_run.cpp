@@ -27,6 +27,7 @@
 
 #include "solver/coupling/coupled_solver.hpp"
 #include "solver/dem/contact_model.hpp"
+#include "solver/dem/lubrication.hpp"
 #include "solver/ib/direct_forcing.hpp"
 #include "solver/ib/markers.hpp"
 #include "solver/lbm/lattice.hpp"
@@ -35,6 +36,7 @@
 #include "verification/run/control_surface.hpp"
 #include "verification/run/errors.hpp"
 #include "verification/run/fluid_setup.hpp"
+#include "verification/run/lattice_loop.hpp"
 #include "verification/run/loop.hpp"
 #include "verification/run/observers.hpp"
 #include "verification/run/progress.hpp"
@@ -619,42 +621,31 @@ CouetteCircles check_couette_case(const CaseSpec& c) {
   return cc;
 }
 
-// The markers of both circles, forced together (so that multi-direct forcing corrects them
-// together), and the force density handed to the lattice (METHOD.md §5 steps 1-2).
-struct CouetteForcing {
+// Markers held in the lattice (their velocities given), forced on the nodes of a box about them,
+// and the force density handed to the lattice (METHOD.md §5 steps 1-2).
+struct HeldMarkers {
   ib::Markers markers;
   ib::DirectForcing forcing;
-  int n_inner = 0, n_outer = 0;
   int x0 = 0, x1 = 0, y0 = 0, y1 = 0;  // the nodes the forcing can read or write
   std::vector<double> rho, ux, uy, fx, fy;
   ib::ForcingResult last;
 
-  CouetteForcing(const CaseSpec& c, const CouetteCircles& cc, const LatticeUnits& u, const Grid& g)
-      : forcing(g, forcing_options(c)) {
-    const Vec2 centre(u.length_to_lu(cc.inner.position.x()), u.length_to_lu(cc.inner.position.y()));
-    n_inner = marker_count(cc.inner, u, cc.first_inner ? 0 : 1);
-    n_outer = marker_count(cc.outer, u, cc.first_inner ? 1 : 0);
-    ib::RigidMotion mi, mo;
-    mi.position = mo.position = centre;
-    mi.angular_velocity = u.angular_velocity_to_lu(cc.inner.angular_velocity);
-    mo.angular_velocity = u.angular_velocity_to_lu(cc.outer.angular_velocity);
-    // A retraction moves each circle of markers into its solid: the inner one inwards, the outer
-    // one (whose solid lies outside it) outwards.
-    ib::add_disk_markers(markers, 0, u.length_to_lu(cc.inner.diameter / 2) - c.ib.retraction, n_inner, mi);
-    ib::add_disk_markers(markers, 1, u.length_to_lu(cc.outer.diameter / 2) + c.ib.retraction, n_outer, mo);
-    // The bounding box of the outer circle plus the kernel's reach.
-    const double reach =
-        u.length_to_lu(cc.outer.diameter / 2) + std::ceil(ib::half_width(forcing.options().transfer.kernel)) + 2;
-    x0 = std::max(0, static_cast<int>(std::floor(centre.x() - reach)));
-    x1 = std::min(g.nx - 1, static_cast<int>(std::ceil(centre.x() + reach)));
-    y0 = std::max(0, static_cast<int>(std::floor(centre.y() - reach)));
-    y1 = std::min(g.ny - 1, static_cast<int>(std::ceil(centre.y() + reach)));
+  HeldMarkers(const CaseSpec& c, const Grid& g) : forcing(g, forcing_options(c)) {
     const std::size_t n = g.cells();
     rho.assign(n, 1.0);
     ux.assign(n, 0.0);
     uy.assign(n, 0.0);
     fx.assign(n, 0.0);
     fy.assign(n, 0.0);
+  }
+
+  // The box: a circle of `radius` about `centre` (lattice units) plus the kernel's reach.
+  void cover(const Grid& g, const Vec2& centre, double radius) {
+    const double reach = radius + std::ceil(ib::half_width(forcing.options().transfer.kernel)) + 2;
+    x0 = std::max(0, static_cast<int>(std::floor(centre.x() - reach)));
+    x1 = std::min(g.nx - 1, static_cast<int>(std::ceil(centre.x() + reach)));
+    y0 = std::max(0, static_cast<int>(std::floor(centre.y() - reach)));
+    y1 = std::min(g.ny - 1, static_cast<int>(std::ceil(centre.y() + reach)));
   }
 
   void apply(lbm::Lattice& L) {
@@ -675,6 +666,28 @@ struct CouetteForcing {
         if (fx[i] != 0.0 || fy[i] != 0.0) L.add_force_density(x, y, fx[i], fy[i]);
         fx[i] = fy[i] = 0.0;
       }
+  }
+};
+
+// The markers of both circles, forced together (so that multi-direct forcing corrects them
+// together).
+struct CouetteForcing : HeldMarkers {
+  int n_inner = 0, n_outer = 0;
+
+  CouetteForcing(const CaseSpec& c, const CouetteCircles& cc, const LatticeUnits& u, const Grid& g)
+      : HeldMarkers(c, g) {
+    const Vec2 centre(u.length_to_lu(cc.inner.position.x()), u.length_to_lu(cc.inner.position.y()));
+    n_inner = marker_count(cc.inner, u, cc.first_inner ? 0 : 1);
+    n_outer = marker_count(cc.outer, u, cc.first_inner ? 1 : 0);
+    ib::RigidMotion mi, mo;
+    mi.position = mo.position = centre;
+    mi.angular_velocity = u.angular_velocity_to_lu(cc.inner.angular_velocity);
+    mo.angular_velocity = u.angular_velocity_to_lu(cc.outer.angular_velocity);
+    // A retraction moves each circle of markers into its solid: the inner one inwards, the outer
+    // one (whose solid lies outside it) outwards.
+    ib::add_disk_markers(markers, 0, u.length_to_lu(cc.inner.diameter / 2) - c.ib.retraction, n_inner, mi);
+    ib::add_disk_markers(markers, 1, u.length_to_lu(cc.outer.diameter / 2) + c.ib.retraction, n_outer, mo);
+    cover(g, centre, u.length_to_lu(cc.outer.diameter / 2));
   }
 };
 
@@ -869,12 +882,81 @@ RunOutput run_circular_couette(const CaseSpec& c, Progress& progress) {
   return out;
 }
 
+// ---------------------------------------------------------------------------------------------
+// S3 in the plane: a disk held at the distance h of its centre from the wall y = 0 while its
+// markers move towards the wall at U, until steady (the quasi-static approach, as S3's sphere).
+// Its drag per unit depth over mu U; with contact.lubrication the correction of the cylinder's
+// film (solver/dem/lubrication.hpp) is added, as the DEM adds it to a moving disk's load.  No
+// analytic answer: the benchmark judges it against the same case at a finer lattice.
+
+double check_disk_wall_case(const CaseSpec& c) {
+  check_tau(*c.fluid);
+  if (c.particles.size() != 1 || !c.particles[0].prescribed)
+    throw InputError("particles", "\"disk_wall\" needs exactly one particle with \"prescribed\": true");
+  const ParticleSpec& p = c.particles[0];
+  if (p.velocity.x() != 0.0 || !(p.velocity.y() < 0.0) || p.angular_velocity != 0.0)
+    throw InputError("particles.0.velocity", "\"disk_wall\" moves the disk towards the wall y = 0: give [0, < 0] and no "
+                                             "angular velocity");
+  if (c.domain.boundaries.bottom != "wall")
+    throw InputError("domain.boundaries.bottom", "\"disk_wall\" needs the wall y = 0 (bottom: wall)");
+  if (!(p.position.y() > p.diameter / 2))
+    throw InputError("particles.0.position", "the disk must lie above the wall y = 0 (y > diameter / 2)");
+  return -p.velocity.y();
+}
+
+RunOutput run_disk_wall(const CaseSpec& c, Progress& progress) {
+  const double speed = check_disk_wall_case(c);
+  const ParticleSpec& p = c.particles[0];
+  const FluidSetup s = make_fluid_setup(c);
+  const LatticeUnits& u = s.units;
+  check_mach(c, u, speed, "disk speed");
+  lbm::Lattice lat = make_lattice(s, boundary_spec(c.domain.boundaries));
+  lat.initialise_uniform(1.0, 0.0, 0.0);
+  const double a = u.length_to_lu(p.diameter / 2), U = u.velocity_to_lu(speed);
+  ib::RigidMotion body;
+  body.position = Vec2(u.length_to_lu(p.position.x()), u.length_to_lu(p.position.y()));
+  body.velocity = Vec2(0.0, -U);
+  HeldMarkers held(c, s.grid);
+  const int count = marker_count(p, u, 0);
+  ib::add_disk_markers(held.markers, 0, a - c.ib.retraction, count, body);
+  held.cover(s.grid, body.position, a);
+  const double scale = u.viscosity_lu() * U;  // mu U per unit depth, rho_f = 1 on the lattice
+  const double gap = body.position.y() - a;
+  const double correction = -dem::lubrication_force(lattice_lubrication(c.contact, u), 2, a, gap, U) / scale;
+  auto resolved = [&] { return held.last.force_on_fluid.empty() ? 0.0 : -held.last.force_on_fluid[0].y() / scale; };
+
+  RunOutput out;
+  out.series.columns = {"t", "drag_resolved", "ib_max_slip"};
+  auto record = [&](long step) {
+    out.series.rows.push_back({u.time_to_phys(static_cast<double>(step)), resolved(), held.last.max_slip / U});
+  };
+  run_lattice_loop(c, s, lat, progress, record, out, [&](long) { held.apply(lat); });
+  json m = json::object();
+  m["h_over_a"] = body.position.y() / a;
+  m["gap_cells"] = gap;
+  m["drag"] = resolved() + correction;
+  m["drag_resolved"] = resolved();
+  m["drag_correction"] = correction;
+  m["lubrication"] = c.contact.lubrication;
+  m["drag_change_last_tenth"] = change_over_last_tenth(out.series.rows, 1);
+  m["radius_cells"] = a;
+  m["markers"] = count;
+  m["reynolds"] = speed * p.diameter / c.fluid->kinematic_viscosity;
+  m["ib_max_slip_over_speed"] = held.last.max_slip / U;
+  m["end_time"] = u.time_to_phys(static_cast<double>(s.steps));
+  out.summary["lattice"].update(ib_summary(c));
+  out.summary["particles"] = json::array({particle_summary(u, p, count)});
+  out.summary["metrics"] = m;
+  return out;
+}
+
 }  // namespace
 
 RunOutput run_obstacle(const CaseSpec& c, Progress& progress) {
   if (c.has_analysis("cylinder_drag")) return run_cylinder_drag(c, progress);
   if (c.has_analysis("circular_couette")) return run_circular_couette(c, progress);
   if (c.has_analysis("periodic_array")) return run_periodic_array(c, progress);
+  if (c.has_analysis("disk_wall")) return run_disk_wall(c, progress);
   throw InputError("run.analysis", "\"" + (c.analysis.empty() ? std::string("none") : c.analysis.front()) + "\" is not a fixed-body flow");
 }
 
