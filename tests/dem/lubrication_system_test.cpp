@@ -17,7 +17,7 @@ namespace {
 
 constexpr double kLubA = 10.0, kLubMass = 20.0, kLubMu = 0.1;
 
-LubricationParameters lubrication_on() {
+LubricationParameters film_parameters() {
   LubricationParameters p;
   p.enabled = true;
   p.cutoff = 1.0;
@@ -84,7 +84,7 @@ FilmError follow_film(S& s, int dimension, double a_star, double m_star, double 
 
 TEST(DemLubrication, SphereApproachingAWallSlowsAsTheFilmSays) {
   SphereSystem s(lubrication_contact(), Box3::closed(100.0, 100.0, 100.0, false, false, false));
-  s.set_lubrication(lubrication_on());
+  s.set_lubrication(film_parameters());
   const double u0 = 5.0;  // stops near h = 0.29 (ln(1/h) - (1 - h) = u0 m / (6 pi mu a^2))
   s.add_particle(lub_sphere(Vec3(50.0, kLubA + 1.5, 50.0), Vec3(0.0, -u0, 0.0)));
   const FilmError e = follow_film(
@@ -97,7 +97,7 @@ TEST(DemLubrication, SphereApproachingAWallSlowsAsTheFilmSays) {
 
 TEST(DemLubrication, TwoSpheresCloseWithTheReducedRadiusAndMass) {
   SphereSystem s(lubrication_contact(), Box3::closed(200.0, 200.0, 200.0, false, false, false));
-  s.set_lubrication(lubrication_on());
+  s.set_lubrication(film_parameters());
   const double u0 = 2.5;  // relative; a* = a/2, m* = m/2
   const Vec3 n = Vec3(1.0, 2.0, 2.0) / 3.0;
   const Vec3 c(100.0, 100.0, 100.0);
@@ -118,7 +118,7 @@ TEST(DemLubrication, TwoSpheresCloseWithTheReducedRadiusAndMass) {
 
 TEST(DemLubrication, DiskApproachingAWallFollowsTheCylinderResistance) {
   System s(lubrication_contact(), Box::closed(100.0, 100.0, false, false));
-  s.set_lubrication(lubrication_on());
+  s.set_lubrication(film_parameters());
   const double u0 = 3.0;
   ParticleSpec d;
   d.position = Vec2(50.0, kLubA + 1.5);
@@ -133,7 +133,7 @@ TEST(DemLubrication, DiskApproachingAWallFollowsTheCylinderResistance) {
   EXPECT_LT(e.lowest_gap, 0.4);
 }
 
-double kinetic_energy(const SphereSystem& s) {
+double system_kinetic_energy(const SphereSystem& s) {
   const auto& p = s.particles();
   double e = 0.0;
   for (int i = 0; i < p.size(); ++i)
@@ -146,22 +146,22 @@ TEST(DemLubrication, OnlyDissipatesAndConservesMomentum) {
   // never grows; the rebound is slower than without the film; momentum is conserved throughout.
   const auto run = [](bool lubricated) {
     SphereSystem s(lubrication_contact(1.0, 0.3), Box3::closed(200.0, 200.0, 200.0, false, false, false));
-    if (lubricated) s.set_lubrication(lubrication_on());
+    if (lubricated) s.set_lubrication(film_parameters());
     s.add_particle(lub_sphere(Vec3(80.0, 100.0, 100.0), Vec3(30.0, 2.0, 0.0)));
     s.add_particle(lub_sphere(Vec3(101.5, 104.0, 101.0), Vec3(-30.0, 0.0, 1.0)));
     const Vec3 p0 = kLubMass * (s.particles().velocity(0) + s.particles().velocity(1));
     const double dt = 0.5 * std::min(s.time_step(100), s.lubrication_time_step());
-    double e_prev = kinetic_energy(s);
+    double e_prev = system_kinetic_energy(s);
     for (int k = 0; k < 20000; ++k) {
       s.step(dt);
-      const double e = kinetic_energy(s);
+      const double e = system_kinetic_energy(s);
       if (s.active_contacts() == 0) EXPECT_LE(e, e_prev * (1.0 + 1e-12)) << "step " << k;
       const Vec3 p = kLubMass * (s.particles().velocity(0) + s.particles().velocity(1));
       EXPECT_LT((p - p0).norm(), 1e-11 * p0.norm());
       e_prev = s.active_contacts() == 0 ? e : e_prev;
     }
     EXPECT_FALSE(s.contact_log().empty()) << "the pair must touch";
-    return kinetic_energy(s);
+    return system_kinetic_energy(s);
   };
   const double dry = run(false), wet = run(true);
   EXPECT_LT(wet, 0.98 * dry);
@@ -171,7 +171,7 @@ TEST(DemLubrication, BeyondTheCutOffNothingChanges) {
   // Two spheres passing each other at a closest gap of 1.5 > h_c: bit for bit the dry run.
   SphereSystem dry(lubrication_contact(), Box3::closed(200.0, 200.0, 200.0, false, false, false));
   SphereSystem wet = dry;
-  wet.set_lubrication(lubrication_on());
+  wet.set_lubrication(film_parameters());
   for (SphereSystem* s : {&dry, &wet}) {
     s->add_particle(lub_sphere(Vec3(60.0, 100.0, 100.0), Vec3(1.0, 0.0, 0.0)));
     s->add_particle(lub_sphere(Vec3(140.0, 100.0 + 2.0 * kLubA + 1.5, 100.0), Vec3(-1.0, 0.0, 0.0)));
@@ -192,15 +192,15 @@ TEST(DemLubrication, SubstepsResolveTheFilmAndBadParametersAreRefused) {
   EXPECT_TRUE(std::isinf(s.lubrication_time_step()));
   EXPECT_EQ(s.lubrication_reach(), 0.0);
   const int dry_substeps = s.substeps(1.0, 25);
-  s.set_lubrication(lubrication_on());
+  s.set_lubrication(film_parameters());
   const double r = 6.0 * std::numbers::pi * kLubMu * kLubA * kLubA * (1.0 / 0.01 - 1.0);
   EXPECT_DOUBLE_EQ(s.lubrication_time_step(), 0.5 * kLubMass / r);
   EXPECT_EQ(s.substeps(1.0, 25), std::max(dry_substeps, static_cast<int>(std::ceil(2.0 * r / kLubMass))));
   EXPECT_EQ(s.lubrication_reach(), 1.0);
-  LubricationParameters bad = lubrication_on();
+  LubricationParameters bad = film_parameters();
   bad.minimum = 2.0;
   EXPECT_THROW(s.set_lubrication(bad), std::invalid_argument);
-  bad = lubrication_on();
+  bad = film_parameters();
   bad.viscosity = 0.0;
   EXPECT_THROW(s.set_lubrication(bad), std::invalid_argument);
 }
