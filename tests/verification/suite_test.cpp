@@ -7,6 +7,7 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
@@ -256,6 +257,25 @@ TEST(RelationCloser, PassesOnlyWhenTheCandidateIsNearerTheReference) {
   json two = closer_check();
   two["runs"] = {"e_n=0", "e_n=1"};
   EXPECT_THROW(evaluate(two, {10.0, 10.5}), ibdem::InputError);
+}
+
+}  // namespace
+
+namespace {
+
+// S3's reference: the registry reads h/a from the case (the sphere's centre z over its radius)
+// and gives Brenner's series, which must reproduce his own table (reference_data/brenner_1961.json).
+TEST(AnalyticReference, BrennerFromTheCaseMatchesHisTable) {
+  const std::filesystem::path dir = std::filesystem::path(IBDEM_SOURCE_DIR) / "reference_data";
+  ibdem::ReferenceStore refs(dir);
+  std::ifstream in(dir / "brenner_1961.json");
+  const json table = json::parse(in)["values"]["table"];
+  for (std::size_t k = 0; k < table["alpha"].size(); ++k) {
+    const double h_over_a = std::cosh(table["alpha"][k].get<double>());
+    const json doc = {{"particles", {{{"diameter", 2.0}, {"position", {1.0, 1.0, h_over_a}}}}}};
+    const auto v = refs.resolve({{"analytic", "brenner_wall_correction"}}, doc, "h/a");
+    EXPECT_NEAR(v.value, table["lambda"][k].get<double>(), 1e-4 * table["lambda"][k].get<double>()) << h_over_a;
+  }
 }
 
 }  // namespace

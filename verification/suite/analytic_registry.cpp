@@ -2,6 +2,7 @@
 // resolved case document, with the citation the report prints beside it.
 
 #include "solver/lbm/lattice.hpp"
+#include "verification/analytic/brenner.hpp"
 #include "verification/analytic/couette.hpp"
 #include "verification/analytic/fluid.hpp"
 #include "verification/run/json_io.hpp"
@@ -56,6 +57,12 @@ const std::map<std::string, std::pair<AnalyticFunction, std::string>>& analytic_
           return cc.inner_torque(at(c, "fluid.density", 1.0), at(c, "fluid.kinematic_viscosity"));
         },
         "-4 pi rho nu B, u = A r + B / r (circular Couette)"};
+    r["brenner_wall_correction"] = {
+        [](const json& c) {
+          // S3: the sphere's centre at z above the wall z = 0 (h/a = z / (D / 2)).
+          return analytic::brenner_wall_correction(at(c, "particles.0.position.2") / (0.5 * at(c, "particles.0.diameter")));
+        },
+        "lambda = F / (6 pi mu a U), Brenner (1961) Eq. 2.19, cosh(alpha) = h / a"};
     register_collision_references(r);
     return r;
   }();

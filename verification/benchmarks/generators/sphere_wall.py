@@ -80,13 +80,13 @@ def error_check(r, lub, labels, gated, coarse):
         what = f"without the correction (the resolved immersed-boundary drag alone), {where}"
     c = {
         "id": ("coarse_" if coarse else "") + f"drag_h{fmt(r).replace('.', '_')}" + ("_lubrication" if lub else ""),
-        "type": "bound",
         "runs": [label(r, lub)],
         "labels": labels,
-        "description": f"drag lambda = F / (6 pi mu a U) at h/a = {fmt(r)} against Brenner (1961), relative error; {what}",
-        "metric": "metrics.drag_error",
-        "min": -BAR,
-        "max": BAR,
+        "description": f"drag lambda = F / (6 pi mu a U) at h/a = {fmt(r)} against Brenner (1961); {what}",
+        "type": "scalar",
+        "metric": "metrics.drag",
+        "reference": {"analytic": "brenner_wall_correction"},
+        "tolerance": {"rel": BAR},
     }
     if gated:
         c["reason"] = ("the acceptance bar of S3 (issue: lubrication and ten Cate): with the correction within 5 % of "
@@ -154,6 +154,24 @@ for labels, gaps in ((["acceptance"], acc_gaps), (["verification"], ver_gaps)):
                   "over each run.",
     })
 
+figures = [{
+    "type": "metric_vs_parameter",
+    "title": "S3: a sphere approaching a wall, drag against Brenner (1961)",
+    "xlabel": "centre-to-wall distance h / D (h/a = 2 h/D)",
+    "ylabel": "lambda = F / (6 pi mu a U)",
+    "yscale": "log",
+    "parameter": "particles.0.position.2",
+    "series": [
+        {"reference": {"analytic": "brenner_wall_correction"}, "samples": {"from": 0.52, "to": 1.6, "count": 60,
+                                                                            "run": label(3.0, False)},
+         "label": "Brenner (1961)", "style": "line"},
+        {"metric": "metrics.drag", "runs": [label(r, False) for r in acc_gaps], "label": "ibdem, without the correction",
+         "style": "linepoints"},
+        {"metric": "metrics.drag", "runs": [label(1.1, True)], "label": "ibdem, with the correction (h_c = 1 spacing)",
+         "style": "points"},
+    ],
+}]
+
 doc = {
     "name": "sphere_wall",
     "id": "S3",
@@ -196,6 +214,7 @@ doc = {
     "case": "sphere_wall.json",
     "variants": {"verification": {"runs": ver_runs}, "acceptance": {"runs": acc_runs}},
     "checks": checks,
+    "figures": figures,
 }
 with open(out, "w") as f:
     json.dump(doc, f, indent=2, ensure_ascii=False)
