@@ -85,7 +85,8 @@ bool surfaces_may_meet(const dem::Particles3& p, const dem::Box3& box, double ma
   }
   for (int a = 0; a < n; ++a)
     for (int b = a + 1; b < n; ++b)
-      if (box.separation(p.position(a), p.position(b)).norm() - p.radius[a] - p.radius[b] < reach[a] + reach[b] + margin)
+      if (box.separation(p.position(a), p.position(b)).norm() - p.radius[a] - p.radius[b] <
+          reach[a] + reach[b] + margin)
         return true;
   return false;
 }

@@ -98,7 +98,8 @@ void BasicCellList<D>::pairs(const typename D::Particles& p, const typename D::B
                 const int kx = neighbour(cx, 0, ox);
                 if (kx < 0) continue;
                 for (int j = head_[(kz * n_[1] + ky) * n_[0] + kx]; j >= 0; j = next_[j])
-                  if (j > i && !both_prescribed(p, i, j) && overlapping<D>(p, box, i, j, margin_)) out.emplace_back(i, j);
+                  if (j > i && !both_prescribed(p, i, j) && overlapping<D>(p, box, i, j, margin_))
+                    out.emplace_back(i, j);
               }
             }
           }

@@ -2,8 +2,9 @@
 // Contact search for disks and spheres.  The cell list is the fast path; brute_force_pairs is its
 // O(N²) twin, kept so that the cell list can be changed and checked against it (STYLE.md).
 // Both return the pairs (i < j) whose bodies overlap (δ > 0), or whose surfaces are closer than
-// a margin (the lubrication correction's reach), sorted, minimum image on periodic axes.  Pairs where both bodies have prescribed motion are left out: no contact
-// force can change their motion.
+// a margin (the lubrication correction's reach), sorted, minimum image on periodic axes.  Pairs
+// where both bodies have prescribed motion are left out: no contact force can change their
+// motion.
 
 #include <array>
 #include <utility>
