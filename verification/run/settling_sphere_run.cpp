@@ -15,19 +15,21 @@
 // Each step follows METHOD.md §5 for one body: moments on a patch about the
 // sphere (its inside included), direct forcing, the hydrodynamic load -sum F ds plus the rate of
 // the fluid momentum inside the sphere (§3, solid fractions of solver/ib/solid_fraction.hpp), the
-// lattice step, then the sphere advanced by the DEM for spheres (dem::SphereSystem, I = 2 m R^2 / 5,
-// velocity Verlet with the load held over the fluid step, sub-cycled when a contact can start
-// within it, METHOD.md §4) and the markers moved: the disks' coupling with vectors of three.
-// Lattice units inside; the case's physical units in and out.
+// sphere advanced by the DEM for spheres (dem::SphereSystem, I = 2 m R^2 / 5, velocity Verlet
+// with the load held over the fluid step, sub-cycled when a contact can start within it, METHOD.md
+// §4) and the markers moved; then the lattice step with the force density handed to it (the loop's,
+// run_lattice_loop: the body's part runs before it, and the lattice steps once per fluid step).
+// The DEM's update needs only the load, so it may come before the lattice's step.  The disks'
+// coupling with vectors of three.  Lattice units inside; the case's physical units in and out.
 //
 // The torque's internal-fluid term is the rigid-body value (rho_f / rho_p) I d omega / dt, not
-// the lattice's sum alpha rho (x - X_p) x u: with the lattice sum the rotation of a sphere of 6 and
-// 9 cells of radius at density ratio 2 grows by 17 % a step from round-off (stable at 12 cells),
-// while the rigid-body value is stable there (it needs rho_p / rho_f above about 1.2, Uhlmann
-// 2005).  The force keeps the lattice sum, as METHOD.md §3 asks; it is stable from 12 cells per
-// diameter (at 9 the load grows 7-10 % a step from rest, in a periodic box as in a closed one).
-// Measured on the landing (12 cells per diameter, density ratio 2; the benchmark's notes): the
-// contact must last several fluid steps (T_c = 3.2 steps chatters, 12 rests at once), and kernels
+// the lattice's sum alpha rho (x - X_p) x u (it needs rho_p / rho_f above about 1.2, Uhlmann 2005);
+// the force keeps the lattice sum, as METHOD.md §3 asks.  Until the lattice stepped once per fluid
+// step here (it stepped twice: the fluid saw markers at velocity U that moved U / 2 a step, a drag
+// that fell with the sphere's cell Reynolds number U dx / nu, 10 % at 1.9, and an explicit coupling
+// unstable below 12 cells per diameter at density ratio 2 and at ten Cate's 1.17), the lattice
+// sum of the torque grew 17 % a step at 6-9 cells of radius; that is not measured again.
+// Measured on the landing (12 cells per diameter, density ratio 2; the benchmark's notes): kernels
 // renormalised at a wall let a resting sphere's lateral velocity grow where truncated ones do not.
 
 #include <array>
@@ -45,6 +47,7 @@
 #include "solver/ib/solid_fraction.hpp"
 #include "solver/lbm/lattice.hpp"
 #include "verification/analytic/periodic_array.hpp"
+#include "verification/analytic/terminal_velocity.hpp"
 #include "verification/run/errors.hpp"
 #include "verification/run/fluid_setup.hpp"
 #include "verification/run/lattice_loop.hpp"
@@ -104,8 +107,8 @@ Vec3 inside_fluid(const Patch& p, const Vec3& centre, double radius, const std::
   return momentum;
 }
 
-// One sphere moving through the lattice (METHOD.md §5 steps 1-6; contacts with the box's walls
-// through the DEM).
+// One sphere moving through the lattice (METHOD.md §5 steps 1-3, 5 and 6 before the lattice's step
+// 4; contacts with the box's walls through the DEM).
 class SettlingSphere {
  public:
   SettlingSphere(const Grid& g, const ib::ForcingOptions& o, dem::SphereSystem dem, Sphere s, double marker_radius,
@@ -116,7 +119,8 @@ class SettlingSphere {
     ib::add_sphere_markers(markers_, 0, marker_radius_, 1.0, motion_of(dem_));
   }
 
-  void step(lbm::Lattice3& lat) {
+  // Everything of a fluid step but the lattice's own step, which follows with the force handed to it.
+  void before_lattice_step(lbm::Lattice3& lat) {
     const dem::Particles3& p = dem_.particles();
     lat.clear_force_density();
     patch_.build(p.position(0), {marker_radius_}, reach_, true);
@@ -136,8 +140,8 @@ class SettlingSphere {
     const Vec3 torque = -last_.torque_on_fluid_3d[0] + fluid_inertia * (p.angular_velocity(0) - previous_omega_);
     previous_ = now;
     previous_omega_ = p.angular_velocity(0);
-    lat.step();
-    // The load held over the fluid step (dt = 1), sub-steps only if a contact can start in it.
+    // The load held over the fluid step (dt = 1), sub-steps only if a contact can start in it;
+    // the lattice's step follows (run_lattice_loop), with the force density handed above.
     dem_.set_external_load(0, force + (sphere_.mass - sphere_.volume) * gravity_, torque);
     const bool contact =
         dem_.active_contacts() > 0 || coupling::surfaces_may_meet(p, dem_.box(), dem_.lubrication_reach());
@@ -184,6 +188,12 @@ dem::SphereSystem sphere_dem(const CaseSpec& c, const LatticeUnits& u, const Gri
   b.inertia = s.inertia;
   dem.add_particle(b);
   return dem;
+}
+
+// In a box with walls the sphere settles alone at finite Re: the speed it can reach by Schiller &
+// Naumann's drag, for its Mach number (the Stokes speed overestimates it 2.6 times at Re = 32).
+double box_speed(double buoyant_weight, double mu, double nu, double radius) {
+  return analytic::schiller_naumann_terminal_velocity(buoyant_weight, mu, nu, 2.0 * radius);
 }
 
 // A box periodic along every axis (the settling array) or one with walls (the sphere lands).
@@ -239,7 +249,8 @@ RunOutput run_settling_sphere(const CaseSpec& c, Progress& progress) {
   const double mu = f.density * f.kinematic_viscosity;
   const double k_scale = periodic && fraction <= 0.25 ? analytic::simple_cubic_resistance(fraction) : 1.0;
   const double u_expected = std::abs(weight) / (6.0 * std::numbers::pi * mu * a * k_scale);
-  check_mach(c, u, u_expected, "expected settling velocity");
+  check_mach(c, u, periodic ? u_expected : box_speed(std::abs(weight), mu, f.kinematic_viscosity, a),
+             "expected settling velocity");
 
   Sphere sp;
   sp.radius = u.length_to_lu(a);
@@ -272,7 +283,7 @@ RunOutput run_settling_sphere(const CaseSpec& c, Progress& progress) {
                                u.velocity_to_phys(body.last().max_slip), static_cast<double>(body.last_substeps())});
   };
   run_lattice_loop(c, s, lat, progress, record, out, [&](long) {
-    body.step(lat);
+    body.before_lattice_step(lat);
     speed_max = std::max(speed_max, q.velocity(0).norm());
     settling_max = std::max(settling_max, sign * q.velocity(0)[axis]);
   });
