@@ -55,7 +55,9 @@ def draw_series(ax, fig_spec, palette):
         if not pts:
             continue
         style = dict(STYLES.get(s.get("style", "line"), STYLES["line"]))
-        if s.get("same_color") and last_color is not None:
+        if s.get("color"):
+            style["color"] = s["color"]  # a run and its measured points in one colour
+        elif s.get("same_color") and last_color is not None:
             style["color"] = last_color  # e.g. a reference curve drawn in its run's colour
         else:
             style["color"] = palette.next()
@@ -163,6 +165,8 @@ def draw(fig_spec, out_dir):
     draw_series(ax, fig_spec, palette)
     if len(fig_spec.get("x_range", [])) == 2:
         ax.set_xlim(*fig_spec["x_range"])
+    if len(fig_spec.get("y_range", [])) == 2:
+        ax.set_ylim(*fig_spec["y_range"])
     if fig_spec.get("xscale") == "log":
         ax.set_xscale("log")
     if fig_spec.get("yscale") == "log":

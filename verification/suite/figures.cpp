@@ -20,26 +20,8 @@ namespace {
 using checks::fmt;
 using checks::metric_of;
 using checks::parameter_of;
+using checks::read_column;
 using checks::Run;
-
-std::vector<double> read_column(const fs::path& csv, const std::string& name) {
-  std::ifstream in(csv);
-  std::string line;
-  std::vector<double> out;
-  if (!std::getline(in, line)) return out;
-  int col = -1, k = 0;
-  std::stringstream hs(line);
-  for (std::string cell; std::getline(hs, cell, ','); ++k)
-    if (cell == name) col = k;
-  if (col < 0) return out;
-  while (std::getline(in, line)) {
-    std::stringstream ls(line);
-    std::string cell;
-    for (int i = 0; i <= col && std::getline(ls, cell, ','); ++i) {}
-    out.push_back(std::strtod(cell.c_str(), nullptr));
-  }
-  return out;
-}
 
 // The x of a run in a convergence or metric-vs-parameter figure: a run metric ("x_metric", e.g.
 // metrics.cells_per_diameter when the swept parameter is not the resolution the figure names) or
@@ -213,10 +195,12 @@ void timeseries_series(json& fig, const json& spec, const std::vector<Run>& runs
       json series = {{"label", (runs.size() > 1 ? r.label + " " : "") + col.value("label", col.at("y").get<std::string>())},
                      {"style", col.value("style", "line")}};
       if (col.contains("same_color")) series["same_color"] = col["same_color"];  // pairs ours/reference
+      // "colors": {run label: colour}, so that a run's lines and its measured points match.
+      if (spec.contains("colors") && spec["colors"].contains(r.label)) series["color"] = spec["colors"][r.label];
       auto x = read_column(csv, col.value("x", "t"));
       auto y = read_column(csv, col.at("y").get<std::string>());
-      const double scale = col.value("scale", 1.0);
-      for (auto& v : y) v *= scale;
+      const double scale = col.value("scale", 1.0), shift = col.value("shift", 0.0);
+      for (auto& v : y) v = shift != 0.0 ? v * scale + shift : v * scale;
       series["x"] = x;
       series["y"] = y;
       fig["series"].push_back(series);
@@ -241,9 +225,24 @@ void span_bands(json& fig, const json& spec, const std::vector<Run>& runs) {
 
 // Literature marks of a time-series figure: points or segments whose coordinates are numbers or
 // reference specs ({"data": FILE, "key": ...}), e.g. a published peak speed as a line across the plot.
+// A mark with "curve": {"data": FILE, "x": KEY, "y": KEY} is a measured history, the two arrays
+// of a reference_data file ("scale" and "shift" applied to y: y * scale + shift).
 void literature_marks(json& fig, const json& spec, const std::vector<Run>& runs, ReferenceStore& refs) {
   for (const auto& m : spec.value("references", json::array())) {
     json series = {{"label", m.value("label", "")}, {"style", m.value("style", "points")}};
+    if (m.contains("same_color")) series["same_color"] = m["same_color"];
+    if (m.contains("color")) series["color"] = m["color"];
+    if (m.contains("curve")) {
+      const json& c = m["curve"];
+      const std::string file = c.at("data");
+      auto y = checks::reference_array(refs, file, c.at("y").get<std::string>());
+      const double scale = c.value("scale", 1.0), shift = c.value("shift", 0.0);
+      for (auto& v : y) v = shift != 0.0 ? v * scale + shift : v * scale;
+      series["x"] = checks::reference_array(refs, file, c.at("x").get<std::string>());
+      series["y"] = y;
+      fig["series"].push_back(series);
+      continue;
+    }
     json xs = json::array(), ys = json::array();
     for (std::size_t i = 0; i < m.at("x").size() && i < m.at("y").size(); ++i) {
       const double x = number_or_reference(m["x"][i], runs, refs), y = number_or_reference(m["y"][i], runs, refs);
@@ -339,7 +338,7 @@ json figure_data(const json& spec, const std::string& bench, int index, const st
                  const json& checks, ReferenceStore& refs, const fs::path& out_dir) {
   json fig;
   fig["file"] = bench + "_" + std::to_string(index) + ".png";
-  for (const char* k : {"title", "xlabel", "ylabel", "xscale", "yscale", "caption", "x_range"})
+  for (const char* k : {"title", "xlabel", "ylabel", "xscale", "yscale", "caption", "x_range", "y_range"})
     if (spec.contains(k)) fig[k] = spec[k];
   fig["series"] = json::array();
   const std::string type = spec.at("type");

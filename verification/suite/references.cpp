@@ -18,6 +18,20 @@ const json& ReferenceStore::file(const std::string& name) {
   return it->second;
 }
 
+const json& ReferenceStore::at(const std::string& name, const std::string& key) {
+  const json* cur = &file(name).at("values");
+  std::size_t start = 0;
+  while (true) {
+    const auto slash = key.find('/', start);
+    const std::string part = key.substr(start, slash == std::string::npos ? std::string::npos : slash - start);
+    if (!cur->is_object() || !cur->contains(part))
+      throw InputError("reference_data/" + name, "has no value at \"" + key + "\"");
+    cur = &(*cur)[part];
+    if (slash == std::string::npos) return *cur;
+    start = slash + 1;
+  }
+}
+
 ReferenceValue ReferenceStore::resolve(const json& spec, const json& case_doc, const std::string& run_label) {
   if (spec.contains("analytic")) {
     const auto name = spec["analytic"].get<std::string>();
@@ -30,17 +44,7 @@ ReferenceValue ReferenceStore::resolve(const json& spec, const json& case_doc, c
     const auto name = spec["data"].get<std::string>();
     const json& f = file(name);
     const std::string key = replace_all(spec.at("key").get<std::string>(), "{label}", run_label);
-    const json* cur = &f.at("values");
-    std::size_t start = 0;
-    while (true) {
-      const auto slash = key.find('/', start);
-      const std::string part = key.substr(start, slash == std::string::npos ? std::string::npos : slash - start);
-      if (!cur->is_object() || !cur->contains(part))
-        throw InputError("reference_data/" + name, "has no value at \"" + key + "\"");
-      cur = &(*cur)[part];
-      if (slash == std::string::npos) break;
-      start = slash + 1;
-    }
+    const json* cur = &at(name, key);
     if (!cur->is_number()) throw InputError("reference_data/" + name, "\"" + key + "\" is not a number");
     return {cur->get<double>(), f.at("source").value("short", name), f.at("tag").get<std::string>()};
   }

@@ -30,6 +30,9 @@ class ReferenceStore {
   ReferenceValue resolve(const json& spec, const json& case_doc, const std::string& run_label);
   // The provenance block of a data file, for the report.
   const json& file(const std::string& name);
+  // The entry at `key` ("a/b/c", "{label}" not replaced) below the "values" of data file `name`;
+  // throws InputError naming the file and the key when there is none.
+  const json& at(const std::string& name, const std::string& key);
 
  private:
   std::filesystem::path dir_;

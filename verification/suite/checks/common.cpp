@@ -2,6 +2,8 @@
 
 #include "verification/suite/checks/common.hpp"
 
+#include <algorithm>
+#include <fstream>
 #include <sstream>
 
 #include <Eigen/Dense>
@@ -18,6 +20,32 @@ std::string fmt(double v, int prec) {
   ss.precision(prec);
   ss << v;
   return ss.str();
+}
+
+std::vector<double> read_column(const std::filesystem::path& csv, const std::string& name) {
+  std::ifstream in(csv);
+  std::string line;
+  std::vector<double> out;
+  if (!std::getline(in, line)) return out;
+  int col = -1, k = 0;
+  std::stringstream hs(line);
+  for (std::string cell; std::getline(hs, cell, ','); ++k)
+    if (cell == name) col = k;
+  if (col < 0) return out;
+  while (std::getline(in, line)) {
+    std::stringstream ls(line);
+    std::string cell;
+    for (int i = 0; i <= col && std::getline(ls, cell, ','); ++i) {}
+    out.push_back(std::strtod(cell.c_str(), nullptr));
+  }
+  return out;
+}
+
+std::vector<double> reference_array(ReferenceStore& refs, const std::string& file, const std::string& key) {
+  const json& v = refs.at(file, key);
+  if (!v.is_array() || v.empty() || !std::all_of(v.begin(), v.end(), [](const json& x) { return x.is_number(); }))
+    throw InputError("reference_data/" + file, "\"" + key + "\" is not an array of numbers");
+  return v.get<std::vector<double>>();
 }
 
 LineFit fit_line(const std::vector<double>& x, const std::vector<double>& y) {

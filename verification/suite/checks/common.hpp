@@ -3,6 +3,7 @@
 // run gives, the runs a check names, the skeleton of a check record, tolerances and fits.
 
 #include <cmath>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,14 @@ double parameter_of(const Run& r, const std::string& path);
 
 // The runs a check names ("runs": a list of labels, in its order), or all ("each" or absent).
 std::vector<const Run*> select_runs(const std::vector<Run>& runs, const json& check);
+
+// The column `name` of a run's CSV file (a header line, then numbers); empty if the file or the
+// column is missing.
+std::vector<double> read_column(const std::filesystem::path& csv, const std::string& name);
+
+// The numbers of an array in a reference_data file: `key` a path "a/b/c" below its "values".
+// Throws InputError when there is no array of numbers there.
+std::vector<double> reference_array(ReferenceStore& refs, const std::string& file, const std::string& key);
 
 // "abs <= X" or "rel <= X" of a {"abs": X} or {"rel": X} tolerance.
 std::string tolerance_text(const json& tol);

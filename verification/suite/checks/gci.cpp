@@ -65,7 +65,11 @@ void evaluate_gci(const json& check, const CheckInput& in, json& rec) {
                      " (GCI of the finest " + fmt(100 * g.gci_fine, 3) + " %)" +
                      (std::isnan(within_rel) ? "" : ", and within " + fmt(100 * within_rel, 3) + " % of f_ext (" +
                                                         fmt(100 * distance, 3) + " %)");
-  rec["verdict"] = (g.monotone && g.order >= lo && g.order <= hi && in_band && close) ? "PASS" : "FAIL";
+  // "gci_max": the target's GCI itself must be below this (S4: 2 % at the middle resolution).
+  const double gci_max = check.value("gci_max", double(NAN));
+  const bool small = std::isnan(gci_max) || band <= gci_max;
+  if (!std::isnan(gci_max)) rec["tolerance"] = rec["tolerance"].get<std::string>() + ", GCI at " + target + " <= " + fmt(100 * gci_max, 3) + " %";
+  rec["verdict"] = (g.monotone && g.order >= lo && g.order <= hi && in_band && close && small) ? "PASS" : "FAIL";
 }
 
 }  // namespace ibdem::checks

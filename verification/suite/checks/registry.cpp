@@ -45,6 +45,7 @@ const std::map<std::string, CheckEvaluator>& check_registry() {
       {"scalar", each_run<evaluate_scalar>},
       {"bound", each_run<evaluate_bound>},
       {"range", each_run<evaluate_range>},
+      {"history", each_run<evaluate_history>},
       {"order", one_sweep<evaluate_order>},
       {"relation", one_sweep<evaluate_relation>},
       {"tune", one_sweep<evaluate_tune>},

@@ -2,7 +2,7 @@
 // The check types of a benchmark ("type" of each entry of "checks"), one file each under
 // checks/, registered in one table (registry.cpp): a new type is its file and one row there.
 //
-// A per-run type ("scalar", "bound", "range") gives one record per selected run; a sweep type
+// A per-run type ("scalar", "bound", "range", "history") gives one record per selected run; a sweep type
 // gives one record ("run": "sweep") over the runs.
 
 #include <map>
@@ -40,6 +40,7 @@ std::vector<json> evaluate_check(const json& check, const std::vector<Run>& runs
 bool evaluate_scalar(const json& check, const Run& r, double v, ReferenceStore& refs, json& rec);
 bool evaluate_range(const json& check, const Run& r, double v, ReferenceStore& refs, json& rec);
 bool evaluate_bound(const json& check, const Run& r, double v, ReferenceStore& refs, json& rec);
+bool evaluate_history(const json& check, const Run& r, double v, ReferenceStore& refs, json& rec);
 
 void evaluate_order(const json& check, const CheckInput& in, json& rec);
 void evaluate_gci(const json& check, const CheckInput& in, json& rec);
