@@ -183,6 +183,13 @@ void parameter_figure(json& fig, const json& spec, const std::string& type, cons
   if (spec.contains("gci_check")) fig["gci"] = gci_overlay(spec, runs, checks, inverse);
 }
 
+// y * "scale" + "shift" of a figure's column or curve (1 and 0 when absent; no shift added when
+// zero, so that the values stay those of the file).
+void rescale(std::vector<double>& y, const json& spec) {
+  const double scale = spec.value("scale", 1.0), shift = spec.value("shift", 0.0);
+  for (auto& v : y) v = shift != 0.0 ? v * scale + shift : v * scale;
+}
+
 // A time-series figure: the columns "columns" of each run's time series (or of another CSV a
 // run writes, "file"), one series per run and column.
 void timeseries_series(json& fig, const json& spec, const std::vector<Run>& runs) {
@@ -199,8 +206,7 @@ void timeseries_series(json& fig, const json& spec, const std::vector<Run>& runs
       if (spec.contains("colors") && spec["colors"].contains(r.label)) series["color"] = spec["colors"][r.label];
       auto x = read_column(csv, col.value("x", "t"));
       auto y = read_column(csv, col.at("y").get<std::string>());
-      const double scale = col.value("scale", 1.0), shift = col.value("shift", 0.0);
-      for (auto& v : y) v = shift != 0.0 ? v * scale + shift : v * scale;
+      rescale(y, col);
       series["x"] = x;
       series["y"] = y;
       fig["series"].push_back(series);
@@ -236,8 +242,7 @@ void literature_marks(json& fig, const json& spec, const std::vector<Run>& runs,
       const json& c = m["curve"];
       const std::string file = c.at("data");
       auto y = checks::reference_array(refs, file, c.at("y").get<std::string>());
-      const double scale = c.value("scale", 1.0), shift = c.value("shift", 0.0);
-      for (auto& v : y) v = shift != 0.0 ? v * scale + shift : v * scale;
+      rescale(y, c);
       series["x"] = checks::reference_array(refs, file, c.at("x").get<std::string>());
       series["y"] = y;
       fig["series"].push_back(series);
