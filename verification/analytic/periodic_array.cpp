@@ -1,12 +1,10 @@
 #include "verification/analytic/periodic_array.hpp"
 
-#include <gsl/gsl_errno.h>
-#include <gsl/gsl_roots.h>
-
 #include <cmath>
-#include <memory>
 #include <numbers>
 #include <stdexcept>
+
+#include "verification/analytic/brent.hpp"
 
 namespace ibdem::analytic {
 
@@ -17,31 +15,10 @@ double square_array_resistance(double c) {
 
 namespace {
 
-// The root of f(c) = resistance(c) - k in [c_lo, c_hi] (a bracketing interval), GSL's Brent solver.
+// The root of f(c) = resistance(c) - k in [c_lo, c_hi] (a bracketing interval).
 template <class Resistance>
 double solve_fraction(Resistance resistance, double k, double c_lo, double c_hi) {
-  struct Target {
-    Resistance* resistance;
-    double k;
-  } target{&resistance, k};
-  gsl_function fn;
-  fn.function = [](double c, void* p) {
-    const auto* t = static_cast<Target*>(p);
-    return (*t->resistance)(c) - t->k;
-  };
-  fn.params = &target;
-  std::unique_ptr<gsl_root_fsolver, decltype(&gsl_root_fsolver_free)> s(gsl_root_fsolver_alloc(gsl_root_fsolver_brent),
-                                                                       gsl_root_fsolver_free);
-  gsl_root_fsolver_set(s.get(), &fn, c_lo, c_hi);
-  double c = 0.0;
-  for (int it = 0; it < 200; ++it) {
-    gsl_root_fsolver_iterate(s.get());
-    c = gsl_root_fsolver_root(s.get());
-    if (gsl_root_test_interval(gsl_root_fsolver_x_lower(s.get()), gsl_root_fsolver_x_upper(s.get()), 0.0, 1e-14) ==
-        GSL_SUCCESS)
-      break;
-  }
-  return c;
+  return brent_root([&](double c) { return resistance(c) - k; }, c_lo, c_hi, 0.0, 1e-14);
 }
 
 }  // namespace
