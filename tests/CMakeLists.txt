@@ -21,6 +21,7 @@ ibdem_unit_tests(lbm lbm ibdem_lbm ibdem_analytic)
 ibdem_unit_tests(ib ib ibdem_ib)
 ibdem_unit_tests(dem dem ibdem_dem)
 ibdem_unit_tests(coupling coupling ibdem_coupling)
+ibdem_unit_tests(parallel parallel ibdem_parallel)
 ibdem_unit_tests(analytic verification/analytic ibdem_analytic)
 ibdem_unit_tests(verification verification ibdem_harness)
 if(TARGET ibdem_test_verification)
@@ -90,10 +91,57 @@ if(IBDEM_BUILD_PERF)
   endif()
 endif()
 
+# One run on several processes (label mpi, tests/mpi): the blocks of a lattice against the
+# whole one at 1 to 4 ranks (oversubscribed on small machines, which equality tests allow), and
+# ibdem run under mpirun against the serial run, byte for byte. Open MPI refuses root without
+# its two confirmations, and would wait for cores it does not have without oversubscription;
+# oversubscribed, OpenMP's spinning threads make a 0.5 s run take 15 s (4 ranks of 2 threads on
+# 2 cores), hence the passive wait policy.
+if(MPI_CXX_FOUND)
+  add_executable(ibdem_mpi_test mpi/block_lattice_test.cpp)
+  target_link_libraries(ibdem_mpi_test PRIVATE ibdem_parallel GTest::gtest)
+  set(_mpi_env OMP_NUM_THREADS=1 OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+               OMPI_MCA_rmaps_base_oversubscribe=1 OMPI_MCA_mpi_yield_when_idle=1
+               OMP_WAIT_POLICY=passive)
+  foreach(_n 1 2 3 4)
+    add_test(NAME mpi.block_lattice.ranks${_n}
+      COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${_n} $<TARGET_FILE:ibdem_mpi_test>)
+    set_tests_properties(mpi.block_lattice.ranks${_n} PROPERTIES LABELS mpi ENVIRONMENT "${_mpi_env}" TIMEOUT 300)
+  endforeach()
+  # The fluid benchmarks' cases, coarse and short, on lattices no rank count divides evenly:
+  # B2 periodic both ways, B1 cut across its walls, S1 a box cut along each axis.
+  set(_eq ${CMAKE_CURRENT_SOURCE_DIR}/mpi/equal_to_serial.sh $<TARGET_FILE:ibdem>)
+  set(_cases ${PROJECT_SOURCE_DIR}/verification/cases)
+  add_test(NAME mpi.run.taylor_green COMMAND ${_eq} ${_cases}/taylor_green.json ${CMAKE_BINARY_DIR}/mpi/taylor_green
+    1 2 3 4 "3:[3,1]" -- --set domain.cells_across_width=33 --set "run.field_output=[0.5,1.0]")
+  add_test(NAME mpi.run.poiseuille COMMAND ${_eq} ${_cases}/poiseuille.json ${CMAKE_BINARY_DIR}/mpi/poiseuille
+    2 3 "4:[2,2]" "4:[4,1]" -- --set domain.cells_across_width=21 --set domain.height=0.2380952380952381
+    --set run.end_time=2 --set "run.field_output=[2]")
+  add_test(NAME mpi.run.duct_poiseuille COMMAND ${_eq} ${_cases}/duct_poiseuille.json ${CMAKE_BINARY_DIR}/mpi/duct
+    2 3 "4:[2,2,1]" "3:[1,1,3]" "2:[2,1,1]" -- --set domain.cells_across_width=13
+    --set domain.depth=0.46153846153846156 --set run.end_time=1 --set "run.field_output=[1]")
+  # Refused before the run, in one line from rank 0.
+  add_test(NAME mpi.refuses.bodies COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 $<TARGET_FILE:ibdem> run
+    ${_cases}/dkt.json --out ${CMAKE_BINARY_DIR}/mpi/refused --quiet)
+  set_tests_properties(mpi.refuses.bodies PROPERTIES PASS_REGULAR_EXPRESSION
+    "ibdem: error: run: runs on 2 processes only for fluids without bodies so far; run this case on one process\n")
+  add_test(NAME mpi.refuses.blocks COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 3 $<TARGET_FILE:ibdem> run
+    ${_cases}/taylor_green.json --out ${CMAKE_BINARY_DIR}/mpi/refused --quiet --set "run.decomposition=[2,2]")
+  set_tests_properties(mpi.refuses.blocks PROPERTIES PASS_REGULAR_EXPRESSION
+    "ibdem: error: run.decomposition: cannot run on 3 ranks: blocks 2 x 2 x 1 are not one per rank of 3\n")
+  add_test(NAME mpi.refuses.verify COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 $<TARGET_FILE:ibdem> verify
+    --label verification --out ${CMAKE_BINARY_DIR}/mpi/refused)
+  set_tests_properties(mpi.refuses.verify PROPERTIES PASS_REGULAR_EXPRESSION
+    "ibdem: error: verify: runs on one process \\(only ibdem run runs on several; launch this without mpirun\\)\n")
+  set_tests_properties(mpi.run.taylor_green mpi.run.poiseuille mpi.run.duct_poiseuille mpi.refuses.bodies
+    mpi.refuses.blocks mpi.refuses.verify PROPERTIES LABELS mpi ENVIRONMENT "${_mpi_env};MPIEXEC=${MPIEXEC_EXECUTABLE}"
+    TIMEOUT 600)
+endif()
+
 # Plans through a real Slurm (tests/cluster/run.sh): each scenario starts its own one-node
 # cluster (munged, slurmctld, slurmd on the loopback), so they run one at a time. Root and the
 # Slurm packages are needed; without them each fails with one line naming what is missing.
-foreach(_scenario label tune scancel diverge slurmd-restart)
+foreach(_scenario label tune scancel diverge slurmd-restart ranks)
   add_test(NAME cluster.${_scenario}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cluster/run.sh ${_scenario} $<TARGET_FILE:ibdem>)
   set_tests_properties(cluster.${_scenario} PROPERTIES LABELS cluster RUN_SERIAL TRUE TIMEOUT 900)

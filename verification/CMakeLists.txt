@@ -19,7 +19,7 @@ file(GLOB _harness_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/run/*.cpp
 list(REMOVE_ITEM _harness_src ${CMAKE_CURRENT_SOURCE_DIR}/app/main.cpp)
 add_library(ibdem_harness STATIC ${_harness_src})
 target_include_directories(ibdem_harness PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(ibdem_harness PUBLIC ibdem_coupling ibdem_analytic nlohmann_json::nlohmann_json GSL::gsl)
+target_link_libraries(ibdem_harness PUBLIC ibdem_coupling ibdem_parallel ibdem_analytic nlohmann_json::nlohmann_json GSL::gsl)
 
 execute_process(COMMAND git -C ${PROJECT_SOURCE_DIR} rev-parse --short HEAD
   OUTPUT_VARIABLE _commit OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)

@@ -346,6 +346,13 @@ void BasicLattice<S>::set_kernel(StepKernel k) {
 }
 
 template <class S>
+void BasicLattice<S>::set_stored_layout(bool swapped) {
+  if (swapped && kernel_ != StepKernel::in_place)
+    throw std::logic_error("lattice: only the in_place kernel has a swapped layout");
+  swapped_ = swapped;
+}
+
+template <class S>
 void BasicLattice<S>::step() {
   switch (kernel_) {
     case StepKernel::fused:

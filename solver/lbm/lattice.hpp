@@ -172,6 +172,17 @@ class BasicLattice {
   void set_population(int q, int x, int y, int z, double v) { cur_[slot(q, x, y, z)] = v; }
   // True between the two steps of an in-place pair (the swapped layout, see above).
   bool swapped() const { return swapped_; }
+  // The populations as stored, Q cells() entries at pop_index(q, cell), in the layout swapped()
+  // says: for copying a lattice's state node by node into another lattice of the same sides
+  // (the blocks of a distributed run, solver/parallel/block_lattice.hpp).  In either layout the
+  // Q slots of a node are written by that node's own step (in place) or hold its own
+  // populations (natural), so a node's slots copy as they are.
+  const double* stored_populations() const { return cur_.get(); }
+  double* stored_populations() { return cur_.get(); }
+  // Declares the stored populations to be in the swapped layout (or the natural one), after
+  // writing into stored_populations() the state of a lattice in that layout.  Throws
+  // std::logic_error for the swapped layout unless the kernel is in_place.
+  void set_stored_layout(bool swapped);
   // Row pointers for sweeps along row r (= y + ny z): f_q(x, y, z) = src[q][x] for x in the
   // returned [lo, hi] (the whole row in the natural layout; the inside 1 .. nx-2 of an inside row
   // in the swapped one, empty on rows at a y or z side); population() gives the nodes outside it.
@@ -215,6 +226,12 @@ class BasicLattice {
     requires(D == 3);
   // Density prescribed on a pressure_outlet side (default 1).
   void set_outlet_density(Side side, double rho);
+  // What set_inlet_velocity() and set_outlet_density() set, in the same order (zeros and 1 on
+  // the sides where nothing was set).
+  const std::array<std::vector<double>, D>& inlet_velocity(Side side) const {
+    return inlet_u_[static_cast<int>(side)];
+  }
+  double outlet_density(Side side) const { return outlet_rho_[static_cast<int>(side)]; }
 
   // Eulerian force density (lattice units), the f of METHOD.md §1, Eqs. 4-6.
   //

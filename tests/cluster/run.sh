@@ -18,12 +18,15 @@
 #                   failure (as the local tune does) and names it, and the report equals the local one
 #   slurmd-restart  slurmd stopped before the plan is submitted: nothing starts; once it is back
 #                   the queued tasks run and the report equals the local one
+#   ranks           B2's case as a tune plan over run.ranks = 1, 2: the array asks for 2 tasks,
+#                   the 2-rank task runs through srun (PMIx) on two processes, and its outputs
+#                   equal the 1-rank task's byte for byte; the report equals the local tune's
 #
 # Exit 0 if the scenario held, 1 otherwise (with the reason); 1 with one line naming what is
 # missing where a cluster cannot be started (no root, no Slurm or munge). KEEP=1 keeps the
 # temporary directory (daemons' logs, plans, reports).
 set -euo pipefail
-scenario=${1:?usage: run.sh label|tune|scancel|diverge|slurmd-restart IBDEM}
+scenario=${1:?usage: run.sh label|tune|scancel|diverge|slurmd-restart|ranks IBDEM}
 ibdem=$(realpath "${2:?usage: run.sh SCENARIO IBDEM}")
 here=$(cd "$(dirname "$0")" && pwd)
 src=$(cd "$here/../.." && pwd)
@@ -172,6 +175,32 @@ scenario_slurmd_restart() {
   say "the tasks queued while slurmd was down ran once it was back; report equal to the local one"
 }
 
+scenario_ranks() {
+  local args=(verification/cases/taylor_green.json --set domain.cells_across_width=33 --set run.end_time=0.5
+              --set "run.field_output=[0.5]" --param run.ranks --values 1,2 --metric metrics.l2_error_velocity:0.01)
+  (cd "$src" && "$ibdem" tune "${args[@]}" --plan "$work/plan" --quiet)
+  grep -qx '#SBATCH --ntasks=2' plan/submit.sbatch || fail "submit.sbatch does not ask for 2 tasks"
+  sbatch --wait --quiet plan/submit.sbatch || fail "sbatch --wait: a task failed"
+  collect plan slurm-report 0
+  local one two
+  one=$(python3 -c "import json; print([j['index'] for j in json.load(open('plan/plan.json'))['jobs'] if j['ranks'] == 1][0])")
+  two=$(python3 -c "import json; print([j['index'] for j in json.load(open('plan/plan.json'))['jobs'] if j['ranks'] == 2][0])")
+  python3 - "plan/runs/$one/out" "plan/runs/$two/out" <<'PY' || fail "the 2-rank run differs from the 1-rank run"
+import json, sys, filecmp, os
+a, b = sys.argv[1:3]
+pa, pb = (json.load(open(os.path.join(d, "summary.json"))).pop("performance") for d in (a, b))
+assert pb["ranks"] == 2 and pb["decomposition"] == [1, 2, 1], pb
+sa, sb = (json.load(open(os.path.join(d, "summary.json"))) for d in (a, b))
+for s in (sa, sb): s.pop("performance")
+assert sa == sb, "summary.json outside performance"
+for f in ["timeseries.csv"] + ["fields/" + n for n in sorted(os.listdir(os.path.join(a, "fields")))]:
+    assert filecmp.cmp(os.path.join(a, f), os.path.join(b, f), shallow=False), f
+PY
+  (cd "$src" && "$ibdem" tune "${args[@]}" --out "$work/local-report" --quiet) || fail "the local tune failed"
+  compare local-report slurm-report
+  say "task $two ran on 2 ranks through srun, its outputs equal task $one's (1 rank) byte for byte; the report equals the local tune's"
+}
+
 cluster_start "$work/cluster"
 say "one-node cluster up: $(sinfo -h -N -o '%N %c CPUs %m MB')"
 case "$scenario" in
@@ -180,6 +209,7 @@ case "$scenario" in
   scancel) scenario_scancel ;;
   diverge) scenario_diverge ;;
   slurmd-restart) scenario_slurmd_restart ;;
-  *) fail "unknown scenario (allowed: label, tune, scancel, diverge, slurmd-restart)" ;;
+  ranks) scenario_ranks ;;
+  *) fail "unknown scenario (allowed: label, tune, scancel, diverge, slurmd-restart, ranks)" ;;
 esac
 say "PASS"

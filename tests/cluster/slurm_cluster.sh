@@ -90,7 +90,8 @@ SchedulerType=sched/backfill
 SchedulerParameters=batch_sched_delay=0
 JobAcctGatherType=jobacct_gather/none
 AccountingStorageType=accounting_storage/none
-MpiDefault=none
+# srun starts the ranks of a run on several processes (run.ranks) through PMIx, as Open MPI expects.
+MpiDefault=pmix
 ReturnToService=2
 SlurmdTimeout=300
 # Completed jobs leave the controller after 4 s, which keeps sbatch --wait polling every 2 s

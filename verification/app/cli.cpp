@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "solver/parallel/communicator.hpp"
 #include "verification/run/case.hpp"
 #include "verification/run/case_schema.hpp"
 #include "verification/run/errors.hpp"
@@ -215,23 +216,25 @@ int cmd_run(const Args& a) {
   if (a.positional.size() != 1) throw InputError("run", "needs exactly one CASE.json");
   std::vector<std::string> warnings;
   const CaseSpec c = load_case(a.positional[0], a.sets, &warnings);
-  for (const auto& w : warnings) std::cerr << "ibdem: warning: " << w << "\n";
+  const bool root = parallel::is_root();
+  if (root)
+    for (const auto& w : warnings) std::cerr << "ibdem: warning: " << w << "\n";
   const fs::path out = a.out.empty() ? fs::path("results") / c.name : fs::path(a.out);
   // A stale summary must not look like the result of this run if it fails.
   std::error_code ec;
-  fs::remove(out / "summary.json", ec);
+  if (root) fs::remove(out / "summary.json", ec);
   // Temporary files of an earlier run that was killed outright (write_file_atomic's
   // ".NAME.tmp-PID") are debris, never results.
-  for (fs::directory_iterator it(out, ec), end; !ec && it != end; it.increment(ec)) {
+  for (fs::directory_iterator it(out, ec), end; root && !ec && it != end; it.increment(ec)) {
     const std::string f = it->path().filename().string();
     if (f.size() > 1 && f[0] == '.' && f.find(".tmp-") != std::string::npos && it->is_regular_file(ec))
       fs::remove(it->path(), ec);
   }
   ec.clear();
-  RunOptions opt{out, a.threads, show_progress(a.quiet)};
+  RunOptions opt{out, a.threads, root && show_progress(a.quiet)};
   opt.resume = a.resume;
   const json s = run_case(c, opt);
-  if (!a.quiet)
+  if (!a.quiet && root)
     std::cerr << "ibdem: " << c.name << " done in " << s["performance"]["wall_seconds"].get<double>()
               << " s; wrote " << (out / "summary.json").string() << "\n";
   return exit_code::ok;
@@ -479,6 +482,8 @@ std::string one_line(std::string s) {
 
 int main(int argc, char** argv) {
   install_stop_handlers();
+  // Under mpirun or srun every rank runs main(); MPI runs for the life of the session.
+  parallel::Session mpi(argc, argv);
   try {
     if (argc < 2) {
       std::cerr << kUsage;
@@ -496,6 +501,8 @@ int main(int argc, char** argv) {
     const std::vector<std::pair<std::string, int (*)(const Args&)>> commands = {
         {"run", cmd_run}, {"verify", cmd_verify}, {"tune", cmd_tune}, {"collect", cmd_collect}, {"run-plan", cmd_run_plan},
         {"schema", cmd_schema}, {"compare", cmd_compare}};
+    if (parallel::size() > 1 && cmd != "run")
+      throw InputError(cmd, "runs on one process (only ibdem run runs on several; launch this without mpirun)");
     for (const auto& [name, fn] : commands)
       if (cmd == name) {
         const Args a = parse_args(argc, argv, 2);
@@ -503,7 +510,10 @@ int main(int argc, char** argv) {
         return fn(a);
       }
     throw InputError(cmd, "unknown command (allowed: run, verify, tune, collect, run-plan, compare, schema, --help, --version)");
+  } catch (const RankStopped& e) {
+    return e.code();
   } catch (const InputError& e) {
+    if (!parallel::is_root()) return exit_code::bad_input;  // every rank finds it; rank 0 says it
     std::cerr << "ibdem: error: " << one_line(e.what()) << "\n";
     return exit_code::bad_input;
   } catch (const Divergence& e) {
@@ -513,7 +523,9 @@ int main(int argc, char** argv) {
     std::cerr << "ibdem: " << one_line(e.what()) << "\n";
     return exit_code::interrupted;
   } catch (const std::exception& e) {
-    std::cerr << "ibdem: internal error: " << one_line(e.what()) << "\n";
+    // On several processes any rank may fail alone: it says which.
+    const std::string who = parallel::size() > 1 ? "rank " + std::to_string(parallel::rank()) + ": " : "";
+    std::cerr << "ibdem: " << who << "internal error: " << one_line(e.what()) << "\n";
     return 70;
   }
 }

@@ -283,6 +283,19 @@ RunSpec parse_run(const json& r, bool dry) {
   s.checkpoint_interval = number_or(r, "run", "checkpoint_interval", 0.0);
   if (r.contains("steady_tolerance") && !r["steady_tolerance"].is_null())
     s.steady_tolerance = number(r["steady_tolerance"], "run.steady_tolerance");
+  if (r.contains("ranks")) s.ranks = integer(r["ranks"], "run.ranks");
+  if (r.contains("decomposition")) {
+    const auto& d = r["decomposition"];
+    if (!d.is_array() || d.size() < 2 || d.size() > 3)
+      throw InputError("run.decomposition", "must be an array of two (plane) or three (box) block counts");
+    for (std::size_t i = 0; i < d.size(); ++i) {
+      const std::string key = "run.decomposition." + std::to_string(i);
+      const double b = number(d[i], key, key_of("run.decomposition").range);
+      if (std::floor(b) != b) throw InputError(key, "is " + format_number(b) + ", allowed a whole number of blocks >= 1");
+      s.decomposition[i] = static_cast<int>(b);
+    }
+    if (d.size() == 2) s.decomposition[2] = 1;
+  }
   if (r.contains("field_output")) {
     const auto& fo = r["field_output"];
     if (!fo.is_array()) throw InputError("run.field_output", "must be an array of times in [0, run.end_time]");

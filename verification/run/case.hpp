@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <initializer_list>
+#include <array>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -106,6 +107,12 @@ struct RunSpec {
   // Simulated time between checkpoints (OUT/checkpoint.bin, for ibdem run --resume); 0: none.
   // Cases with particles in a fluid only (verification/run/coupled_run.cpp).
   double checkpoint_interval = 0.0;
+  // Blocks along x, y (and z) of a run on several processes (mpirun -n N, solver/parallel), one
+  // a rank; all zero: chosen from N and the lattice (the least cut area).
+  std::array<int, 3> decomposition{0, 0, 0};
+  // Processes a planned job of this case asks for (Slurm --ntasks, launched with srun; the plan's
+  // local runner and ibdem verify run it on one, with the same results).
+  int ranks = 1;
 };
 
 // Immersed-boundary options of coupled cases (METHOD.md §2).

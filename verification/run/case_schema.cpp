@@ -198,6 +198,13 @@ void add_run(std::vector<CaseKey>& t) {
                    "run to end_time).");
   st.nullable = true;
   t.push_back(st);
+  CaseKey dec = of_kind(KeyKind::number_array, "run.decomposition",
+                        "Blocks along x, y (and z) of a run on several processes, one per rank (absent: "
+                        "chosen from the number of ranks).", nullptr);
+  dec.range = {1.0, 65536.0, false, false};
+  t.push_back(dec);
+  t.push_back(integer("run.ranks", 1, 65536, "Processes a planned job of this case runs on (Slurm --ntasks, srun); "
+                                             "local runs use the processes they were started with.", r.ranks));
   t.push_back(num("run.checkpoint_interval", kNonNegative, "Simulated time between checkpoints (0: none; "
                                                            "particles in a fluid only).", r.checkpoint_interval));
 }

@@ -67,6 +67,18 @@ class Interrupted : public std::runtime_error {
   long step_;
 };
 
+// A rank other than the root of a run on several processes ends because the root's run ended
+// with `code` (the root says why, on its own stderr): the other ranks exit with the same code and
+// say nothing.
+class RankStopped : public std::runtime_error {
+ public:
+  explicit RankStopped(int code) : std::runtime_error("the root rank ended the run"), code_(code) {}
+  int code() const { return code_; }
+
+ private:
+  int code_;
+};
+
 namespace exit_code {
 inline constexpr int ok = 0;
 inline constexpr int check_failed = 1;

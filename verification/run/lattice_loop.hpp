@@ -6,6 +6,9 @@
 
 #include <set>
 
+#include "solver/parallel/communicator.hpp"
+#include "verification/run/block_loop.hpp"
+#include "verification/run/errors.hpp"
 #include "verification/run/fluid_setup.hpp"
 #include "verification/run/loop.hpp"
 #include "verification/run/observers.hpp"
@@ -16,6 +19,8 @@ namespace ibdem {
 
 // record(step) appends the series row of a step to out.series.
 // before_step(step), if set, runs before each lattice step (the forcing of fixed bodies).
+// On several processes (verification/run/block_loop.hpp) the lattice is stepped in blocks and
+// `lat` on rank 0 receives them where the observers read it; before_step is refused there.
 template <class L, class Record>
 void run_lattice_loop(const CaseSpec& c, const FluidSetup& s, L& lat, Progress& progress, Record&& record,
                       RunOutput& out, std::function<void(long)> before_step = {}) {
@@ -23,15 +28,36 @@ void run_lattice_loop(const CaseSpec& c, const FluidSetup& s, L& lat, Progress& 
   FieldSnapshots fields;
   auto snapshot = [&](long step) { fields.add(fluid_image(lat, u, u.time_to_phys(static_cast<double>(step))), out.files); };
   const std::set<long> field_steps = field_output_steps(c, u, s.steps);
-  record(0);
-  if (field_steps.count(0)) snapshot(0);
+  const bool root = parallel::is_root();
+  if (root) {
+    record(0);
+    if (field_steps.count(0)) snapshot(0);
+  }
 
-  LatticeSimulation<L> sim(lat, u, std::move(before_step));
   BasicLatticeHealth<L> health(lat, u, c.run.mach_limit);
   Every series(s.output_every, record);
   AtSteps snapshots(field_steps, snapshot);
-  ProgressObserver shown(progress, sim);
-  run_time_loop(sim, 1, s.steps, {&health, &series, &snapshots, &shown});
+  if (parallel::size() == 1) {
+    LatticeSimulation<L> sim(lat, u, std::move(before_step));
+    ProgressObserver shown(progress, sim);
+    run_time_loop(sim, 1, s.steps, {&health, &series, &snapshots, &shown});
+  } else {
+    if (before_step) throw InputError("run", "bodies held in the fluid do not run on several processes yet");
+    auto blocks = make_blocks(lat, c.run.decomposition);
+    BlockSimulation<L> sim(blocks, u);
+    ProgressObserver shown(progress, sim);
+    const long every = s.output_every;
+    const auto gather_at = [&](long step, long last) {
+      return step == last || step % every == 0 || step % BasicLatticeHealth<L>::every == 0 || field_steps.count(step);
+    };
+    RootObservers<L> on_root(blocks, lat, gather_at, {&health, &series, &snapshots, &shown});
+    run_time_loop(sim, 1, s.steps, {&on_root});
+    json& perf = out.summary["performance"];
+    perf["decomposition"] = blocks.decomposition().blocks;
+    // This rank's (rank 0's) halo traffic: one exchange every second step.
+    perf["halo_bytes_per_step"] = 0.5 * static_cast<double>(blocks.halo_values() * sizeof(double));
+    perf["halo_messages_per_step"] = 0.5 * blocks.halo_messages();
+  }
   fields.finish(out.files);
 
   out.summary["lattice"] = lattice_summary(s, s.steps);

@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "solver/core/units.hpp"
+#include "solver/parallel/communicator.hpp"
 #include "verification/run/errors.hpp"
 
 #include "verification/run/obstacle_run.hpp"
@@ -223,7 +224,19 @@ std::string TimeSeries::to_csv() const {
 
 // The kind of run the case asks for: dry DEM, the lattice alone, bodies held in a flow (the
 // analyses cylinder_drag, periodic_array, circular_couette), or particles in a fluid.
+// Cases that run on several processes (verification/run/block_loop.hpp): fluids without bodies.
+bool runs_on_blocks(const CaseSpec& c) {
+  if (c.dry()) return false;
+  if (c.domain.dimension == 3)
+    return !c.has_analysis("sphere_array") && !c.has_analysis("spherical_couette") && !c.has_analysis("sphere_wall") &&
+           !c.has_analysis("settling_sphere");
+  return c.particles.empty();
+}
+
 RunOutput run_simulation(const CaseSpec& c, Progress& progress, const Checkpointing& checkpoints) {
+  if (parallel::size() > 1 && !runs_on_blocks(c))
+    throw InputError("run", "runs on " + std::to_string(parallel::size()) +
+                                " processes only for fluids without bodies so far; run this case on one process");
   if (c.dry()) return run_dry(c, progress);
   if (c.domain.dimension == 3) {
     if (c.has_analysis("sphere_array")) return run_sphere_array(c, progress);
@@ -262,6 +275,7 @@ json run_case(const CaseSpec& c, const RunOptions& opt) {
   // The most threads the run had; a run of a pool that was handed more threads on its way says
   // at which lattice (or DEM) step it changed to how many.
   perf["threads"] = threads.max_threads();
+  perf["ranks"] = parallel::size();
   if (!threads.changes().empty()) perf["thread_changes"] = threads.changes();
   // Peak resident set size of the process so far (getrusage; Linux reports kilobytes).  A
   // verify process that runs several cases reports the peak over all its runs up to this one.
@@ -282,6 +296,8 @@ json run_case(const CaseSpec& c, const RunOptions& opt) {
   }
   s["performance"] = perf;
 
+  // On several processes rank 0 alone writes (verification/run/block_loop.hpp).
+  if (!parallel::is_root()) return s;
   for (const auto& [name, content] : out.files) {
     std::filesystem::create_directories((opt.out_dir / name).parent_path());
     write_file_atomic(opt.out_dir / name, content);

@@ -87,9 +87,11 @@ json ibdem_identity() {
 // What sbatch is asked for: the longest job's time with the safety factor, the largest memory.
 json slurm_request(const SlurmOptions& slurm, const json& jobs) {
   double seconds = 0.0, memory = 0.0;
+  int ranks = 1;
   for (const auto& j : jobs) {
     seconds = std::max(seconds, j["seconds"].get<double>());
     memory = std::max(memory, j["memory_mb"].get<double>());
+    ranks = std::max(ranks, j.value("ranks", 1));
   }
   json s = {{"partition", slurm.partition},       {"account", slurm.account},
             {"time_factor", slurm.time_factor},   {"max_parallel", slurm.max_parallel},
@@ -97,6 +99,8 @@ json slurm_request(const SlurmOptions& slurm, const json& jobs) {
   s["time_minutes"] = static_cast<long>(std::ceil(std::max(kMinimumMinutes, slurm.time_factor * seconds / 60.0)));
   s["mem_mb"] = static_cast<long>(std::ceil(kMemoryFactor * memory));
   s["array"] = "0-" + std::to_string(jobs.size() - 1);
+  // One request for the whole array: the most ranks any job asks for.
+  s["ntasks"] = ranks;
   return s;
 }
 
@@ -107,7 +111,7 @@ json estimates_note() {
           {"memory_factor", kMemoryFactor},
           {"minimum_minutes", kMinimumMinutes},
           {"meaning",
-           "seconds = startup + node_updates / (rate x cpus_per_task); --time = time_factor x the longest job's "
+           "seconds = startup + node_updates / (rate x cpus_per_task x ranks); --time = time_factor x the longest job's "
            "seconds (at least the minimum); --mem = memory_factor x the largest job's memory_mb (lattice at "
            "240 bytes a node plus the process)"}};
 }
@@ -120,7 +124,10 @@ PlanJob plan_job(std::string benchmark, std::string run, const json& doc, const 
   j.run = std::move(run);
   j.case_doc = doc;
   j.node_updates = estimated_work(c);
-  j.memory_bytes = estimated_lattice_bytes(c) + kProcessBytes;
+  j.ranks = c.run.ranks;
+  // Every rank holds the whole lattice at present (solver/parallel/block_lattice.hpp's blocks are
+  // made from it and gathered into it on rank 0), all on one node at worst.
+  j.memory_bytes = j.ranks * (estimated_lattice_bytes(c) + kProcessBytes);
   return j;
 }
 
@@ -128,10 +135,11 @@ void check_sbatch_option(const std::string& option) {
   if (option.empty() || option[0] != '-' || option.find_first_of("\n\r") != std::string::npos)
     throw InputError("--sbatch", "is \"" + option + "\", allowed: one sbatch option such as --qos=normal");
   const std::string name = option.substr(0, option.find('='));
-  for (const char* own : {"--array", "-a", "--output", "-o", "--error", "-e", "--cpus-per-task", "-c"})
+  for (const char* own : {"--array", "-a", "--output", "-o", "--error", "-e", "--cpus-per-task", "-c", "--ntasks", "-n"})
     if (name == own || (std::string(own).size() == 2 && option.rfind(own, 0) == 0))
       throw InputError("--sbatch", "\"" + option + "\": " + own +
-                                       " is written by the plan itself (use --cpus-per-task for the CPUs); allowed: "
+                                       " is written by the plan itself (use --cpus-per-task for the CPUs, run.ranks for the "
+                                       "tasks); allowed: "
                                        "any other sbatch option");
 }
 
@@ -166,7 +174,8 @@ json write_plan(const fs::path& dir, const json& command, std::vector<PlanJob> j
                   {"case_hash", case_hash(j.case_doc)},
                   {"node_updates", j.node_updates},
                   {"memory_mb", std::ceil(j.memory_bytes / kMiB)},
-                  {"seconds", std::ceil(job_seconds(j.node_updates, slurm.cpus_per_task))}};
+                  {"seconds", std::ceil(job_seconds(j.node_updates, slurm.cpus_per_task * j.ranks))},
+                  {"ranks", j.ranks}};
     entry.update(j.extra);
     list.push_back(entry);
   }
@@ -180,6 +189,23 @@ json write_plan(const fs::path& dir, const json& command, std::vector<PlanJob> j
   return plan;
 }
 
+namespace {
+
+// A plan whose jobs ask for several ranks (run.ranks): each task's count, and srun to start
+// that many processes of the run (one rank each, $cpus threads a rank); a task of one rank
+// runs as in any other plan.  srun's MPI plugin is the cluster's (MpiDefault, or SLURM_MPI_TYPE).
+std::string ranks_lines(const json& plan, int ntasks) {
+  if (ntasks <= 1) return "";
+  std::string list;
+  for (const auto& j : plan.at("jobs")) list += (list.empty() ? "" : " ") + std::to_string(j.value("ranks", 1));
+  return "ranks_of=(" + list + ")\n"
+         "ranks=${ranks_of[$task]}\n"
+         "launch=()\n"
+         "[ \"$ranks\" -gt 1 ] && launch=(srun --ntasks=\"$ranks\" --cpus-per-task=\"$cpus\" --kill-on-bad-exit=1)\n";
+}
+
+}  // namespace
+
 std::string sbatch_script(const json& plan, const std::string& array) {
   const json& s = plan.at("slurm");
   const std::string dir = plan.at("directory");
@@ -189,6 +215,8 @@ std::string sbatch_script(const json& plan, const std::string& array) {
   o << "#SBATCH --array=" << array;
   if (s.at("max_parallel").get<int>() > 0) o << "%" << s["max_parallel"].get<int>();
   o << "\n#SBATCH --cpus-per-task=" << s.at("cpus_per_task").get<int>() << "\n";
+  const int ntasks = s.value("ntasks", 1);
+  if (ntasks > 1) o << "#SBATCH --ntasks=" << ntasks << "\n";
   o << "#SBATCH --mem=" << s.at("mem_mb").get<long>() << "M\n";
   o << "#SBATCH --time=" << s.at("time_minutes").get<long>() << "\n";
   o << "#SBATCH --output=" << dir << "/logs/task-%a.job-%A.out\n";
@@ -209,11 +237,12 @@ std::string sbatch_script(const json& plan, const std::string& array) {
     << "cpus=${SLURM_CPUS_PER_TASK:-1}\n"
     << "export IBDEM_SOURCE_DIR=" << shell_quote(id.at("source_dir")) << "\n"
     << "export OMP_NUM_THREADS=\"$cpus\"\n"
+    << ranks_lines(plan, ntasks)
     << "start=$(date +%s.%N)\n"
     << "rm -f \"$run/status.json\"\n"
     << "printf '{\"start\": %s, \"node\": \"%s\", \"job_id\": \"%s\"}\\n' \"$start\" \"${SLURMD_NODENAME:-$(hostname)}\" \"${SLURM_JOB_ID:-}\" "
        "> \"$run/.started.json.tmp\" && mv -f \"$run/.started.json.tmp\" \"$run/started.json\"\n"
-    << shell_quote(id.at("executable"))
+    << (ntasks > 1 ? "\"${launch[@]}\" " : "") << shell_quote(id.at("executable"))
     << " run \"$run/case.json\" --out \"$run/out\" --threads \"$cpus\" --quiet 2> \"$run/stderr.txt\"\n"
     << "rc=$?\n"
     << "cat \"$run/stderr.txt\" >&2\n"

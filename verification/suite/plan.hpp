@@ -31,7 +31,8 @@ struct PlanJob {
   std::string run;        // the run's label
   json case_doc;          // the case after every override
   double node_updates = 0.0;  // estimated_work(): what the queue is ordered by
-  double memory_bytes = 0.0;  // lattice and process
+  double memory_bytes = 0.0;  // lattice and process, of all its ranks
+  int ranks = 1;              // run.ranks: processes of the job (srun), one a rank
   json extra = json::object();  // further keys of its entry in plan.json (tune: "value")
 };
 

@@ -1,0 +1,265 @@
+#include "solver/parallel/block_lattice.hpp"
+
+#include <stdexcept>
+#include <string>
+
+#include "solver/parallel/communicator.hpp"
+
+namespace ibdem::parallel {
+
+namespace {
+
+std::array<int, 3> sizes(const Grid& g) { return {g.nx, g.ny, g.nz}; }
+std::array<bool, 3> periodic(const Grid& g) { return {g.periodic_x, g.periodic_y, g.periodic_z}; }
+
+void set_side(lbm::BoundarySpec& s, lbm::Side side, lbm::BoundaryKind k) {
+  switch (side) {
+    case lbm::Side::left: s.left = k; return;
+    case lbm::Side::right: s.right = k; return;
+    case lbm::Side::bottom: s.bottom = k; return;
+    case lbm::Side::top: s.top = k; return;
+    case lbm::Side::back: s.back = k; return;
+    case lbm::Side::front: s.front = k; return;
+  }
+}
+
+lbm::Side side_of(int axis, int high) { return static_cast<lbm::Side>(2 * axis + high); }
+
+// Index of node n on the face of a side normal to `axis` (lattice.hpp's set_inlet_velocity: the
+// lower of the two other axes fastest).
+template <int D>
+std::size_t face_index(int axis, const std::array<int, 3>& n, const std::array<int, 3>& size) {
+  if constexpr (D == 2) return static_cast<std::size_t>(n[1 - axis]);
+  const int a = axis == 0 ? 1 : 0, b = axis == 2 ? 1 : 2;
+  return static_cast<std::size_t>(n[a]) + static_cast<std::size_t>(size[a]) * static_cast<std::size_t>(n[b]);
+}
+
+// Messages of the halo exchange: the halo travelling towards the high side of axis a (from a
+// block's high side to its neighbour's low one) is tag 2a + 1, towards the low side 2a.
+int tag(int axis, int towards_high) { return 2 * axis + towards_high; }
+constexpr int gather_tag = 64;
+
+}  // namespace
+
+Grid block_grid(const Grid& whole, const Decomposition& d, int rank, std::array<int, 3>& below,
+                std::array<int, 3>& above) {
+  const auto n = sizes(whole);
+  const auto p = periodic(whole);
+  const auto b = d.coordinates(rank);
+  std::array<int, 3> local = n;
+  std::array<bool, 3> wraps = p;
+  for (int a = 0; a < 3; ++a) {
+    below[a] = above[a] = 0;
+    if (d.blocks[a] == 1) continue;
+    below[a] = (b[a] > 0 || p[a]) ? halo : 0;
+    above[a] = (b[a] < d.blocks[a] - 1 || p[a]) ? halo : 0;
+    local[a] = d.extent(a, b[a]) + below[a] + above[a];
+    wraps[a] = false;
+  }
+  return Grid::box(local[0], local[1], local[2], wraps[0], wraps[1], wraps[2]);
+}
+
+template <class L>
+std::size_t BlockLattice<L>::Box::nodes() const {
+  std::size_t n = 1;
+  for (int a = 0; a < 3; ++a) n *= static_cast<std::size_t>(hi[a] - lo[a]);
+  return n;
+}
+
+namespace {
+
+// The block's lattice with the whole one's set-up: walls on the halo sides.
+template <class L>
+L make_block(const L& whole, const Decomposition& d, int rank, std::array<int, 3>& below, std::array<int, 3>& above) {
+  const Grid g = block_grid(whole.grid(), d, rank, below, above);
+  lbm::BoundarySpec sides = whole.sides();
+  for (int a = 0; a < L::D; ++a) {
+    if (below[a] > 0) set_side(sides, side_of(a, 0), lbm::BoundaryKind::wall);
+    if (above[a] > 0) set_side(sides, side_of(a, 1), lbm::BoundaryKind::wall);
+  }
+  L block(g, whole.tau(), sides, whole.collision());
+  block.set_kernel(whole.kernel());
+  block.set_body_force_density(whole.body_force_density());
+  return block;
+}
+
+}  // namespace
+
+template <class L>
+BlockLattice<L>::BlockLattice(const L& whole, const Decomposition& d, int rank)
+    : d_(d), rank_(rank), coords_(d.coordinates(rank)), block_(make_block(whole, d, rank, below_, above_)) {
+  if (whole.swapped()) throw std::logic_error("BlockLattice: the whole lattice must be in the natural layout");
+  const auto n = sizes(whole.grid());
+  const auto p = periodic(whole.grid());
+  for (int a = 0; a < 3; ++a) {
+    origin_[a] = d.start(a, coords_[a]);
+    if (d.blocks[a] == 1) continue;
+    auto nb = coords_;
+    nb[a] = coords_[a] - 1;
+    if (nb[a] >= 0 || p[a]) low_rank_[a] = d.rank_of({(nb[0] + d.blocks[0]) % d.blocks[0], (nb[1] + d.blocks[1]) % d.blocks[1], (nb[2] + d.blocks[2]) % d.blocks[2]});
+    nb[a] = coords_[a] + 1;
+    if (nb[a] < d.blocks[a] || p[a]) high_rank_[a] = d.rank_of({nb[0] % d.blocks[0], nb[1] % d.blocks[1], nb[2] % d.blocks[2]});
+  }
+  // The whole lattice's node of each of the block's nodes (halo included, wrapped on periodic axes).
+  const Grid& g = block_.grid();
+  const auto whole_node = [&](int x, int y, int z) {
+    std::array<int, 3> w{x, y, z};
+    for (int a = 0; a < 3; ++a) w[a] = (origin_[a] - below_[a] + w[a] + n[a]) % n[a];
+    return w;
+  };
+  for (int z = 0; z < g.nz; ++z)
+    for (int y = 0; y < g.ny; ++y)
+      for (int x = 0; x < g.nx; ++x) {
+        const auto w = whole_node(x, y, z);
+        for (int q = 0; q < Q; ++q) block_.set_population(q, x, y, z, whole.population(q, w[0], w[1], w[2]));
+      }
+  // Inlet profiles and outlet densities of the sides the block shares with the whole lattice.
+  const auto local = sizes(g);
+  for (int s = 0; s < 2 * D; ++s) {
+    const auto side = static_cast<lbm::Side>(s);
+    if (block_.sides().of(side) == lbm::BoundaryKind::pressure_outlet)
+      block_.set_outlet_density(side, whole.outlet_density(side));
+    if (block_.sides().of(side) != lbm::BoundaryKind::velocity_inlet) continue;
+    const int axis = s / 2;
+    std::array<std::vector<double>, D> u;
+    for (auto& c : u) c.assign(block_.inlet_velocity(side)[0].size(), 0.0);
+    for (int z = 0; z < g.nz; ++z)
+      for (int y = 0; y < g.ny; ++y)
+        for (int x = 0; x < g.nx; ++x) {
+          const std::array<int, 3> l{x, y, z};
+          if (l[axis] != 0) continue;  // one node per face position
+          const auto w = whole_node(x, y, z);
+          const std::size_t i = face_index<D>(axis, l, local), j = face_index<D>(axis, w, n);
+          for (int c = 0; c < D; ++c) u[c][i] = whole.inlet_velocity(side)[c][j];
+        }
+    block_.set_inlet_velocity(side, u);
+  }
+  for (int a = 0; a < D; ++a)
+    for (int s = 0; s < 2; ++s) {
+      const int nb = s ? high_rank_[a] : low_rank_[a];
+      if (nb < 0) continue;
+      Box b;
+      for (int c = 0; c < 3; ++c) b.hi[c] = local[c];
+      b.lo[a] = 0;
+      b.hi[a] = halo;
+      halo_values_ += Q * b.nodes();
+      ++halo_messages_;
+    }
+}
+
+template <class L>
+void BlockLattice<L>::pack(const Box& b, std::vector<double>& out) const {
+  out.resize(Q * b.nodes());
+  const double* f = block_.stored_populations();
+  const Grid& g = block_.grid();
+  std::size_t k = 0;
+  for (int q = 0; q < Q; ++q)
+    for (int z = b.lo[2]; z < b.hi[2]; ++z)
+      for (int y = b.lo[1]; y < b.hi[1]; ++y)
+        for (int x = b.lo[0]; x < b.hi[0]; ++x) out[k++] = f[block_.pop_index(q, g.index(x, y, z))];
+}
+
+template <class L>
+void BlockLattice<L>::unpack(const Box& b, const std::vector<double>& in) {
+  double* f = block_.stored_populations();
+  const Grid& g = block_.grid();
+  std::size_t k = 0;
+  for (int q = 0; q < Q; ++q)
+    for (int z = b.lo[2]; z < b.hi[2]; ++z)
+      for (int y = b.lo[1]; y < b.hi[1]; ++y)
+        for (int x = b.lo[0]; x < b.hi[0]; ++x) f[block_.pop_index(q, g.index(x, y, z))] = in[k++];
+}
+
+template <class L>
+void BlockLattice<L>::exchange() {
+  if (block_.swapped()) throw std::logic_error("BlockLattice: a halo exchange in the swapped layout");
+  const auto local = sizes(block_.grid());
+  for (int a = 0; a < D; ++a) {
+    if (d_.blocks[a] == 1) continue;
+    Exchange ex;
+    for (int s = 0; s < 2; ++s) {
+      const int nb = s ? high_rank_[a] : low_rank_[a];
+      if (nb < 0) continue;
+      Box into, from;
+      for (int c = 0; c < 3; ++c) into.hi[c] = from.hi[c] = local[c];
+      into.lo[a] = s ? local[a] - above_[a] : 0;
+      into.hi[a] = s ? local[a] : below_[a];
+      from.lo[a] = s ? local[a] - above_[a] - halo : below_[a];
+      from.hi[a] = from.lo[a] + halo;
+      in_[a][s].resize(Q * into.nodes());
+      ex.receive(nb, tag(a, 1 - s), in_[a][s].data(), in_[a][s].size());
+      pack(from, out_[a][s]);
+      ex.send(nb, tag(a, s), out_[a][s].data(), out_[a][s].size());
+    }
+    ex.wait();
+    for (int s = 0; s < 2; ++s) {
+      if ((s ? high_rank_[a] : low_rank_[a]) < 0) continue;
+      Box into;
+      for (int c = 0; c < 3; ++c) into.hi[c] = local[c];
+      into.lo[a] = s ? local[a] - above_[a] : 0;
+      into.hi[a] = s ? local[a] : below_[a];
+      unpack(into, in_[a][s]);
+    }
+  }
+}
+
+template <class L>
+void BlockLattice<L>::step() {
+  if (steps_ % 2 == 0) exchange();
+  block_.step();
+  ++steps_;
+}
+
+template <class L>
+typename BlockLattice<L>::Box BlockLattice<L>::own_nodes(int r) const {
+  const auto b = d_.coordinates(r);
+  Box box;
+  for (int a = 0; a < 3; ++a) {
+    box.lo[a] = d_.start(a, b[a]);
+    box.hi[a] = box.lo[a] + d_.extent(a, b[a]);
+  }
+  return box;
+}
+
+template <class L>
+void BlockLattice<L>::gather(L& whole) const {
+  // The own nodes of this block in its lattice's coordinates.
+  Box mine = own_nodes(rank_);
+  for (int a = 0; a < 3; ++a) {
+    mine.hi[a] = mine.hi[a] - mine.lo[a] + below_[a];
+    mine.lo[a] = below_[a];
+  }
+  if (rank_ != 0) {
+    std::vector<double>& out = gathered_[0];
+    pack(mine, out);
+    Exchange ex;
+    ex.send(0, gather_tag, out.data(), out.size());
+    ex.wait();
+    return;
+  }
+  std::vector<std::vector<double>>& in = gathered_;
+  in.resize(static_cast<std::size_t>(d_.ranks()));
+  Exchange ex;
+  for (int r = 1; r < d_.ranks(); ++r) {
+    in[r].resize(Q * own_nodes(r).nodes());
+    ex.receive(r, gather_tag, in[r].data(), in[r].size());
+  }
+  pack(mine, in[0]);
+  ex.wait();
+  double* f = whole.stored_populations();
+  const Grid& g = whole.grid();
+  for (int r = 0; r < d_.ranks(); ++r) {
+    const Box b = own_nodes(r);
+    std::size_t k = 0;
+    for (int q = 0; q < Q; ++q)
+      for (int z = b.lo[2]; z < b.hi[2]; ++z)
+        for (int y = b.lo[1]; y < b.hi[1]; ++y)
+          for (int x = b.lo[0]; x < b.hi[0]; ++x) f[whole.pop_index(q, g.index(x, y, z))] = in[r][k++];
+  }
+  whole.set_stored_layout(block_.swapped());
+}
+
+template class BlockLattice<lbm::Lattice>;
+template class BlockLattice<lbm::Lattice3>;
+
+}  // namespace ibdem::parallel

@@ -1,0 +1,60 @@
+#pragma once
+// The processes of one run: MPI_COMM_WORLD when the process was started by an MPI launcher
+// (mpirun, mpiexec, srun), a single process otherwise.  A build without MPI (IBDEM_HAVE_MPI
+// undefined) has only the single process; everything below then is the one-process case.
+//
+// Only what a distributed run needs: who am I, point-to-point exchange of double buffers that
+// completes together (the halo, the gather of the blocks), and one broadcast of an int (the
+// root's verdict after each step, so that every process ends the run when the root does).
+
+#include <cstddef>
+#include <memory>
+
+namespace ibdem::parallel {
+
+// True if this build can run on several processes.
+bool built_with_mpi();
+// True if the environment says a launcher started this process as one rank of a job: Open MPI
+// (OMPI_COMM_WORLD_SIZE), PMIx (PMIX_RANK, srun --mpi=pmix) or PMI (PMI_SIZE, srun --mpi=pmi2).
+bool launched_by_mpi();
+
+// Starts MPI for its lifetime if launched_by_mpi() and built_with_mpi() (threads: funneled, the
+// OpenMP regions make no MPI calls), and finalises it at the end.  Otherwise does nothing, so
+// that a run started on its own never touches MPI.  One per process, in main().
+class Session {
+ public:
+  Session(int& argc, char**& argv);
+  ~Session();
+  Session(const Session&) = delete;
+  Session& operator=(const Session&) = delete;
+};
+
+// This process's rank and the number of processes (0 and 1 outside a Session that started MPI).
+int rank();
+int size();
+inline bool is_root() { return rank() == 0; }
+
+// Non-blocking sends and receives of double buffers, completed together by wait() (or the
+// destructor).  The buffers must stay alive and untouched until then.  Tags tell apart the
+// messages between one pair of ranks.
+class Exchange {
+ public:
+  Exchange();
+  ~Exchange();
+  Exchange(const Exchange&) = delete;
+  Exchange& operator=(const Exchange&) = delete;
+  void send(int to, int tag, const double* data, std::size_t n);
+  void receive(int from, int tag, double* data, std::size_t n);
+  void wait();
+
+ private:
+  struct Requests;
+  std::unique_ptr<Requests> requests_;
+};
+
+// Root's value, on every rank (collective).
+int broadcast_from_root(int value);
+// Ends every process of the job with `code` (MPI_Abort); std::exit(code) without MPI.
+[[noreturn]] void abort_all(int code);
+
+}  // namespace ibdem::parallel

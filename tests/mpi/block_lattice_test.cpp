@@ -1,0 +1,138 @@
+// The lattice stepped in blocks on however many ranks this runs on (mpirun -n N, ctest label
+// mpi) against the whole lattice stepped on each rank alone: after every number of steps, odd
+// (the in-place kernel's swapped layout) and even, every stored population of the gathered
+// blocks equals the whole lattice's bit for bit, for every decomposition of the lattice into N
+// blocks, every kernel and both collision operators, on plane and box lattices with walls,
+// periodic sides, a velocity inlet with a profile and a pressure outlet.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "solver/lbm/lattice.hpp"
+#include "solver/parallel/block_lattice.hpp"
+#include "solver/parallel/communicator.hpp"
+#include "solver/parallel/decomposition.hpp"
+
+namespace ibdem::parallel {
+namespace {
+
+using lbm::BoundaryKind;
+
+// Every decomposition of g into size() blocks at least `halo` wide.
+std::vector<Decomposition> all_decompositions(const Grid& g) {
+  std::vector<Decomposition> out;
+  const int n = size();
+  for (int bx = 1; bx <= n; ++bx)
+    for (int by = 1; by <= n; ++by)
+      for (int bz = 1; bz <= (g.nz > 1 ? n : 1); ++bz) {
+        if (bx * by * bz != n) continue;
+        try {
+          out.push_back(decompose(g, n, {bx, by, bz}));
+        } catch (const std::invalid_argument&) {
+        }
+      }
+  return out;
+}
+
+// Populations off equilibrium, different at every node and direction (deterministic).
+template <class L>
+void perturb(L& lat) {
+  const Grid& g = lat.grid();
+  for (int z = 0; z < g.nz; ++z)
+    for (int y = 0; y < g.ny; ++y)
+      for (int x = 0; x < g.nx; ++x)
+        for (int q = 0; q < L::Q; ++q) {
+          const double s = std::sin(0.7 * x + 1.3 * y + 0.9 * z + 0.37 * q);
+          lat.set_population(q, x, y, z, lat.population(q, x, y, z) * (1.0 + 0.02 * s));
+        }
+}
+
+// The whole lattice and its blocks stepped side by side; the gathered state checked on rank 0
+// after each of `steps` steps.
+template <class L>
+void expect_blocks_equal_whole(const L& initial, int steps, const std::string& what) {
+  for (const Decomposition& d : all_decompositions(initial.grid())) {
+    L whole = initial;
+    L gathered = initial;
+    BlockLattice<L> blocks(initial, d, rank());
+    for (int s = 1; s <= steps; ++s) {
+      whole.step();
+      blocks.step();
+      blocks.gather(gathered);
+      if (!is_root()) continue;
+      const std::size_t n = L::Q * whole.cells();
+      ASSERT_EQ(gathered.swapped(), whole.swapped());
+      ASSERT_EQ(std::memcmp(gathered.stored_populations(), whole.stored_populations(), n * sizeof(double)), 0)
+          << what << ", blocks " << d.describe(L::D) << ", after step " << s;
+    }
+  }
+}
+
+lbm::Lattice channel(lbm::StepKernel k, lbm::Relaxation r) {
+  // 23 x 17: inlet left with a parabola, outlet right at a raised density, walls below and above.
+  const Grid g{23, 17};
+  lbm::BoundarySpec sides;
+  sides.left = BoundaryKind::velocity_inlet;
+  sides.right = BoundaryKind::pressure_outlet;
+  lbm::Lattice lat(g, 0.7, sides, lbm::Collision{r, 3.0 / 16.0});
+  lat.set_kernel(k);
+  lat.set_inlet_velocity(lbm::Side::left, [&](double y) { return Vec2(0.04 * y * (g.ny - y) / 72.0, 0.003); });
+  lat.set_outlet_density(lbm::Side::right, 1.01);
+  lat.set_body_force_density(1e-5, -2e-6);
+  perturb(lat);
+  return lat;
+}
+
+TEST(BlockLattice, PlaneChannelWithInletAndOutlet) {
+  for (auto k : {lbm::StepKernel::in_place, lbm::StepKernel::fused, lbm::StepKernel::reference})
+    for (auto r : {lbm::Relaxation::bgk, lbm::Relaxation::trt})
+      expect_blocks_equal_whole(channel(k, r), 7, std::string(lbm::kernel_name(k)) + (r == lbm::Relaxation::trt ? " trt" : " bgk"));
+}
+
+TEST(BlockLattice, PlanePeriodic) {
+  // Periodic both ways: a block borders the last along each cut axis (with two blocks, the
+  // same neighbour on both sides).
+  lbm::Lattice lat(Grid{19, 14, true, true}, 0.9, lbm::BoundarySpec::from_grid(Grid{19, 14, true, true}));
+  lat.set_body_force_density(2e-5, 1e-5);
+  perturb(lat);
+  expect_blocks_equal_whole(lat, 6, "periodic in_place");
+  lat.set_kernel(lbm::StepKernel::fused);
+  expect_blocks_equal_whole(lat, 5, "periodic fused");
+}
+
+TEST(BlockLattice, BoxWithInletOutletAndPeriodicSide) {
+  // 10 x 9 x 12: periodic x, walls along y, inlet at the back (z = 0) and outlet at the front.
+  const Grid g = Grid::box(10, 9, 12, true, false, false);
+  lbm::BoundarySpec sides = lbm::BoundarySpec::from_grid(g);
+  sides.back = BoundaryKind::velocity_inlet;
+  sides.front = BoundaryKind::pressure_outlet;
+  for (auto k : {lbm::StepKernel::in_place, lbm::StepKernel::fused}) {
+    lbm::Lattice3 lat(g, 0.8, sides, lbm::Collision{lbm::Relaxation::trt, 0.25});
+    lat.set_kernel(k);
+    lat.set_inlet_velocity(lbm::Side::back, [](double x, double y) {
+      return lbm::Lattice3::Vec(0.001 * x, 0.0, 0.01 * y * (9.0 - y) / 20.0);
+    });
+    lat.set_outlet_density(lbm::Side::front, 0.995);
+    lat.set_body_force_density(lbm::Lattice3::Vec(1e-5, 0.0, 3e-6));
+    perturb(lat);
+    expect_blocks_equal_whole(lat, 5, std::string("box ") + lbm::kernel_name(k));
+  }
+}
+
+}  // namespace
+}  // namespace ibdem::parallel
+
+int main(int argc, char** argv) {
+  ibdem::parallel::Session mpi(argc, argv);
+  ::testing::InitGoogleTest(&argc, argv);
+  // Rank 0 reports; the others run every test with it (the steps and gathers are collective).
+  if (!ibdem::parallel::is_root()) {
+    auto& listeners = ::testing::UnitTest::GetInstance()->listeners();
+    delete listeners.Release(listeners.default_result_printer());
+  }
+  return RUN_ALL_TESTS();
+}

@@ -1,0 +1,103 @@
+#pragma once
+// A fluid run without bodies on several processes (mpirun -n N ibdem run CASE): the lattice cut
+// into blocks (solver/parallel), one a rank, stepped on the shared time loop.  Every rank builds
+// the case's whole lattice at step 0 and keeps its block of it; the observers of the serial run
+// (series, fields, health, progress) run on rank 0 alone, on the whole lattice into which the
+// blocks are gathered at the steps they read it.  So the outputs are the serial run's, byte for
+// byte, whatever the number of ranks and threads.
+//
+// After each step rank 0 broadcasts its verdict: go on, stop (an observer asked to), or end with
+// an exit code (divergence, a stop request, any other failure), on which every other rank ends
+// with RankStopped and the same code.  No rank writes anything but rank 0.
+
+#include <exception>
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "solver/parallel/block_lattice.hpp"
+#include "solver/parallel/communicator.hpp"
+#include "verification/run/errors.hpp"
+#include "verification/run/loop.hpp"
+
+namespace ibdem {
+
+template <class L>
+class BlockSimulation : public Simulation {
+ public:
+  BlockSimulation(parallel::BlockLattice<L>& blocks, const LatticeUnits& u) : blocks_(blocks), u_(u) {}
+  void advance(long) override { blocks_.step(); }
+  double time(long step) const override { return u_.time_to_phys(static_cast<double>(step)); }
+
+ private:
+  parallel::BlockLattice<L>& blocks_;
+  const LatticeUnits& u_;
+};
+
+// The serial run's observers `inner`, on rank 0, after gathering the blocks into `whole` at the
+// steps where `gather_at(step, last)`; then the broadcast of rank 0's verdict (see above).
+template <class L>
+class RootObservers : public Observer {
+ public:
+  RootObservers(const parallel::BlockLattice<L>& blocks, L& whole, std::function<bool(long, long)> gather_at,
+                std::vector<Observer*> inner)
+      : blocks_(blocks), whole_(whole), gather_at_(std::move(gather_at)), inner_(std::move(inner)) {}
+
+  void after_step(long step, long last) override {
+    if (gather_at_(step, last)) blocks_.gather(whole_);
+    int verdict = go_on;
+    std::exception_ptr failure;
+    if (parallel::is_root()) {
+      try {
+        for (Observer* o : inner_) o->after_step(step, last);
+        for (const Observer* o : inner_)
+          if (o->wants_stop()) verdict = stop;
+      } catch (const Interrupted&) {
+        verdict = exit_code::interrupted;
+        failure = std::current_exception();
+      } catch (const Divergence&) {
+        verdict = exit_code::diverged;
+        failure = std::current_exception();
+      } catch (const InputError&) {
+        verdict = exit_code::bad_input;
+        failure = std::current_exception();
+      } catch (...) {
+        verdict = internal_error;
+        failure = std::current_exception();
+      }
+    }
+    verdict = parallel::broadcast_from_root(verdict);
+    if (failure) std::rethrow_exception(failure);
+    if (verdict != go_on && verdict != stop) throw RankStopped(verdict);
+    stop_ = verdict == stop;
+  }
+  bool wants_stop() const override { return stop_; }
+  void interrupted(long step) override {
+    if (parallel::is_root())
+      for (Observer* o : inner_) o->interrupted(step);
+  }
+
+ private:
+  static constexpr int go_on = 0, stop = -1, internal_error = 70;
+  const parallel::BlockLattice<L>& blocks_;
+  L& whole_;
+  std::function<bool(long, long)> gather_at_;
+  std::vector<Observer*> inner_;
+  bool stop_ = false;
+};
+
+// The blocks of `whole` for this rank: the case's run.decomposition or the chosen one; a lattice
+// that cannot be cut into this many blocks is an InputError naming the cause.
+template <class L>
+parallel::BlockLattice<L> make_blocks(const L& whole, const std::array<int, 3>& blocks) {
+  try {
+    return parallel::BlockLattice<L>(whole, parallel::decompose(whole.grid(), parallel::size(), blocks),
+                                     parallel::rank());
+  } catch (const std::invalid_argument& e) {
+    throw InputError("run.decomposition", std::string("cannot run on ") + std::to_string(parallel::size()) +
+                                              " ranks: " + e.what());
+  }
+}
+
+}  // namespace ibdem
