@@ -1,5 +1,6 @@
 # One library per module so that a reader (and the linker) sees which module depends on which:
-# core <- lbm, ib, dem <- coupling; lbm <- parallel (the lattice cut into blocks, one a process).
+# core <- lbm, ib, dem <- coupling; lbm <- parallel (the lattice cut into blocks, one a process)
+# <- coupling.
 add_library(ibdem_core INTERFACE)
 target_include_directories(ibdem_core INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(ibdem_core INTERFACE Eigen3::Eigen OpenMP::OpenMP_CXX)
@@ -25,9 +26,9 @@ ibdem_module(ib)
 # markers are computed in vector registers (solver/ib/transfer.cpp, axis_weights).
 set_source_files_properties(ib/transfer.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 ibdem_module(dem)
-ibdem_module(coupling ibdem_lbm ibdem_ib ibdem_dem)
 ibdem_module(parallel ibdem_lbm)
 if(MPI_CXX_FOUND)
   target_link_libraries(ibdem_parallel PUBLIC MPI::MPI_CXX)
   target_compile_definitions(ibdem_parallel PUBLIC IBDEM_HAVE_MPI=1)
 endif()
+ibdem_module(coupling ibdem_lbm ibdem_ib ibdem_dem ibdem_parallel)

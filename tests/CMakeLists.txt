@@ -120,11 +120,31 @@ if(MPI_CXX_FOUND)
   add_test(NAME mpi.run.duct_poiseuille COMMAND ${_eq} ${_cases}/duct_poiseuille.json ${CMAKE_BINARY_DIR}/mpi/duct
     2 3 "4:[2,2,1]" "3:[1,1,3]" "2:[2,1,1]" -- --set domain.cells_across_width=13
     --set domain.depth=0.46153846153846156 --set run.end_time=1 --set "run.field_output=[1]")
+  # Disks in a fluid: C1 (the disk on a cut, then across it), D1's two disks thrown together in a
+  # 2 x 2 cm box (one contact, across the cut), E1's 60 disks; every rank steps the same bodies.
+  set(_dkt_contact --set domain.height=2 --set "particles.0.position=[1.0,0.9]"
+      --set "particles.1.position=[1.0,1.105]" --set "particles.1.velocity=[0,-2]" --set run.end_time=0.15
+      --set run.output_interval=0.005 --set "run.field_output=[0.1]")
+  add_test(NAME mpi.run.single_disk COMMAND ${_eq} ${_cases}/single_disk.json ${CMAKE_BINARY_DIR}/mpi/single_disk
+    2 "3:[1,3]" "4:[2,2]" "4:[4,1]" -- --set domain.cells_across_width=100 --set run.end_time=0.1
+    --set "run.field_output=[0.1]")
+  add_test(NAME mpi.run.dkt COMMAND ${_eq} ${_cases}/dkt.json ${CMAKE_BINARY_DIR}/mpi/dkt
+    2 3 "4:[2,2]" -- ${_dkt_contact})
+  add_test(NAME mpi.run.many_disks_small COMMAND ${_eq} ${_cases}/many_disks_small.json
+    ${CMAKE_BINARY_DIR}/mpi/many_disks_small 2 "3:[1,3]" "4:[2,2]" -- --set run.end_time=0.3
+    --set "run.field_output=[0.3]")
+  # Checkpointed on 4 ranks at an odd step (the in-place kernel's swapped layout), resumed on 2, 1
+  # and 3; on 3 ranks at an even step with the two-lattice kernel, resumed on 4 and 1.
+  set(_res ${CMAKE_CURRENT_SOURCE_DIR}/mpi/resume_across_ranks.sh $<TARGET_FILE:ibdem> ${_cases}/dkt.json)
+  add_test(NAME mpi.resume.in_place COMMAND ${_res} ${CMAKE_BINARY_DIR}/mpi/resume_in_place 151 4 2 1 3 --
+    ${_dkt_contact} --set run.checkpoint_interval=0.05)
+  add_test(NAME mpi.resume.fused COMMAND ${_res} ${CMAKE_BINARY_DIR}/mpi/resume_fused 12 3 4 1 --
+    ${_dkt_contact} --set run.checkpoint_interval=0.05 --set fluid.collision=fused)
   # Refused before the run, in one line from rank 0.
   add_test(NAME mpi.refuses.bodies COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 $<TARGET_FILE:ibdem> run
-    ${_cases}/dkt.json --out ${CMAKE_BINARY_DIR}/mpi/refused --quiet)
+    ${_cases}/cylinder_drag.json --out ${CMAKE_BINARY_DIR}/mpi/refused --quiet)
   set_tests_properties(mpi.refuses.bodies PROPERTIES PASS_REGULAR_EXPRESSION
-    "ibdem: error: run: runs on 2 processes only for fluids without bodies so far; run this case on one process\n")
+    "ibdem: error: run: runs on 2 processes only for fluids without bodies and disks in a fluid so far \\(not dry, obstacle or sphere cases\\); run this case on one process\n")
   add_test(NAME mpi.refuses.blocks COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 3 $<TARGET_FILE:ibdem> run
     ${_cases}/taylor_green.json --out ${CMAKE_BINARY_DIR}/mpi/refused --quiet --set "run.decomposition=[2,2]")
   set_tests_properties(mpi.refuses.blocks PROPERTIES PASS_REGULAR_EXPRESSION
@@ -133,7 +153,8 @@ if(MPI_CXX_FOUND)
     --label verification --out ${CMAKE_BINARY_DIR}/mpi/refused)
   set_tests_properties(mpi.refuses.verify PROPERTIES PASS_REGULAR_EXPRESSION
     "ibdem: error: verify: runs on one process \\(only ibdem run runs on several; launch this without mpirun\\)\n")
-  set_tests_properties(mpi.run.taylor_green mpi.run.poiseuille mpi.run.duct_poiseuille mpi.refuses.bodies
+  set_tests_properties(mpi.run.taylor_green mpi.run.poiseuille mpi.run.duct_poiseuille mpi.run.single_disk
+    mpi.run.dkt mpi.run.many_disks_small mpi.resume.in_place mpi.resume.fused mpi.refuses.bodies
     mpi.refuses.blocks mpi.refuses.verify PROPERTIES LABELS mpi ENVIRONMENT "${_mpi_env};MPIEXEC=${MPIEXEC_EXECUTABLE}"
     TIMEOUT 600)
 endif()

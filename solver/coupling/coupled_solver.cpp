@@ -1,5 +1,7 @@
 #include "solver/coupling/coupled_solver.hpp"
 
+#include "solver/parallel/communicator.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -217,6 +219,43 @@ void CoupledSolver::unforced_moments() {
   }
 }
 
+void CoupledSolver::block_moments() {
+  const lbm::Lattice& block = blocks_->block();
+  const Vec2 body = lattice_.body_force_density();
+  // rho, ux, uy of this rank's own patch nodes, in patch order, by the serial step's arithmetic.
+  std::vector<double> mine;
+  for (const Span& sp : spans_) {
+    const int ly = blocks_->local_coordinate(1, sp.y);
+    for (int x = sp.x0; x <= sp.x1; ++x) {
+      if (!blocks_->owns(x, sp.y)) continue;
+      const int lx = blocks_->local_coordinate(0, x);
+      double m[3];
+      span_moments(0, 1, [&](int q, int) { return block.population(q, lx, ly); }, body, m, m + 1, m + 2);
+      mine.insert(mine.end(), m, m + 3);
+    }
+  }
+  std::vector<std::vector<double>> all;
+  parallel::all_gather(mine, all);
+  std::vector<std::size_t> next(all.size(), 0);
+  for (const Span& sp : spans_)
+    for (int x = sp.x0; x <= sp.x1; ++x) {
+      const int r = decomposition_.owner(x, sp.y);
+      const std::size_t e = sp.first + static_cast<std::size_t>(x - sp.x0);
+      const double* m = all[r].data() + next[r];
+      next[r] += 3;
+      rho_[e] = m[0], ux_[e] = m[1], uy_[e] = m[2];
+    }
+}
+
+void CoupledSolver::distribute(const parallel::Decomposition& d, int rank) {
+  decomposition_ = d;
+  blocks_ = std::make_unique<parallel::BlockLattice<lbm::Lattice>>(lattice_, d, rank);
+}
+
+void CoupledSolver::gather_lattice() {
+  if (blocks_) blocks_->gather(lattice_);
+}
+
 void CoupledSolver::mask_markers() {
   const dem::Particles& p = dem_.particles();
   std::vector<ib::Disk> disks(static_cast<std::size_t>(p.size()));
@@ -298,7 +337,8 @@ void CoupledSolver::step() {
   // 1. Moments near the bodies.
   lattice_.clear_force_density();
   build_patch();
-  unforced_moments();
+  if (blocks_) block_moments();
+  else unforced_moments();
   if (first_step_) {
     // P^{-1}: the fluid inside each body before it is forced.
     internal_momentum(ux_, uy_, momentum_prev_, angular_prev_);
@@ -320,7 +360,12 @@ void CoupledSolver::step() {
   timings_.ib += std::chrono::duration<double>(t1 - t0).count();
 
   // 4. Fluid.
-  lattice_.step();
+  if (blocks_) {
+    blocks_->copy_force_field(lattice_);
+    blocks_->step();
+  } else {
+    lattice_.step();
+  }
   auto t2 = Clock::now();
   timings_.lattice += std::chrono::duration<double>(t2 - t1).count();
 

@@ -31,6 +31,7 @@
 // starts, so lattice().velocity() after a step includes it (the velocity the markers saw).
 
 #include <chrono>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -41,6 +42,8 @@
 #include "solver/ib/direct_forcing.hpp"
 #include "solver/ib/markers.hpp"
 #include "solver/lbm/lattice.hpp"
+#include "solver/parallel/block_lattice.hpp"
+#include "solver/parallel/decomposition.hpp"
 
 namespace ibdem::coupling {
 
@@ -108,6 +111,18 @@ class CoupledSolver {
 
   void step();
 
+  // From now on the fluid steps in the blocks of `d` (solver/parallel), this process holding
+  // block `rank`: the moments near the bodies come from the blocks' own nodes, gathered on every
+  // rank, and the immersed boundary's force goes into every block; the bodies, markers and DEM
+  // are the same on every rank, stepped alike.  lattice() holds the whole lattice as of the
+  // last gather_lattice() (on rank 0; stale elsewhere) and the force field of the last step.
+  // Call it once the lattice is what the run starts from (after load()).
+  void distribute(const parallel::Decomposition& d, int rank);
+  bool distributed() const { return blocks_ != nullptr; }
+  // The blocks' populations into lattice() on rank 0 (collective; nothing without blocks).
+  void gather_lattice();
+  const parallel::BlockLattice<lbm::Lattice>* blocks() const { return blocks_.get(); }
+
   // Velocity of a prescribed-motion body from now on (a fixed body may be set moving too).
   void set_prescribed_motion(int body, const Vec2& velocity, double angular_velocity);
 
@@ -155,6 +170,8 @@ class CoupledSolver {
   void check_configuration(Reader& in) const;
   // Fills rho_, ux_, uy_ (u^nof with half the body force) on the patch.
   void unforced_moments();
+  // The same from the blocks: each rank's own patch nodes, gathered on every rank.
+  void block_moments();
   // spans_, patch_size_ and slot_ for the bodies where they are now; the patch arrays sized.
   void build_patch();
   // Appends the rows of nodes near body b to spans_.
@@ -171,6 +188,8 @@ class CoupledSolver {
                          std::vector<Vec2>& p, std::vector<double>& l) const;
 
   lbm::Lattice lattice_;
+  std::unique_ptr<parallel::BlockLattice<lbm::Lattice>> blocks_;  // distribute(); null on one process
+  parallel::Decomposition decomposition_;
   dem::System dem_;
   CouplingOptions options_;
   ib::DirectForcing forcing_;

@@ -262,6 +262,10 @@ class BasicLattice {
   {
     add_force_density_run(y, x0, count, std::array<const double*, 2>{fx, fy});
   }
+  // The x-range [lo, hi] of row r that the force field covers (lo > hi: none); add_force_density()
+  // puts its node into it, zero or not (a block of a distributed run copies the whole lattice's
+  // field and ranges, so that its nodes take the same forced or unforced path of the step).
+  std::pair<int, int> forced_range(int row) const { return {forced_lo_[row], forced_hi_[row]}; }
   // Component a of the force density field at a node.
   double force_density(int a, int x, int y, int z = 0) const { return force_[a][grid_.index(x, y, z)]; }
   double force_density_x(int x, int y) const { return force_[0][grid_.index(x, y)]; }

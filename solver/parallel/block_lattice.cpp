@@ -87,8 +87,11 @@ L make_block(const L& whole, const Decomposition& d, int rank, std::array<int, 3
 
 template <class L>
 BlockLattice<L>::BlockLattice(const L& whole, const Decomposition& d, int rank)
-    : d_(d), rank_(rank), coords_(d.coordinates(rank)), block_(make_block(whole, d, rank, below_, above_)) {
-  if (whole.swapped()) throw std::logic_error("BlockLattice: the whole lattice must be in the natural layout");
+    : d_(d),
+      whole_size_(sizes(whole.grid())),
+      rank_(rank),
+      coords_(d.coordinates(rank)),
+      block_(make_block(whole, d, rank, below_, above_)) {
   const auto n = sizes(whole.grid());
   const auto p = periodic(whole.grid());
   for (int a = 0; a < 3; ++a) {
@@ -100,19 +103,21 @@ BlockLattice<L>::BlockLattice(const L& whole, const Decomposition& d, int rank)
     nb[a] = coords_[a] + 1;
     if (nb[a] < d.blocks[a] || p[a]) high_rank_[a] = d.rank_of({nb[0] % d.blocks[0], nb[1] % d.blocks[1], nb[2] % d.blocks[2]});
   }
-  // The whole lattice's node of each of the block's nodes (halo included, wrapped on periodic axes).
+  // The stored slots of every node of the block (halo included), in the whole lattice's layout.
+  // In the swapped one a node's slots hold what its last step sent (lattice.hpp), right for every
+  // node but those of the outer halo layer whose links cross the block's walls, which the next
+  // step leaves behind in the outer layer, as it leaves any error there (see the header).
   const Grid& g = block_.grid();
-  const auto whole_node = [&](int x, int y, int z) {
-    std::array<int, 3> w{x, y, z};
-    for (int a = 0; a < 3; ++a) w[a] = (origin_[a] - below_[a] + w[a] + n[a]) % n[a];
-    return w;
-  };
+  const double* from = whole.stored_populations();
+  double* to = block_.stored_populations();
   for (int z = 0; z < g.nz; ++z)
     for (int y = 0; y < g.ny; ++y)
       for (int x = 0; x < g.nx; ++x) {
         const auto w = whole_node(x, y, z);
-        for (int q = 0; q < Q; ++q) block_.set_population(q, x, y, z, whole.population(q, w[0], w[1], w[2]));
+        const std::size_t c = g.index(x, y, z), wc = whole.grid().index(w[0], w[1], w[2]);
+        for (int q = 0; q < Q; ++q) to[block_.pop_index(q, c)] = from[whole.pop_index(q, wc)];
       }
+  block_.set_stored_layout(whole.swapped());
   // Inlet profiles and outlet densities of the sides the block shares with the whole lattice.
   const auto local = sizes(g);
   for (int s = 0; s < 2 * D; ++s) {
@@ -205,9 +210,53 @@ void BlockLattice<L>::exchange() {
 
 template <class L>
 void BlockLattice<L>::step() {
-  if (steps_ % 2 == 0) exchange();
+  // Before every step from the natural layout (in place), every second step (two lattices).
+  const bool due = block_.kernel() == lbm::StepKernel::in_place ? !block_.swapped() : steps_ % 2 == 0;
+  if (due) exchange();
   block_.step();
   ++steps_;
+}
+
+template <class L>
+std::array<int, 3> BlockLattice<L>::whole_node(int x, int y, int z) const {
+  std::array<int, 3> w{x, y, z};
+  for (int a = 0; a < 3; ++a) w[a] = (origin_[a] - below_[a] + w[a] + whole_size_[a]) % whole_size_[a];
+  return w;
+}
+
+template <class L>
+int BlockLattice<L>::local_coordinate(int axis, int whole) const {
+  const int n = whole_size_[axis];
+  const int l = ((whole - (origin_[axis] - below_[axis])) % n + n) % n;
+  const int extent = d_.blocks[axis] == 1 ? n : d_.extent(axis, coords_[axis]) + below_[axis] + above_[axis];
+  return l < extent ? l : -1;
+}
+
+template <class L>
+bool BlockLattice<L>::owns(int x, int y, int z) const {
+  const std::array<int, 3> w{x, y, z};
+  for (int a = 0; a < 3; ++a)
+    if (w[a] < origin_[a] || w[a] >= origin_[a] + d_.extent(a, coords_[a])) return false;
+  return true;
+}
+
+template <class L>
+void BlockLattice<L>::copy_force_field(const L& whole) {
+  block_.clear_force_density();
+  const Grid& g = block_.grid();
+  for (int z = 0; z < g.nz; ++z)
+    for (int y = 0; y < g.ny; ++y) {
+      const auto w = whole_node(0, y, z);
+      const auto [lo, hi] = whole.forced_range(w[1] + whole.grid().ny * w[2]);
+      if (lo > hi) continue;
+      for (int x = 0; x < g.nx; ++x) {
+        const int gx = whole_node(x, y, z)[0];
+        if (gx < lo || gx > hi) continue;
+        typename L::Vec f;
+        for (int a = 0; a < D; ++a) f[a] = whole.force_density(a, gx, w[1], w[2]);
+        block_.add_force_density(x, y, z, f);  // marks the node forced, zero or not
+      }
+    }
 }
 
 template <class L>

@@ -60,6 +60,16 @@ class BlockLattice {
   // Every block's own nodes into `whole` on rank 0, in the layout of the blocks (collective; the
   // other ranks only send).  `whole`: the lattice the blocks were made from.
   void gather(L& whole) const;
+  // The block's force density field (halo included) from `whole`'s, which every rank holds (the
+  // immersed boundary's force, solver/coupling), with the whole lattice's forced ranges.
+  void copy_force_field(const L& whole);
+  // True if node (x, y, z) of the whole lattice is one of this block's own nodes.
+  bool owns(int x, int y, int z = 0) const;
+  // The block's lattice coordinate of a node of the whole lattice (halo included; wrapped on a
+  // periodic axis), or -1 along an axis where the block does not hold it.
+  int local_coordinate(int axis, int whole) const;
+  // Node (x, y, z) of the block's lattice in the whole lattice (wrapped on periodic axes).
+  std::array<int, 3> whole_node(int x, int y, int z) const;
 
   // Values sent and messages per halo exchange, this rank (both directions of each cut side).
   std::size_t halo_values() const { return halo_values_; }
@@ -78,6 +88,7 @@ class BlockLattice {
   Box own_nodes(int r) const;
 
   Decomposition d_;
+  std::array<int, 3> whole_size_{1, 1, 1};
   int rank_;
   std::array<int, 3> coords_{};
   std::array<int, 3> below_{0, 0, 0}, above_{0, 0, 0}, origin_{0, 0, 0};

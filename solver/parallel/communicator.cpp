@@ -140,6 +140,31 @@ int broadcast_from_root(int value) {
   return value;
 }
 
+void all_gather(const std::vector<double>& mine, std::vector<std::vector<double>>& all) {
+  const int n = size();
+  all.resize(static_cast<std::size_t>(n));
+  if (n == 1) {
+    all[0] = mine;
+    return;
+  }
+#ifdef IBDEM_HAVE_MPI
+  const int count = count_of(mine.size());
+  std::vector<int> counts(static_cast<std::size_t>(n)), displs(static_cast<std::size_t>(n), 0);
+  check(MPI_Allgather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, MPI_COMM_WORLD), "MPI_Allgather");
+  std::size_t total = 0;
+  for (int r = 0; r < n; ++r) {
+    displs[r] = count_of(total);
+    total += static_cast<std::size_t>(counts[r]);
+  }
+  std::vector<double> flat(total);
+  check(MPI_Allgatherv(mine.data(), count, MPI_DOUBLE, flat.data(), counts.data(), displs.data(), MPI_DOUBLE,
+                       MPI_COMM_WORLD),
+        "MPI_Allgatherv");
+  for (int r = 0; r < n; ++r)
+    all[r].assign(flat.begin() + displs[r], flat.begin() + displs[r] + counts[r]);
+#endif
+}
+
 void abort_all(int code) {
 #ifdef IBDEM_HAVE_MPI
   if (g_started) MPI_Abort(MPI_COMM_WORLD, code);

@@ -9,6 +9,7 @@
 
 #include <cstddef>
 #include <memory>
+#include <vector>
 
 namespace ibdem::parallel {
 
@@ -54,6 +55,8 @@ class Exchange {
 
 // Root's value, on every rank (collective).
 int broadcast_from_root(int value);
+// Every rank's `mine`, by rank, on every rank (collective; the sizes may differ).
+void all_gather(const std::vector<double>& mine, std::vector<std::vector<double>>& all);
 // Ends every process of the job with `code` (MPI_Abort); std::exit(code) without MPI.
 [[noreturn]] void abort_all(int code);
 

@@ -1,5 +1,6 @@
 #include "solver/parallel/decomposition.hpp"
 
+#include <algorithm>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -40,6 +41,11 @@ std::string counts(const std::array<int, 3>& b, int dimension) {
 }  // namespace
 
 std::string Decomposition::describe(int dimension) const { return counts(blocks, dimension); }
+
+int Decomposition::block_of(int axis, int node) const {
+  const auto& s = starts[axis];
+  return static_cast<int>(std::upper_bound(s.begin() + 1, s.end() - 1, node) - (s.begin() + 1));
+}
 
 double cut_area(const Grid& g, const std::array<int, 3>& blocks) {
   const auto n = sizes(g);

@@ -29,6 +29,9 @@ struct Decomposition {
   }
   int rank_of(const std::array<int, 3>& b) const { return b[0] + blocks[0] * (b[1] + blocks[1] * b[2]); }
   int start(int axis, int block) const { return starts[axis][block]; }
+  // The block along `axis` that holds node `node`, and the rank of the block of a node.
+  int block_of(int axis, int node) const;
+  int owner(int x, int y, int z = 0) const { return rank_of({block_of(0, x), block_of(1, y), block_of(2, z)}); }
   int extent(int axis, int block) const { return starts[axis][block + 1] - starts[axis][block]; }
   // "2 x 1" or "1 x 2 x 2".
   std::string describe(int dimension) const;

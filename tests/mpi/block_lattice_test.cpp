@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -52,14 +53,20 @@ void perturb(L& lat) {
 }
 
 // The whole lattice and its blocks stepped side by side; the gathered state checked on rank 0
-// after each of `steps` steps.
+// after each of `steps` steps.  force(whole, step), if set, puts a force field into the whole
+// lattice before each step, which the blocks copy.
 template <class L>
-void expect_blocks_equal_whole(const L& initial, int steps, const std::string& what) {
+void expect_blocks_equal_whole(const L& initial, int steps, const std::string& what,
+                               const std::function<void(L&, int)>& force = {}) {
   for (const Decomposition& d : all_decompositions(initial.grid())) {
     L whole = initial;
     L gathered = initial;
     BlockLattice<L> blocks(initial, d, rank());
     for (int s = 1; s <= steps; ++s) {
+      if (force) {
+        force(whole, s);
+        blocks.copy_force_field(whole);
+      }
       whole.step();
       blocks.step();
       blocks.gather(gathered);
@@ -91,6 +98,38 @@ TEST(BlockLattice, PlaneChannelWithInletAndOutlet) {
   for (auto k : {lbm::StepKernel::in_place, lbm::StepKernel::fused, lbm::StepKernel::reference})
     for (auto r : {lbm::Relaxation::bgk, lbm::Relaxation::trt})
       expect_blocks_equal_whole(channel(k, r), 7, std::string(lbm::kernel_name(k)) + (r == lbm::Relaxation::trt ? " trt" : " bgk"));
+}
+
+TEST(BlockLattice, FromTheSwappedLayout) {
+  // A checkpoint of an odd step of the in-place kernel: the blocks start from its stored slots.
+  for (auto r : {lbm::Relaxation::bgk, lbm::Relaxation::trt}) {
+    lbm::Lattice lat = channel(lbm::StepKernel::in_place, r);
+    lat.step();
+    ASSERT_TRUE(lat.swapped());
+    expect_blocks_equal_whole(lat, 6, "from the swapped layout");
+  }
+}
+
+TEST(BlockLattice, ForceFieldOfImmersedBodies) {
+  // Rows with runs of force and zeros inside them (the patch of a body), moving from step to
+  // step; the blocks take the whole lattice's field and its forced ranges.
+  const auto force = [](lbm::Lattice& lat, int step) {
+    lat.clear_force_density();
+    for (int y = 3 + step % 3; y < 11 + step % 3; ++y) {
+      std::vector<double> fx(9, 0.0), fy(9, 0.0);
+      for (int i = 0; i < 9; ++i)
+        if (i != 4) fx[i] = 1e-4 * std::sin(0.3 * i + y + step), fy[i] = -2e-4 * std::cos(0.2 * i + y);
+      lat.add_force_density_run(y, 5 + step % 4, 9, fx.data(), fy.data());
+    }
+  };
+  for (auto k : {lbm::StepKernel::in_place, lbm::StepKernel::fused}) {
+    lbm::Lattice lat = channel(k, lbm::Relaxation::trt);
+    lat.set_body_force_density(0.0, 0.0);  // else the whole lattice is forced anyway
+    expect_blocks_equal_whole<lbm::Lattice>(lat, 7, std::string("force field ") + lbm::kernel_name(k), force);
+  }
+  lbm::Lattice periodic(Grid{19, 14, true, true}, 0.9, lbm::BoundarySpec::from_grid(Grid{19, 14, true, true}));
+  perturb(periodic);
+  expect_blocks_equal_whole<lbm::Lattice>(periodic, 6, "force field periodic", force);
 }
 
 TEST(BlockLattice, PlanePeriodic) {

@@ -517,7 +517,8 @@ int main(int argc, char** argv) {
     std::cerr << "ibdem: error: " << one_line(e.what()) << "\n";
     return exit_code::bad_input;
   } catch (const Divergence& e) {
-    std::cerr << "ibdem: " << one_line(e.what()) << "\n";
+    // The bodies are the same on every rank: each finds it, rank 0 says it.
+    if (parallel::is_root()) std::cerr << "ibdem: " << one_line(e.what()) << "\n";
     return exit_code::diverged;
   } catch (const Interrupted& e) {
     std::cerr << "ibdem: " << one_line(e.what()) << "\n";

@@ -10,12 +10,16 @@
 // an exit code (divergence, a stop request, any other failure), on which every other rank ends
 // with RankStopped and the same code.  No rank writes anything but rank 0.
 
+#include <array>
 #include <exception>
+#include <stdexcept>
 #include <functional>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "solver/core/grid.hpp"
+#include "solver/core/units.hpp"
 #include "solver/parallel/block_lattice.hpp"
 #include "solver/parallel/communicator.hpp"
 #include "verification/run/errors.hpp"
@@ -35,17 +39,18 @@ class BlockSimulation : public Simulation {
   const LatticeUnits& u_;
 };
 
-// The serial run's observers `inner`, on rank 0, after gathering the blocks into `whole` at the
-// steps where `gather_at(step, last)`; then the broadcast of rank 0's verdict (see above).
-template <class L>
+// The serial run's observers `inner`, on rank 0, after `gather()` (collective: the blocks into
+// the whole lattice on rank 0) at the steps where `gather_at(step, last)`; then the broadcast of
+// rank 0's verdict (see above).  A stop request gathers too, for the observers that save the
+// state when a run is interrupted (checkpoints).
 class RootObservers : public Observer {
  public:
-  RootObservers(const parallel::BlockLattice<L>& blocks, L& whole, std::function<bool(long, long)> gather_at,
-                std::vector<Observer*> inner)
-      : blocks_(blocks), whole_(whole), gather_at_(std::move(gather_at)), inner_(std::move(inner)) {}
+  RootObservers(std::function<void()> gather, std::function<bool(long, long)> gather_at, std::vector<Observer*> inner)
+      : gather_(std::move(gather)), gather_at_(std::move(gather_at)), inner_(std::move(inner)) {}
 
   void after_step(long step, long last) override {
-    if (gather_at_(step, last)) blocks_.gather(whole_);
+    const bool gathered = gather_at_(step, last);
+    if (gathered) gather_();
     int verdict = go_on;
     std::exception_ptr failure;
     if (parallel::is_root()) {
@@ -68,6 +73,7 @@ class RootObservers : public Observer {
       }
     }
     verdict = parallel::broadcast_from_root(verdict);
+    if (verdict == exit_code::interrupted && !gathered) gather_();
     if (failure) std::rethrow_exception(failure);
     if (verdict != go_on && verdict != stop) throw RankStopped(verdict);
     stop_ = verdict == stop;
@@ -80,24 +86,27 @@ class RootObservers : public Observer {
 
  private:
   static constexpr int go_on = 0, stop = -1, internal_error = 70;
-  const parallel::BlockLattice<L>& blocks_;
-  L& whole_;
+  std::function<void()> gather_;
   std::function<bool(long, long)> gather_at_;
   std::vector<Observer*> inner_;
   bool stop_ = false;
 };
 
-// The blocks of `whole` for this rank: the case's run.decomposition or the chosen one; a lattice
-// that cannot be cut into this many blocks is an InputError naming the cause.
-template <class L>
-parallel::BlockLattice<L> make_blocks(const L& whole, const std::array<int, 3>& blocks) {
+// The decomposition of a run on parallel::size() ranks: the case's run.decomposition or the
+// chosen one; a lattice that cannot be cut into this many blocks is an InputError naming why.
+inline parallel::Decomposition case_decomposition(const Grid& g, const std::array<int, 3>& blocks) {
   try {
-    return parallel::BlockLattice<L>(whole, parallel::decompose(whole.grid(), parallel::size(), blocks),
-                                     parallel::rank());
+    return parallel::decompose(g, parallel::size(), blocks);
   } catch (const std::invalid_argument& e) {
     throw InputError("run.decomposition", std::string("cannot run on ") + std::to_string(parallel::size()) +
                                               " ranks: " + e.what());
   }
+}
+
+// The blocks of `whole` for this rank (see case_decomposition).
+template <class L>
+parallel::BlockLattice<L> make_blocks(const L& whole, const std::array<int, 3>& blocks) {
+  return parallel::BlockLattice<L>(whole, case_decomposition(whole.grid(), blocks), parallel::rank());
 }
 
 }  // namespace ibdem

@@ -21,6 +21,8 @@
 #include "solver/dem/contact_model.hpp"
 #include "solver/ib/solid_fraction.hpp"
 #include "solver/lbm/lattice.hpp"
+#include "solver/parallel/communicator.hpp"
+#include "verification/run/block_loop.hpp"
 #include "verification/run/errors.hpp"
 #include "verification/run/fluid_setup.hpp"
 #include "verification/run/loop.hpp"
@@ -726,6 +728,35 @@ class StopAtStep : public Observer {
   long step_ = -1;
 };
 
+// The time loop of a run from `first` to its end, with the observers of one process.
+struct LoopOf {
+  Simulation& sim;
+  long first;
+  const std::set<long>& field_steps;
+  const std::vector<Observer*>& observers;
+};
+
+// The loop on several processes (verification/run/block_loop.hpp): the fluid in blocks from the
+// state the run starts from (a checkpoint's, whatever number of ranks wrote it), the observers
+// on rank 0 over the lattice gathered where they read it: the rows, the health check, the
+// fields, the checkpoints, the end, and every step for the momentum budget.
+void run_on_blocks(const CaseSpec& c, const FluidSetup& s, const Checkpointing& ckpt, coupling::CoupledSolver& solver,
+                   const LoopOf& loop, json& summary) {
+  solver.distribute(case_decomposition(s.grid, c.run.decomposition), parallel::rank());
+  const long every_checkpoint = checkpoint_every(ckpt, s.units);
+  const bool each_step = c.has_analysis("momentum_budget");
+  const auto gather_at = [&](long step, long last) {
+    return each_step || step == last || step % s.output_every == 0 || step % LatticeHealth::every == 0 ||
+           loop.field_steps.count(step) || (every_checkpoint > 0 && step % every_checkpoint == 0);
+  };
+  RootObservers on_root([&] { solver.gather_lattice(); }, gather_at, loop.observers);
+  run_time_loop(loop.sim, loop.first, s.steps, {&on_root});
+  json& perf = summary["performance"];
+  perf["decomposition"] = solver.blocks()->decomposition().blocks;
+  perf["halo_bytes_per_step"] = 0.5 * static_cast<double>(solver.blocks()->halo_values() * sizeof(double));
+  perf["halo_messages_per_step"] = 0.5 * solver.blocks()->halo_messages();
+}
+
 }  // namespace
 
 RunOutput run_coupled(const CaseSpec& c, Progress& progress) { return run_coupled(c, progress, Checkpointing{}); }
@@ -747,7 +778,8 @@ RunOutput run_coupled(const CaseSpec& c, Progress& progress, const Checkpointing
     throw InputError("contact.impact_velocity",
                      "\"auto\" needs gravity and a density different from the fluid's; give a value > 0");
   coupling::CoupledSolver solver = make_solver(c, s, u0_phys, markers, warnings);
-  for (const auto& w : warnings) std::cerr << "ibdem: warning: " << w << "\n";
+  if (parallel::is_root())
+    for (const auto& w : warnings) std::cerr << "ibdem: warning: " << w << "\n";
 
   const auto analyses = make_suspension_analyses(c, solver, u);
   std::vector<SeriesAnalysis*> analysis_ptrs;
@@ -783,7 +815,8 @@ RunOutput run_coupled(const CaseSpec& c, Progress& progress, const Checkpointing
   std::vector<Observer*> observers{&stats};
   observers.insert(observers.end(), analysis_ptrs.begin(), analysis_ptrs.end());
   observers.insert(observers.end(), {&output, &stop_hook, &checkpoints, &shown});
-  run_time_loop(sim, resume.step + 1, s.steps, observers);
+  if (parallel::size() == 1) run_time_loop(sim, resume.step + 1, s.steps, observers);
+  else run_on_blocks(c, s, ckpt, solver, {sim, resume.step + 1, field_steps, observers}, run.out().summary);
   const double seconds = loop_seconds();
   RunOutput out = std::move(run.out());
   rec.snapshots.finish(out.files);

@@ -50,7 +50,7 @@ void run_lattice_loop(const CaseSpec& c, const FluidSetup& s, L& lat, Progress& 
     const auto gather_at = [&](long step, long last) {
       return step == last || step % every == 0 || step % BasicLatticeHealth<L>::every == 0 || field_steps.count(step);
     };
-    RootObservers<L> on_root(blocks, lat, gather_at, {&health, &series, &snapshots, &shown});
+    RootObservers on_root([&] { blocks.gather(lat); }, gather_at, {&health, &series, &snapshots, &shown});
     run_time_loop(sim, 1, s.steps, {&on_root});
     json& perf = out.summary["performance"];
     perf["decomposition"] = blocks.decomposition().blocks;
