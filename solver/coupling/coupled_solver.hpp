@@ -190,6 +190,8 @@ class CoupledSolver {
   lbm::Lattice lattice_;
   std::unique_ptr<parallel::BlockLattice<lbm::Lattice>> blocks_;  // distribute(); null on one process
   parallel::Decomposition decomposition_;
+  std::vector<double> block_out_;                // block_moments(): this rank's moments
+  std::vector<std::vector<double>> block_in_;    // and every rank's
   dem::System dem_;
   CouplingOptions options_;
   ib::DirectForcing forcing_;

@@ -327,6 +327,20 @@ void BasicLattice<S>::add_force_density_run(int row, int x0, int count, const st
   if (first < count) mark_forced(x0 + first, row), mark_forced(x0 + last, row);
 }
 
+template <class S>
+void BasicLattice<S>::add_force_density_span(int row, int x0, int count, const std::array<const double*, D>& f) {
+  if (count <= 0) return;
+  const std::size_t start = static_cast<std::size_t>(row) * static_cast<std::size_t>(grid_.nx) + static_cast<std::size_t>(x0);
+  for (int a = 0; a < D; ++a) {
+    double* field = force_[a].data() + start;
+    const double* add = f[a];
+#pragma omp simd
+    for (int i = 0; i < count; ++i) field[i] += add[i];
+  }
+  mark_forced(x0, row);
+  mark_forced(x0 + count - 1, row);
+}
+
 const char* kernel_name(StepKernel k) {
   switch (k) {
     case StepKernel::fused:

@@ -266,6 +266,10 @@ class BasicLattice {
   // puts its node into it, zero or not (a block of a distributed run copies the whole lattice's
   // field and ranges, so that its nodes take the same forced or unforced path of the step).
   std::pair<int, int> forced_range(int row) const { return {forced_lo_[row], forced_hi_[row]}; }
+  // Component a of the force density field, grid().cells() entries in node order.
+  const double* force_density_data(int a) const { return force_[a].data(); }
+  // Adds f[a][i] to the count nodes (x0 + i) of row r and marks all of them forced, zeros too.
+  void add_force_density_span(int row, int x0, int count, const std::array<const double*, D>& f);
   // Component a of the force density field at a node.
   double force_density(int a, int x, int y, int z = 0) const { return force_[a][grid_.index(x, y, z)]; }
   double force_density_x(int x, int y) const { return force_[0][grid_.index(x, y)]; }

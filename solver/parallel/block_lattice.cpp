@@ -1,5 +1,7 @@
 #include "solver/parallel/block_lattice.hpp"
 
+#include <algorithm>
+#include <chrono>
 #include <stdexcept>
 #include <string>
 
@@ -9,8 +11,6 @@ namespace ibdem::parallel {
 
 namespace {
 
-std::array<int, 3> sizes(const Grid& g) { return {g.nx, g.ny, g.nz}; }
-std::array<bool, 3> periodic(const Grid& g) { return {g.periodic_x, g.periodic_y, g.periodic_z}; }
 
 void set_side(lbm::BoundarySpec& s, lbm::Side side, lbm::BoundaryKind k) {
   switch (side) {
@@ -39,12 +39,15 @@ std::size_t face_index(int axis, const std::array<int, 3>& n, const std::array<i
 int tag(int axis, int towards_high) { return 2 * axis + towards_high; }
 constexpr int gather_tag = 64;
 
+using Clock = std::chrono::steady_clock;
+double seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
+
 }  // namespace
 
 Grid block_grid(const Grid& whole, const Decomposition& d, int rank, std::array<int, 3>& below,
                 std::array<int, 3>& above) {
-  const auto n = sizes(whole);
-  const auto p = periodic(whole);
+  const auto n = grid_sizes(whole);
+  const auto p = grid_periodic(whole);
   const auto b = d.coordinates(rank);
   std::array<int, 3> local = n;
   std::array<bool, 3> wraps = p;
@@ -88,12 +91,12 @@ L make_block(const L& whole, const Decomposition& d, int rank, std::array<int, 3
 template <class L>
 BlockLattice<L>::BlockLattice(const L& whole, const Decomposition& d, int rank)
     : d_(d),
-      whole_size_(sizes(whole.grid())),
+      whole_size_(grid_sizes(whole.grid())),
       rank_(rank),
       coords_(d.coordinates(rank)),
       block_(make_block(whole, d, rank, below_, above_)) {
-  const auto n = sizes(whole.grid());
-  const auto p = periodic(whole.grid());
+  const auto n = grid_sizes(whole.grid());
+  const auto p = grid_periodic(whole.grid());
   for (int a = 0; a < 3; ++a) {
     origin_[a] = d.start(a, coords_[a]);
     if (d.blocks[a] == 1) continue;
@@ -119,7 +122,7 @@ BlockLattice<L>::BlockLattice(const L& whole, const Decomposition& d, int rank)
       }
   block_.set_stored_layout(whole.swapped());
   // Inlet profiles and outlet densities of the sides the block shares with the whole lattice.
-  const auto local = sizes(g);
+  const auto local = grid_sizes(g);
   for (int s = 0; s < 2 * D; ++s) {
     const auto side = static_cast<lbm::Side>(s);
     if (block_.sides().of(side) == lbm::BoundaryKind::pressure_outlet)
@@ -178,7 +181,7 @@ void BlockLattice<L>::unpack(const Box& b, const std::vector<double>& in) {
 template <class L>
 void BlockLattice<L>::exchange() {
   if (block_.swapped()) throw std::logic_error("BlockLattice: a halo exchange in the swapped layout");
-  const auto local = sizes(block_.grid());
+  const auto local = grid_sizes(block_.grid());
   for (int a = 0; a < D; ++a) {
     if (d_.blocks[a] == 1) continue;
     Exchange ex;
@@ -212,8 +215,15 @@ template <class L>
 void BlockLattice<L>::step() {
   // Before every step from the natural layout (in place), every second step (two lattices).
   const bool due = block_.kernel() == lbm::StepKernel::in_place ? !block_.swapped() : steps_ % 2 == 0;
-  if (due) exchange();
+  const auto t0 = Clock::now();
+  if (due) {
+    exchange();
+    ++timings_.exchanges;
+  }
+  const auto t1 = Clock::now();
   block_.step();
+  timings_.exchange += seconds(t0, t1);
+  timings_.step += seconds(t1, Clock::now());
   ++steps_;
 }
 
@@ -244,17 +254,26 @@ template <class L>
 void BlockLattice<L>::copy_force_field(const L& whole) {
   block_.clear_force_density();
   const Grid& g = block_.grid();
+  const Grid& wg = whole.grid();
+  const int n = whole_size_[0], base = origin_[0] - below_[0];
+  std::array<const double*, D> f;
   for (int z = 0; z < g.nz; ++z)
     for (int y = 0; y < g.ny; ++y) {
       const auto w = whole_node(0, y, z);
-      const auto [lo, hi] = whole.forced_range(w[1] + whole.grid().ny * w[2]);
+      const auto [lo, hi] = whole.forced_range(w[1] + wg.ny * w[2]);
       if (lo > hi) continue;
-      for (int x = 0; x < g.nx; ++x) {
-        const int gx = whole_node(x, y, z)[0];
-        if (gx < lo || gx > hi) continue;
-        typename L::Vec f;
-        for (int a = 0; a < D; ++a) f[a] = whole.force_density(a, gx, w[1], w[2]);
-        block_.add_force_density(x, y, z, f);  // marks the node forced, zero or not
+      // Runs of the block's row whose nodes of the whole row are consecutive and in [lo, hi].
+      for (int x = 0; x < g.nx;) {
+        const int gx = (base + x + n) % n;
+        if (gx < lo || gx > hi) {
+          ++x;
+          continue;
+        }
+        const int count = std::min(g.nx - x, hi - gx + 1);
+        const std::size_t from = wg.index(gx, w[1], w[2]);
+        for (int a = 0; a < D; ++a) f[a] = whole.force_density_data(a) + from;
+        block_.add_force_density_span(y + g.ny * z, x, count, f);
+        x += count;
       }
     }
 }
@@ -272,6 +291,14 @@ typename BlockLattice<L>::Box BlockLattice<L>::own_nodes(int r) const {
 
 template <class L>
 void BlockLattice<L>::gather(L& whole) const {
+  const auto t0 = Clock::now();
+  gather_into(whole);
+  timings_.gather += seconds(t0, Clock::now());
+  ++timings_.gathers;
+}
+
+template <class L>
+void BlockLattice<L>::gather_into(L& whole) const {
   // The own nodes of this block in its lattice's coordinates.
   Box mine = own_nodes(rank_);
   for (int a = 0; a < 3; ++a) {

@@ -52,6 +52,9 @@ class BlockLattice {
   const std::array<int, 3>& halo_below() const { return below_; }
   const std::array<int, 3>& halo_above() const { return above_; }
   const std::array<int, 3>& origin() const { return origin_; }
+  int rank() const { return rank_; }
+  // The own nodes along `axis`: [origin()[axis], origin()[axis] + extent(axis)).
+  int extent(int axis) const { return d_.extent(axis, coords_[axis]); }
   long steps() const { return steps_; }
 
   // One step of the whole lattice: the halo exchange if it is due (every second step), then the
@@ -71,6 +74,14 @@ class BlockLattice {
   // Node (x, y, z) of the block's lattice in the whole lattice (wrapped on periodic axes).
   std::array<int, 3> whole_node(int x, int y, int z) const;
 
+  // Wall time of this rank in each part [s], accumulated since construction: the halo exchange
+  // (packing, messages in flight, unpacking), the block's steps, the gathers.
+  struct Timings {
+    double exchange = 0.0, step = 0.0, gather = 0.0;
+    long exchanges = 0, gathers = 0;
+  };
+  const Timings& timings() const { return timings_; }
+
   // Values sent and messages per halo exchange, this rank (both directions of each cut side).
   std::size_t halo_values() const { return halo_values_; }
   int halo_messages() const { return halo_messages_; }
@@ -82,6 +93,7 @@ class BlockLattice {
     std::size_t nodes() const;
   };
   void exchange();
+  void gather_into(L& whole) const;
   void pack(const Box& b, std::vector<double>& out) const;
   void unpack(const Box& b, const std::vector<double>& in);
   // The own nodes of block `r`, in the whole lattice's coordinates.
@@ -95,6 +107,7 @@ class BlockLattice {
   std::array<int, 3> low_rank_{-1, -1, -1}, high_rank_{-1, -1, -1};  // neighbours, -1 if none
   L block_;
   long steps_ = 0;
+  mutable Timings timings_;
   std::size_t halo_values_ = 0;
   int halo_messages_ = 0;
   // Buffers of an exchange, per axis and side (low, high): what goes out, what comes in.

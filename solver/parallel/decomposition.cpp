@@ -9,12 +9,10 @@ namespace ibdem::parallel {
 
 namespace {
 
-std::array<int, 3> sizes(const Grid& g) { return {g.nx, g.ny, g.nz}; }
-std::array<bool, 3> periodic(const Grid& g) { return {g.periodic_x, g.periodic_y, g.periodic_z}; }
 
 // Every block along every axis at least `halo` nodes wide.
 bool fits(const Grid& g, const std::array<int, 3>& blocks) {
-  const auto n = sizes(g);
+  const auto n = grid_sizes(g);
   for (int a = 0; a < 3; ++a)
     if (blocks[a] < 1 || (blocks[a] > 1 && n[a] / blocks[a] < halo)) return false;
   return true;
@@ -23,7 +21,7 @@ bool fits(const Grid& g, const std::array<int, 3>& blocks) {
 Decomposition cut(const Grid& g, const std::array<int, 3>& blocks) {
   Decomposition d;
   d.blocks = blocks;
-  const auto n = sizes(g);
+  const auto n = grid_sizes(g);
   for (int a = 0; a < 3; ++a) {
     const int base = n[a] / blocks[a], extra = n[a] % blocks[a];
     d.starts[a].assign(1, 0);
@@ -48,8 +46,8 @@ int Decomposition::block_of(int axis, int node) const {
 }
 
 double cut_area(const Grid& g, const std::array<int, 3>& blocks) {
-  const auto n = sizes(g);
-  const auto p = periodic(g);
+  const auto n = grid_sizes(g);
+  const auto p = grid_periodic(g);
   double area = 0.0;
   for (int a = 0; a < 3; ++a) {
     if (blocks[a] <= 1) continue;
@@ -67,7 +65,7 @@ Decomposition decompose(const Grid& g, int ranks, const std::array<int, 3>& bloc
       throw std::invalid_argument("blocks " + counts(blocks, 3) + " are not one per rank of " + std::to_string(ranks));
     if (dimension == 2 && blocks[2] != 1) throw std::invalid_argument("a plane lattice cannot be cut along z");
     if (!fits(g, blocks))
-      throw std::invalid_argument("blocks " + counts(blocks, dimension) + " of a " + counts(sizes(g), dimension) +
+      throw std::invalid_argument("blocks " + counts(blocks, dimension) + " of a " + counts(grid_sizes(g), dimension) +
                                   " lattice would be thinner than " + std::to_string(halo) + " nodes");
     return cut(g, blocks);
   }
@@ -89,7 +87,7 @@ Decomposition decompose(const Grid& g, int ranks, const std::array<int, 3>& bloc
     }
   }
   if (best[0] == 0)
-    throw std::invalid_argument(std::to_string(ranks) + " ranks cannot cut a " + counts(sizes(g), dimension) +
+    throw std::invalid_argument(std::to_string(ranks) + " ranks cannot cut a " + counts(grid_sizes(g), dimension) +
                                 " lattice into blocks at least " + std::to_string(halo) + " nodes wide");
   return cut(g, best);
 }

@@ -18,6 +18,10 @@ namespace ibdem::parallel {
 // Layers of nodes a block keeps of each neighbour (solver/parallel/block_lattice.hpp).
 inline constexpr int halo = 2;
 
+// A grid's node counts and periodic flags by axis (x, y, z).
+inline std::array<int, 3> grid_sizes(const Grid& g) { return {g.nx, g.ny, g.nz}; }
+inline std::array<bool, 3> grid_periodic(const Grid& g) { return {g.periodic_x, g.periodic_y, g.periodic_z}; }
+
 struct Decomposition {
   std::array<int, 3> blocks{1, 1, 1};
   // starts[a][i]: the first node of block i along axis a; starts[a][blocks[a]] = n_a.

@@ -23,6 +23,7 @@
 #include "solver/parallel/block_lattice.hpp"
 #include "solver/parallel/communicator.hpp"
 #include "verification/run/errors.hpp"
+#include "verification/run/json_io.hpp"
 #include "verification/run/loop.hpp"
 
 namespace ibdem {
@@ -101,6 +102,18 @@ inline parallel::Decomposition case_decomposition(const Grid& g, const std::arra
     throw InputError("run.decomposition", std::string("cannot run on ") + std::to_string(parallel::size()) +
                                               " ranks: " + e.what());
   }
+}
+
+// What summary.json's performance says of a run on blocks, for rank 0: the cut, its halo traffic
+// (one exchange every second step) and where its time went.
+template <class L>
+void add_block_performance(const parallel::BlockLattice<L>& b, json& perf) {
+  perf["decomposition"] = b.decomposition().blocks;
+  perf["halo_bytes_per_step"] = 0.5 * static_cast<double>(b.halo_values() * sizeof(double));
+  perf["halo_messages_per_step"] = 0.5 * b.halo_messages();
+  const auto& t = b.timings();
+  perf["block_seconds"] = {{"step", t.step}, {"halo_exchange", t.exchange}, {"gather", t.gather},
+                           {"exchanges", t.exchanges}, {"gathers", t.gathers}};
 }
 
 // The blocks of `whole` for this rank (see case_decomposition).

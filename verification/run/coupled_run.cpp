@@ -751,10 +751,7 @@ void run_on_blocks(const CaseSpec& c, const FluidSetup& s, const Checkpointing& 
   };
   RootObservers on_root([&] { solver.gather_lattice(); }, gather_at, loop.observers);
   run_time_loop(loop.sim, loop.first, s.steps, {&on_root});
-  json& perf = summary["performance"];
-  perf["decomposition"] = solver.blocks()->decomposition().blocks;
-  perf["halo_bytes_per_step"] = 0.5 * static_cast<double>(solver.blocks()->halo_values() * sizeof(double));
-  perf["halo_messages_per_step"] = 0.5 * solver.blocks()->halo_messages();
+  add_block_performance(*solver.blocks(), summary["performance"]);
 }
 
 }  // namespace

@@ -52,11 +52,7 @@ void run_lattice_loop(const CaseSpec& c, const FluidSetup& s, L& lat, Progress& 
     };
     RootObservers on_root([&] { blocks.gather(lat); }, gather_at, {&health, &series, &snapshots, &shown});
     run_time_loop(sim, 1, s.steps, {&on_root});
-    json& perf = out.summary["performance"];
-    perf["decomposition"] = blocks.decomposition().blocks;
-    // This rank's (rank 0's) halo traffic: one exchange every second step.
-    perf["halo_bytes_per_step"] = 0.5 * static_cast<double>(blocks.halo_values() * sizeof(double));
-    perf["halo_messages_per_step"] = 0.5 * blocks.halo_messages();
+    add_block_performance(blocks, out.summary["performance"]);
   }
   fields.finish(out.files);
 

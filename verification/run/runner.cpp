@@ -226,7 +226,7 @@ std::string TimeSeries::to_csv() const {
 // analyses cylinder_drag, periodic_array, circular_couette), or particles in a fluid.
 // Cases that run on several processes (verification/run/block_loop.hpp): fluids without bodies,
 // plane or box, and disks in a fluid (the coupled runner).
-bool runs_on_blocks(const CaseSpec& c) {
+static bool runs_on_blocks(const CaseSpec& c) {
   if (c.dry()) return false;
   if (c.domain.dimension == 3)
     return !c.has_analysis("sphere_array") && !c.has_analysis("spherical_couette") && !c.has_analysis("sphere_wall") &&
