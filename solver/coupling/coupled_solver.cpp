@@ -267,9 +267,10 @@ void CoupledSolver::block_moments() {
   }
 }
 
-void CoupledSolver::distribute(const parallel::Decomposition& d, int rank) {
+void CoupledSolver::distribute(const parallel::Decomposition& d, int rank, bool overlap) {
   decomposition_ = d;
   blocks_ = std::make_unique<parallel::BlockLattice<lbm::Lattice>>(lattice_, d, rank);
+  blocks_->set_overlap(overlap);
 }
 
 void CoupledSolver::gather_lattice() {

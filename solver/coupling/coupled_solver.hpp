@@ -117,7 +117,7 @@ class CoupledSolver {
   // are the same on every rank, stepped alike.  lattice() holds the whole lattice as of the
   // last gather_lattice() (on rank 0; stale elsewhere) and the force field of the last step.
   // Call it once the lattice is what the run starts from (after load()).
-  void distribute(const parallel::Decomposition& d, int rank);
+  void distribute(const parallel::Decomposition& d, int rank, bool overlap = true);
   bool distributed() const { return blocks_ != nullptr; }
   // The blocks' populations into lattice() on rank 0 (collective; nothing without blocks).
   void gather_lattice();

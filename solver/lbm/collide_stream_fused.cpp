@@ -527,11 +527,50 @@ void BasicLattice<S>::step_in_place() {
   swapped_ = !swapped_;
 }
 
+template <class S>
+void BasicLattice<S>::step_split(int y0, int y1, int z0, int z1, const std::function<void()>& between,
+                                 const std::function<void()>& progress, int chunks) {
+  bool outlet = false;
+  for (int s = 0; s < nsides(); ++s) outlet = outlet || sides_.of(static_cast<Side>(s)) == BoundaryKind::pressure_outlet;
+  if (kernel_ == StepKernel::reference || outlet) {
+    between();
+    step();
+    return;
+  }
+  const int rows = static_cast<int>(grid_.rows()), ny = grid_.ny;
+  const auto first = [&](int r) {
+    const int y = r % ny, z = r / ny;
+    return y >= y0 && y < y1 && z >= z0 && z < z1;
+  };
+  const bool in_place = kernel_ == StepKernel::in_place;
+  double* out = in_place ? cur_.get() : second_buffer();
+  const double* in = cur_.get();
+  const Sweep how = !in_place ? Sweep::two_lattice : swapped_ ? Sweep::in_place_swapped : Sweep::in_place_natural;
+  std::vector<int> firsts;
+  for (int r = 0; r < rows; ++r)
+    if (first(r)) firsts.push_back(r);
+  const int n = static_cast<int>(firsts.size()), parts = std::max(1, std::min(chunks, n));
+  for (int k = 0; k < parts; ++k) {
+    const int a = n * k / parts, b = n * (k + 1) / parts;
+#pragma omp parallel for schedule(static)
+    for (int i = a; i < b; ++i) fused_row(in, out, firsts[i], how);
+    if (progress && k + 1 < parts) progress();
+  }
+  between();
+#pragma omp parallel for schedule(static)
+  for (int r = 0; r < rows; ++r)
+    if (!first(r)) fused_row(in, out, r, how);
+  if (in_place) swapped_ = !swapped_;
+  else std::swap(cur_, next_);
+}
+
 #define IBDEM_FUSED_MEMBERS(S)                                                        \
   template void BasicLattice<S>::plan_streams();                                      \
   template void BasicLattice<S>::fused_row(const double*, double*, int, Sweep) const; \
   template void BasicLattice<S>::step_fused();                                        \
-  template void BasicLattice<S>::step_in_place();
+  template void BasicLattice<S>::step_in_place();                                     \
+  template void BasicLattice<S>::step_split(int, int, int, int, const std::function<void()>&, \
+                                            const std::function<void()>&, int);
 IBDEM_FUSED_MEMBERS(D2Q9)
 IBDEM_FUSED_MEMBERS(D3Q19)
 #undef IBDEM_FUSED_MEMBERS

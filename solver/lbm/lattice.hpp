@@ -290,6 +290,17 @@ class BasicLattice {
   void step_fused();
   void step_reference();
   void step_in_place();
+  // One step in two parts: first the rows at y in [y0, y1) and z in [z0, z1), then between(),
+  // then every other row, then what ends a step (the buffer swap, the layout).  The rows of a
+  // step are independent (in place a node reads and writes its own Q slots; on two lattices each
+  // destination slot is written by one node), so the order changes no bit, and between() may
+  // write the state of the other rows (a distributed run's halo arriving while the first rows
+  // are stepped, solver/parallel/block_lattice.hpp).  The reference kernel, and a lattice with a
+  // pressure outlet (whose inner moments are taken before the first rows), run between() first
+  // and then the whole step.  progress(), if set, runs between `chunks` equal parts of the first
+  // rows (MPI moves a large message only inside its calls: a test of the messages in flight).
+  void step_split(int y0, int y1, int z0, int z1, const std::function<void()>& between,
+                  const std::function<void()>& progress = {}, int chunks = 1);
 
   // Moments of the current (pre-collision) state.
   double density(int x, int y, int z = 0) const;

@@ -179,35 +179,47 @@ void BlockLattice<L>::unpack(const Box& b, const std::vector<double>& in) {
 }
 
 template <class L>
+typename BlockLattice<L>::Box BlockLattice<L>::halo_box(int a, int s, bool into) const {
+  const auto local = grid_sizes(block_.grid());
+  Box b;
+  for (int c = 0; c < 3; ++c) b.hi[c] = local[c];
+  if (into) {
+    b.lo[a] = s ? local[a] - above_[a] : 0;
+    b.hi[a] = s ? local[a] : below_[a];
+  } else {
+    b.lo[a] = s ? local[a] - above_[a] - halo : below_[a];
+    b.hi[a] = b.lo[a] + halo;
+  }
+  return b;
+}
+
+template <class L>
+void BlockLattice<L>::post_axis(int a, Exchange& ex) {
+  for (int s = 0; s < 2; ++s) {
+    const int nb = s ? high_rank_[a] : low_rank_[a];
+    if (nb < 0) continue;
+    in_[a][s].resize(Q * halo_box(a, s, true).nodes());
+    ex.receive(nb, tag(a, 1 - s), in_[a][s].data(), in_[a][s].size());
+    pack(halo_box(a, s, false), out_[a][s]);
+    ex.send(nb, tag(a, s), out_[a][s].data(), out_[a][s].size());
+  }
+}
+
+template <class L>
+void BlockLattice<L>::unpack_axis(int a) {
+  for (int s = 0; s < 2; ++s)
+    if ((s ? high_rank_[a] : low_rank_[a]) >= 0) unpack(halo_box(a, s, true), in_[a][s]);
+}
+
+template <class L>
 void BlockLattice<L>::exchange() {
   if (block_.swapped()) throw std::logic_error("BlockLattice: a halo exchange in the swapped layout");
-  const auto local = grid_sizes(block_.grid());
   for (int a = 0; a < D; ++a) {
     if (d_.blocks[a] == 1) continue;
     Exchange ex;
-    for (int s = 0; s < 2; ++s) {
-      const int nb = s ? high_rank_[a] : low_rank_[a];
-      if (nb < 0) continue;
-      Box into, from;
-      for (int c = 0; c < 3; ++c) into.hi[c] = from.hi[c] = local[c];
-      into.lo[a] = s ? local[a] - above_[a] : 0;
-      into.hi[a] = s ? local[a] : below_[a];
-      from.lo[a] = s ? local[a] - above_[a] - halo : below_[a];
-      from.hi[a] = from.lo[a] + halo;
-      in_[a][s].resize(Q * into.nodes());
-      ex.receive(nb, tag(a, 1 - s), in_[a][s].data(), in_[a][s].size());
-      pack(from, out_[a][s]);
-      ex.send(nb, tag(a, s), out_[a][s].data(), out_[a][s].size());
-    }
+    post_axis(a, ex);
     ex.wait();
-    for (int s = 0; s < 2; ++s) {
-      if ((s ? high_rank_[a] : low_rank_[a]) < 0) continue;
-      Box into;
-      for (int c = 0; c < 3; ++c) into.hi[c] = local[c];
-      into.lo[a] = s ? local[a] - above_[a] : 0;
-      into.hi[a] = s ? local[a] : below_[a];
-      unpack(into, in_[a][s]);
-    }
+    unpack_axis(a);
   }
 }
 
@@ -215,15 +227,47 @@ template <class L>
 void BlockLattice<L>::step() {
   // Before every step from the natural layout (in place), every second step (two lattices).
   const bool due = block_.kernel() == lbm::StepKernel::in_place ? !block_.swapped() : steps_ % 2 == 0;
+  int last = -1;  // the last cut axis
+  for (int a = 0; a < D; ++a)
+    if (d_.blocks[a] > 1) last = a;
   const auto t0 = Clock::now();
-  if (due) {
+  if (!due || last < 0) {
+    block_.step();
+  } else if (!overlap_ || last == 0) {
+    // Rows along x are cut: none is free of halo.
     exchange();
-    ++timings_.exchanges;
+    timings_.exchange += seconds(t0, Clock::now());
+    block_.step();
+  } else {
+    // The axes before the last one's halo first (their slabs carry the corners), then the last
+    // one's in flight while the rows without its halo are stepped.
+    if (block_.swapped()) throw std::logic_error("BlockLattice: a halo exchange in the swapped layout");
+    for (int a = 0; a < last; ++a) {
+      if (d_.blocks[a] == 1) continue;
+      Exchange ex;
+      post_axis(a, ex);
+      ex.wait();
+      unpack_axis(a);
+    }
+    Exchange ex;
+    post_axis(last, ex);
+    timings_.exchange += seconds(t0, Clock::now());
+    const Grid& g = block_.grid();
+    int y0 = 0, y1 = g.ny, z0 = 0, z1 = g.nz;
+    if (last == 1) y0 = below_[1], y1 = g.ny - above_[1];
+    else z0 = below_[2], z1 = g.nz - above_[2];
+    block_.step_split(y0, y1, z0, z1, [&] {
+      const auto w0 = Clock::now();
+      ex.wait();
+      const auto w1 = Clock::now();
+      unpack_axis(last);
+      timings_.halo_wait += seconds(w0, w1);
+      timings_.exchange += seconds(w0, Clock::now());
+    }, [&] { ex.test(); }, progress_chunks);
   }
-  const auto t1 = Clock::now();
-  block_.step();
-  timings_.exchange += seconds(t0, t1);
-  timings_.step += seconds(t1, Clock::now());
+  if (due && last >= 0) ++timings_.exchanges;
+  timings_.step_total += seconds(t0, Clock::now());
+  timings_.step = timings_.step_total - timings_.exchange;
   ++steps_;
 }
 

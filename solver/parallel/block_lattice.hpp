@@ -32,6 +32,7 @@
 
 #include "solver/core/grid.hpp"
 #include "solver/lbm/lattice.hpp"
+#include "solver/parallel/communicator.hpp"
 #include "solver/parallel/decomposition.hpp"
 
 namespace ibdem::parallel {
@@ -78,8 +79,15 @@ class BlockLattice {
   // (packing, messages in flight, unpacking), the block's steps, the gathers.
   struct Timings {
     double exchange = 0.0, step = 0.0, gather = 0.0;
+    // Of the exchange, the wait for the last cut axis's messages after the rows without its
+    // halo were stepped (with overlap; the whole exchange is waited for without).
+    double halo_wait = 0.0;
+    double step_total = 0.0;  // exchange and step
     long exchanges = 0, gathers = 0;
   };
+  // Steps the rows without the last cut axis's halo while its messages are in flight (default);
+  // false: every exchange completes before the step (for measuring what the overlap saves).
+  void set_overlap(bool on) { overlap_ = on; }
   const Timings& timings() const { return timings_; }
 
   // Values sent and messages per halo exchange, this rank (both directions of each cut side).
@@ -93,6 +101,11 @@ class BlockLattice {
     std::size_t nodes() const;
   };
   void exchange();
+  // The halo slabs of axis a: posted (receives, then the packed sends), and unpacked.
+  void post_axis(int a, Exchange& ex);
+  void unpack_axis(int a);
+  // The halo box of side s (0 low, 1 high) of axis a: the layers received into, or sent from.
+  Box halo_box(int a, int s, bool into) const;
   void gather_into(L& whole) const;
   void pack(const Box& b, std::vector<double>& out) const;
   void unpack(const Box& b, const std::vector<double>& in);
@@ -107,6 +120,11 @@ class BlockLattice {
   std::array<int, 3> low_rank_{-1, -1, -1}, high_rank_{-1, -1, -1};  // neighbours, -1 if none
   L block_;
   long steps_ = 0;
+  bool overlap_ = true;
+  // Parts of the rows stepped while the halo is in flight, with a test of the messages between
+  // them (without it a large message waits for the end of the rows: Open MPI moves it only
+  // inside MPI calls).
+  static constexpr int progress_chunks = 16;
   mutable Timings timings_;
   std::size_t halo_values_ = 0;
   int halo_messages_ = 0;

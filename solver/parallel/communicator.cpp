@@ -133,6 +133,19 @@ void Exchange::wait() {
 #endif
 }
 
+bool Exchange::test() {
+#ifdef IBDEM_HAVE_MPI
+  if (requests_->r.empty()) return true;
+  int done = 0;
+  check(MPI_Testall(static_cast<int>(requests_->r.size()), requests_->r.data(), &done, MPI_STATUSES_IGNORE),
+        "MPI_Testall");
+  if (done) requests_->r.clear();
+  return done != 0;
+#else
+  return true;
+#endif
+}
+
 int broadcast_from_root(int value) {
 #ifdef IBDEM_HAVE_MPI
   if (g_started) check(MPI_Bcast(&value, 1, MPI_INT, 0, MPI_COMM_WORLD), "MPI_Bcast");

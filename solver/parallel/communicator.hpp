@@ -47,6 +47,9 @@ class Exchange {
   void send(int to, int tag, const double* data, std::size_t n);
   void receive(int from, int tag, double* data, std::size_t n);
   void wait();
+  // Lets the messages in flight move on (MPI progresses them only inside its calls); true once
+  // all have completed.
+  bool test();
 
  private:
   struct Requests;

@@ -2,7 +2,8 @@
 // mpi) against the whole lattice stepped on each rank alone: after every number of steps, odd
 // (the in-place kernel's swapped layout) and even, every stored population of the gathered
 // blocks equals the whole lattice's bit for bit, for every decomposition of the lattice into N
-// blocks, every kernel and both collision operators, on plane and box lattices with walls,
+// blocks, with and without stepping rows while the halo is in flight, every kernel and both
+// collision operators, on plane and box lattices with walls,
 // periodic sides, a velocity inlet with a profile and a pressure outlet.
 
 #include <gtest/gtest.h>
@@ -58,25 +59,28 @@ void perturb(L& lat) {
 template <class L>
 void expect_blocks_equal_whole(const L& initial, int steps, const std::string& what,
                                const std::function<void(L&, int)>& force = {}) {
-  for (const Decomposition& d : all_decompositions(initial.grid())) {
-    L whole = initial;
-    L gathered = initial;
-    BlockLattice<L> blocks(initial, d, rank());
-    for (int s = 1; s <= steps; ++s) {
-      if (force) {
-        force(whole, s);
-        blocks.copy_force_field(whole);
+  for (const Decomposition& d : all_decompositions(initial.grid()))
+    for (bool overlap : {true, false}) {
+      L whole = initial;
+      L gathered = initial;
+      BlockLattice<L> blocks(initial, d, rank());
+      blocks.set_overlap(overlap);
+      for (int s = 1; s <= steps; ++s) {
+        if (force) {
+          force(whole, s);
+          blocks.copy_force_field(whole);
+        }
+        whole.step();
+        blocks.step();
+        blocks.gather(gathered);
+        if (!is_root()) continue;
+        const std::size_t n = L::Q * whole.cells();
+        // EXPECT, not ASSERT: rank 0 returning early would leave the others waiting for it.
+        EXPECT_EQ(gathered.swapped(), whole.swapped());
+        EXPECT_EQ(std::memcmp(gathered.stored_populations(), whole.stored_populations(), n * sizeof(double)), 0)
+            << what << ", blocks " << d.describe(L::D) << (overlap ? "" : " without overlap") << ", after step " << s;
       }
-      whole.step();
-      blocks.step();
-      blocks.gather(gathered);
-      if (!is_root()) continue;
-      const std::size_t n = L::Q * whole.cells();
-      ASSERT_EQ(gathered.swapped(), whole.swapped());
-      ASSERT_EQ(std::memcmp(gathered.stored_populations(), whole.stored_populations(), n * sizeof(double)), 0)
-          << what << ", blocks " << d.describe(L::D) << ", after step " << s;
     }
-  }
 }
 
 lbm::Lattice channel(lbm::StepKernel k, lbm::Relaxation r) {
@@ -105,7 +109,7 @@ TEST(BlockLattice, FromTheSwappedLayout) {
   for (auto r : {lbm::Relaxation::bgk, lbm::Relaxation::trt}) {
     lbm::Lattice lat = channel(lbm::StepKernel::in_place, r);
     lat.step();
-    ASSERT_TRUE(lat.swapped());
+    EXPECT_TRUE(lat.swapped());
     expect_blocks_equal_whole(lat, 6, "from the swapped layout");
   }
 }

@@ -6,8 +6,9 @@
 Runs, on this machine, 1 and 2 ranks x 1 and 2 threads of
   2D: a 4000 x 4000 box with 1000 disks (D = 20 spacings, a 40 x 25 array) settling, and
   3D: a 200^3 duct (S1's case at 200 cells across and as deep),
-each for two step counts, and takes a step's time as the difference of the two runs' loop
-times over the difference of their steps (set-up, the first gathers and the last output cancel).
+each for 60 steps, and takes a step's time as rank 0 measured it: the steps alone, without the
+set-up, the observers and the gathers of the blocks into rank 0's whole lattice (summary.json's
+performance: timing.per_step_seconds of a coupled run, step_seconds of a fluid run).
 Prints the table, the halo bytes and messages per step per rank (summary.json's performance),
 and the projection to 64 and 1024 ranks (see project() below). --quick: 400^2 and 40^3 (a test
 of the script, not figures).
@@ -66,9 +67,14 @@ def run(ibdem, case, out, ranks, threads):
         return json.load(f)
 
 
-def loop_seconds(s):
+def step_seconds(s):
+    """A step's time as the run measured it on rank 0, without set-up, observers and gathers:
+    the coupled step's parts (lattice, immersed boundary, DEM), or a fluid run's step_seconds."""
     timing = s["performance"].get("timing")
-    return timing["loop_seconds"] if timing else s["performance"]["wall_seconds"]
+    if timing:
+        t = timing["per_step_seconds"]
+        return t["lattice"] + t["ib"] + t["dem"]
+    return s["performance"]["step_seconds"]
 
 
 # The network of the projection: 100 Gb/s InfiniBand (EDR), 12.5 GB/s a link, 1.5 us a message.
@@ -101,18 +107,17 @@ def main():
     cases = [("2D 4000^2, 1000 disks", disk_case, 400 if quick else 4000, (4, 12) if quick else (20, 60)),
              ("3D 200^3 duct", duct_case, 40 if quick else 200, (4, 12) if quick else (20, 60))]
     for title, make, n, (s1, s2) in cases:
-        paths = []
-        for steps in (s1, s2):
+        paths = [None]
+        for steps in (s2,):
             p = os.path.join(work, f"{make.__name__}_{steps}.json")
             with open(p, "w") as f:
                 json.dump(make(n, steps), f)
             paths.append(p)
-        print(f"{title}: seconds a step (from {s1} and {s2} steps), speed-up over 1 x 1")
+        print(f"{title}: seconds a step ({s2} steps, rank 0's own measure), speed-up over 1 x 1")
         base = None
         for ranks, threads in ((1, 1), (1, 2), (2, 1), (2, 2)):
-            a = run(ibdem, paths[0], os.path.join(work, "a"), ranks, threads)
             b = run(ibdem, paths[1], os.path.join(work, "b"), ranks, threads)
-            per_step = (loop_seconds(b) - loop_seconds(a)) / (s2 - s1)
+            per_step = step_seconds(b)
             base = base or per_step
             perf = b["performance"]
             line = f"  {ranks} rank(s) x {threads} thread(s): {per_step:.4f} s, speed-up {base / per_step:.2f}"

@@ -65,7 +65,7 @@ json box() {
     "domain": { "dimension": 3, "width": 1.0, "height": 1.0, "depth": 0.25, "cells_across_width": 8,
                 "periodic": ["x"], "boundaries": { "back": "wall", "front": "wall" } },
     "fluid": { "kinematic_viscosity": 0.1, "tau": 0.8, "body_force": [0.0, 0.0, 0.1] },
-    "run": { "end_time": 1.0, "analysis": "duct_poiseuille", "decomposition": [1, 2, 1], "ranks": 2 }
+    "run": { "end_time": 1.0, "analysis": "duct_poiseuille", "decomposition": [1, 2, 1], "ranks": 2, "halo_overlap": false }
   })");
 }
 

@@ -22,6 +22,7 @@
 #include "solver/core/units.hpp"
 #include "solver/parallel/block_lattice.hpp"
 #include "solver/parallel/communicator.hpp"
+#include "verification/run/case.hpp"
 #include "verification/run/errors.hpp"
 #include "verification/run/json_io.hpp"
 #include "verification/run/loop.hpp"
@@ -112,14 +113,16 @@ void add_block_performance(const parallel::BlockLattice<L>& b, json& perf) {
   perf["halo_bytes_per_step"] = 0.5 * static_cast<double>(b.halo_values() * sizeof(double));
   perf["halo_messages_per_step"] = 0.5 * b.halo_messages();
   const auto& t = b.timings();
-  perf["block_seconds"] = {{"step", t.step}, {"halo_exchange", t.exchange}, {"gather", t.gather},
-                           {"exchanges", t.exchanges}, {"gathers", t.gathers}};
+  perf["block_seconds"] = {{"step", t.step},         {"halo_exchange", t.exchange}, {"halo_wait", t.halo_wait},
+                           {"gather", t.gather},     {"exchanges", t.exchanges},    {"gathers", t.gathers}};
 }
 
 // The blocks of `whole` for this rank (see case_decomposition).
 template <class L>
-parallel::BlockLattice<L> make_blocks(const L& whole, const std::array<int, 3>& blocks) {
-  return parallel::BlockLattice<L>(whole, case_decomposition(whole.grid(), blocks), parallel::rank());
+parallel::BlockLattice<L> make_blocks(const L& whole, const RunSpec& run) {
+  parallel::BlockLattice<L> b(whole, case_decomposition(whole.grid(), run.decomposition), parallel::rank());
+  b.set_overlap(run.halo_overlap);
+  return b;
 }
 
 }  // namespace ibdem

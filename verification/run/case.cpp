@@ -284,6 +284,7 @@ RunSpec parse_run(const json& r, bool dry) {
   if (r.contains("steady_tolerance") && !r["steady_tolerance"].is_null())
     s.steady_tolerance = number(r["steady_tolerance"], "run.steady_tolerance");
   if (r.contains("ranks")) s.ranks = integer(r["ranks"], "run.ranks");
+  if (r.contains("halo_overlap")) s.halo_overlap = boolean(r["halo_overlap"], "run.halo_overlap");
   if (r.contains("decomposition")) {
     const auto& d = r["decomposition"];
     if (!d.is_array() || d.size() < 2 || d.size() > 3)

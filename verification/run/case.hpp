@@ -113,6 +113,9 @@ struct RunSpec {
   // Processes a planned job of this case asks for (Slurm --ntasks, launched with srun; the plan's
   // local runner and ibdem verify run it on one, with the same results).
   int ranks = 1;
+  // On several processes: step the rows without halo while the last cut axis's halo is in
+  // flight (solver/parallel/block_lattice.hpp); false waits for every message first.
+  bool halo_overlap = true;
 };
 
 // Immersed-boundary options of coupled cases (METHOD.md §2).

@@ -203,6 +203,9 @@ void add_run(std::vector<CaseKey>& t) {
                         "chosen from the number of ranks).", nullptr);
   dec.range = {1.0, 65536.0, false, false};
   t.push_back(dec);
+  t.push_back(of_kind(KeyKind::boolean, "run.halo_overlap",
+                      "On several processes, step the rows without halo while the halo is in flight.",
+                      r.halo_overlap));
   t.push_back(integer("run.ranks", 1, 65536, "Processes a planned job of this case runs on (Slurm --ntasks, srun); "
                                              "local runs use the processes they were started with.", r.ranks));
   t.push_back(num("run.checkpoint_interval", kNonNegative, "Simulated time between checkpoints (0: none; "

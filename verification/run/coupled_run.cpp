@@ -742,7 +742,7 @@ struct LoopOf {
 // fields, the checkpoints, the end, and every step for the momentum budget.
 void run_on_blocks(const CaseSpec& c, const FluidSetup& s, const Checkpointing& ckpt, coupling::CoupledSolver& solver,
                    const LoopOf& loop, json& summary) {
-  solver.distribute(case_decomposition(s.grid, c.run.decomposition), parallel::rank());
+  solver.distribute(case_decomposition(s.grid, c.run.decomposition), parallel::rank(), c.run.halo_overlap);
   const long every_checkpoint = checkpoint_every(ckpt, s.units);
   const bool each_step = c.has_analysis("momentum_budget");
   const auto gather_at = [&](long step, long last) {

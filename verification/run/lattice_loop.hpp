@@ -4,6 +4,7 @@
 // series every output interval, the fields at run.field_output and the progress bar; at the end
 // the fields' collection and the summary's lattice, particles and contacts sections.
 
+#include <chrono>
 #include <set>
 
 #include "solver/parallel/communicator.hpp"
@@ -16,6 +17,26 @@
 #include "verification/run/runner.hpp"
 
 namespace ibdem {
+
+// The steps of a simulation, timed (summary.json's performance.step_seconds: a step alone,
+// without the observers, the gathers of a run on blocks or the set-up).
+class TimedSteps : public Simulation {
+ public:
+  explicit TimedSteps(Simulation& inner) : inner_(inner) {}
+  void advance(long step) override {
+    const auto t0 = std::chrono::steady_clock::now();
+    inner_.advance(step);
+    seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ++steps_;
+  }
+  double time(long step) const override { return inner_.time(step); }
+  double seconds_per_step() const { return steps_ > 0 ? seconds_ / static_cast<double>(steps_) : 0.0; }
+
+ private:
+  Simulation& inner_;
+  double seconds_ = 0.0;
+  long steps_ = 0;
+};
 
 // record(step) appends the series row of a step to out.series.
 // before_step(step), if set, runs before each lattice step (the forcing of fixed bodies).
@@ -38,13 +59,16 @@ void run_lattice_loop(const CaseSpec& c, const FluidSetup& s, L& lat, Progress& 
   Every series(s.output_every, record);
   AtSteps snapshots(field_steps, snapshot);
   if (parallel::size() == 1) {
-    LatticeSimulation<L> sim(lat, u, std::move(before_step));
+    LatticeSimulation<L> steps(lat, u, std::move(before_step));
+    TimedSteps sim(steps);
     ProgressObserver shown(progress, sim);
     run_time_loop(sim, 1, s.steps, {&health, &series, &snapshots, &shown});
+    out.summary["performance"]["step_seconds"] = sim.seconds_per_step();
   } else {
     if (before_step) throw InputError("run", "bodies held in the fluid do not run on several processes yet");
-    auto blocks = make_blocks(lat, c.run.decomposition);
-    BlockSimulation<L> sim(blocks, u);
+    auto blocks = make_blocks(lat, c.run);
+    BlockSimulation<L> steps(blocks, u);
+    TimedSteps sim(steps);
     ProgressObserver shown(progress, sim);
     const long every = s.output_every;
     const auto gather_at = [&](long step, long last) {
@@ -53,6 +77,7 @@ void run_lattice_loop(const CaseSpec& c, const FluidSetup& s, L& lat, Progress& 
     RootObservers on_root([&] { blocks.gather(lat); }, gather_at, {&health, &series, &snapshots, &shown});
     run_time_loop(sim, 1, s.steps, {&on_root});
     add_block_performance(blocks, out.summary["performance"]);
+    out.summary["performance"]["step_seconds"] = sim.seconds_per_step();
   }
   fields.finish(out.files);
 
