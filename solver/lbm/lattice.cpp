@@ -308,7 +308,7 @@ void BasicLattice<S>::add_force_density(int x, int y, int z, const Vec& f) {
 }
 
 template <class S>
-void BasicLattice<S>::add_force_density_run(int row, int x0, int count, const std::array<const double*, D>& f) {
+void BasicLattice<S>::add_to_force_field(int row, int x0, int count, const std::array<const double*, D>& f) {
   const std::size_t start = static_cast<std::size_t>(row) * static_cast<std::size_t>(grid_.nx) + static_cast<std::size_t>(x0);
   for (int a = 0; a < D; ++a) {
     double* field = force_[a].data() + start;
@@ -316,6 +316,11 @@ void BasicLattice<S>::add_force_density_run(int row, int x0, int count, const st
 #pragma omp simd
     for (int i = 0; i < count; ++i) field[i] += add[i];
   }
+}
+
+template <class S>
+void BasicLattice<S>::add_force_density_run(int row, int x0, int count, const std::array<const double*, D>& f) {
+  add_to_force_field(row, x0, count, f);
   const auto zero = [&f](int i) {
     for (int a = 0; a < D; ++a)
       if (f[a][i] != 0.0) return false;
@@ -330,13 +335,7 @@ void BasicLattice<S>::add_force_density_run(int row, int x0, int count, const st
 template <class S>
 void BasicLattice<S>::add_force_density_span(int row, int x0, int count, const std::array<const double*, D>& f) {
   if (count <= 0) return;
-  const std::size_t start = static_cast<std::size_t>(row) * static_cast<std::size_t>(grid_.nx) + static_cast<std::size_t>(x0);
-  for (int a = 0; a < D; ++a) {
-    double* field = force_[a].data() + start;
-    const double* add = f[a];
-#pragma omp simd
-    for (int i = 0; i < count; ++i) field[i] += add[i];
-  }
+  add_to_force_field(row, x0, count, f);
   mark_forced(x0, row);
   mark_forced(x0 + count - 1, row);
 }

@@ -401,6 +401,8 @@ class BasicLattice {
     for (int a = 0; a < D; ++a) f[a] = total_force(a, cell);
   }
   void mark_forced(int x, int row);
+  // f[a][i] added to the field at the count nodes (x0 + i) of row r; no range marked.
+  void add_to_force_field(int row, int x0, int count, const std::array<const double*, D>& f);
   // Post-collision value `post` of direction q at boundary node (x, y, z) leaves the domain:
   // write what comes back into the node's opposite direction in `out` (the link rules in the
   // header).  `in`: the pre-step populations in the natural layout, from which a pressure outlet

@@ -212,9 +212,9 @@ void BlockLattice<L>::unpack_axis(int a) {
 }
 
 template <class L>
-void BlockLattice<L>::exchange() {
+void BlockLattice<L>::exchange(int axes) {
   if (block_.swapped()) throw std::logic_error("BlockLattice: a halo exchange in the swapped layout");
-  for (int a = 0; a < D; ++a) {
+  for (int a = 0; a < axes; ++a) {
     if (d_.blocks[a] == 1) continue;
     Exchange ex;
     post_axis(a, ex);
@@ -235,20 +235,13 @@ void BlockLattice<L>::step() {
     block_.step();
   } else if (!overlap_ || last == 0) {
     // Rows along x are cut: none is free of halo.
-    exchange();
+    exchange(D);
     timings_.exchange += seconds(t0, Clock::now());
     block_.step();
   } else {
     // The axes before the last one's halo first (their slabs carry the corners), then the last
     // one's in flight while the rows without its halo are stepped.
-    if (block_.swapped()) throw std::logic_error("BlockLattice: a halo exchange in the swapped layout");
-    for (int a = 0; a < last; ++a) {
-      if (d_.blocks[a] == 1) continue;
-      Exchange ex;
-      post_axis(a, ex);
-      ex.wait();
-      unpack_axis(a);
-    }
+    exchange(last);
     Exchange ex;
     post_axis(last, ex);
     timings_.exchange += seconds(t0, Clock::now());

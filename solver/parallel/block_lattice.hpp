@@ -100,7 +100,8 @@ class BlockLattice {
     std::array<int, 3> lo{0, 0, 0}, hi{1, 1, 1};
     std::size_t nodes() const;
   };
-  void exchange();
+  // The halo of the cut axes below `axes`, each complete before the next.
+  void exchange(int axes);
   // The halo slabs of axis a: posted (receives, then the packed sends), and unpacked.
   void post_axis(int a, Exchange& ex);
   void unpack_axis(int a);

@@ -9,24 +9,9 @@
 set -euo pipefail
 ibdem=$1 case=$2 out=$3 stop=$4 stopped=$5
 shift 5
-resumed=()
-while [ $# -gt 0 ] && [ "$1" != "--" ]; do resumed+=("$1"); shift; done
-[ $# -gt 0 ] && shift
-sets=("$@")
-mpirun=${MPIEXEC:-mpiexec}
-py=/usr/bin/python3
-[ -x "$py" ] || py=python3
-strip_performance() {
-  "$py" -c 'import json,sys; d=json.load(open(sys.argv[1])); d.pop("performance",None); print(json.dumps(d,sort_keys=True))' "$1"
-}
-same_as_straight() {
-  cmp "$out/straight/timeseries.csv" "$1/timeseries.csv"
-  if [ -d "$out/straight/fields" ]; then
-    for f in "$out/straight/fields"/*; do cmp "$f" "$1/fields/$(basename "$f")"; done
-  fi
-  [ "$(strip_performance "$1/summary.json")" = "$(strip_performance "$out/straight/summary.json")" ] ||
-    { echo "$1/summary.json differs from the straight run's"; exit 1; }
-}
+# shellcheck source=common.sh
+source "$(dirname "$0")/common.sh"
+split_arguments "$@"
 
 rm -rf "$out"
 mkdir -p "$out"
@@ -41,7 +26,7 @@ grep -q "checkpoint of step $stop " "$out/stopped.err" || { cat "$out/stopped.er
 [ -e "$out/stopped/checkpoint.bin" ] && [ ! -e "$out/stopped/summary.json" ] ||
   { echo "the stopped run left no checkpoint, or a summary"; exit 1; }
 echo "stopped on $stopped ranks at step $stop: exit $rc, checkpoint written, no summary"
-for n in "${resumed[@]}"; do
+for n in "${counts[@]}"; do
   dir="$out/resumed-on-$n"
   cp -r "$out/stopped" "$dir"
   if [ "$n" = 1 ]; then
@@ -49,6 +34,6 @@ for n in "${resumed[@]}"; do
   else
     "$mpirun" -n "$n" "$ibdem" run "$case" --out "$dir" --resume --quiet --threads 1 "${sets[@]}"
   fi
-  same_as_straight "$dir"
+  same_outputs "$out/straight" "$dir"
   echo "resumed on $n ranks: timeseries.csv, fields and summary.json equal the straight run's"
 done
