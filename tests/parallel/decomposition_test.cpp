@@ -30,6 +30,32 @@ TEST(Decomposition, RanksNumberTheBlocksXFastest) {
   EXPECT_EQ(d.coordinates(4), (std::array<int, 3>{0, 0, 1}));
 }
 
+TEST(Decomposition, EveryNodeHasOneOwner) {
+  const Grid g = Grid::box(23, 10, 9, false, true, false);
+  const Decomposition d = decompose(g, 12, {3, 2, 2});
+  std::vector<int> nodes(12, 0);
+  for (int z = 0; z < g.nz; ++z)
+    for (int y = 0; y < g.ny; ++y)
+      for (int x = 0; x < g.nx; ++x) {
+        const int r = d.owner(x, y, z);
+        ASSERT_GE(r, 0);
+        ASSERT_LT(r, 12);
+        const auto b = d.coordinates(r);
+        // The owner's block holds the node along every axis.
+        EXPECT_LE(d.start(0, b[0]), x);
+        EXPECT_LT(x, d.start(0, b[0]) + d.extent(0, b[0]));
+        EXPECT_LE(d.start(1, b[1]), y);
+        EXPECT_LT(y, d.start(1, b[1]) + d.extent(1, b[1]));
+        EXPECT_LE(d.start(2, b[2]), z);
+        EXPECT_LT(z, d.start(2, b[2]) + d.extent(2, b[2]));
+        ++nodes[r];
+      }
+  // Uneven along x (8, 8, 7), even along y (5, 5) and z (5, 4).
+  EXPECT_EQ(nodes[d.rank_of({0, 0, 0})], 8 * 5 * 5);
+  EXPECT_EQ(nodes[d.rank_of({2, 1, 1})], 7 * 5 * 4);
+  EXPECT_EQ(std::accumulate(nodes.begin(), nodes.end(), 0), 23 * 10 * 9);
+}
+
 TEST(Decomposition, ChoosesTheLeastCutArea) {
   // A 400 x 100 plane: cutting x (faces of 100 nodes) beats cutting y (faces of 400).
   EXPECT_EQ(decompose(Grid{400, 100}, 4).blocks, (std::array<int, 3>{4, 1, 1}));
