@@ -146,11 +146,7 @@ BlockLattice<L>::BlockLattice(const L& whole, const Decomposition& d, int rank)
     for (int s = 0; s < 2; ++s) {
       const int nb = s ? high_rank_[a] : low_rank_[a];
       if (nb < 0) continue;
-      Box b;
-      for (int c = 0; c < 3; ++c) b.hi[c] = local[c];
-      b.lo[a] = 0;
-      b.hi[a] = halo;
-      halo_values_ += Q * b.nodes();
+      halo_values_ += Q * halo_box(a, s, false).nodes();
       ++halo_messages_;
     }
 }
