@@ -168,7 +168,7 @@ void CoupledSolver::build_patch() {
   }
   patch_size_ = first;
   // fx_, fy_ are zero between steps, new entries too.
-  for (auto* v : {&rho_, &ux_, &uy_, &fx_, &fy_, &uxf_, &uyf_}) v->resize(patch_size_, 0.0);
+  for (auto* v : {&rho_, &ux_, &uy_, &fx_, &fy_}) v->resize(patch_size_, 0.0);
 }
 
 namespace {
@@ -291,49 +291,44 @@ void CoupledSolver::mask_markers() {
   }
 }
 
-void CoupledSolver::internal_momentum(const std::vector<double>& ux, const std::vector<double>& uy,
+void CoupledSolver::internal_momentum(std::span<const double> ux, std::span<const double> uy,
                                       std::vector<Vec2>& mom, std::vector<double>& ang) const {
   const dem::Particles& p = dem_.particles();
+  const bool interleaved = uy.empty();
   // Bodies are independent: the threads do not change a bit.
 #pragma omp parallel for schedule(static) if (p.size() >= parallel_min_bodies)
   for (int b = 0; b < p.size(); ++b) {
-    const auto m = fluid_moments_in_disk(lattice_.grid(), Vec2(p.x[b], p.y[b]), p.radius[b], slot_, rho_, ux, uy);
+    const Vec2 c(p.x[b], p.y[b]);
+    const auto m = interleaved ? fluid_moments_in_disk(lattice_.grid(), c, p.radius[b], slot_, rho_, ux)
+                               : fluid_moments_in_disk(lattice_.grid(), c, p.radius[b], slot_, rho_, ux, uy);
     mom[b] = m.momentum;
     ang[b] = m.angular_momentum;
   }
 }
 
-// Velocity with the IB force (what the split forcing will give), the force density handed to the
-// lattice, and the scratch left zero for the next step.
+// The force density handed to the lattice, span by span, and the patch's force left zero for the
+// next step, in one pass.
 void CoupledSolver::hand_force_to_lattice() {
-  const std::ptrdiff_t nodes = static_cast<std::ptrdiff_t>(patch_size_);
-#pragma omp simd
-  for (std::ptrdiff_t n = 0; n < nodes; ++n) {
-    const double half_over_rho = 0.5 / rho_[n];
-    // Fused as the compiler contracts it (GCC's default -ffp-contract=fast), written out so
-    // that the bits do not hang on its choice.
-    uxf_[n] = mul_add(fx_[n], half_over_rho, ux_[n]);
-    uyf_[n] = mul_add(fy_[n], half_over_rho, uy_[n]);
-  }
   // Zeros add nothing to the field or the total (and leave the lattice's forced ranges as they
   // are), so each span goes over whole.
   double spread_x = 0.0, spread_y = 0.0;
   for (const Span& sp : spans_) {
     const int width = sp.x1 - sp.x0 + 1;
-    const double* fx = fx_.data() + sp.first;
-    const double* fy = fy_.data() + sp.first;
+    double* fx = fx_.data() + sp.first;
+    double* fy = fy_.data() + sp.first;
     lattice_.add_force_density_run(sp.y, sp.x0, width, fx, fy);
     for (int a = 0; a < width; ++a) spread_x += fx[a], spread_y += fy[a];
+    std::fill(fx, fx + width, 0.0);
+    std::fill(fy, fy + width, 0.0);
   }
-  std::fill(fx_.begin(), fx_.end(), 0.0);
-  std::fill(fy_.begin(), fy_.end(), 0.0);
   diag_.spread_force_total = Vec2(spread_x, spread_y);
 }
 
 // Hydrodynamic load of every body (step 3) from the marker forces of this step and the internal
 // momentum P^n against P^{n-1}.
 void CoupledSolver::update_loads(const ib::ForcingResult& r) {
-  internal_momentum(uxf_, uyf_, momentum_, angular_);
+  // u with the IB force, u^nof + f / (2 rho): what the split forcing will give.
+  internal_momentum(forcing_.corrected_velocity_terms(), {}, momentum_, angular_);
   diag_.marker_force_total = Vec2::Zero();
   for (int b = 0; b < bodies(); ++b) {
     HydroLoad& h = loads_[b];
@@ -368,15 +363,14 @@ void CoupledSolver::step() {
 
   // 2. Direct forcing.
   mask_markers();
-  const ib::ForcingResult r = forcing_.apply(markers_, slot_, rho_, ux_, uy_, fx_, fy_);
+  const ib::ForcingResult r = forcing_.apply_into_zero(markers_, slot_, rho_, ux_, uy_, fx_, fy_);
   diag_.max_slip = r.max_slip;
   diag_.rms_slip = r.rms_slip;
   diag_.active_markers = r.active_markers;
 
-  hand_force_to_lattice();
-
-  // 3. Hydrodynamic load.
+  // 3. Hydrodynamic load, then the force to the lattice.
   update_loads(r);
+  hand_force_to_lattice();
   auto t1 = Clock::now();
   timings_.ib += std::chrono::duration<double>(t1 - t0).count();
 

@@ -183,9 +183,10 @@ class CoupledSolver {
   // The stages of step() between the forcing and the lattice step.
   void hand_force_to_lattice();
   void update_loads(const ib::ForcingResult& r);
-  // P and L of every body from the arrays ux/uy (on the patch).
-  void internal_momentum(const std::vector<double>& ux, const std::vector<double>& uy,
-                         std::vector<Vec2>& p, std::vector<double>& l) const;
+  // P and L of every body from the velocity ux/uy on the patch, or (uy empty) from ux holding
+  // both components interleaved.
+  void internal_momentum(std::span<const double> ux, std::span<const double> uy, std::vector<Vec2>& p,
+                         std::vector<double>& l) const;
 
   lbm::Lattice lattice_;
   std::unique_ptr<parallel::BlockLattice<lbm::Lattice>> blocks_;  // distribute(); null on one process
@@ -211,7 +212,7 @@ class CoupledSolver {
   std::vector<int> row_start_;  // counting sort of the spans by row
   std::size_t patch_size_ = 0;
   std::vector<std::uint32_t> slot_;
-  std::vector<double> rho_, ux_, uy_, fx_, fy_, uxf_, uyf_;  // fx_, fy_: zero between steps
+  std::vector<double> rho_, ux_, uy_, fx_, fy_;  // fx_, fy_: zero between steps
 
   std::vector<Vec2> momentum_prev_, momentum_;
   std::vector<double> angular_prev_, angular_;

@@ -52,15 +52,17 @@ class CutCells {
   std::vector<double>& phi_;
 };
 
-// The sums of fluid_moments_in_disk with the field entry of node (x, y) given by entry(x, y).
-// A corner is inside when dx^2 + dy^2 < R^2, dx, dy its offsets from the centre; each corner is
-// tested once, not once per cell around it.  The products and sums are fused where the compiler
-// fused them in the per-cell version this replaces (GCC's default -ffp-contract=fast), written
-// out so that the bits do not hang on its choice.
-template <class Entry>
+// The sums of fluid_moments_in_disk with the field entry of node (x, y) given by entry(x, y) and
+// the velocity of entry n by velocity(n, u, v).  A corner is inside when dx^2 + dy^2 < R^2, dx,
+// dy its offsets from the centre; each corner is tested once, not once per cell around it.  The
+// cells of a row are summed in order of x: the cut cells before the run of cells with all four
+// corners inside (alpha = 1; the disk is convex, so they are one run), the run in a loop without
+// tests, then the cut cells after it.  The products and sums are fused where the compiler fused
+// them in the per-cell version this replaces (GCC's default -ffp-contract=fast), written out so
+// that the bits do not hang on its choice.
+template <class Entry, class Velocity>
 ib::DiskFluidMoments moments(const Grid& g, const Vec2& c, double radius, Entry&& entry,
-                             std::span<const double> rho, std::span<const double> ux,
-                             std::span<const double> uy) {
+                             std::span<const double> rho, Velocity&& velocity) {
   thread_local Scratch s;
   const double cx = c.x(), cy = c.y(), r2 = radius * radius;
   const int i0 = static_cast<int>(std::floor(cx - radius)), i1 = static_cast<int>(std::floor(cx + radius));
@@ -78,6 +80,18 @@ ib::DiskFluidMoments moments(const Grid& g, const Vec2& c, double radius, Entry&
   corners_inside(j0, in_lo);
   double volume = 0.0, px = 0.0, py = 0.0, l = 0.0;
   CutCells cut(c, radius, i0, j0, i1, j1, s.phi);
+  // Cell (i, j) with alpha given, its node at entry n.
+  auto add = [&](int i, int j, double alpha, std::size_t n) {
+    const double wr = alpha * rho[n];
+    double u, v;
+    velocity(n, u, v);
+    const double arm_x = i + 0.5 - cx, arm_y = j + 0.5 - cy;
+    volume += alpha;
+    px = mul_add(wr, u, px);
+    py = mul_add(wr, v, py);
+    l = mul_add(wr, mul_add(arm_x, v, -(arm_y * u)), l);  // wr (arm x u)
+  };
+  const int cells = i1 - i0 + 1;
   for (int j = j0; j <= j1; ++j) {
     corners_inside(j + 1, in_hi);
     if (!g.periodic_y && (j < 0 || j >= g.ny)) {
@@ -85,23 +99,25 @@ ib::DiskFluidMoments moments(const Grid& g, const Vec2& c, double radius, Entry&
       continue;
     }
     const int jw = ((j % g.ny) + g.ny) % g.ny;
-    int iw = ((i0 % g.nx) + g.nx) % g.nx;  // i wrapped, without a division per cell
-    for (int i = i0; i <= i1; ++i, iw = iw + 1 == g.nx ? 0 : iw + 1) {
-      if (!g.periodic_x && (i < 0 || i >= g.nx)) continue;
-      const int a = i - i0;
-      const int in = in_lo[a] + in_lo[a + 1] + in_hi[a] + in_hi[a + 1];
-      if (in == 0) continue;
-      const double alpha = in == 4 ? 1.0 : cut.fraction(i, j);
-      if (alpha <= 0.0) continue;
-      const std::size_t n = entry(iw, jw);
-      const double wr = alpha * rho[n];
-      const double u = ux[n], v = uy[n];
-      const double arm_x = i + 0.5 - cx, arm_y = j + 0.5 - cy;
-      volume += alpha;
-      px = mul_add(wr, u, px);
-      py = mul_add(wr, v, py);
-      l = mul_add(wr, mul_add(arm_x, v, -(arm_y * u)), l);  // wr (arm x u)
-    }
+    // The cells a in [a0, a1) of this row that exist (inside the domain along a walled x).
+    const int a0 = g.periodic_x ? 0 : std::clamp(-i0, 0, cells);
+    const int a1 = g.periodic_x ? cells : std::clamp(g.nx - i0, a0, cells);
+    // The run [r0, r1) of cells with four corners inside, within [a0, a1).
+    const auto full = [in_lo, in_hi](int a) { return (in_lo[a] & in_lo[a + 1] & in_hi[a] & in_hi[a + 1]) != 0; };
+    int r0 = a0;
+    while (r0 < a1 && !full(r0)) ++r0;
+    int r1 = r0;
+    while (r1 < a1 && full(r1)) ++r1;
+    auto wrapped = [&](int a) { const int i = i0 + a; return i >= 0 && i < g.nx ? i : ((i % g.nx) + g.nx) % g.nx; };
+    auto cut_cell = [&](int a) {
+      if (in_lo[a] + in_lo[a + 1] + in_hi[a] + in_hi[a + 1] == 0) return;
+      const double alpha = cut.fraction(i0 + a, j);
+      if (alpha > 0.0) add(i0 + a, j, alpha, entry(wrapped(a), jw));
+    };
+    for (int a = a0; a < r0; ++a) cut_cell(a);
+    for (int a = r0, iw = r0 < r1 ? wrapped(r0) : 0; a < r1; ++a, iw = iw + 1 == g.nx ? 0 : iw + 1)
+      add(i0 + a, j, 1.0, entry(iw, jw));
+    for (int a = r1; a < a1; ++a) cut_cell(a);
     std::swap(in_lo, in_hi);
   }
   ib::DiskFluidMoments m;
@@ -116,7 +132,8 @@ ib::DiskFluidMoments moments(const Grid& g, const Vec2& c, double radius, Entry&
 ib::DiskFluidMoments fluid_moments_in_disk(const Grid& g, const Vec2& c, double radius,
                                            std::span<const double> rho, std::span<const double> ux,
                                            std::span<const double> uy) {
-  return moments(g, c, radius, [&g](int x, int y) { return g.index(x, y); }, rho, ux, uy);
+  const auto velocity = [&ux, &uy](std::size_t n, double& u, double& v) { u = ux[n], v = uy[n]; };
+  return moments(g, c, radius, [&g](int x, int y) { return g.index(x, y); }, rho, velocity);
 }
 
 ib::DiskFluidMoments fluid_moments_in_disk(const Grid& g, const Vec2& c, double radius,
@@ -127,7 +144,23 @@ ib::DiskFluidMoments fluid_moments_in_disk(const Grid& g, const Vec2& c, double 
     throw std::invalid_argument("fluid_moments_in_disk: slot has size " + std::to_string(slot.size()) +
                                 ", grid has " + std::to_string(g.cells()));
   const std::uint32_t* to_field = slot.data();
-  return moments(g, c, radius, [&g, to_field](int x, int y) { return to_field[g.index(x, y)]; }, rho, ux, uy);
+  const auto velocity = [&ux, &uy](std::size_t n, double& u, double& v) { u = ux[n], v = uy[n]; };
+  return moments(g, c, radius, [&g, to_field](int x, int y) { return to_field[g.index(x, y)]; }, rho, velocity);
+}
+
+ib::DiskFluidMoments fluid_moments_in_disk(const Grid& g, const Vec2& c, double radius,
+                                           std::span<const std::uint32_t> slot, std::span<const double> rho,
+                                           std::span<const double> uv) {
+  if (slot.size() != g.cells())
+    throw std::invalid_argument("fluid_moments_in_disk: slot has size " + std::to_string(slot.size()) +
+                                ", grid has " + std::to_string(g.cells()));
+  if (uv.size() != 2 * rho.size())
+    throw std::invalid_argument("fluid_moments_in_disk: " + std::to_string(uv.size()) + " velocity entries for " +
+                                std::to_string(rho.size()) + " nodes (two each)");
+  const std::uint32_t* to_field = slot.data();
+  const double* t = uv.data();
+  const auto velocity = [t](std::size_t n, double& u, double& v) { u = t[2 * n], v = t[2 * n + 1]; };
+  return moments(g, c, radius, [&g, to_field](int x, int y) { return to_field[g.index(x, y)]; }, rho, velocity);
 }
 
 }  // namespace ibdem::coupling

@@ -28,5 +28,10 @@ ib::DiskFluidMoments fluid_moments_in_disk(const Grid& grid, const Vec2& centre,
                                            std::span<const std::uint32_t> slot,
                                            std::span<const double> rho, std::span<const double> ux,
                                            std::span<const double> uy);
+// The same with the velocity interleaved: u of entry n at uv[2 n], v at uv[2 n + 1] (the
+// corrected velocity of ib::DirectForcing::corrected_velocity_terms()).
+ib::DiskFluidMoments fluid_moments_in_disk(const Grid& grid, const Vec2& centre, double radius,
+                                           std::span<const std::uint32_t> slot, std::span<const double> rho,
+                                           std::span<const double> uv);
 
 }  // namespace ibdem::coupling

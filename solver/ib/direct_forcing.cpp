@@ -64,17 +64,103 @@ void corrected_block(const Stencils& s, int nn, const std::uint8_t* active, std:
   }
 }
 
+// The same sums on stencils by rows (ib::RowStencils), for plane markers: term(n, t) gives the
+// two components at field entry n.  Four regular markers side by side as corrected_block does;
+// the others one by one.  The same products, nodes and order, so the same bits.
+template <int N, class Term>
+void corrected_rows(const RowStencils& s, const std::uint8_t* active, std::size_t b0, int lanes, Term term,
+                    double* ub_x, double* ub_y) {
+  constexpr int block = 4, nn = N * N;
+  bool regular = lanes == block;
+  for (int l = 0; l < lanes && regular; ++l) regular = s.regular(b0 + l);
+  if (regular) {
+    const std::uint32_t* row = s.row.data() + b0 * N;
+    const double* weight = s.weight.data() + b0 * nn;
+    double u[2][block] = {};
+    for (int j = 0; j < N; ++j)
+      for (int i = 0; i < N; ++i)
+        for (int l = 0; l < block; ++l) {
+          double t[2];
+          term(row[l * N + j] + static_cast<std::uint32_t>(i), t);
+          const double w = weight[l * nn + j * N + i];
+          u[0][l] = mul_add(w, t[0], u[0][l]);
+          u[1][l] = mul_add(w, t[1], u[1][l]);
+        }
+    for (int l = 0; l < block; ++l)
+      if (active[b0 + l]) ub_x[b0 + l] = u[0][l], ub_y[b0 + l] = u[1][l];
+    return;
+  }
+  for (int l = 0; l < lanes; ++l) {
+    const std::size_t b = b0 + l;
+    if (!active[b]) continue;
+    const double* weight = s.weight.data() + b * nn;
+    double u[2] = {};
+    s.for_each_node(b, [&](int k, std::uint32_t n) {
+      double t[2];
+      term(n, t);
+      u[0] = mul_add(weight[k], t[0], u[0]);
+      u[1] = mul_add(weight[k], t[1], u[1]);
+    });
+    ub_x[b] = u[0], ub_y[b] = u[1];
+  }
+}
+
+// interpolate() on stencils by rows (its sums unfused, as there).
+template <int N>
+void interpolate_rows(const RowStencils& s, const double* field, double* at_markers) {
+  const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(s.markers());
+#pragma omp parallel for schedule(static) if (count >= parallel_min_markers)
+  for (std::ptrdiff_t i = 0; i < count; ++i) {
+    const std::size_t b = static_cast<std::size_t>(i);
+    const double* weight = s.weight.data() + b * N * N;
+    double acc = 0.0;
+    if (s.regular(b)) {
+      const std::uint32_t* row = s.row.data() + b * N;
+      for (int j = 0; j < N; ++j)
+        for (int k = 0; k < N; ++k) acc = mul_then_add(weight[j * N + k], field[row[j] + k], acc);
+    } else {
+      s.for_each_node(b, [&](int k, std::uint32_t n) { acc = mul_then_add(weight[k], field[n], acc); });
+    }
+    at_markers[b] = acc;
+  }
+}
+
+// spread() of two components on stencils by rows: f_c += a_c w, markers in order, each node in
+// stencil order, components whose a is 0 skipped, as spread_components does.
+void spread_rows(const RowStencils& s, const double* value_x, const double* value_y, const double* ds, double* fx,
+                 double* fy) {
+  const int nn = s.n * s.n;
+  for (std::size_t b = 0; b < s.markers(); ++b) {
+    const double ax = value_x[b] * ds[b], ay = value_y[b] * ds[b];
+    if (ax == 0.0 && ay == 0.0) continue;
+    const double* weight = s.weight.data() + b * nn;
+    if (ax != 0.0 && ay != 0.0) {
+      s.for_each_node(b, [&](int k, std::uint32_t n) {
+        fx[n] = mul_add(ax, weight[k], fx[n]);
+        fy[n] = mul_add(ay, weight[k], fy[n]);
+      });
+    } else if (ax != 0.0) {
+      s.for_each_node(b, [&](int k, std::uint32_t n) { fx[n] = mul_add(ax, weight[k], fx[n]); });
+    } else {
+      s.for_each_node(b, [&](int k, std::uint32_t n) { fy[n] = mul_add(ay, weight[k], fy[n]); });
+    }
+  }
+}
+
 }  // namespace
 
 // Markers are independent: the threads do not change a bit.
 template <int DIM>
-void DirectForcing::corrected_velocity(const Markers& m, Fields u) {
+void DirectForcing::corrected_velocity(const Markers& m, Fields u, [[maybe_unused]] bool unforced) {
+  if constexpr (DIM == 2) {
+    if (by_rows_) return corrected_velocity_by_rows(m, u, unforced);
+  }
   const int nn = stencils_.nodes_per_marker;
   const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(m.size());
   const std::ptrdiff_t blocks = (count + 3) / 4;
   std::array<const double*, DIM> pu{}, pf{};
   std::array<double*, DIM> ub{};
-  for (int c = 0; c < DIM; ++c) pu[c] = u[c].data(), pf[c] = ib_f_[c].data(), ub[c] = u_b_[c].data();
+  for (int c = 0; c < DIM; ++c) pu[c] = u[c].data(), pf[c] = spread_to_[c], ub[c] = u_b_[c].data();
   if (compact_) {
     // Fields of the nodes near the markers only: the terms once per entry, along memory.
     const std::ptrdiff_t nodes = static_cast<std::ptrdiff_t>(u[0].size());
@@ -125,6 +211,48 @@ void DirectForcing::corrected_velocity(const Markers& m, Fields u) {
   }
 }
 
+// corrected_velocity on stencils by rows.  Before the first spreading f_ib is zero, and
+// u + 0 / (2 rho) is u to the bit (a zero's sign cannot reach a sum that starts from +0), so the
+// first pass reads u itself and skips the terms' pass over the fields.
+void DirectForcing::corrected_velocity_by_rows(const Markers& m, Fields u, bool unforced) {
+  const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(m.size());
+  const std::ptrdiff_t blocks = (count + 3) / 4;
+  const double *ux = u[0].data(), *uy = u[1].data();
+  if (!unforced) {
+    const std::ptrdiff_t nodes = static_cast<std::ptrdiff_t>(u[0].size());
+    node_terms_.resize(2 * u[0].size());
+    double* t = node_terms_.data();
+    const double* h = node_half_over_rho_.data();
+    const double *fx = spread_to_[0], *fy = spread_to_[1];
+#pragma omp simd
+    for (std::ptrdiff_t n = 0; n < nodes; ++n) {
+      t[2 * n] = mul_add(fx[n], h[n], ux[n]);
+      t[2 * n + 1] = mul_add(fy[n], h[n], uy[n]);
+    }
+  }
+  const double* terms = node_terms_.data();
+  auto run = [&](auto size) {
+    constexpr int N = decltype(size)::value;
+#pragma omp parallel for schedule(static) if (count >= parallel_min_markers)
+    for (std::ptrdiff_t blk = 0; blk < blocks; ++blk) {
+      const std::size_t b0 = static_cast<std::size_t>(4 * blk);
+      const int lanes = static_cast<int>(std::min<std::ptrdiff_t>(4, count - 4 * blk));
+      if (unforced) {
+        const auto from_u = [ux, uy](std::uint32_t n, double* t) { t[0] = ux[n], t[1] = uy[n]; };
+        corrected_rows<N>(rows_, m.active.data(), b0, lanes, from_u, u_b_[0].data(), u_b_[1].data());
+      } else {
+        const auto from_terms = [terms](std::uint32_t n, double* t) { t[0] = terms[2 * n], t[1] = terms[2 * n + 1]; };
+        corrected_rows<N>(rows_, m.active.data(), b0, lanes, from_terms, u_b_[0].data(), u_b_[1].data());
+      }
+    }
+  };
+  switch (rows_.n) {
+    case 4: run(std::integral_constant<int, 4>{}); break;
+    case 3: run(std::integral_constant<int, 3>{}); break;
+    default: run(std::integral_constant<int, 2>{}); break;
+  }
+}
+
 // The markers' dimension; an empty set takes the grid's.
 int DirectForcing::dimension_of(const Markers& m) const { return m.size() ? m.dimension() : (grid_.nz > 1 ? 3 : 2); }
 
@@ -150,7 +278,10 @@ void DirectForcing::check_fields(const Markers& m, std::size_t size, std::span<c
 
 void DirectForcing::build(const Markers& m, std::span<const std::uint32_t> slot) {
   dim_ = dimension_of(m);
-  if (dim_ == 3)
+  by_rows_ = dim_ == 2 && !slot.empty();
+  if (by_rows_)
+    build_row_stencils(grid_, options_.transfer, m.x, m.y, slot, rows_);
+  else if (dim_ == 3)
     build_stencils(grid_, options_.transfer, m.x, m.y, m.z, stencils_, slot);
   else
     build_stencils(grid_, options_.transfer, m.x, m.y, stencils_, slot);
@@ -176,18 +307,43 @@ ForcingResult DirectForcing::apply(const Markers& m, std::span<const std::uint32
 ForcingResult DirectForcing::apply(const Markers& m, std::span<const double> rho, Fields u_nof, OutFields f) {
   check_fields(m, grid_.cells(), rho, u_nof, f, "grid");
   build(m, {});
-  return force(m, rho, u_nof, f, false);
+  return force(m, rho, u_nof, f, false, false);
 }
 
 ForcingResult DirectForcing::apply(const Markers& m, std::span<const std::uint32_t> slot,
                                    std::span<const double> rho, Fields u_nof, OutFields f) {
+  return apply_on_slots(m, slot, rho, u_nof, f, false);
+}
+
+ForcingResult DirectForcing::apply_into_zero(const Markers& m, std::span<const std::uint32_t> slot,
+                                             std::span<const double> rho, std::span<const double> ux_nof,
+                                             std::span<const double> uy_nof, std::span<double> fx,
+                                             std::span<double> fy) {
+  const std::span<const double> u[2] = {ux_nof, uy_nof};
+  const std::span<double> f[2] = {fx, fy};
+  return apply_on_slots(m, slot, rho, u, f, true);
+}
+
+ForcingResult DirectForcing::apply_on_slots(const Markers& m, std::span<const std::uint32_t> slot,
+                                            std::span<const double> rho, Fields u_nof, OutFields f, bool into_f) {
   check_fields(m, rho.size(), rho, u_nof, f, "rho");
   build(m, slot);
   std::uint32_t top = 0;
-  for (const std::uint32_t n : stencils_.node) top = std::max(top, n);
-  if (!stencils_.node.empty() && top >= rho.size())
+  bool any = false;
+  if (by_rows_) {
+    for (std::size_t b = 0; b < rows_.markers(); ++b) {
+      any = true;
+      if (rows_.regular(b))
+        for (int j = 0; j < rows_.n; ++j) top = std::max(top, rows_.row[b * rows_.n + j] + (rows_.n - 1));
+    }
+    for (const std::uint32_t n : rows_.node) top = std::max(top, n);
+  } else {
+    for (const std::uint32_t n : stencils_.node) top = std::max(top, n);
+    any = !stencils_.node.empty();
+  }
+  if (any && top >= rho.size())
     throw std::invalid_argument("DirectForcing::apply: a stencil node has no slot in the fields");
-  return force(m, rho, u_nof, f, true);
+  return force(m, rho, u_nof, f, true, into_f);
 }
 
 // 1 / (2 rho) at every stencil node, once per pass instead of once per interpolation; on fields
@@ -275,7 +431,7 @@ void DirectForcing::owner_sums(const Markers& m, ForcingResult& r) const {
 }
 
 ForcingResult DirectForcing::force(const Markers& m, std::span<const double> rho, Fields u_nof, OutFields f,
-                                   bool compact) {
+                                   bool compact, bool into_f) {
   const std::size_t nm = m.size();
   // Entries beyond the old size are zero, like the others between calls.
   for (int c = 0; c < dim_; ++c)
@@ -287,7 +443,15 @@ ForcingResult DirectForcing::force(const Markers& m, std::span<const double> rho
   std::vector<double>* marker_f[max_dim] = {&r.marker_fx, &r.marker_fy, &r.marker_fz};
   for (int c = 0; c < dim_; ++c) marker_f[c]->assign(nm, 0.0);
   const std::vector<double>* target[max_dim] = {&m.u_target, &m.v_target, &m.w_target};
-  interpolate(stencils_, rho, rho_b_);
+  if (by_rows_) {
+    switch (rows_.n) {
+      case 4: interpolate_rows<4>(rows_, rho.data(), rho_b_.data()); break;
+      case 3: interpolate_rows<3>(rows_, rho.data(), rho_b_.data()); break;
+      default: interpolate_rows<2>(rows_, rho.data(), rho_b_.data()); break;
+    }
+  } else {
+    interpolate(stencils_, rho, rho_b_);
+  }
   prepare_half_over_rho(rho, compact);
   for (std::size_t b = 0; b < nm; ++b)
     if (m.active[b]) {
@@ -295,11 +459,16 @@ ForcingResult DirectForcing::force(const Markers& m, std::span<const double> rho
       ++r.active_markers;
     }
 
+  // f_ib of this call: into the scratch, handed over at the end; or into f itself when f is zero.
   std::span<const double> df[max_dim];
   std::span<double> scratch[max_dim];
-  for (int c = 0; c < dim_; ++c) df[c] = df_[c], scratch[c] = ib_f_[c];
+  for (int c = 0; c < dim_; ++c) {
+    df[c] = df_[c];
+    scratch[c] = into_f ? f[c] : std::span<double>(ib_f_[c]);
+    spread_to_[c] = scratch[c].data();
+  }
   for (int it = 0; it < options_.iterations; ++it) {
-    dim_ == 3 ? corrected_velocity<3>(m, u_nof) : corrected_velocity<2>(m, u_nof);
+    dim_ == 3 ? corrected_velocity<3>(m, u_nof, it == 0) : corrected_velocity<2>(m, u_nof, it == 0);
     for (std::size_t b = 0; b < nm; ++b) {
       if (!m.active[b]) continue;
       for (int c = 0; c < dim_; ++c) {
@@ -308,13 +477,16 @@ ForcingResult DirectForcing::force(const Markers& m, std::span<const double> rho
         (*marker_f[c])[b] += df_[c][b];
       }
     }
-    spread(stencils_, std::span<const std::span<const double>>(df, dim_), ds_active_,
-           std::span<const std::span<double>>(scratch, dim_));
+    if (by_rows_)
+      spread_rows(rows_, df_[0].data(), df_[1].data(), ds_active_.data(), spread_to_[0], spread_to_[1]);
+    else
+      spread(stencils_, std::span<const std::span<const double>>(df, dim_), ds_active_,
+             std::span<const std::span<double>>(scratch, dim_));
   }
 
-  dim_ == 3 ? corrected_velocity<3>(m, u_nof) : corrected_velocity<2>(m, u_nof);
+  dim_ == 3 ? corrected_velocity<3>(m, u_nof, false) : corrected_velocity<2>(m, u_nof, false);
   slip(m, r);
-  hand_over(f, compact);
+  if (!into_f) hand_over(f, compact);
   owner_sums(m, r);
   return r;
 }

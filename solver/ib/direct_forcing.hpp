@@ -75,6 +75,12 @@ class DirectForcing {
   ForcingResult apply(const Markers& markers, std::span<const std::uint32_t> slot,
                       std::span<const double> rho, std::span<const double> ux_nof,
                       std::span<const double> uy_nof, std::span<double> fx, std::span<double> fy);
+  // The slot-map apply for fields f that are zero on entry (the coupled solver's patch between
+  // steps): the IB force is spread into f itself, without the scratch and its hand-over pass;
+  // the same values in f as apply() gives.  Markers of disks.
+  ForcingResult apply_into_zero(const Markers& markers, std::span<const std::uint32_t> slot,
+                                std::span<const double> rho, std::span<const double> ux_nof,
+                                std::span<const double> uy_nof, std::span<double> fx, std::span<double> fy);
   // Either dimension: u_nof and f hold markers.dimension() fields each (grid fields, or with
   // `slot` fields of some nodes as above).  For disks the same bits as the calls above.
   ForcingResult apply(const Markers& markers, std::span<const double> rho, Fields u_nof, OutFields f);
@@ -82,10 +88,11 @@ class DirectForcing {
                       std::span<const double> rho, Fields u_nof, OutFields f);
 
   const Grid& grid() const { return grid_; }
+  // After a slot-map apply for markers of disks: u^nof + f_ib / (2 rho) of every field entry, u
+  // at [2 n] and v at [2 n + 1], as the last pass interpolated it (the velocity the split forcing
+  // will give; the coupled solver's internal fluid momentum reads it).
+  std::span<const double> corrected_velocity_terms() const { return node_terms_; }
   const ForcingOptions& options() const { return options_; }
-  // Interpolation stencils of the last apply(), e.g. for output of the marker velocities (with
-  // a slot map, the nodes are field entries).
-  const Stencils& stencils() const { return stencils_; }
 
  private:
   static constexpr int max_dim = 3;
@@ -95,23 +102,34 @@ class DirectForcing {
   void build(const Markers& m, std::span<const std::uint32_t> slot);
   // Steps 1-4 on the stencils built by apply(); compact: the fields hold only nodes near the
   // markers (the slot-map apply), so passes over whole fields are cheap.
-  ForcingResult force(const Markers& m, std::span<const double> rho, Fields u_nof, OutFields f, bool compact);
+  // into_f: f is zero on entry and f_ib is spread into it (apply_into_zero).
+  ForcingResult force(const Markers& m, std::span<const double> rho, Fields u_nof, OutFields f, bool compact,
+                      bool into_f);
+  ForcingResult apply_on_slots(const Markers& m, std::span<const std::uint32_t> slot, std::span<const double> rho,
+                               Fields u_nof, OutFields f, bool into_f);
   // The parts of force(): 1 / (2 rho) where the stencils need it, and f_ib added to f with the
   // scratch left zero.
   void prepare_half_over_rho(std::span<const double> rho, bool compact);
   void hand_over(OutFields f, bool compact);
   // Interpolates u^nof + f_ib / (2 rho) to the active markers, DIM components.
+  // `unforced`: f_ib is still zero (the first pass).
   template <int DIM>
-  void corrected_velocity(const Markers& m, Fields u);
+  void corrected_velocity(const Markers& m, Fields u, bool unforced);
+  void corrected_velocity_by_rows(const Markers& m, Fields u, bool unforced);
   void slip(const Markers& m, ForcingResult& r) const;
   void owner_sums(const Markers& m, ForcingResult& r) const;
 
   Grid grid_;
   ForcingOptions options_;
+  // The stencils of the last apply(): by rows for markers of disks on compact fields (the
+  // coupled solver's patch), node by node otherwise; the same bits either way.
   Stencils stencils_;
+  RowStencils rows_;
+  bool by_rows_ = false;
   int dim_ = 2;                                    // components of this pass
   std::array<std::vector<double>, max_dim> ib_f_;  // f_ib of this pass, as large as the largest fields; zero between calls
   std::array<std::vector<double>, max_dim> u_b_, df_;
+  std::array<double*, max_dim> spread_to_{};       // where this pass spreads f_ib: ib_f_ or the caller's f
   std::vector<double> rho_b_, ds_active_;
   std::vector<double> half_over_rho_;  // 1 / (2 rho) per stencil entry of this pass
   std::vector<double> node_half_over_rho_;  // the same per field entry (compact fields)

@@ -149,6 +149,61 @@ void build_stencils(const Grid& grid, const TransferOptions& options, std::span<
   }
 }
 
+void build_row_stencils(const Grid& grid, const TransferOptions& options, std::span<const double> x,
+                        std::span<const double> y, std::span<const std::uint32_t> slot, RowStencils& out) {
+  require_size(y.size(), x.size(), "build_row_stencils: y");
+  require_size(slot.size(), grid.cells(), "build_row_stencils: slot");
+  if (grid.nz != 1) throw std::invalid_argument("build_row_stencils: a plane grid (nz = 1) only");
+  const int n = stencil_size(options.kernel), nn = n * n;
+  const std::size_t count = x.size();
+  out.n = n;
+  out.row.resize(count * n);
+  out.weight.resize(count * nn);
+  out.node_of.resize(count);
+  out.node.clear();
+  thread_local std::vector<int> jx, jy;
+  thread_local std::vector<double> px, py;
+  axis_weights(options.kernel, x, jx, px);
+  axis_weights(options.kernel, y, jy, py);
+  const std::uint32_t* to_field = slot.data();
+  // The calling thread's passes (thread_local: the team reads them through these pointers).
+  const int* jx0 = jx.data();
+  const int* jy0 = jy.data();
+  const double* wx0 = px.data();
+  const double* wy0 = py.data();
+  // Markers are independent: the threads do not change a bit.
+#pragma omp parallel for schedule(static) if (static_cast<std::ptrdiff_t>(count) >= parallel_min_markers)
+  for (std::size_t b = 0; b < count; ++b) {
+    std::array<int, max_stencil_size> ix{}, iy{};
+    std::array<double, max_stencil_size> wx{}, wy{};
+    axis_entry(options, x[b], grid.nx, grid.periodic_x, jx0[b], wx0 + b * n, ix, wx);
+    axis_entry(options, y[b], grid.ny, grid.periodic_y, jy0[b], wy0 + b * n, iy, wy);
+    double* weight = out.weight.data() + b * nn;
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) weight[j * n + i] = wx[i] * wy[j];
+    // Rows are runs when the x nodes are j0 .. j0 + n - 1 (no wall or seam) and so are the entries.
+    bool runs = ix[0] == jx0[b] && ix[n - 1] == jx0[b] + n - 1;
+    std::uint32_t* row = out.row.data() + b * n;
+    for (int j = 0; j < n && runs; ++j) {
+      const std::uint32_t* s = to_field + grid.index(ix[0], iy[j]);
+      row[j] = s[0];
+      for (int i = 1; i < n; ++i) runs = runs && s[i] == s[0] + static_cast<std::uint32_t>(i);
+    }
+    if (!runs) row[0] = RowStencils::irregular;
+  }
+  // The irregular markers' nodes, one by one as build_stencils lists them.
+  for (std::size_t b = 0; b < count; ++b) {
+    if (out.regular(b)) continue;
+    std::array<int, max_stencil_size> ix{}, iy{};
+    std::array<double, max_stencil_size> wx{}, wy{};
+    axis_entry(options, x[b], grid.nx, grid.periodic_x, jx[b], px.data() + b * n, ix, wx);
+    axis_entry(options, y[b], grid.ny, grid.periodic_y, jy[b], py.data() + b * n, iy, wy);
+    out.node_of[b] = static_cast<std::uint32_t>(out.node.size());
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) out.node.push_back(to_field[grid.index(ix[i], iy[j])]);
+  }
+}
+
 void interpolate(const Stencils& s, std::span<const double> field, std::span<double> at_markers) {
   require_size(at_markers.size(), s.markers(), "interpolate: marker values");
   const int nn = s.nodes_per_marker;
@@ -160,7 +215,7 @@ void interpolate(const Stencils& s, std::span<const double> field, std::span<dou
     const std::uint32_t* node = s.node.data() + b * nn;
     const double* weight = s.weight.data() + b * nn;
     double acc = 0.0;
-    for (int k = 0; k < nn; ++k) acc += weight[k] * field[node[k]];
+    for (int k = 0; k < nn; ++k) acc = mul_then_add(weight[k], field[node[k]], acc);
     at_markers[b] = acc;
   }
 }
