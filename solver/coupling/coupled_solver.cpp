@@ -291,16 +291,15 @@ void CoupledSolver::mask_markers() {
   }
 }
 
-void CoupledSolver::internal_momentum(std::span<const double> ux, std::span<const double> uy,
-                                      std::vector<Vec2>& mom, std::vector<double>& ang) const {
+void CoupledSolver::internal_momentum(bool forced, std::vector<Vec2>& mom, std::vector<double>& ang) const {
   const dem::Particles& p = dem_.particles();
-  const bool interleaved = uy.empty();
+  const ForcedVelocity u{ux_, uy_, fx_, fy_, forcing_.half_over_rho()};
   // Bodies are independent: the threads do not change a bit.
 #pragma omp parallel for schedule(static) if (p.size() >= parallel_min_bodies)
   for (int b = 0; b < p.size(); ++b) {
     const Vec2 c(p.x[b], p.y[b]);
-    const auto m = interleaved ? fluid_moments_in_disk(lattice_.grid(), c, p.radius[b], slot_, rho_, ux)
-                               : fluid_moments_in_disk(lattice_.grid(), c, p.radius[b], slot_, rho_, ux, uy);
+    const auto m = forced ? fluid_moments_in_disk(lattice_.grid(), c, p.radius[b], slot_, rho_, u)
+                          : fluid_moments_in_disk(lattice_.grid(), c, p.radius[b], slot_, rho_, ux_, uy_);
     mom[b] = m.momentum;
     ang[b] = m.angular_momentum;
   }
@@ -328,7 +327,7 @@ void CoupledSolver::hand_force_to_lattice() {
 // momentum P^n against P^{n-1}.
 void CoupledSolver::update_loads(const ib::ForcingResult& r) {
   // u with the IB force, u^nof + f / (2 rho): what the split forcing will give.
-  internal_momentum(forcing_.corrected_velocity_terms(), {}, momentum_, angular_);
+  internal_momentum(true, momentum_, angular_);
   diag_.marker_force_total = Vec2::Zero();
   for (int b = 0; b < bodies(); ++b) {
     HydroLoad& h = loads_[b];
@@ -350,16 +349,25 @@ void CoupledSolver::step() {
   if (bodies() == 0) throw std::logic_error("CoupledSolver::step: no bodies");
   auto t0 = Clock::now();
 
+  Timings::IbParts& part = timings_.ib_parts;
+  auto lap = [t = t0](double& into) mutable {
+    const auto now = Clock::now();
+    into += std::chrono::duration<double>(now - t).count();
+    t = now;
+  };
+
   // 1. Moments near the bodies.
   lattice_.clear_force_density();
   build_patch();
+  lap(part.patch);
   if (blocks_) block_moments();
   else unforced_moments();
   if (first_step_) {
     // P^{-1}: the fluid inside each body before it is forced.
-    internal_momentum(ux_, uy_, momentum_prev_, angular_prev_);
+    internal_momentum(false, momentum_prev_, angular_prev_);
     first_step_ = false;
   }
+  lap(part.moments);
 
   // 2. Direct forcing.
   mask_markers();
@@ -367,10 +375,14 @@ void CoupledSolver::step() {
   diag_.max_slip = r.max_slip;
   diag_.rms_slip = r.rms_slip;
   diag_.active_markers = r.active_markers;
+  lap(part.forcing);
 
   // 3. Hydrodynamic load, then the force to the lattice.
   update_loads(r);
+  lap(part.loads);
   hand_force_to_lattice();
+  lap(part.hand_over);
+  ++part.steps;
   auto t1 = Clock::now();
   timings_.ib += std::chrono::duration<double>(t1 - t0).count();
 

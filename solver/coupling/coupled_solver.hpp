@@ -95,6 +95,16 @@ struct Timings {
   double ib = 0.0;       // moments near the bodies, masking, forcing, internal momentum
   double dem = 0.0;      // contact sub-steps and marker motion
   long steps = 0;
+  // The parts of ib, since this solver was built (not in checkpoints: after a resume they cover
+  // the steps of this process only, `ib_steps` of them).
+  struct IbParts {
+    double patch = 0.0;      // the patch's rows and slots
+    double moments = 0.0;    // rho and u^nof on the patch
+    double forcing = 0.0;    // masking and direct forcing
+    double loads = 0.0;      // the internal fluid momentum and the hydrodynamic loads
+    double hand_over = 0.0;  // the force density into the lattice
+    long steps = 0;
+  } ib_parts;
 };
 
 class CoupledSolver {
@@ -183,10 +193,9 @@ class CoupledSolver {
   // The stages of step() between the forcing and the lattice step.
   void hand_force_to_lattice();
   void update_loads(const ib::ForcingResult& r);
-  // P and L of every body from the velocity ux/uy on the patch, or (uy empty) from ux holding
-  // both components interleaved.
-  void internal_momentum(std::span<const double> ux, std::span<const double> uy, std::vector<Vec2>& p,
-                         std::vector<double>& l) const;
+  // P and L of every body on the patch, from u^nof, or (forced) from u^nof + f / (2 rho), the
+  // velocity the split forcing will give with this step's IB force.
+  void internal_momentum(bool forced, std::vector<Vec2>& p, std::vector<double>& l) const;
 
   lbm::Lattice lattice_;
   std::unique_ptr<parallel::BlockLattice<lbm::Lattice>> blocks_;  // distribute(); null on one process

@@ -150,16 +150,22 @@ ib::DiskFluidMoments fluid_moments_in_disk(const Grid& g, const Vec2& c, double 
 
 ib::DiskFluidMoments fluid_moments_in_disk(const Grid& g, const Vec2& c, double radius,
                                            std::span<const std::uint32_t> slot, std::span<const double> rho,
-                                           std::span<const double> uv) {
+                                           const ForcedVelocity& u) {
   if (slot.size() != g.cells())
     throw std::invalid_argument("fluid_moments_in_disk: slot has size " + std::to_string(slot.size()) +
                                 ", grid has " + std::to_string(g.cells()));
-  if (uv.size() != 2 * rho.size())
-    throw std::invalid_argument("fluid_moments_in_disk: " + std::to_string(uv.size()) + " velocity entries for " +
-                                std::to_string(rho.size()) + " nodes (two each)");
+  for (const std::span<const double> a : {u.ux, u.uy, u.fx, u.fy, u.half_over_rho})
+    if (a.size() != rho.size())
+      throw std::invalid_argument("fluid_moments_in_disk: a velocity field has " + std::to_string(a.size()) +
+                                  " entries, rho has " + std::to_string(rho.size()));
   const std::uint32_t* to_field = slot.data();
-  const double* t = uv.data();
-  const auto velocity = [t](std::size_t n, double& u, double& v) { u = t[2 * n], v = t[2 * n + 1]; };
+  const double *ux = u.ux.data(), *uy = u.uy.data(), *fx = u.fx.data(), *fy = u.fy.data();
+  const double* h = u.half_over_rho.data();
+  // Fused as the compiler contracted the pass this replaces (GCC's default -ffp-contract=fast).
+  const auto velocity = [=](std::size_t n, double& vx, double& vy) {
+    vx = mul_add(fx[n], h[n], ux[n]);
+    vy = mul_add(fy[n], h[n], uy[n]);
+  };
   return moments(g, c, radius, [&g, to_field](int x, int y) { return to_field[g.index(x, y)]; }, rho, velocity);
 }
 

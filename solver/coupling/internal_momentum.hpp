@@ -28,10 +28,15 @@ ib::DiskFluidMoments fluid_moments_in_disk(const Grid& grid, const Vec2& centre,
                                            std::span<const std::uint32_t> slot,
                                            std::span<const double> rho, std::span<const double> ux,
                                            std::span<const double> uy);
-// The same with the velocity interleaved: u of entry n at uv[2 n], v at uv[2 n + 1] (the
-// corrected velocity of ib::DirectForcing::corrected_velocity_terms()).
+// The velocity with a force density's half step, u = ux + fx / (2 rho) (ux, uy: the velocity
+// without it), given by its fields and 1 / (2 rho), all of one size.
+struct ForcedVelocity {
+  std::span<const double> ux, uy, fx, fy, half_over_rho;
+};
+// The sums above on fields of the nodes near the disk with that velocity, formed node by node:
+// the same bits as the sums on a field of u itself.
 ib::DiskFluidMoments fluid_moments_in_disk(const Grid& grid, const Vec2& centre, double radius,
                                            std::span<const std::uint32_t> slot, std::span<const double> rho,
-                                           std::span<const double> uv);
+                                           const ForcedVelocity& u);
 
 }  // namespace ibdem::coupling

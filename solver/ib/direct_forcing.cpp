@@ -70,19 +70,20 @@ void corrected_block(const Stencils& s, int nn, const std::uint8_t* active, std:
 template <int N, class Term>
 void corrected_rows(const RowStencils& s, const std::uint8_t* active, std::size_t b0, int lanes, Term term,
                     double* ub_x, double* ub_y) {
-  constexpr int block = 4, nn = N * N;
+  constexpr int block = 4;
   bool regular = lanes == block;
   for (int l = 0; l < lanes && regular; ++l) regular = s.regular(b0 + l);
   if (regular) {
     const std::uint32_t* row = s.row.data() + b0 * N;
-    const double* weight = s.weight.data() + b0 * nn;
+    const double* wx = s.wx.data() + b0 * N;
+    const double* wy = s.wy.data() + b0 * N;
     double u[2][block] = {};
     for (int j = 0; j < N; ++j)
       for (int i = 0; i < N; ++i)
         for (int l = 0; l < block; ++l) {
           double t[2];
           term(row[l * N + j] + static_cast<std::uint32_t>(i), t);
-          const double w = weight[l * nn + j * N + i];
+          const double w = wx[l * N + i] * wy[l * N + j];
           u[0][l] = mul_add(w, t[0], u[0][l]);
           u[1][l] = mul_add(w, t[1], u[1][l]);
         }
@@ -93,58 +94,110 @@ void corrected_rows(const RowStencils& s, const std::uint8_t* active, std::size_
   for (int l = 0; l < lanes; ++l) {
     const std::size_t b = b0 + l;
     if (!active[b]) continue;
-    const double* weight = s.weight.data() + b * nn;
     double u[2] = {};
-    s.for_each_node(b, [&](int k, std::uint32_t n) {
+    s.for_each_node(b, [&](int, std::uint32_t n, double w) {
       double t[2];
       term(n, t);
-      u[0] = mul_add(weight[k], t[0], u[0]);
-      u[1] = mul_add(weight[k], t[1], u[1]);
+      u[0] = mul_add(w, t[0], u[0]);
+      u[1] = mul_add(w, t[1], u[1]);
     });
     ub_x[b] = u[0], ub_y[b] = u[1];
   }
 }
 
-// interpolate() on stencils by rows (its sums unfused, as there).
+// interpolate() of one marker on stencils by rows (its sums unfused, as there).
+template <int N>
+double interpolate_row_marker(const RowStencils& s, std::size_t b, const double* field) {
+  double acc = 0.0;
+  if (s.regular(b)) {
+    const std::uint32_t* row = s.row.data() + b * N;
+    const double* wx = s.wx.data() + b * N;
+    const double* wy = s.wy.data() + b * N;
+    for (int j = 0; j < N; ++j)
+      for (int k = 0; k < N; ++k) acc = mul_then_add(wx[k] * wy[j], field[row[j] + k], acc);
+  } else {
+    s.for_each_node(b, [&](int, std::uint32_t n, double w) { acc = mul_then_add(w, field[n], acc); });
+  }
+  return acc;
+}
+
 template <int N>
 void interpolate_rows(const RowStencils& s, const double* field, double* at_markers) {
   const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(s.markers());
 #pragma omp parallel for schedule(static) if (count >= parallel_min_markers)
-  for (std::ptrdiff_t i = 0; i < count; ++i) {
-    const std::size_t b = static_cast<std::size_t>(i);
-    const double* weight = s.weight.data() + b * N * N;
-    double acc = 0.0;
-    if (s.regular(b)) {
-      const std::uint32_t* row = s.row.data() + b * N;
-      for (int j = 0; j < N; ++j)
-        for (int k = 0; k < N; ++k) acc = mul_then_add(weight[j * N + k], field[row[j] + k], acc);
-    } else {
-      s.for_each_node(b, [&](int k, std::uint32_t n) { acc = mul_then_add(weight[k], field[n], acc); });
-    }
-    at_markers[b] = acc;
-  }
+  for (std::ptrdiff_t i = 0; i < count; ++i)
+    at_markers[i] = interpolate_row_marker<N>(s, static_cast<std::size_t>(i), field);
 }
 
 // spread() of two components on stencils by rows: f_c += a_c w, markers in order, each node in
-// stencil order, components whose a is 0 skipped, as spread_components does.
-void spread_rows(const RowStencils& s, const double* value_x, const double* value_y, const double* ds, double* fx,
-                 double* fy) {
-  const int nn = s.n * s.n;
-  for (std::size_t b = 0; b < s.markers(); ++b) {
+// stencil order, components whose a is 0 skipped, as spread_components does.  The n nodes of a
+// row are distinct, each gets one fused multiply-add, so a row goes in one vector operation with
+// the bits of the node-by-node sums.
+template <int N>
+void spread_rows(const RowStencils& s, std::size_t b0, std::size_t b1, const double* value_x, const double* value_y,
+                 const double* ds, double* fx, double* fy) {
+  for (std::size_t b = b0; b < b1; ++b) {
     const double ax = value_x[b] * ds[b], ay = value_y[b] * ds[b];
     if (ax == 0.0 && ay == 0.0) continue;
-    const double* weight = s.weight.data() + b * nn;
-    if (ax != 0.0 && ay != 0.0) {
-      s.for_each_node(b, [&](int k, std::uint32_t n) {
-        fx[n] = mul_add(ax, weight[k], fx[n]);
-        fy[n] = mul_add(ay, weight[k], fy[n]);
+    if (!s.regular(b)) {
+      s.for_each_node(b, [&](int, std::uint32_t n, double w) {
+        if (ax != 0.0) fx[n] = mul_add(ax, w, fx[n]);
+        if (ay != 0.0) fy[n] = mul_add(ay, w, fy[n]);
       });
-    } else if (ax != 0.0) {
-      s.for_each_node(b, [&](int k, std::uint32_t n) { fx[n] = mul_add(ax, weight[k], fx[n]); });
-    } else {
-      s.for_each_node(b, [&](int k, std::uint32_t n) { fy[n] = mul_add(ay, weight[k], fy[n]); });
+      continue;
+    }
+    const std::uint32_t* row = s.row.data() + b * N;
+    const double* wx = s.wx.data() + b * N;
+    const double* wy = s.wy.data() + b * N;
+    for (int j = 0; j < N; ++j) {
+      double* px = fx + row[j];
+      double* py = fy + row[j];
+      const double wyj = wy[j];
+      if (ax != 0.0 && ay != 0.0) {
+#pragma omp simd
+        for (int i = 0; i < N; ++i) {
+          const double w = wx[i] * wyj;
+          px[i] = mul_add(ax, w, px[i]);
+          py[i] = mul_add(ay, w, py[i]);
+        }
+      } else if (ax != 0.0) {
+#pragma omp simd
+        for (int i = 0; i < N; ++i) px[i] = mul_add(ax, wx[i] * wyj, px[i]);
+      } else {
+#pragma omp simd
+        for (int i = 0; i < N; ++i) py[i] = mul_add(ay, wx[i] * wyj, py[i]);
+      }
     }
   }
+}
+
+void spread_rows(const RowStencils& s, std::size_t b0, std::size_t b1, const double* value_x, const double* value_y,
+                 const double* ds, double* fx, double* fy) {
+  switch (s.n) {
+    case 4: spread_rows<4>(s, b0, b1, value_x, value_y, ds, fx, fy); break;
+    case 3: spread_rows<3>(s, b0, b1, value_x, value_y, ds, fx, fy); break;
+    default: spread_rows<2>(s, b0, b1, value_x, value_y, ds, fx, fy); break;
+  }
+}
+
+// The first sums of the single pass for four regular markers side by side: rho_b (unfused, as
+// interpolate()) and u_b (fused, as corrected_block), the same nodes, weights and order.
+template <int N>
+void first_sums_rows(const RowStencils& s, std::size_t b0, const double* rho, const double* ux, const double* uy,
+                     double (&r)[4], double (&u)[4], double (&v)[4]) {
+  const std::uint32_t* row = s.row.data() + b0 * N;
+  const double* wx = s.wx.data() + b0 * N;
+  const double* wy = s.wy.data() + b0 * N;
+  for (int l = 0; l < 4; ++l) r[l] = u[l] = v[l] = 0.0;
+  for (int j = 0; j < N; ++j)
+    for (int i = 0; i < N; ++i)
+      for (int l = 0; l < 4; ++l) {
+        const std::uint32_t n = row[l * N + j] + static_cast<std::uint32_t>(i);
+        const double w = wx[l * N + i] * wy[l * N + j];
+        r[l] = mul_then_add(w, rho[n], r[l]);
+        u[l] = mul_add(w, ux[n], u[l]);
+        v[l] = mul_add(w, uy[n], v[l]);
+      }
 }
 
 }  // namespace
@@ -250,6 +303,56 @@ void DirectForcing::corrected_velocity_by_rows(const Markers& m, Fields u, bool 
     case 4: run(std::integral_constant<int, 4>{}); break;
     case 3: run(std::integral_constant<int, 3>{}); break;
     default: run(std::integral_constant<int, 2>{}); break;
+  }
+}
+
+// The single forcing pass (iterations = 1) on stencils by rows, four markers at a time along the
+// markers: rho_b and u_b (f_ib is still zero, so u^nof itself), dF_b, and its spreading, while
+// the markers' fields are in cache; then, once every marker has spread, u_b corrected with the
+// whole f_ib for the slip.  The spreading keeps the markers' order and the first sums read
+// nothing that spreading writes, so the bits are those of the passes one after the other.
+template <int N>
+void DirectForcing::single_pass_by_rows(const Markers& m, const double* rho, const double* ux, const double* uy,
+                                        std::array<std::vector<double>*, 2> marker_f) {
+  const std::size_t count = m.size();
+  const std::uint8_t* active = m.active.data();
+  double* ub[2] = {u_b_[0].data(), u_b_[1].data()};
+  const std::vector<double>* target[2] = {&m.u_target, &m.v_target};
+  const auto from_u = [ux, uy](std::uint32_t n, double* t) { t[0] = ux[n], t[1] = uy[n]; };
+  for (std::size_t b0 = 0; b0 < count; b0 += 4) {
+    const int lanes = static_cast<int>(std::min<std::size_t>(4, count - b0));
+    bool regular = lanes == 4;
+    for (int l = 0; l < lanes && regular; ++l) regular = rows_.regular(b0 + l);
+    if (regular) {
+      double r4[4], u4[4], v4[4];
+      first_sums_rows<N>(rows_, b0, rho, ux, uy, r4, u4, v4);
+      for (int l = 0; l < 4; ++l)
+        if (active[b0 + l]) rho_b_[b0 + l] = r4[l], ub[0][b0 + l] = u4[l], ub[1][b0 + l] = v4[l];
+    } else {
+      corrected_rows<N>(rows_, active, b0, lanes, from_u, ub[0], ub[1]);
+      for (std::size_t b = b0; b < b0 + lanes; ++b)
+        if (active[b]) rho_b_[b] = interpolate_row_marker<N>(rows_, b, rho);
+    }
+    for (std::size_t b = b0; b < b0 + lanes; ++b) {
+      if (!active[b]) continue;
+      for (int c = 0; c < 2; ++c) {
+        df_[c][b] = 2.0 * rho_b_[b] * ((*target[c])[b] - ub[c][b]);  // Eq. 12 with dt = 1
+        (*marker_f[c])[b] += df_[c][b];
+      }
+    }
+    spread_rows(rows_, b0, b0 + lanes, df_[0].data(), df_[1].data(), ds_active_.data(), spread_to_[0], spread_to_[1]);
+  }
+  const double *fx = spread_to_[0], *fy = spread_to_[1], *h = node_half_over_rho_.data();
+  const auto corrected = [=](std::uint32_t n, double* t) {
+    t[0] = mul_add(fx[n], h[n], ux[n]);
+    t[1] = mul_add(fy[n], h[n], uy[n]);
+  };
+  const std::ptrdiff_t blocks = static_cast<std::ptrdiff_t>((count + 3) / 4);
+#pragma omp parallel for schedule(static) if (static_cast<std::ptrdiff_t>(count) >= parallel_min_markers)
+  for (std::ptrdiff_t blk = 0; blk < blocks; ++blk) {
+    const std::size_t b0 = static_cast<std::size_t>(4 * blk);
+    corrected_rows<N>(rows_, active, b0, static_cast<int>(std::min<std::size_t>(4, count - b0)), corrected, ub[0],
+                      ub[1]);
   }
 }
 
@@ -443,6 +546,26 @@ ForcingResult DirectForcing::force(const Markers& m, std::span<const double> rho
   std::vector<double>* marker_f[max_dim] = {&r.marker_fx, &r.marker_fy, &r.marker_fz};
   for (int c = 0; c < dim_; ++c) marker_f[c]->assign(nm, 0.0);
   const std::vector<double>* target[max_dim] = {&m.u_target, &m.v_target, &m.w_target};
+  prepare_half_over_rho(rho, compact);
+  for (std::size_t b = 0; b < nm; ++b)
+    if (m.active[b]) {
+      ds_active_[b] = m.ds[b];
+      ++r.active_markers;
+    }
+  if (by_rows_ && options_.iterations == 1) {
+    for (int c = 0; c < 2; ++c) spread_to_[c] = into_f ? f[c].data() : ib_f_[c].data();
+    const std::array<std::vector<double>*, 2> mf = {&r.marker_fx, &r.marker_fy};
+    const double *ux = u_nof[0].data(), *uy = u_nof[1].data();
+    switch (rows_.n) {
+      case 4: single_pass_by_rows<4>(m, rho.data(), ux, uy, mf); break;
+      case 3: single_pass_by_rows<3>(m, rho.data(), ux, uy, mf); break;
+      default: single_pass_by_rows<2>(m, rho.data(), ux, uy, mf); break;
+    }
+    slip(m, r);
+    if (!into_f) hand_over(f, compact);
+    owner_sums(m, r);
+    return r;
+  }
   if (by_rows_) {
     switch (rows_.n) {
       case 4: interpolate_rows<4>(rows_, rho.data(), rho_b_.data()); break;
@@ -452,12 +575,6 @@ ForcingResult DirectForcing::force(const Markers& m, std::span<const double> rho
   } else {
     interpolate(stencils_, rho, rho_b_);
   }
-  prepare_half_over_rho(rho, compact);
-  for (std::size_t b = 0; b < nm; ++b)
-    if (m.active[b]) {
-      ds_active_[b] = m.ds[b];
-      ++r.active_markers;
-    }
 
   // f_ib of this call: into the scratch, handed over at the end; or into f itself when f is zero.
   std::span<const double> df[max_dim];
@@ -478,7 +595,7 @@ ForcingResult DirectForcing::force(const Markers& m, std::span<const double> rho
       }
     }
     if (by_rows_)
-      spread_rows(rows_, df_[0].data(), df_[1].data(), ds_active_.data(), spread_to_[0], spread_to_[1]);
+      spread_rows(rows_, 0, nm, df_[0].data(), df_[1].data(), ds_active_.data(), spread_to_[0], spread_to_[1]);
     else
       spread(stencils_, std::span<const std::span<const double>>(df, dim_), ds_active_,
              std::span<const std::span<double>>(scratch, dim_));

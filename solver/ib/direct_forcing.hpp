@@ -88,10 +88,9 @@ class DirectForcing {
                       std::span<const double> rho, Fields u_nof, OutFields f);
 
   const Grid& grid() const { return grid_; }
-  // After a slot-map apply for markers of disks: u^nof + f_ib / (2 rho) of every field entry, u
-  // at [2 n] and v at [2 n + 1], as the last pass interpolated it (the velocity the split forcing
-  // will give; the coupled solver's internal fluid momentum reads it).
-  std::span<const double> corrected_velocity_terms() const { return node_terms_; }
+  // After a slot-map apply: 1 / (2 rho) of every field entry, so that a caller can form the
+  // corrected velocity u^nof + f_ib / (2 rho) with the bits of the forcing's own.
+  std::span<const double> half_over_rho() const { return node_half_over_rho_; }
   const ForcingOptions& options() const { return options_; }
 
  private:
@@ -116,6 +115,9 @@ class DirectForcing {
   template <int DIM>
   void corrected_velocity(const Markers& m, Fields u, bool unforced);
   void corrected_velocity_by_rows(const Markers& m, Fields u, bool unforced);
+  template <int N>
+  void single_pass_by_rows(const Markers& m, const double* rho, const double* ux, const double* uy,
+                           std::array<std::vector<double>*, 2> marker_f);
   void slip(const Markers& m, ForcingResult& r) const;
   void owner_sums(const Markers& m, ForcingResult& r) const;
 

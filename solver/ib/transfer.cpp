@@ -154,11 +154,12 @@ void build_row_stencils(const Grid& grid, const TransferOptions& options, std::s
   require_size(y.size(), x.size(), "build_row_stencils: y");
   require_size(slot.size(), grid.cells(), "build_row_stencils: slot");
   if (grid.nz != 1) throw std::invalid_argument("build_row_stencils: a plane grid (nz = 1) only");
-  const int n = stencil_size(options.kernel), nn = n * n;
+  const int n = stencil_size(options.kernel);
   const std::size_t count = x.size();
   out.n = n;
   out.row.resize(count * n);
-  out.weight.resize(count * nn);
+  out.wx.resize(count * n);
+  out.wy.resize(count * n);
   out.node_of.resize(count);
   out.node.clear();
   thread_local std::vector<int> jx, jy;
@@ -178,9 +179,7 @@ void build_row_stencils(const Grid& grid, const TransferOptions& options, std::s
     std::array<double, max_stencil_size> wx{}, wy{};
     axis_entry(options, x[b], grid.nx, grid.periodic_x, jx0[b], wx0 + b * n, ix, wx);
     axis_entry(options, y[b], grid.ny, grid.periodic_y, jy0[b], wy0 + b * n, iy, wy);
-    double* weight = out.weight.data() + b * nn;
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i) weight[j * n + i] = wx[i] * wy[j];
+    for (int i = 0; i < n; ++i) out.wx[b * n + i] = wx[i], out.wy[b * n + i] = wy[i];
     // Rows are runs when the x nodes are j0 .. j0 + n - 1 (no wall or seam) and so are the entries.
     bool runs = ix[0] == jx0[b] && ix[n - 1] == jx0[b] + n - 1;
     std::uint32_t* row = out.row.data() + b * n;

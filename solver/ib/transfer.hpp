@@ -68,31 +68,34 @@ void build_stencils(const Grid& grid, const TransferOptions& options, std::span<
 // markers (`slot`, as above; the coupled solver's patch, where the nodes of a row that are all in
 // the patch are consecutive entries).  Row j of marker b is the n = stencil_size(kernel) nodes
 // (x0_b + i, y_j), i < n: when they are n consecutive field entries, row[b n + j] is the first,
-// and a marker reads its 4 rows instead of 16 node indices.  A marker whose rows are not (a wall
+// and a marker reads its n rows instead of n^2 node indices.  A marker whose rows are not (a wall
 // or a periodic seam along x cuts its stencil, or fields in another order) is irregular: its
-// nodes are listed one by one in `node`, from node_of[b].  The weights, the order of the nodes
-// (k = j n + i) and the nodes themselves are those of build_stencils, so every sum over a
+// nodes are listed one by one in `node`, from node_of[b].  The weights are kept as their two
+// factors, wx[b n + i] wy[b n + j] being weight k = j n + i; the factors, the products, the order
+// of the nodes and the nodes themselves are those of build_stencils, so every sum over a
 // marker's stencil gives the same bits on either.
 struct RowStencils {
   static constexpr std::uint32_t irregular = 0xffffffffu;
   int n = 0;                               // nodes per axis
   std::vector<std::uint32_t> row;          // [b n + j], or irregular at [b n] for irregular markers
-  std::vector<double> weight;              // [b n n + k], as Stencils::weight
+  std::vector<double> wx, wy;              // [b n + i], [b n + j]: the 1D factors of the weights
   std::vector<std::uint32_t> node_of;      // [b]: first entry of an irregular marker in `node`
   std::vector<std::uint32_t> node;         // the nodes of the irregular markers, n n each
   std::size_t markers() const { return n ? row.size() / static_cast<std::size_t>(n) : 0; }
   bool regular(std::size_t b) const { return row[b * n] != irregular; }
-  // Calls visit(k, entry) for the nodes of marker b in stencil order.
+  // Calls visit(k, entry, weight) for the nodes of marker b in stencil order.
   template <class Visit>
   void for_each_node(std::size_t b, Visit&& visit) const {
-    const int nn = n * n;
+    const double* fx = wx.data() + b * n;
+    const double* fy = wy.data() + b * n;
     if (regular(b)) {
       const std::uint32_t* r = row.data() + b * n;
       for (int j = 0; j < n; ++j)
-        for (int i = 0; i < n; ++i) visit(j * n + i, r[j] + static_cast<std::uint32_t>(i));
+        for (int i = 0; i < n; ++i) visit(j * n + i, r[j] + static_cast<std::uint32_t>(i), fx[i] * fy[j]);
     } else {
       const std::uint32_t* nodes = node.data() + node_of[b];
-      for (int k = 0; k < nn; ++k) visit(k, nodes[k]);
+      for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) visit(j * n + i, nodes[j * n + i], fx[i] * fy[j]);
     }
   }
 };

@@ -88,6 +88,16 @@ void BM_CoupledStep(benchmark::State& state) {
   state.counters["lattice_ms"] = 1e3 * lattice;
   state.counters["ib_dem_ms"] = 1e3 * (ib + dem);
   state.counters["ib_dem_share"] = (ib + dem) / (ib + dem + lattice);
+  // Node updates a marker costs: (IB + DEM) / markers over lattice / nodes (tracker issue 26).
+  const double markers = k * k * markers_per_disk, nodes = static_cast<double>(s.lattice().grid().cells());
+  state.counters["node_updates_per_marker"] = ((ib + dem) / markers) / (lattice / nodes);
+  const Timings::IbParts &p0 = before.ib_parts, &p1 = after.ib_parts;
+  const double ib_steps = static_cast<double>(p1.steps - p0.steps);
+  state.counters["patch_ms"] = 1e3 * (p1.patch - p0.patch) / ib_steps;
+  state.counters["moments_ms"] = 1e3 * (p1.moments - p0.moments) / ib_steps;
+  state.counters["forcing_ms"] = 1e3 * (p1.forcing - p0.forcing) / ib_steps;
+  state.counters["loads_ms"] = 1e3 * (p1.loads - p0.loads) / ib_steps;
+  state.counters["hand_over_ms"] = 1e3 * (p1.hand_over - p0.hand_over) / ib_steps;
 }
 
 }  // namespace
