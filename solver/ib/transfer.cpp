@@ -149,6 +149,45 @@ void build_stencils(const Grid& grid, const TransferOptions& options, std::span<
   }
 }
 
+namespace {
+
+// The rows of marker b for N nodes per axis: the weights of the vectorised pass stay where
+// axis_weights put them (out.wx, out.wy) unless a wall or a seam is within the stencil, where
+// axis_entry does that axis again; the rows' first entries, or irregular.
+template <int N>
+void marker_rows(const Grid& grid, const TransferOptions& options, double x, double y, int jx, int jy,
+                 const std::uint32_t* to_field, std::size_t b, RowStencils& out) {
+  std::array<int, max_stencil_size> ix{}, iy{};
+  double* wx = out.wx.data() + b * N;
+  double* wy = out.wy.data() + b * N;
+  const bool inner_x = jx >= 0 && jx + N <= grid.nx, inner_y = jy >= 0 && jy + N <= grid.ny;
+  if (inner_y) {
+    for (int j = 0; j < N; ++j) iy[j] = jy + j;
+  } else {
+    std::array<double, max_stencil_size> w{};
+    axis_entry(options, y, grid.ny, grid.periodic_y, jy, wy, iy, w);
+    for (int j = 0; j < N; ++j) wy[j] = w[j];
+  }
+  std::uint32_t* row = out.row.data() + b * N;
+  if (!inner_x) {
+    std::array<double, max_stencil_size> w{};
+    axis_entry(options, x, grid.nx, grid.periodic_x, jx, wx, ix, w);
+    for (int i = 0; i < N; ++i) wx[i] = w[i];
+    row[0] = RowStencils::irregular;  // the x nodes are not jx .. jx + N - 1
+    return;
+  }
+  // Rows are runs when their entries are consecutive.
+  bool runs = true;
+  for (int j = 0; j < N; ++j) {
+    const std::uint32_t* s = to_field + grid.index(jx, iy[j]);
+    row[j] = s[0];
+    for (int i = 1; i < N; ++i) runs = runs && s[i] == s[0] + static_cast<std::uint32_t>(i);
+  }
+  if (!runs) row[0] = RowStencils::irregular;
+}
+
+}  // namespace
+
 void build_row_stencils(const Grid& grid, const TransferOptions& options, std::span<const double> x,
                         std::span<const double> y, std::span<const std::uint32_t> slot, RowStencils& out) {
   require_size(y.size(), x.size(), "build_row_stencils: y");
@@ -158,45 +197,32 @@ void build_row_stencils(const Grid& grid, const TransferOptions& options, std::s
   const std::size_t count = x.size();
   out.n = n;
   out.row.resize(count * n);
-  out.wx.resize(count * n);
-  out.wy.resize(count * n);
   out.node_of.resize(count);
   out.node.clear();
   thread_local std::vector<int> jx, jy;
-  thread_local std::vector<double> px, py;
-  axis_weights(options.kernel, x, jx, px);
-  axis_weights(options.kernel, y, jy, py);
+  axis_weights(options.kernel, x, jx, out.wx);
+  axis_weights(options.kernel, y, jy, out.wy);
   const std::uint32_t* to_field = slot.data();
   // The calling thread's passes (thread_local: the team reads them through these pointers).
   const int* jx0 = jx.data();
   const int* jy0 = jy.data();
-  const double* wx0 = px.data();
-  const double* wy0 = py.data();
   // Markers are independent: the threads do not change a bit.
 #pragma omp parallel for schedule(static) if (static_cast<std::ptrdiff_t>(count) >= parallel_min_markers)
   for (std::size_t b = 0; b < count; ++b) {
-    std::array<int, max_stencil_size> ix{}, iy{};
-    std::array<double, max_stencil_size> wx{}, wy{};
-    axis_entry(options, x[b], grid.nx, grid.periodic_x, jx0[b], wx0 + b * n, ix, wx);
-    axis_entry(options, y[b], grid.ny, grid.periodic_y, jy0[b], wy0 + b * n, iy, wy);
-    for (int i = 0; i < n; ++i) out.wx[b * n + i] = wx[i], out.wy[b * n + i] = wy[i];
-    // Rows are runs when the x nodes are j0 .. j0 + n - 1 (no wall or seam) and so are the entries.
-    bool runs = ix[0] == jx0[b] && ix[n - 1] == jx0[b] + n - 1;
-    std::uint32_t* row = out.row.data() + b * n;
-    for (int j = 0; j < n && runs; ++j) {
-      const std::uint32_t* s = to_field + grid.index(ix[0], iy[j]);
-      row[j] = s[0];
-      for (int i = 1; i < n; ++i) runs = runs && s[i] == s[0] + static_cast<std::uint32_t>(i);
+    switch (n) {
+      case 4: marker_rows<4>(grid, options, x[b], y[b], jx0[b], jy0[b], to_field, b, out); break;
+      case 3: marker_rows<3>(grid, options, x[b], y[b], jx0[b], jy0[b], to_field, b, out); break;
+      default: marker_rows<2>(grid, options, x[b], y[b], jx0[b], jy0[b], to_field, b, out); break;
     }
-    if (!runs) row[0] = RowStencils::irregular;
   }
-  // The irregular markers' nodes, one by one as build_stencils lists them.
+  // The irregular markers' nodes, one by one as build_stencils lists them (x wrapped on a
+  // periodic axis; next to a wall, axis_stencil's clamped nodes).
   for (std::size_t b = 0; b < count; ++b) {
     if (out.regular(b)) continue;
     std::array<int, max_stencil_size> ix{}, iy{};
-    std::array<double, max_stencil_size> wx{}, wy{};
-    axis_entry(options, x[b], grid.nx, grid.periodic_x, jx[b], px.data() + b * n, ix, wx);
-    axis_entry(options, y[b], grid.ny, grid.periodic_y, jy[b], py.data() + b * n, iy, wy);
+    std::array<double, max_stencil_size> w{};
+    axis_entry(options, x[b], grid.nx, grid.periodic_x, jx[b], out.wx.data() + b * n, ix, w);
+    axis_entry(options, y[b], grid.ny, grid.periodic_y, jy[b], out.wy.data() + b * n, iy, w);
     out.node_of[b] = static_cast<std::uint32_t>(out.node.size());
     for (int j = 0; j < n; ++j)
       for (int i = 0; i < n; ++i) out.node.push_back(to_field[grid.index(ix[i], iy[j])]);

@@ -640,6 +640,17 @@ json timing_summary(const coupling::CoupledSolver& solver, const Grid& g, double
   timing["coupled_over_lattice_mlups"] = timing["lattice_only_mlups"].get<double>() > 0
                                              ? timing["coupled_mlups"].get<double>() / timing["lattice_only_mlups"].get<double>()
                                              : 0.0;
+  // What one marker costs in lattice node updates: (IB + DEM) / markers over lattice / nodes.
+  const double markers = static_cast<double>(solver.markers().size());
+  timing["markers"] = markers;
+  timing["node_updates_per_marker"] = markers > 0 && tm.lattice > 0
+                                          ? ((tm.ib + tm.dem) / markers) / (tm.lattice / static_cast<double>(g.cells()))
+                                          : 0.0;
+  const coupling::Timings::IbParts& p = tm.ib_parts;
+  const double ib_steps = static_cast<double>(std::max(1L, p.steps));
+  timing["ib_parts_per_step_seconds"] = {{"patch", p.patch / ib_steps},     {"moments", p.moments / ib_steps},
+                                         {"forcing", p.forcing / ib_steps}, {"loads", p.loads / ib_steps},
+                                         {"hand_over", p.hand_over / ib_steps}};
   return timing;
 }
 
