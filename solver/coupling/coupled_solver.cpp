@@ -23,11 +23,14 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-// Reach of the patch beyond a disk's radius, between node centres: a marker (at most on the
-// perimeter) reads the nodes within half_width(kernel) of it along each axis, so within
-// sqrt(2) half_width of it; a covered cell's node is within sqrt(2) / 2 of the perimeter.
-// Half a spacing more for safety.
-double patch_margin(ib::Kernel k) { return std::sqrt(2.0) * ib::half_width(k) + 0.5; }
+// Reach of the patch from a disk's centre to the node centres it must hold: a marker, at
+// marker_radius from the centre, reads the nodes closer than half_width(kernel) to it along each
+// axis, so closer than sqrt(2) half_width; the internal momentum reads the cells with a corner
+// inside the disk, whose nodes are within sqrt(2) / 2 of its radius.  A millionth of a spacing
+// more for the rounding of the markers' positions.
+double patch_reach(ib::Kernel k, double radius, double marker_radius) {
+  return std::max(marker_radius + std::sqrt(2.0) * ib::half_width(k), radius + 0.5 * std::sqrt(2.0)) + 1e-6;
+}
 
 }  // namespace
 
@@ -107,18 +110,19 @@ void CoupledSolver::set_prescribed_motion(int i, const Vec2& velocity, double an
 void CoupledSolver::add_patch_rows(int b) {
   const Grid& g = lattice_.grid();
   const dem::Particles& p = dem_.particles();
-  const double reach = p.radius[b] + patch_margin(options_.forcing.transfer.kernel);
-  const int r = static_cast<int>(std::ceil(reach));
-  const int cy = static_cast<int>(std::floor(p.y[b]));
-  int y0 = cy - r, y1 = cy + r;
+  const double reach =
+      patch_reach(options_.forcing.transfer.kernel, p.radius[b], p.radius[b] - options_.marker_retraction);
+  // Rows y whose node centres y + 1/2 are within reach of the centre.
+  int y0 = static_cast<int>(std::ceil(p.y[b] - 0.5 - reach)), y1 = static_cast<int>(std::floor(p.y[b] - 0.5 + reach));
   if (!g.periodic_y) y0 = std::max(y0, 0), y1 = std::min(y1, g.ny - 1);
   if (g.periodic_y) y1 = std::min(y1, y0 + g.ny - 1);
   auto wrap = [](int k, int n) { return k >= 0 && k < n ? k : ((k % n) + n) % n; };
-  // Row y: the nodes x + 1/2 within reach of the centre (a superset by at most one node a side).
+  // Row y: the nodes x + 1/2 within reach of the centre.
   for (int y = y0; y <= y1; ++y) {
     const double dy = y + 0.5 - p.y[b];
     const double half = std::sqrt(std::max(0.0, reach * reach - dy * dy));
-    int x0 = static_cast<int>(std::floor(p.x[b] - 0.5 - half)), x1 = static_cast<int>(std::ceil(p.x[b] - 0.5 + half));
+    int x0 = static_cast<int>(std::ceil(p.x[b] - 0.5 - half)), x1 = static_cast<int>(std::floor(p.x[b] - 0.5 + half));
+    if (x0 > x1) continue;
     const int yw = wrap(y, g.ny);
     if (!g.periodic_x) {
       x0 = std::max(x0, 0), x1 = std::min(x1, g.nx - 1);
