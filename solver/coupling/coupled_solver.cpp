@@ -2,6 +2,8 @@
 
 #include "solver/parallel/communicator.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -166,11 +168,17 @@ void CoupledSolver::build_patch() {
   std::uint32_t first = 0;
   for (Span& sp : spans_) {
     sp.first = first;
-    std::uint32_t* slot = slot_.data() + g.index(0, sp.y);
-    for (int x = sp.x0; x <= sp.x1; ++x) slot[x] = first + static_cast<std::uint32_t>(x - sp.x0);
     first += static_cast<std::uint32_t>(sp.x1 - sp.x0 + 1);
   }
   patch_size_ = first;
+  // The slots, spans independent.
+  const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(spans_.size());
+#pragma omp parallel for schedule(static) if (static_cast<std::ptrdiff_t>(patch_size_) >= parallel_min_nodes)
+  for (std::ptrdiff_t k = 0; k < count; ++k) {
+    const Span sp = spans_[k];
+    std::uint32_t* slot = slot_.data() + g.index(0, sp.y);
+    for (int x = sp.x0; x <= sp.x1; ++x) slot[x] = sp.first + static_cast<std::uint32_t>(x - sp.x0);
+  }
   // fx_, fy_ are zero between steps, new entries too.
   for (auto* v : {&rho_, &ux_, &uy_, &fx_, &fy_}) v->resize(patch_size_, 0.0);
 }
@@ -313,18 +321,37 @@ void CoupledSolver::internal_momentum(bool forced, std::vector<Vec2>& mom, std::
 // next step, in one pass.
 void CoupledSolver::hand_force_to_lattice() {
   // Zeros add nothing to the field or the total (and leave the lattice's forced ranges as they
-  // are), so each span goes over whole.
-  double spread_x = 0.0, spread_y = 0.0;
-  for (const Span& sp : spans_) {
-    const int width = sp.x1 - sp.x0 + 1;
-    double* fx = fx_.data() + sp.first;
-    double* fy = fy_.data() + sp.first;
-    lattice_.add_force_density_run(sp.y, sp.x0, width, fx, fy);
-    for (int a = 0; a < width; ++a) spread_x += fx[a], spread_y += fy[a];
-    std::fill(fx, fx + width, 0.0);
-    std::fill(fy, fy + width, 0.0);
+  // are), so each span goes over whole.  The threads take whole rows (a row's forced range is
+  // the lattice's per-row state), each a run of spans; the total, a diagnostic, is summed per
+  // span (vectorised) and over the spans in their order, whatever the number of threads.
+  const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(spans_.size());
+  span_totals_.resize(spans_.size());
+#pragma omp parallel if (static_cast<std::ptrdiff_t>(patch_size_) >= parallel_min_nodes)
+  {
+    const int threads = omp_get_num_threads(), t = omp_get_thread_num();
+    // This thread's spans: from the first span of a row at or after its share's start.
+    const auto row_start = [&](std::ptrdiff_t k) {
+      while (k > 0 && k < count && spans_[k].y == spans_[k - 1].y) ++k;
+      return k;
+    };
+    const std::ptrdiff_t k0 = row_start(count * t / threads), k1 = row_start(count * (t + 1) / threads);
+    for (std::ptrdiff_t k = k0; k < k1; ++k) {
+      const Span& sp = spans_[k];
+      const int width = sp.x1 - sp.x0 + 1;
+      double* fx = fx_.data() + sp.first;
+      double* fy = fy_.data() + sp.first;
+      lattice_.add_force_density_run(sp.y, sp.x0, width, fx, fy);
+      double sx = 0.0, sy = 0.0;
+#pragma omp simd reduction(+ : sx, sy)
+      for (int a = 0; a < width; ++a) sx += fx[a], sy += fy[a];
+      span_totals_[k] = Vec2(sx, sy);
+      std::fill(fx, fx + width, 0.0);
+      std::fill(fy, fy + width, 0.0);
+    }
   }
-  diag_.spread_force_total = Vec2(spread_x, spread_y);
+  Vec2 total = Vec2::Zero();
+  for (const Vec2& v : span_totals_) total += v;
+  diag_.spread_force_total = total;
 }
 
 // Hydrodynamic load of every body (step 3) from the marker forces of this step and the internal

@@ -222,6 +222,7 @@ class CoupledSolver {
   std::size_t patch_size_ = 0;
   std::vector<std::uint32_t> slot_;
   std::vector<double> rho_, ux_, uy_, fx_, fy_;  // fx_, fy_: zero between steps
+  std::vector<Vec2> span_totals_;                 // hand_force_to_lattice(): the force of each span
 
   std::vector<Vec2> momentum_prev_, momentum_;
   std::vector<double> angular_prev_, angular_;

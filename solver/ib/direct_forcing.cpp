@@ -10,6 +10,8 @@
 #include "solver/core/mul_add.hpp"
 #include "solver/core/parallel.hpp"
 
+#include <omp.h>
+
 namespace ibdem::ib {
 
 DirectForcing::DirectForcing(const Grid& grid, const ForcingOptions& options)
@@ -130,29 +132,40 @@ void interpolate_rows(const RowStencils& s, const double* field, double* at_mark
 }
 
 // spread() of two components on stencils by rows: f_c += a_c w, markers in order, each node in
-// stencil order, components whose a is 0 skipped, as spread_components does.  The n nodes of a
-// row are distinct, each gets one fused multiply-add, so a row goes in one vector operation with
-// the bits of the node-by-node sums.
-template <int N>
+// stencil order, components whose a is 0 skipped, as spread_components does; only into the field
+// entries [e0, e1), so that threads with disjoint ranges spread at once and every node still
+// gets its sums in the markers' order (the same bits on any number of threads).  The n nodes of
+// a row are distinct, each gets one fused multiply-add, so a row within the range goes in one
+// vector operation with the bits of the node-by-node sums.
+template <int N, bool Banded = false>
 void spread_rows(const RowStencils& s, std::size_t b0, std::size_t b1, const double* value_x, const double* value_y,
-                 const double* ds, double* fx, double* fy) {
+                 const double* ds, double* fx, double* fy, std::uint32_t e0 = 0,
+                 std::uint32_t e1 = RowStencils::irregular) {
+  const auto node = [&](std::uint32_t n, double w, double ax, double ay) {
+    if (Banded && (n < e0 || n >= e1)) return;
+    if (ax != 0.0) fx[n] = mul_add(ax, w, fx[n]);
+    if (ay != 0.0) fy[n] = mul_add(ay, w, fy[n]);
+  };
   for (std::size_t b = b0; b < b1; ++b) {
     const double ax = value_x[b] * ds[b], ay = value_y[b] * ds[b];
     if (ax == 0.0 && ay == 0.0) continue;
     if (!s.regular(b)) {
-      s.for_each_node(b, [&](int, std::uint32_t n, double w) {
-        if (ax != 0.0) fx[n] = mul_add(ax, w, fx[n]);
-        if (ay != 0.0) fy[n] = mul_add(ay, w, fy[n]);
-      });
+      s.for_each_node(b, [&](int, std::uint32_t n, double w) { node(n, w, ax, ay); });
       continue;
     }
     const std::uint32_t* row = s.row.data() + b * N;
     const double* wx = s.wx.data() + b * N;
     const double* wy = s.wy.data() + b * N;
     for (int j = 0; j < N; ++j) {
-      double* px = fx + row[j];
-      double* py = fy + row[j];
+      const std::uint32_t r = row[j];
+      if (Banded && (r >= e1 || r + N <= e0)) continue;
       const double wyj = wy[j];
+      if (Banded && (r < e0 || r + N > e1)) {
+        for (int i = 0; i < N; ++i) node(r + static_cast<std::uint32_t>(i), wx[i] * wyj, ax, ay);
+        continue;
+      }
+      double* px = fx + r;
+      double* py = fy + r;
       if (ax != 0.0 && ay != 0.0) {
 #pragma omp simd
         for (int i = 0; i < N; ++i) {
@@ -313,14 +326,21 @@ void DirectForcing::corrected_velocity_by_rows(const Markers& m, Fields u, bool 
 // nothing that spreading writes, so the bits are those of the passes one after the other.
 template <int N>
 void DirectForcing::single_pass_by_rows(const Markers& m, const double* rho, const double* ux, const double* uy,
-                                        std::array<std::vector<double>*, 2> marker_f) {
+                                        ForcingResult& r, std::size_t nodes) {
   const std::size_t count = m.size();
   const std::uint8_t* active = m.active.data();
   double* ub[2] = {u_b_[0].data(), u_b_[1].data()};
+  double* mf[2] = {r.marker_fx.data(), r.marker_fy.data()};
   const std::vector<double>* target[2] = {&m.u_target, &m.v_target};
   const auto from_u = [ux, uy](std::uint32_t n, double* t) { t[0] = ux[n], t[1] = uy[n]; };
-  for (std::size_t b0 = 0; b0 < count; b0 += 4) {
-    const int lanes = static_cast<int>(std::min<std::size_t>(4, count - b0));
+  const double *fx = spread_to_[0], *fy = spread_to_[1], *h = node_half_over_rho_.data();
+  const auto corrected = [=](std::uint32_t n, double* t) {
+    t[0] = mul_add(fx[n], h[n], ux[n]);
+    t[1] = mul_add(fy[n], h[n], uy[n]);
+  };
+  // Markers b0 .. b0 + 3: rho_b, u_b (f_ib is still zero: u^nof itself), dF_b and F_b (zero for
+  // inactive markers, as their ds_active); returns how many are active.
+  const auto first_sums = [&](std::size_t b0, int lanes) {
     bool regular = lanes == 4;
     for (int l = 0; l < lanes && regular; ++l) regular = rows_.regular(b0 + l);
     if (regular) {
@@ -333,27 +353,74 @@ void DirectForcing::single_pass_by_rows(const Markers& m, const double* rho, con
       for (std::size_t b = b0; b < b0 + lanes; ++b)
         if (active[b]) rho_b_[b] = interpolate_row_marker<N>(rows_, b, rho);
     }
+    int on = 0;
     for (std::size_t b = b0; b < b0 + lanes; ++b) {
-      if (!active[b]) continue;
+      const bool a = active[b] != 0;
+      on += a;
+      ds_active_[b] = a ? m.ds[b] : 0.0;
       for (int c = 0; c < 2; ++c) {
-        df_[c][b] = 2.0 * rho_b_[b] * ((*target[c])[b] - ub[c][b]);  // Eq. 12 with dt = 1
-        (*marker_f[c])[b] += df_[c][b];
+        df_[c][b] = a ? 2.0 * rho_b_[b] * ((*target[c])[b] - ub[c][b]) : 0.0;  // Eq. 12 with dt = 1
+        mf[c][b] = 0.0 + df_[c][b];
       }
     }
-    spread_rows(rows_, b0, b0 + lanes, df_[0].data(), df_[1].data(), ds_active_.data(), spread_to_[0], spread_to_[1]);
-  }
-  const double *fx = spread_to_[0], *fy = spread_to_[1], *h = node_half_over_rho_.data();
-  const auto corrected = [=](std::uint32_t n, double* t) {
-    t[0] = mul_add(fx[n], h[n], ux[n]);
-    t[1] = mul_add(fy[n], h[n], uy[n]);
+    return on;
   };
   const std::ptrdiff_t blocks = static_cast<std::ptrdiff_t>((count + 3) / 4);
-#pragma omp parallel for schedule(static) if (static_cast<std::ptrdiff_t>(count) >= parallel_min_markers)
-  for (std::ptrdiff_t blk = 0; blk < blocks; ++blk) {
-    const std::size_t b0 = static_cast<std::size_t>(4 * blk);
-    corrected_rows<N>(rows_, active, b0, static_cast<int>(std::min<std::size_t>(4, count - b0)), corrected, ub[0],
-                      ub[1]);
+  const auto lanes_of = [count](std::ptrdiff_t blk) { return static_cast<int>(std::min<std::size_t>(4, count - 4 * blk)); };
+  std::size_t on = 0;
+#pragma omp parallel if (static_cast<std::ptrdiff_t>(count) >= parallel_min_markers) reduction(+ : on)
+  {
+    const int threads = omp_get_num_threads(), t = omp_get_thread_num();
+    if (threads == 1) {
+      // Each block spread while its fields are in cache.
+      for (std::ptrdiff_t blk = 0; blk < blocks; ++blk) {
+        const std::size_t b0 = static_cast<std::size_t>(4 * blk);
+        on += first_sums(b0, lanes_of(blk));
+        spread_rows<N>(rows_, b0, b0 + lanes_of(blk), df_[0].data(), df_[1].data(), ds_active_.data(), spread_to_[0],
+                       spread_to_[1]);
+      }
+    } else {
+#pragma omp for schedule(static)
+      for (std::ptrdiff_t blk = 0; blk < blocks; ++blk) on += first_sums(static_cast<std::size_t>(4 * blk), lanes_of(blk));
+      // Spreading, each thread into its own range of the field entries (in lattice order on the
+      // coupled solver's patch: a band of rows).
+      const auto e0 = static_cast<std::uint32_t>(nodes * t / threads);
+      const auto e1 = static_cast<std::uint32_t>(nodes * (t + 1) / threads);
+      spread_rows<N, true>(rows_, 0, count, df_[0].data(), df_[1].data(), ds_active_.data(), spread_to_[0],
+                           spread_to_[1], e0, e1);
+#pragma omp barrier
+    }
+    // u_b with the whole f_ib, for the slip.
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t blk = 0; blk < blocks; ++blk)
+      corrected_rows<N>(rows_, active, static_cast<std::size_t>(4 * blk), lanes_of(blk), corrected, ub[0], ub[1]);
   }
+  r.active_markers = on;
+}
+
+// force() for one pass (iterations = 1) on stencils by rows: the work arrays are written whole
+// by the pass, so they are sized, not cleared.
+ForcingResult DirectForcing::force_single_by_rows(const Markers& m, std::span<const double> rho, Fields u_nof,
+                                                  OutFields f, bool into_f) {
+  const std::size_t nm = m.size();
+  for (int c = 0; c < 2; ++c)
+    if (!into_f && ib_f_[c].size() < rho.size()) ib_f_[c].resize(rho.size(), 0.0);
+  for (auto* v : {&rho_b_, &ds_active_, &u_b_[0], &u_b_[1], &df_[0], &df_[1]}) v->resize(nm);
+  ForcingResult r;
+  r.marker_fx.resize(nm);
+  r.marker_fy.resize(nm);
+  prepare_half_over_rho(rho, true);
+  for (int c = 0; c < 2; ++c) spread_to_[c] = into_f ? f[c].data() : ib_f_[c].data();
+  const double *ux = u_nof[0].data(), *uy = u_nof[1].data();
+  switch (rows_.n) {
+    case 4: single_pass_by_rows<4>(m, rho.data(), ux, uy, r, rho.size()); break;
+    case 3: single_pass_by_rows<3>(m, rho.data(), ux, uy, r, rho.size()); break;
+    default: single_pass_by_rows<2>(m, rho.data(), ux, uy, r, rho.size()); break;
+  }
+  slip(m, r);
+  if (!into_f) hand_over(f, true);
+  owner_sums(m, r);
+  return r;
 }
 
 // The markers' dimension; an empty set takes the grid's.
@@ -434,12 +501,14 @@ ForcingResult DirectForcing::apply_on_slots(const Markers& m, std::span<const st
   std::uint32_t top = 0;
   bool any = false;
   if (by_rows_) {
-    for (std::size_t b = 0; b < rows_.markers(); ++b) {
-      any = true;
-      if (rows_.regular(b))
-        for (int j = 0; j < rows_.n; ++j) top = std::max(top, rows_.row[b * rows_.n + j] + (rows_.n - 1));
-    }
-    for (const std::uint32_t n : rows_.node) top = std::max(top, n);
+    const int n = rows_.n;
+    const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(rows_.markers());
+    any = count > 0;
+#pragma omp parallel for schedule(static) reduction(max : top) if (count >= parallel_min_markers)
+    for (std::ptrdiff_t b = 0; b < count; ++b)
+      if (rows_.regular(static_cast<std::size_t>(b)))
+        for (int j = 0; j < n; ++j) top = std::max(top, rows_.row[b * n + j] + static_cast<std::uint32_t>(n - 1));
+    for (const std::uint32_t k : rows_.node) top = std::max(top, k);
   } else {
     for (const std::uint32_t n : stencils_.node) top = std::max(top, n);
     any = !stencils_.node.empty();
@@ -456,8 +525,21 @@ void DirectForcing::prepare_half_over_rho(std::span<const double> rho, bool comp
   if (compact) {
     node_half_over_rho_.resize(rho.size());
     const std::ptrdiff_t nodes = static_cast<std::ptrdiff_t>(rho.size());
+    double* h = node_half_over_rho_.data();
+    const double* r = rho.data();
+    const auto fill = [h, r](std::ptrdiff_t a, std::ptrdiff_t b) {
 #pragma omp simd
-    for (std::ptrdiff_t n = 0; n < nodes; ++n) node_half_over_rho_[n] = 0.5 / rho[n];
+      for (std::ptrdiff_t n = a; n < b; ++n) h[n] = 0.5 / r[n];
+    };
+    if (nodes < parallel_min_nodes) {
+      fill(0, nodes);
+    } else {
+#pragma omp parallel
+      {
+        const std::ptrdiff_t threads = omp_get_num_threads(), t = omp_get_thread_num();
+        fill(nodes * t / threads, nodes * (t + 1) / threads);
+      }
+    }
   } else {
     half_over_rho_.resize(stencils_.node.size());
     const std::ptrdiff_t entries = static_cast<std::ptrdiff_t>(stencils_.node.size());
@@ -491,9 +573,25 @@ void DirectForcing::hand_over(OutFields f, bool compact) {
 }
 
 // |U_b - u_b| over the active markers, u_b the corrected velocity of the last pass.
-void DirectForcing::slip(const Markers& m, ForcingResult& r) const {
+void DirectForcing::slip(const Markers& m, ForcingResult& r) {
   const std::vector<double>* target[max_dim] = {&m.u_target, &m.v_target, &m.w_target};
   double sum_sq = 0.0;
+  if (dim_ == 2 && m.size() >= static_cast<std::size_t>(parallel_min_markers)) {
+    // |U_b - u_b| of every marker at once (markers independent), then the maximum and the sum
+    // of squares in the markers' order, unfused as the loop of both that this replaces.
+    const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(m.size());
+    slip_.resize(m.size());
+#pragma omp parallel for schedule(static) if (count >= parallel_min_markers)
+    for (std::ptrdiff_t b = 0; b < count; ++b)
+      if (m.active[b]) slip_[b] = std::hypot((*target[0])[b] - u_b_[0][b], (*target[1])[b] - u_b_[1][b]);
+    for (std::ptrdiff_t b = 0; b < count; ++b) {
+      if (!m.active[b]) continue;
+      r.max_slip = std::max(r.max_slip, slip_[b]);
+      sum_sq = mul_then_add(slip_[b], slip_[b], sum_sq);
+    }
+    if (r.active_markers) r.rms_slip = std::sqrt(sum_sq / r.active_markers);
+    return;
+  }
   for (std::size_t b = 0; b < m.size(); ++b) {
     if (!m.active[b]) continue;
     double s = 0.0;
@@ -535,6 +633,7 @@ void DirectForcing::owner_sums(const Markers& m, ForcingResult& r) const {
 
 ForcingResult DirectForcing::force(const Markers& m, std::span<const double> rho, Fields u_nof, OutFields f,
                                    bool compact, bool into_f) {
+  if (by_rows_ && options_.iterations == 1) return force_single_by_rows(m, rho, u_nof, f, into_f);
   const std::size_t nm = m.size();
   // Entries beyond the old size are zero, like the others between calls.
   for (int c = 0; c < dim_; ++c)
@@ -552,20 +651,6 @@ ForcingResult DirectForcing::force(const Markers& m, std::span<const double> rho
       ds_active_[b] = m.ds[b];
       ++r.active_markers;
     }
-  if (by_rows_ && options_.iterations == 1) {
-    for (int c = 0; c < 2; ++c) spread_to_[c] = into_f ? f[c].data() : ib_f_[c].data();
-    const std::array<std::vector<double>*, 2> mf = {&r.marker_fx, &r.marker_fy};
-    const double *ux = u_nof[0].data(), *uy = u_nof[1].data();
-    switch (rows_.n) {
-      case 4: single_pass_by_rows<4>(m, rho.data(), ux, uy, mf); break;
-      case 3: single_pass_by_rows<3>(m, rho.data(), ux, uy, mf); break;
-      default: single_pass_by_rows<2>(m, rho.data(), ux, uy, mf); break;
-    }
-    slip(m, r);
-    if (!into_f) hand_over(f, compact);
-    owner_sums(m, r);
-    return r;
-  }
   if (by_rows_) {
     switch (rows_.n) {
       case 4: interpolate_rows<4>(rows_, rho.data(), rho_b_.data()); break;

@@ -116,9 +116,11 @@ class DirectForcing {
   void corrected_velocity(const Markers& m, Fields u, bool unforced);
   void corrected_velocity_by_rows(const Markers& m, Fields u, bool unforced);
   template <int N>
-  void single_pass_by_rows(const Markers& m, const double* rho, const double* ux, const double* uy,
-                           std::array<std::vector<double>*, 2> marker_f);
-  void slip(const Markers& m, ForcingResult& r) const;
+  void single_pass_by_rows(const Markers& m, const double* rho, const double* ux, const double* uy, ForcingResult& r,
+                           std::size_t nodes);
+  ForcingResult force_single_by_rows(const Markers& m, std::span<const double> rho, Fields u_nof, OutFields f,
+                                     bool into_f);
+  void slip(const Markers& m, ForcingResult& r);
   void owner_sums(const Markers& m, ForcingResult& r) const;
 
   Grid grid_;
@@ -132,7 +134,7 @@ class DirectForcing {
   std::array<std::vector<double>, max_dim> ib_f_;  // f_ib of this pass, as large as the largest fields; zero between calls
   std::array<std::vector<double>, max_dim> u_b_, df_;
   std::array<double*, max_dim> spread_to_{};       // where this pass spreads f_ib: ib_f_ or the caller's f
-  std::vector<double> rho_b_, ds_active_;
+  std::vector<double> rho_b_, ds_active_, slip_;
   std::vector<double> half_over_rho_;  // 1 / (2 rho) per stencil entry of this pass
   std::vector<double> node_half_over_rho_;  // the same per field entry (compact fields)
   std::vector<double> node_terms_;  // u + f_ib / (2 rho), v + ... per field entry, interleaved

@@ -284,7 +284,10 @@ void BasicLattice<S>::set_outlet_density(Side side, double rho) {
 template <class S>
 void BasicLattice<S>::clear_force_density() {
   const std::size_t nx = static_cast<std::size_t>(grid_.nx);
-  for (std::size_t r = 0; r < forced_lo_.size(); ++r) {
+  const std::ptrdiff_t rows = static_cast<std::ptrdiff_t>(forced_lo_.size());
+  // Rows independent (a row's range and its nodes are its own).
+#pragma omp parallel for schedule(static) if (grid_.cells() >= 65536)
+  for (std::ptrdiff_t r = 0; r < rows; ++r) {
     if (forced_lo_[r] > forced_hi_[r]) continue;
     const std::size_t a = r * nx + static_cast<std::size_t>(forced_lo_[r]);
     const std::size_t b = r * nx + static_cast<std::size_t>(forced_hi_[r]) + 1;
