@@ -8,6 +8,7 @@
 #include <random>
 #include <vector>
 
+#include "solver/core/mul_add.hpp"
 #include "solver/core/parallel.hpp"
 #include "solver/coupling/internal_momentum.hpp"
 #include "solver/ib/solid_fraction.hpp"
@@ -198,6 +199,34 @@ TEST(InternalMomentum, PatchFieldsGiveTheBitsOfGridFields) {
         EXPECT_EQ(grid.volume, patch.volume);
         EXPECT_EQ(grid.momentum, patch.momentum);
         EXPECT_EQ(grid.angular_momentum, patch.angular_momentum);
+      }
+    }
+  }
+}
+
+// The velocity with a force's half step formed node by node gives the sums of a field of it.
+TEST(InternalMomentum, ForcedVelocityGivesTheBitsOfItsField) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  for (bool periodic : {false, true}) {
+    const Grid g{40, 30, periodic, periodic};
+    const auto [rho, ux, uy] = random_fields(g, rng);
+    std::vector<std::uint32_t> slot(g.cells());
+    std::vector<double> fx(g.cells()), fy(g.cells()), h(g.cells()), uxf(g.cells()), uyf(g.cells());
+    for (std::size_t n = 0; n < g.cells(); ++n) {
+      slot[n] = static_cast<std::uint32_t>(n);
+      fx[n] = 1e-3 * uni(rng), fy[n] = 1e-3 * uni(rng), h[n] = 0.5 / rho[n];
+      uxf[n] = mul_add(fx[n], h[n], ux[n]);
+      uyf[n] = mul_add(fy[n], h[n], uy[n]);
+    }
+    for (const Vec2& c : {Vec2(20.3, 14.8), Vec2(1.7, 15.2), Vec2(38.9, 0.6)}) {
+      for (double r : {3.3, 7.9}) {
+        const auto field = fluid_moments_in_disk(g, c, r, slot, rho, uxf, uyf);
+        const auto formed = fluid_moments_in_disk(g, c, r, slot, rho, ForcedVelocity{ux, uy, fx, fy, h});
+        EXPECT_EQ(field.volume, formed.volume);
+        EXPECT_EQ(field.momentum, formed.momentum);
+        EXPECT_EQ(field.angular_momentum, formed.angular_momentum);
+        EXPECT_NE(field.momentum, fluid_moments_in_disk(g, c, r, slot, rho, ux, uy).momentum);  // the force counts
       }
     }
   }

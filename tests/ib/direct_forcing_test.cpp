@@ -301,6 +301,41 @@ TEST(DirectForcing, ResultDoesNotDependOnTheThreadCount) {
   EXPECT_EQ(fluids[0].fy, fluids[1].fy);
 }
 
+// The slot-map forcing into zero fields (the coupled solver's: stencils by rows, the single pass,
+// the spreading split over two threads by ranges of entries) gives the grid-field forcing's
+// marker forces, slips, loads and force density bit for bit, on one thread and on two, with the
+// markers many enough for the threaded loops and disks that share stencil nodes.
+TEST(DirectForcing, ForcingIntoZeroFieldsGivesTheBitsOfTheGridForcingOnAnyThreadCount) {
+  const Grid g{310, 310, false, true};
+  std::mt19937_64 rng(23);
+  Fluid base(g);
+  randomise(base, rng);
+  const Markers m = disk_array(rng, 21, 40);
+  ASSERT_GE(static_cast<std::ptrdiff_t>(m.size()), parallel_min_markers);
+  Fluid reference = base;
+  DirectForcing on_grid(g, {});
+  const ForcingResult r = on_grid.apply(m, reference.rho, reference.ux, reference.uy, reference.fx, reference.fy);
+  std::vector<std::uint32_t> slot(g.cells());
+  for (std::size_t n = 0; n < slot.size(); ++n) slot[n] = static_cast<std::uint32_t>(n);
+  for (int threads : {1, 2}) {
+    omp_set_num_threads(threads);
+    Fluid a = base;
+    DirectForcing ib(g, {});
+    const ForcingResult c = ib.apply_into_zero(m, slot, a.rho, a.ux, a.uy, a.fx, a.fy);
+    omp_set_num_threads(1);
+    EXPECT_EQ(r.marker_fx, c.marker_fx) << threads << " threads";
+    EXPECT_EQ(r.marker_fy, c.marker_fy) << threads << " threads";
+    EXPECT_EQ(r.max_slip, c.max_slip) << threads << " threads";
+    EXPECT_EQ(r.rms_slip, c.rms_slip) << threads << " threads";
+    EXPECT_EQ(r.active_markers, c.active_markers);
+    EXPECT_EQ(r.torque_on_fluid, c.torque_on_fluid) << threads << " threads";
+    ASSERT_EQ(r.force_on_fluid.size(), c.force_on_fluid.size());
+    for (std::size_t o = 0; o < r.force_on_fluid.size(); ++o) EXPECT_EQ(r.force_on_fluid[o], c.force_on_fluid[o]);
+    EXPECT_EQ(reference.fx, a.fx) << threads << " threads";
+    EXPECT_EQ(reference.fy, a.fy) << threads << " threads";
+  }
+}
+
 // Fields that hold only the nodes near the markers (the coupled solver's patch), in another
 // order than the grid's: the same marker forces, slips and force density, bit for bit, with one
 // and with two forcing iterations, near a wall and across a periodic seam.

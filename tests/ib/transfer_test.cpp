@@ -168,6 +168,41 @@ TEST_P(TransferTest, SlotMapRenumbersTheStencilNodes) {
   EXPECT_THROW(build_stencils(s.grid, {}, s.x, s.y, slot_st, std::span(slot).first(3)), std::invalid_argument);
 }
 
+// The stencils by rows hold the nodes and weights of build_stencils, bit for bit, for every
+// kernel and wall treatment: with slots in lattice order (rows are runs wherever no wall or seam
+// cuts the stencil along x) and numbered backwards (no marker's rows are runs).
+TEST_P(TransferTest, StencilsByRowsAreTheNodeByNodeStencils) {
+  const MarkerLayout s = make_setup(GetParam(), 60, 43);
+  std::vector<std::uint32_t> forward(s.grid.cells()), backward(s.grid.cells());
+  for (std::size_t n = 0; n < forward.size(); ++n)
+    forward[n] = static_cast<std::uint32_t>(n), backward[n] = static_cast<std::uint32_t>(forward.size() - 1 - n);
+  for (const Kernel k : kKernels)
+    for (const WallTreatment w : kWalls)
+      for (const auto* slot : {&forward, &backward}) {
+        const TransferOptions o{k, w};
+        Stencils st;
+        RowStencils rows;
+        build_stencils(s.grid, o, s.x, s.y, st, *slot);
+        build_row_stencils(s.grid, o, s.x, s.y, *slot, rows);
+        ASSERT_EQ(rows.markers(), st.markers());
+        std::size_t regular = 0;
+        for (std::size_t b = 0; b < st.markers(); ++b) {
+          regular += rows.regular(b);
+          int visited = 0;
+          rows.for_each_node(b, [&](int e, std::uint32_t n, double weight) {
+            ASSERT_EQ(e, visited++);
+            ASSERT_EQ(n, st.node[b * st.nodes_per_marker + e]) << "marker " << b << " node " << e;
+            ASSERT_EQ(weight, st.weight[b * st.nodes_per_marker + e]) << "marker " << b << " node " << e;
+          });
+          ASSERT_EQ(visited, st.nodes_per_marker);
+        }
+        // Interior markers in lattice order are all regular; backwards none is.
+        if (slot == &backward) EXPECT_EQ(regular, 0u);
+        if (slot == &forward && GetParam() == Place::Interior) EXPECT_EQ(regular, st.markers());
+        if (slot == &forward && GetParam() != Place::Interior) EXPECT_GT(regular, 0u);
+      }
+}
+
 TEST_P(TransferTest, InterpolationAndSpreadingAreAdjoint) {
   // <I u, F ds>_markers = <u, S F>_grid (dx^2 = 1).
   const MarkerLayout s = make_setup(GetParam(), 40, 21);
