@@ -33,6 +33,7 @@
 // renormalised at a wall let a resting sphere's lateral velocity grow where truncated ones do not.
 
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <numbers>
 #include <span>
@@ -105,6 +106,20 @@ Vec3 inside_fluid(const Patch& p, const Vec3& centre, double radius, const std::
     momentum += alpha * p.rho[e] * Vec3(u[0][e], u[1][e], u[2][e]);
   });
   return momentum;
+}
+
+// performance.timing of a run with one body: the body's part of a step (IB and DEM) and the
+// lattice's (the rest of performance.step_seconds), and what one marker costs in lattice node
+// updates, (body / markers) over (lattice / nodes), as the coupled runs of disks report it.
+void add_body_timing(json& perf, double body_seconds, long steps, std::size_t markers, std::size_t nodes) {
+  const double body = steps > 0 ? body_seconds / static_cast<double>(steps) : 0.0;
+  const double lattice = perf.value("step_seconds", 0.0) - body;
+  json timing;
+  timing["per_step_seconds"] = {{"ib_dem", body}, {"lattice", lattice}};
+  timing["markers"] = markers;
+  timing["node_updates_per_marker"] =
+      markers > 0 && lattice > 0.0 ? (body / static_cast<double>(markers)) / (lattice / static_cast<double>(nodes)) : 0.0;
+  perf["timing"] = timing;
 }
 
 // One sphere moving through the lattice (METHOD.md §5 steps 1-3, 5 and 6 before the lattice's step
@@ -282,11 +297,17 @@ RunOutput run_settling_sphere(const CaseSpec& c, Progress& progress) {
                                u.velocity_to_phys(q.v[0]), u.velocity_to_phys(q.w[0]), rel, rel > 0.0 ? drag(rel) : NAN,
                                u.velocity_to_phys(body.last().max_slip), static_cast<double>(body.last_substeps())});
   };
+  double body_seconds = 0.0;
+  long body_steps = 0;
   run_lattice_loop(c, s, lat, progress, record, out, [&](long) {
+    const auto t0 = std::chrono::steady_clock::now();
     body.before_lattice_step(lat);
+    body_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ++body_steps;
     speed_max = std::max(speed_max, q.velocity(0).norm());
     settling_max = std::max(settling_max, sign * q.velocity(0)[axis]);
   });
+  add_body_timing(out.summary["performance"], body_seconds, body_steps, body.markers(), g.cells());
 
   const double rel = relative();
   Vec3 lateral = q.velocity(0);
