@@ -10,7 +10,9 @@
 // once the first disk has landed.
 //
 // Counters, per coupled step, from CoupledSolver::timings() over the timed steps:
-//   ib_ms, dem_ms, lattice_ms, ib_dem_ms, and ib_dem_share = (ib + dem) / (ib + dem + lattice).
+//   ib_ms, dem_ms, lattice_ms, ib_dem_ms, and ib_dem_share = (ib + dem) / (ib + dem + lattice);
+//   node_updates_per_marker = ((ib + dem) / markers) / (lattice / nodes); the IB's parts patch_ms,
+//   moments_ms, forcing_ms, loads_ms, hand_over_ms.
 // The log-log slope of ib_dem_ms against the number of markers is computed from the JSON output:
 //   build/tests/ibdem_perf --benchmark_filter=CoupledStep --benchmark_repetitions=3
 //     --benchmark_format=json --benchmark_out=coupled.json && python3 tests/perf/scaling_slope.py coupled.json
