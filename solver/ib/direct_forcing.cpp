@@ -7,10 +7,10 @@
 #include <type_traits>
 #include <utility>
 
+#include <omp.h>
+
 #include "solver/core/mul_add.hpp"
 #include "solver/core/parallel.hpp"
-
-#include <omp.h>
 
 namespace ibdem::ib {
 
@@ -616,6 +616,27 @@ void DirectForcing::owner_sums(const Markers& m, ForcingResult& r) const {
   } else {
     r.force_on_fluid_3d.assign(owners, Vec3::Zero());
     r.torque_on_fluid_3d.assign(owners, Vec3::Zero());
+  }
+  const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(m.size());
+  if (dim_ == 2 && count >= parallel_min_markers && std::is_sorted(m.owner.begin(), m.owner.end())) {
+    // Markers grouped by owner (the coupled solver's): each thread sums whole owners, each in the
+    // markers' order, so the bits are those of the loop below.
+#pragma omp parallel
+    {
+      const std::ptrdiff_t threads = omp_get_num_threads(), t = omp_get_thread_num();
+      const auto owner_start = [&](std::ptrdiff_t b) {
+        while (b > 0 && b < count && m.owner[b] == m.owner[b - 1]) ++b;
+        return b;
+      };
+      const std::ptrdiff_t b1 = owner_start(count * (t + 1) / threads);
+      for (std::ptrdiff_t b = owner_start(count * t / threads); b < b1; ++b) {
+        if (!m.active[b]) continue;
+        const Vec2 f(r.marker_fx[b] * m.ds[b], r.marker_fy[b] * m.ds[b]);
+        r.force_on_fluid[m.owner[b]] += f;
+        r.torque_on_fluid[m.owner[b]] += cross(Vec2(m.arm_x[b], m.arm_y[b]), f);
+      }
+    }
+    return;
   }
   for (std::size_t b = 0; b < m.size(); ++b) {
     if (!m.active[b]) continue;

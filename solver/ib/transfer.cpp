@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <string>
 
+#include <omp.h>
+
 #include "solver/core/mul_add.hpp"
 #include "solver/core/parallel.hpp"
 
@@ -67,12 +69,25 @@ void axis_weights(const double* X, std::ptrdiff_t count, int* j0, double* w) {
 
 void axis_weights(Kernel k, std::span<const double> X, std::vector<int>& j0, std::vector<double>& w) {
   const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(X.size());
+  const int n = stencil_size(k);
   j0.resize(X.size());
-  w.resize(X.size() * stencil_size(k));
-  switch (k) {
-    case Kernel::Peskin4: axis_weights<Kernel::Peskin4>(X.data(), count, j0.data(), w.data()); break;
-    case Kernel::Roma3: axis_weights<Kernel::Roma3>(X.data(), count, j0.data(), w.data()); break;
-    case Kernel::Hat2: axis_weights<Kernel::Hat2>(X.data(), count, j0.data(), w.data()); break;
+  w.resize(X.size() * n);
+  const auto part = [&](std::ptrdiff_t a, std::ptrdiff_t b) {
+    switch (k) {
+      case Kernel::Peskin4: axis_weights<Kernel::Peskin4>(X.data() + a, b - a, j0.data() + a, w.data() + a * n); break;
+      case Kernel::Roma3: axis_weights<Kernel::Roma3>(X.data() + a, b - a, j0.data() + a, w.data() + a * n); break;
+      case Kernel::Hat2: axis_weights<Kernel::Hat2>(X.data() + a, b - a, j0.data() + a, w.data() + a * n); break;
+    }
+  };
+  if (count < parallel_min_markers) {
+    part(0, count);
+    return;
+  }
+  // Markers independent: each thread a contiguous share, vectorised as one pass.
+#pragma omp parallel
+  {
+    const std::ptrdiff_t threads = omp_get_num_threads(), t = omp_get_thread_num();
+    part(count * t / threads, count * (t + 1) / threads);
   }
 }
 
