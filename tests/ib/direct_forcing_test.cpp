@@ -276,13 +276,24 @@ TEST(DirectForcing, OnePassOverAllBodiesEqualsOnePassPerBody) {
   }
 }
 
+// 441 disks of 40 markers on random fields: enough markers for the threaded loops.
+struct Threaded {
+  Grid g;
+  Fluid base;
+  Markers m;
+};
+Threaded threaded_case(unsigned seed) {
+  const Grid g{310, 310, false, true};
+  std::mt19937_64 rng(seed);
+  Threaded t{g, Fluid(g), {}};
+  randomise(t.base, rng);
+  t.m = disk_array(rng, 21, 40);
+  return t;
+}
+
 // Enough markers for the threaded loops: one and two threads give the same bits.
 TEST(DirectForcing, ResultDoesNotDependOnTheThreadCount) {
-  const Grid g{310, 310, false, true};
-  std::mt19937_64 rng(8);
-  Fluid base(g);
-  randomise(base, rng);
-  const Markers m = disk_array(rng, 21, 40);
+  const auto [g, base, m] = threaded_case(8);
   ASSERT_GE(static_cast<std::ptrdiff_t>(m.size()), parallel_min_markers);
   std::vector<ForcingResult> results;
   std::vector<Fluid> fluids;
@@ -306,11 +317,7 @@ TEST(DirectForcing, ResultDoesNotDependOnTheThreadCount) {
 // marker forces, slips, loads and force density bit for bit, on one thread and on two, with the
 // markers many enough for the threaded loops and disks that share stencil nodes.
 TEST(DirectForcing, ForcingIntoZeroFieldsGivesTheBitsOfTheGridForcingOnAnyThreadCount) {
-  const Grid g{310, 310, false, true};
-  std::mt19937_64 rng(23);
-  Fluid base(g);
-  randomise(base, rng);
-  const Markers m = disk_array(rng, 21, 40);
+  const auto [g, base, m] = threaded_case(23);
   ASSERT_GE(static_cast<std::ptrdiff_t>(m.size()), parallel_min_markers);
   Fluid reference = base;
   DirectForcing on_grid(g, {});
