@@ -33,10 +33,14 @@ struct Scratch {
 // cut cells after it.  The products and sums are fused where the compiler fused them in the
 // per-cell version this replaces (GCC's default -ffp-contract=fast), written out so that the bits
 // do not hang on its choice.
-template <class Entry, class Velocity>
-ib::DiskFluidMoments moments(const Grid& g, const Vec2& c, double radius, Entry&& entry,
-                             std::span<const double> rho, Velocity&& velocity) {
-  thread_local Scratch s;
+// The cells of the disk's bounding box [i0, i0 + cells) x [j0, j0 + rows): corners inside, the
+// run of inside cells of each row and the level set at the corners of the cut cells, in s.
+struct Box {
+  int i0, j0, w, rows, cells;  // w = cells + 1 corners a row
+  int a0, a1;                  // the cells that exist along x (a walled x cuts the box)
+};
+
+Box cut_cells(const Grid& g, const Vec2& c, double radius, Scratch& s) {
   const double cx = c.x(), cy = c.y(), r2 = radius * radius;
   const int i0 = static_cast<int>(std::floor(cx - radius)), i1 = static_cast<int>(std::floor(cx + radius));
   const int j0 = static_cast<int>(std::floor(cy - radius)), j1 = static_cast<int>(std::floor(cy + radius));
@@ -85,7 +89,15 @@ ib::DiskFluidMoments moments(const Grid& g, const Vec2& c, double radius, Entry&
       const int i = i0 + static_cast<int>(k % w), j = j0 + static_cast<int>(k / w);
       s.phi[k] = std::hypot(i - cx, j - cy) - radius;
     }
+  return {i0, j0, w, rows, cells, a0, a1};
+}
 
+template <class Entry, class Velocity>
+ib::DiskFluidMoments moments(const Grid& g, const Vec2& c, double radius, Entry&& entry,
+                             std::span<const double> rho, Velocity&& velocity) {
+  thread_local Scratch s;
+  const double cx = c.x(), cy = c.y();
+  const auto [i0, j0, w, rows, cells, a0, a1] = cut_cells(g, c, radius, s);
   double volume = 0.0, px = 0.0, py = 0.0, l = 0.0;
   // Cell (i, j) with alpha given, its node at entry n.
   auto add = [&](int i, int j, double alpha, std::size_t n) {

@@ -108,11 +108,24 @@ Vec3 inside_fluid(const Patch& p, const Vec3& centre, double radius, const std::
   return momentum;
 }
 
+// Wall time of the body's part of the steps.
+struct BodyClock {
+  double seconds = 0.0;
+  long steps = 0;
+  template <class Part>
+  void time(Part&& part) {
+    const auto t0 = std::chrono::steady_clock::now();
+    part();
+    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ++steps;
+  }
+};
+
 // performance.timing of a run with one body: the body's part of a step (IB and DEM) and the
 // lattice's (the rest of performance.step_seconds), and what one marker costs in lattice node
 // updates, (body / markers) over (lattice / nodes), as the coupled runs of disks report it.
-void add_body_timing(json& perf, double body_seconds, long steps, std::size_t markers, std::size_t nodes) {
-  const double body = steps > 0 ? body_seconds / static_cast<double>(steps) : 0.0;
+void add_body_timing(json& perf, const BodyClock& clock, std::size_t markers, std::size_t nodes) {
+  const double body = clock.steps > 0 ? clock.seconds / static_cast<double>(clock.steps) : 0.0;
   const double lattice = perf.value("step_seconds", 0.0) - body;
   json timing;
   timing["per_step_seconds"] = {{"ib_dem", body}, {"lattice", lattice}};
@@ -134,8 +147,19 @@ class SettlingSphere {
     ib::add_sphere_markers(markers_, 0, marker_radius_, 1.0, motion_of(dem_));
   }
 
-  // Everything of a fluid step but the lattice's own step, which follows with the force handed to it.
+  // Everything of a fluid step but the lattice's own step, which follows with the force handed to
+  // it; timed.
   void before_lattice_step(lbm::Lattice3& lat) {
+    clock_.time([&] { step_body(lat); });
+  }
+  const BodyClock& clock() const { return clock_; }
+  const dem::SphereSystem& dem() const { return dem_; }
+  std::size_t markers() const { return markers_.size(); }
+  const ib::ForcingResult& last() const { return last_; }
+  int last_substeps() const { return last_substeps_; }
+
+ private:
+  void step_body(lbm::Lattice3& lat) {
     const dem::Particles3& p = dem_.particles();
     lat.clear_force_density();
     patch_.build(p.position(0), {marker_radius_}, reach_, true);
@@ -166,12 +190,7 @@ class SettlingSphere {
     ib::move_markers(markers_, 0, motion_of(dem_));
   }
 
-  const dem::SphereSystem& dem() const { return dem_; }
-  std::size_t markers() const { return markers_.size(); }
-  const ib::ForcingResult& last() const { return last_; }
-  int last_substeps() const { return last_substeps_; }
-
- private:
+  BodyClock clock_;
   dem::SphereSystem dem_;
   Sphere sphere_;
   ib::DirectForcing forcing_;
@@ -297,17 +316,12 @@ RunOutput run_settling_sphere(const CaseSpec& c, Progress& progress) {
                                u.velocity_to_phys(q.v[0]), u.velocity_to_phys(q.w[0]), rel, rel > 0.0 ? drag(rel) : NAN,
                                u.velocity_to_phys(body.last().max_slip), static_cast<double>(body.last_substeps())});
   };
-  double body_seconds = 0.0;
-  long body_steps = 0;
   run_lattice_loop(c, s, lat, progress, record, out, [&](long) {
-    const auto t0 = std::chrono::steady_clock::now();
     body.before_lattice_step(lat);
-    body_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    ++body_steps;
     speed_max = std::max(speed_max, q.velocity(0).norm());
     settling_max = std::max(settling_max, sign * q.velocity(0)[axis]);
   });
-  add_body_timing(out.summary["performance"], body_seconds, body_steps, body.markers(), g.cells());
+  add_body_timing(out.summary["performance"], body.clock(), body.markers(), g.cells());
 
   const double rel = relative();
   Vec3 lateral = q.velocity(0);
