@@ -2,12 +2,12 @@
 
 #include "solver/parallel/communicator.hpp"
 
-#include <omp.h>
-
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
+
+#include <omp.h>
 
 #include "solver/core/archive_vec2.hpp"
 #include "solver/core/mul_add.hpp"
