@@ -10,7 +10,6 @@
 #include <omp.h>
 
 #include "solver/core/archive_vec2.hpp"
-#include "solver/core/mul_add.hpp"
 #include "solver/core/parallel.hpp"
 #include "solver/coupling/contact_watch.hpp"
 #include "solver/coupling/internal_momentum.hpp"
