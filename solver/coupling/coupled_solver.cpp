@@ -7,8 +7,6 @@
 #include <numbers>
 #include <stdexcept>
 
-#include <omp.h>
-
 #include "solver/core/archive_vec2.hpp"
 #include "solver/core/parallel.hpp"
 #include "solver/coupling/contact_watch.hpp"
@@ -327,13 +325,7 @@ void CoupledSolver::hand_force_to_lattice() {
   span_totals_.resize(spans_.size());
 #pragma omp parallel if (static_cast<std::ptrdiff_t>(patch_size_) >= parallel_min_nodes)
   {
-    const int threads = omp_get_num_threads(), t = omp_get_thread_num();
-    // This thread's spans: from the first span of a row at or after its share's start.
-    const auto row_start = [&](std::ptrdiff_t k) {
-      while (k > 0 && k < count && spans_[k].y == spans_[k - 1].y) ++k;
-      return k;
-    };
-    const std::ptrdiff_t k0 = row_start(count * t / threads), k1 = row_start(count * (t + 1) / threads);
+    const auto [k0, k1] = thread_share_of_groups(count, [this](std::ptrdiff_t k) { return spans_[k].y == spans_[k - 1].y; });
     for (std::ptrdiff_t k = k0; k < k1; ++k) {
       const Span& sp = spans_[k];
       const int width = sp.x1 - sp.x0 + 1;

@@ -370,8 +370,7 @@ void DirectForcing::single_pass_by_rows(const Markers& m, const double* rho, con
   std::size_t on = 0;
 #pragma omp parallel if (static_cast<std::ptrdiff_t>(count) >= parallel_min_markers) reduction(+ : on)
   {
-    const int threads = omp_get_num_threads(), t = omp_get_thread_num();
-    if (threads == 1) {
+    if (omp_get_num_threads() == 1) {
       // Each block spread while its fields are in cache.
       for (std::ptrdiff_t blk = 0; blk < blocks; ++blk) {
         const std::size_t b0 = static_cast<std::size_t>(4 * blk);
@@ -384,10 +383,9 @@ void DirectForcing::single_pass_by_rows(const Markers& m, const double* rho, con
       for (std::ptrdiff_t blk = 0; blk < blocks; ++blk) on += first_sums(static_cast<std::size_t>(4 * blk), lanes_of(blk));
       // Spreading, each thread into its own range of the field entries (in lattice order on the
       // coupled solver's patch: a band of rows).
-      const auto e0 = static_cast<std::uint32_t>(nodes * t / threads);
-      const auto e1 = static_cast<std::uint32_t>(nodes * (t + 1) / threads);
+      const auto [e0, e1] = thread_share(static_cast<std::ptrdiff_t>(nodes));
       spread_rows<N, true>(rows_, 0, count, df_[0].data(), df_[1].data(), ds_active_.data(), spread_to_[0],
-                           spread_to_[1], e0, e1);
+                           spread_to_[1], static_cast<std::uint32_t>(e0), static_cast<std::uint32_t>(e1));
 #pragma omp barrier
     }
     // u_b with the whole f_ib, for the slip.
@@ -536,8 +534,8 @@ void DirectForcing::prepare_half_over_rho(std::span<const double> rho, bool comp
     } else {
 #pragma omp parallel
       {
-        const std::ptrdiff_t threads = omp_get_num_threads(), t = omp_get_thread_num();
-        fill(nodes * t / threads, nodes * (t + 1) / threads);
+        const auto [a, b] = thread_share(nodes);
+        fill(a, b);
       }
     }
   } else {
@@ -623,13 +621,8 @@ void DirectForcing::owner_sums(const Markers& m, ForcingResult& r) const {
     // markers' order, so the bits are those of the loop below.
 #pragma omp parallel
     {
-      const std::ptrdiff_t threads = omp_get_num_threads(), t = omp_get_thread_num();
-      const auto owner_start = [&](std::ptrdiff_t b) {
-        while (b > 0 && b < count && m.owner[b] == m.owner[b - 1]) ++b;
-        return b;
-      };
-      const std::ptrdiff_t b1 = owner_start(count * (t + 1) / threads);
-      for (std::ptrdiff_t b = owner_start(count * t / threads); b < b1; ++b) {
+      const auto [b0, b1] = thread_share_of_groups(count, [&](std::ptrdiff_t b) { return m.owner[b] == m.owner[b - 1]; });
+      for (std::ptrdiff_t b = b0; b < b1; ++b) {
         if (!m.active[b]) continue;
         const Vec2 f(r.marker_fx[b] * m.ds[b], r.marker_fy[b] * m.ds[b]);
         r.force_on_fluid[m.owner[b]] += f;

@@ -6,7 +6,6 @@
 #include <stdexcept>
 #include <string>
 
-#include <omp.h>
 
 #include "solver/core/mul_add.hpp"
 #include "solver/core/parallel.hpp"
@@ -86,8 +85,8 @@ void axis_weights(Kernel k, std::span<const double> X, std::vector<int>& j0, std
   // Markers independent: each thread a contiguous share, vectorised as one pass.
 #pragma omp parallel
   {
-    const std::ptrdiff_t threads = omp_get_num_threads(), t = omp_get_thread_num();
-    part(count * t / threads, count * (t + 1) / threads);
+    const auto [a, b] = thread_share(count);
+    part(a, b);
   }
 }
 
