@@ -133,6 +133,26 @@ if(MPI_CXX_FOUND)
   add_test(NAME mpi.run.many_disks_small COMMAND ${_eq} ${_cases}/many_disks_small.json
     ${CMAKE_BINARY_DIR}/mpi/many_disks_small 2 "3:[1,3]" "4:[2,2]" -- --set run.end_time=0.3
     --set "run.field_output=[0.3]")
+  # Spheres (every rank steps the same sphere; the patch's moments from the blocks that own its
+  # nodes): S6's landing in a closed box (the sphere across the cuts along z, one contact with
+  # the bottom wall), S6's settling array, ten Cate's E1 coarse and short, and the held spheres of
+  # S2, the spherical Couette flow and S3.
+  add_test(NAME mpi.run.settling_sphere_box COMMAND ${_eq} ${_cases}/settling_sphere_box.json
+    ${CMAKE_BINARY_DIR}/mpi/settling_sphere_box 2 "3:[1,1,3]" "4:[1,2,2]" -- --set domain.cells_across_width=16
+    --set "run.field_output=[2.6]")
+  add_test(NAME mpi.run.settling_sphere COMMAND ${_eq} ${_cases}/settling_sphere.json
+    ${CMAKE_BINARY_DIR}/mpi/settling_sphere 2 "3:[1,3,1]" "4:[2,2,1]" -- --set domain.cells_across_width=16
+    --set run.end_time=1 --set "run.field_output=[1]")
+  add_test(NAME mpi.run.ten_cate COMMAND ${_eq} ${_cases}/ten_cate.json ${CMAKE_BINARY_DIR}/mpi/ten_cate
+    2 "3:[3,1,1]" "4:[2,1,2]" -- --set domain.cells_across_width=40 --set run.end_time=0.5 --set fluid.density=970
+    --set fluid.kinematic_viscosity=0.0003845360824742268 --set fluid.tau=0.8)
+  add_test(NAME mpi.run.sphere_array COMMAND ${_eq} ${_cases}/sphere_array.json ${CMAKE_BINARY_DIR}/mpi/sphere_array
+    2 "3:[1,3,1]" "4:[2,2,1]" -- --set domain.cells_across_width=16 --set run.end_time=1)
+  add_test(NAME mpi.run.spherical_couette COMMAND ${_eq} ${_cases}/spherical_couette.json
+    ${CMAKE_BINARY_DIR}/mpi/spherical_couette 2 "3:[1,3,1]" "4:[2,2,1]" -- --set domain.cells_across_width=16
+    --set run.end_time=1)
+  add_test(NAME mpi.run.sphere_wall COMMAND ${_eq} ${_cases}/sphere_wall.json ${CMAKE_BINARY_DIR}/mpi/sphere_wall
+    2 "3:[1,1,3]" "4:[2,2,1]" -- --set domain.cells_across_width=24 --set run.end_time=2)
   # Checkpointed on 4 ranks at an odd step (the in-place kernel's swapped layout), resumed on 2, 1
   # and 3; on 3 ranks at an even step with the two-lattice kernel, resumed on 4 and 1.
   set(_res ${CMAKE_CURRENT_SOURCE_DIR}/mpi/resume_across_ranks.sh $<TARGET_FILE:ibdem> ${_cases}/dkt.json)
@@ -144,7 +164,7 @@ if(MPI_CXX_FOUND)
   add_test(NAME mpi.refuses.bodies COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 $<TARGET_FILE:ibdem> run
     ${_cases}/cylinder_drag.json --out ${CMAKE_BINARY_DIR}/mpi/refused --quiet)
   set_tests_properties(mpi.refuses.bodies PROPERTIES PASS_REGULAR_EXPRESSION
-    "ibdem: error: run: runs on 2 processes only for fluids without bodies and disks in a fluid so far \\(not dry, obstacle or sphere cases\\); run this case on one process\n")
+    "ibdem: error: run: runs on 2 processes only for fluids without bodies, disks in a fluid and spheres so far \\(not dry or obstacle cases\\); run this case on one process\n")
   add_test(NAME mpi.refuses.blocks COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 3 $<TARGET_FILE:ibdem> run
     ${_cases}/taylor_green.json --out ${CMAKE_BINARY_DIR}/mpi/refused --quiet --set "run.decomposition=[2,2]")
   set_tests_properties(mpi.refuses.blocks PROPERTIES PASS_REGULAR_EXPRESSION
@@ -154,7 +174,8 @@ if(MPI_CXX_FOUND)
   set_tests_properties(mpi.refuses.verify PROPERTIES PASS_REGULAR_EXPRESSION
     "ibdem: error: verify: runs on one process \\(only ibdem run runs on several; launch this without mpirun\\)\n")
   set_tests_properties(mpi.run.taylor_green mpi.run.poiseuille mpi.run.duct_poiseuille mpi.run.single_disk
-    mpi.run.dkt mpi.run.many_disks_small mpi.resume.in_place mpi.resume.fused mpi.refuses.bodies
+    mpi.run.dkt mpi.run.many_disks_small mpi.run.settling_sphere_box mpi.run.settling_sphere mpi.run.ten_cate
+    mpi.run.sphere_array mpi.run.spherical_couette mpi.run.sphere_wall mpi.resume.in_place mpi.resume.fused mpi.refuses.bodies
     mpi.refuses.blocks mpi.refuses.verify PROPERTIES LABELS mpi ENVIRONMENT "${_mpi_env};MPIEXEC=${MPIEXEC_EXECUTABLE}"
     TIMEOUT 600)
 endif()

@@ -231,20 +231,14 @@ void CoupledSolver::unforced_moments() {
 void CoupledSolver::block_moments() {
   const lbm::Lattice& block = blocks_->block();
   const Vec2 body = lattice_.body_force_density();
-  const int ox0 = blocks_->origin()[0], ox1 = ox0 + blocks_->extent(0) - 1;
-  const int oy0 = blocks_->origin()[1], oy1 = oy0 + blocks_->extent(1) - 1;
-  // rho, ux, uy of this rank's own nodes of each span (three runs), in patch order, by the
-  // serial step's arithmetic (unforced_moments on the block's rows).
-  std::vector<double>& mine = block_out_;
-  mine.clear();
-  for (const Span& sp : spans_) {
-    const int a = std::max(sp.x0, ox0), b = std::min(sp.x1, ox1);
-    if (sp.y < oy0 || sp.y > oy1 || a > b) continue;
-    const int ly = blocks_->local_coordinate(1, sp.y), lx0 = blocks_->local_coordinate(0, a);
-    const int width = b - a + 1;
-    const std::size_t at = mine.size();
-    mine.resize(at + 3 * static_cast<std::size_t>(width));
-    double* rho_row = mine.data() + at;
+  // rho, ux, uy of this rank's own nodes of each span, by the serial step's arithmetic
+  // (unforced_moments on the block's rows), gathered on every rank into the patch arrays.
+  const auto extent = [this](std::size_t k) {
+    const Span& sp = spans_[k];
+    return parallel::RunExtent{sp.y, 0, sp.x0, sp.x1, sp.first};
+  };
+  const auto compute = [&block, &body](int ly, int, int lx0, int width, double* out) {
+    double* rho_row = out;
     double* ux_row = rho_row + width;
     double* uy_row = ux_row + width;
     const double* src[d2q9::Q];
@@ -255,29 +249,16 @@ void CoupledSolver::block_moments() {
     span_moments(0, a0, by_node, body, rho_row, ux_row, uy_row);
     span_moments(a0, a1, by_row, body, rho_row, ux_row, uy_row);
     span_moments(a1, width, by_node, body, rho_row, ux_row, uy_row);
-  }
-  std::vector<std::vector<double>>& all = block_in_;
-  parallel::all_gather(mine, all);
-  // Every rank's runs into the patch arrays: a span's nodes by the blocks along x that hold them.
-  const parallel::Decomposition& d = decomposition_;
-  std::vector<std::size_t> next(all.size(), 0);
-  for (const Span& sp : spans_) {
-    const int by = d.block_of(1, sp.y);
-    for (int bx = d.block_of(0, sp.x0); bx < d.blocks[0] && d.start(0, bx) <= sp.x1; ++bx) {
-      const int a = std::max(sp.x0, d.start(0, bx)), b = std::min(sp.x1, d.start(0, bx) + d.extent(0, bx) - 1);
-      const int r = d.rank_of({bx, by, 0});
-      const std::size_t width = static_cast<std::size_t>(b - a + 1), e = sp.first + static_cast<std::size_t>(a - sp.x0);
-      const double* m = all[r].data() + next[r];
-      next[r] += 3 * width;
-      std::copy(m, m + width, rho_.begin() + e);
-      std::copy(m + width, m + 2 * width, ux_.begin() + e);
-      std::copy(m + 2 * width, m + 3 * width, uy_.begin() + e);
-    }
-  }
+  };
+  const auto store = [this](std::size_t e, int width, const double* m) {
+    std::copy(m, m + width, rho_.begin() + e);
+    std::copy(m + width, m + 2 * width, ux_.begin() + e);
+    std::copy(m + 2 * width, m + 3 * width, uy_.begin() + e);
+  };
+  parallel::all_gather_runs(*blocks_, spans_.size(), 3, extent, compute, store, block_buffers_);
 }
 
 void CoupledSolver::distribute(const parallel::Decomposition& d, int rank, bool overlap) {
-  decomposition_ = d;
   blocks_ = std::make_unique<parallel::BlockLattice<lbm::Lattice>>(lattice_, d, rank);
   blocks_->set_overlap(overlap);
 }

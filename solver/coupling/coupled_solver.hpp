@@ -43,6 +43,7 @@
 #include "solver/ib/markers.hpp"
 #include "solver/lbm/lattice.hpp"
 #include "solver/parallel/block_lattice.hpp"
+#include "solver/parallel/block_runs.hpp"
 #include "solver/parallel/decomposition.hpp"
 
 namespace ibdem::coupling {
@@ -199,9 +200,7 @@ class CoupledSolver {
 
   lbm::Lattice lattice_;
   std::unique_ptr<parallel::BlockLattice<lbm::Lattice>> blocks_;  // distribute(); null on one process
-  parallel::Decomposition decomposition_;
-  std::vector<double> block_out_;                // block_moments(): this rank's moments
-  std::vector<std::vector<double>> block_in_;    // and every rank's
+  parallel::RunBuffers block_buffers_;  // block_moments()
   dem::System dem_;
   CouplingOptions options_;
   ib::DirectForcing forcing_;

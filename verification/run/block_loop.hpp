@@ -29,16 +29,33 @@
 
 namespace ibdem {
 
+// The forcing of bodies before a lattice step (verification/run/lattice_loop.hpp): it reads the
+// fluid from the blocks if given (several processes), else from the lattice itself.
+template <class L>
+using BeforeStep = std::function<void(long, const parallel::BlockLattice<L>*)>;
+
+// The blocks stepped on the time loop; with `before_step`, bodies force the fluid: it leaves
+// their force in `whole`'s force density (every rank holds the same), which goes to the block,
+// halo included, before the block's step.
 template <class L>
 class BlockSimulation : public Simulation {
  public:
-  BlockSimulation(parallel::BlockLattice<L>& blocks, const LatticeUnits& u) : blocks_(blocks), u_(u) {}
-  void advance(long) override { blocks_.step(); }
+  BlockSimulation(parallel::BlockLattice<L>& blocks, const LatticeUnits& u, L& whole, BeforeStep<L> before_step = {})
+      : blocks_(blocks), u_(u), whole_(whole), before_step_(std::move(before_step)) {}
+  void advance(long step) override {
+    if (before_step_) {
+      before_step_(step, &blocks_);
+      blocks_.copy_force_field(whole_);
+    }
+    blocks_.step();
+  }
   double time(long step) const override { return u_.time_to_phys(static_cast<double>(step)); }
 
  private:
   parallel::BlockLattice<L>& blocks_;
   const LatticeUnits& u_;
+  L& whole_;
+  BeforeStep<L> before_step_;
 };
 
 // The serial run's observers `inner`, on rank 0, after `gather()` (collective: the blocks into

@@ -72,8 +72,9 @@ class HeldSpheres {
     patch_.build(centre, shells, stencil_reach(options.transfer.kernel), false);
   }
 
-  void apply(lbm::Lattice3& lat) {
-    patch_.read_moments(lat);
+  // The fluid from `blocks` on several processes (verification/run/lattice_loop.hpp).
+  void apply(lbm::Lattice3& lat, const parallel::BlockLattice<lbm::Lattice3>* blocks) {
+    patch_.read_moments(lat, blocks);
     last_ = patch_.force(forcing_, markers_);
     lat.clear_force_density();
     patch_.hand_force(lat);
@@ -124,7 +125,7 @@ RunOutput run_sphere_array(const CaseSpec& c, Progress& progress) {
     out.series.rows.push_back({u.time_to_phys(static_cast<double>(step)), U, drag(U),
                                u.velocity_to_phys(sphere.last().max_slip)});
   };
-  run_lattice_loop(c, s, lat, progress, record, out, [&](long) { sphere.apply(lat); });
+  run_lattice_loop(c, s, lat, progress, record, out, [&](long, const auto* blocks) { sphere.apply(lat, blocks); });
 
   const double U = superficial();
   json m = json::object();
@@ -260,7 +261,7 @@ RunOutput run_spherical_couette(const CaseSpec& c, Progress& progress) {
     out.series.rows.push_back({u.time_to_phys(static_cast<double>(step)), torque(),
                                u.velocity_to_phys(spheres.last().max_slip)});
   };
-  run_lattice_loop(c, s, lat, progress, record, out, [&](long) { spheres.apply(lat); });
+  run_lattice_loop(c, s, lat, progress, record, out, [&](long, const auto* blocks) { spheres.apply(lat, blocks); });
 
   // Beyond the kernel's reach (plus one spacing) from both spheres the flow is the exact one.
   const double margin = (ib::half_width(forcing_options(c).transfer.kernel) + 1.0) * u.dx();
@@ -359,7 +360,7 @@ RunOutput run_sphere_wall(const CaseSpec& c, Progress& progress) {
     out.series.rows.push_back(
         {u.time_to_phys(static_cast<double>(step)), resolved(), u.velocity_to_phys(sphere.last().max_slip)});
   };
-  run_lattice_loop(c, s, lat, progress, record, out, [&](long) { sphere.apply(lat); });
+  run_lattice_loop(c, s, lat, progress, record, out, [&](long, const auto* blocks) { sphere.apply(lat, blocks); });
 
   const double h_over_a = body.position.z() / a;
   const double brenner = analytic::brenner_wall_correction(h_over_a);

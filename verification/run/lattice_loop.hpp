@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <set>
+#include <type_traits>
 
 #include "solver/parallel/communicator.hpp"
 #include "verification/run/block_loop.hpp"
@@ -39,12 +40,14 @@ class TimedSteps : public Simulation {
 };
 
 // record(step) appends the series row of a step to out.series.
-// before_step(step), if set, runs before each lattice step (the forcing of fixed bodies).
-// On several processes (verification/run/block_loop.hpp) the lattice is stepped in blocks and
-// `lat` on rank 0 receives them where the observers read it; before_step is refused there.
+// before_step(step, blocks), if set, runs before each lattice step (the forcing of bodies): it
+// reads the fluid from `blocks` if not null, else from `lat`, and leaves its force in `lat`'s
+// force density.  On several processes (verification/run/block_loop.hpp) the lattice is stepped
+// in blocks, `lat` on rank 0 receives them where the observers read it, and every rank's
+// before_step hands its force (the same on every rank) to its block, halo included.
 template <class L, class Record>
 void run_lattice_loop(const CaseSpec& c, const FluidSetup& s, L& lat, Progress& progress, Record&& record,
-                      RunOutput& out, std::function<void(long)> before_step = {}) {
+                      RunOutput& out, std::type_identity_t<BeforeStep<L>> before_step = {}) {
   const LatticeUnits& u = s.units;
   FieldSnapshots fields;
   auto snapshot = [&](long step) { fields.add(fluid_image(lat, u, u.time_to_phys(static_cast<double>(step))), out.files); };
@@ -59,15 +62,16 @@ void run_lattice_loop(const CaseSpec& c, const FluidSetup& s, L& lat, Progress& 
   Every series(s.output_every, record);
   AtSteps snapshots(field_steps, snapshot);
   if (parallel::size() == 1) {
-    LatticeSimulation<L> steps(lat, u, std::move(before_step));
+    std::function<void(long)> forcing;
+    if (before_step) forcing = [&before_step](long step) { before_step(step, nullptr); };
+    LatticeSimulation<L> steps(lat, u, std::move(forcing));
     TimedSteps sim(steps);
     ProgressObserver shown(progress, sim);
     run_time_loop(sim, 1, s.steps, {&health, &series, &snapshots, &shown});
     out.summary["performance"]["step_seconds"] = sim.seconds_per_step();
   } else {
-    if (before_step) throw InputError("run", "bodies held in the fluid do not run on several processes yet");
     auto blocks = make_blocks(lat, c.run);
-    BlockSimulation<L> steps(blocks, u);
+    BlockSimulation<L> steps(blocks, u, lat, std::move(before_step));
     TimedSteps sim(steps);
     ProgressObserver shown(progress, sim);
     const long every = s.output_every;

@@ -930,7 +930,7 @@ RunOutput run_disk_wall(const CaseSpec& c, Progress& progress) {
   auto record = [&](long step) {
     out.series.rows.push_back({u.time_to_phys(static_cast<double>(step)), resolved(), held.last.max_slip / U});
   };
-  run_lattice_loop(c, s, lat, progress, record, out, [&](long) { held.apply(lat); });
+  run_lattice_loop(c, s, lat, progress, record, out, [&](long, const auto*) { held.apply(lat); });
   json m = json::object();
   m["h_over_a"] = body.position.y() / a;
   m["gap_cells"] = gap;

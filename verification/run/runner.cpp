@@ -225,20 +225,18 @@ std::string TimeSeries::to_csv() const {
 // The kind of run the case asks for: dry DEM, the lattice alone, bodies held in a flow (the
 // analyses cylinder_drag, periodic_array, circular_couette), or particles in a fluid.
 // Cases that run on several processes (verification/run/block_loop.hpp): fluids without bodies,
-// plane or box, and disks in a fluid (the coupled runner).
+// plane or box, disks in a fluid (the coupled runner) and every sphere run (held or settling).
 static bool runs_on_blocks(const CaseSpec& c) {
   if (c.dry()) return false;
-  if (c.domain.dimension == 3)
-    return !c.has_analysis("sphere_array") && !c.has_analysis("spherical_couette") && !c.has_analysis("sphere_wall") &&
-           !c.has_analysis("settling_sphere");
+  if (c.domain.dimension == 3) return true;
   return c.particles.empty() || supports_checkpoints(c);
 }
 
 RunOutput run_simulation(const CaseSpec& c, Progress& progress, const Checkpointing& checkpoints) {
   if (parallel::size() > 1 && !runs_on_blocks(c))
     throw InputError("run", "runs on " + std::to_string(parallel::size()) +
-                                " processes only for fluids without bodies and disks in a fluid so far (not dry, "
-                                "obstacle or sphere cases); run this case on one process");
+                                " processes only for fluids without bodies, disks in a fluid and spheres so far (not "
+                                "dry or obstacle cases); run this case on one process");
   if (c.dry()) return run_dry(c, progress);
   if (c.domain.dimension == 3) {
     if (c.has_analysis("sphere_array")) return run_sphere_array(c, progress);

@@ -149,8 +149,9 @@ class SettlingSphere {
 
   // Everything of a fluid step but the lattice's own step, which follows with the force handed to
   // it; timed.
-  void before_lattice_step(lbm::Lattice3& lat) {
-    clock_.time([&] { step_body(lat); });
+  // The fluid from `blocks` on several processes (verification/run/lattice_loop.hpp).
+  void before_lattice_step(lbm::Lattice3& lat, const parallel::BlockLattice<lbm::Lattice3>* blocks) {
+    clock_.time([&] { step_body(lat, blocks); });
   }
   const BodyClock& clock() const { return clock_; }
   const dem::SphereSystem& dem() const { return dem_; }
@@ -159,11 +160,11 @@ class SettlingSphere {
   int last_substeps() const { return last_substeps_; }
 
  private:
-  void step_body(lbm::Lattice3& lat) {
+  void step_body(lbm::Lattice3& lat, const parallel::BlockLattice<lbm::Lattice3>* blocks) {
     const dem::Particles3& p = dem_.particles();
     lat.clear_force_density();
     patch_.build(p.position(0), {marker_radius_}, reach_, true);
-    patch_.read_moments(lat);
+    patch_.read_moments(lat, blocks);
     if (first_) previous_ = inside_fluid(patch_, p.position(0), sphere_.radius, patch_.u), first_ = false;
     last_ = patch_.force(forcing_, markers_);
     // The fluid inside with the velocity the forcing leaves, u^nof + f_ib / (2 rho).
@@ -316,8 +317,8 @@ RunOutput run_settling_sphere(const CaseSpec& c, Progress& progress) {
                                u.velocity_to_phys(q.v[0]), u.velocity_to_phys(q.w[0]), rel, rel > 0.0 ? drag(rel) : NAN,
                                u.velocity_to_phys(body.last().max_slip), static_cast<double>(body.last_substeps())});
   };
-  run_lattice_loop(c, s, lat, progress, record, out, [&](long) {
-    body.before_lattice_step(lat);
+  run_lattice_loop(c, s, lat, progress, record, out, [&](long, const auto* blocks) {
+    body.before_lattice_step(lat, blocks);
     speed_max = std::max(speed_max, q.velocity(0).norm());
     settling_max = std::max(settling_max, sign * q.velocity(0)[axis]);
   });

@@ -79,28 +79,52 @@ void run_moments(int i0, int i1, Population population, const Vec3& body, double
   }
 }
 
+// Density and unforced velocity of nodes x0 .. x0 + count - 1 of row (y, z) of `lat`: the
+// populations from the lattice's row pointers where it gives them, one by one elsewhere.
+void row_moments(const lbm::Lattice3& lat, int x0, int y, int z, int count, const Vec3& body, double* rho,
+                 double* const* u) {
+  using S = lbm::D3Q19;
+  const double* src[S::Q];
+  const auto [lo, hi] = lat.row_sources(y + lat.grid().ny * z, src);
+  const int a0 = std::clamp(lo - x0, 0, count), a1 = std::clamp(hi + 1 - x0, a0, count);
+  const auto by_row = [&src, x0](int q, int i) { return src[q][x0 + i]; };
+  const auto by_node = [&lat, x0, y, z](int q, int i) { return lat.population(q, x0 + i, y, z); };
+  run_moments(0, a0, by_node, body, rho, u);
+  run_moments(a0, a1, by_row, body, rho, u);
+  run_moments(a1, count, by_node, body, rho, u);
+}
+
 }  // namespace
 
-// Run by run: the populations from the lattice's row pointers where it gives them, one by one
-// elsewhere (runs are independent: the threads change no bit).
+// Run by run (runs are independent: the threads change no bit).
 void Patch::read_moments(const lbm::Lattice3& lat) {
-  using S = lbm::D3Q19;
   const Vec3 body = lat.body_force_density();
   const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(runs.size());
 #pragma omp parallel for schedule(static) if (size >= 4096)
   for (std::ptrdiff_t k = 0; k < count; ++k) {
     const Run& r = runs[k];
-    const double* src[S::Q];
-    const auto [lo, hi] = lat.row_sources(r.y + grid.ny * r.z, src);
-    const int a0 = std::clamp(lo - r.x0, 0, r.count), a1 = std::clamp(hi + 1 - r.x0, a0, r.count);
-    double* rr = &rho[r.first];
     double* uu[3] = {&u[0][r.first], &u[1][r.first], &u[2][r.first]};
-    const auto by_row = [&src, x0 = r.x0](int q, int i) { return src[q][x0 + i]; };
-    const auto by_node = [&lat, &r](int q, int i) { return lat.population(q, r.x0 + i, r.y, r.z); };
-    run_moments(0, a0, by_node, body, rr, uu);
-    run_moments(a0, a1, by_row, body, rr, uu);
-    run_moments(a1, r.count, by_node, body, rr, uu);
+    row_moments(lat, r.x0, r.y, r.z, r.count, body, &rho[r.first], uu);
   }
+}
+
+void Patch::read_moments(const parallel::BlockLattice<lbm::Lattice3>& blocks) {
+  const lbm::Lattice3& block = blocks.block();
+  const Vec3 body = block.body_force_density();
+  const auto extent = [this](std::size_t k) {
+    const Run& r = runs[k];
+    return parallel::RunExtent{r.y, r.z, r.x0, r.x0 + r.count - 1, r.first};
+  };
+  const auto compute = [&block, &body](int ly, int lz, int lx0, int width, double* out) {
+    double* uu[3] = {out + width, out + 2 * width, out + 3 * width};
+    row_moments(block, lx0, ly, lz, width, body, out, uu);
+  };
+  const auto store = [this](std::size_t e, int width, const double* m) {
+    std::copy(m, m + width, rho.begin() + static_cast<std::ptrdiff_t>(e));
+    for (int a = 0; a < 3; ++a)
+      std::copy(m + (a + 1) * width, m + (a + 2) * width, u[a].begin() + static_cast<std::ptrdiff_t>(e));
+  };
+  parallel::all_gather_runs(blocks, runs.size(), 4, extent, compute, store, buffers_);
 }
 
 ib::ForcingResult Patch::force(ib::DirectForcing& forcing, const ib::Markers& markers) {

@@ -16,6 +16,7 @@
 #include "solver/ib/direct_forcing.hpp"
 #include "solver/ib/markers.hpp"
 #include "solver/lbm/lattice.hpp"
+#include "solver/parallel/block_runs.hpp"
 #include "verification/run/case.hpp"
 
 namespace ibdem {
@@ -39,6 +40,14 @@ struct Patch {
   void build(const Vec3& centre, const std::vector<double>& shells, double reach, bool inside);
   // rho and u^nof = (sum_i e_i f_i + f_body / 2) / rho on the patch.
   void read_moments(const lbm::Lattice3& lat);
+  // The same from the blocks that step the lattice on several processes: each rank's own nodes
+  // of the patch, gathered on every rank (collective; solver/parallel/block_runs.hpp).
+  void read_moments(const parallel::BlockLattice<lbm::Lattice3>& blocks);
+  // From `blocks` if given, else from `lat` (the runs' before-step callbacks).
+  void read_moments(const lbm::Lattice3& lat, const parallel::BlockLattice<lbm::Lattice3>* blocks) {
+    if (blocks) read_moments(*blocks);
+    else read_moments(lat);
+  }
   // The direct forcing of `markers` on the patch's rho and u^nof, its force density left in f.
   ib::ForcingResult force(ib::DirectForcing& forcing, const ib::Markers& markers);
   // Adds f to the lattice's force density and zeroes it.
@@ -50,6 +59,9 @@ struct Patch {
   std::size_t size = 0;
   std::vector<double> rho;
   std::array<std::vector<double>, 3> u, f;
+
+ private:
+  parallel::RunBuffers buffers_;  // read_moments from blocks
 };
 
 // The one sphere of a case in a periodic cubic cell: its radius, the cell's side and the solid
