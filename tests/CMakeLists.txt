@@ -153,6 +153,14 @@ if(MPI_CXX_FOUND)
     --set run.end_time=1)
   add_test(NAME mpi.run.sphere_wall COMMAND ${_eq} ${_cases}/sphere_wall.json ${CMAKE_BINARY_DIR}/mpi/sphere_wall
     2 "3:[1,1,3]" "4:[2,2,1]" -- --set domain.cells_across_width=24 --set run.end_time=2)
+  # The plane's held bodies: B5's periodic array (the coupled solver's fixed disk), B3's circles
+  # and the disk held near a wall (markers forced on a box of nodes read from the blocks).
+  add_test(NAME mpi.run.periodic_array COMMAND ${_eq} ${_cases}/periodic_array.json
+    ${CMAKE_BINARY_DIR}/mpi/periodic_array 2 "3:[1,3]" "4:[4,1]" -- --set run.end_time=0.05)
+  add_test(NAME mpi.run.circular_couette COMMAND ${_eq} ${_cases}/circular_couette.json
+    ${CMAKE_BINARY_DIR}/mpi/circular_couette 2 "3:[3,1]" "4:[2,2]" -- --set run.end_time=0.1)
+  add_test(NAME mpi.run.disk_wall COMMAND ${_eq} ${_cases}/disk_wall.json ${CMAKE_BINARY_DIR}/mpi/disk_wall
+    2 "3:[1,3]" "4:[2,2]" -- --set run.end_time=0.1)
   # Checkpointed on 4 ranks at an odd step (the in-place kernel's swapped layout), resumed on 2, 1
   # and 3; on 3 ranks at an even step with the two-lattice kernel, resumed on 4 and 1.
   set(_res ${CMAKE_CURRENT_SOURCE_DIR}/mpi/resume_across_ranks.sh $<TARGET_FILE:ibdem> ${_cases}/dkt.json)
@@ -164,7 +172,7 @@ if(MPI_CXX_FOUND)
   add_test(NAME mpi.refuses.bodies COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 $<TARGET_FILE:ibdem> run
     ${_cases}/cylinder_drag.json --out ${CMAKE_BINARY_DIR}/mpi/refused --quiet)
   set_tests_properties(mpi.refuses.bodies PROPERTIES PASS_REGULAR_EXPRESSION
-    "ibdem: error: run: runs on 2 processes only for fluids without bodies, disks in a fluid and spheres so far \\(not dry or obstacle cases\\); run this case on one process\n")
+    "ibdem: error: run: dry runs and cylinder_drag \\(its inflow ramp\\) run on one process only so far, not on 2; launch this case without mpirun\n")
   add_test(NAME mpi.refuses.blocks COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 3 $<TARGET_FILE:ibdem> run
     ${_cases}/taylor_green.json --out ${CMAKE_BINARY_DIR}/mpi/refused --quiet --set "run.decomposition=[2,2]")
   set_tests_properties(mpi.refuses.blocks PROPERTIES PASS_REGULAR_EXPRESSION
@@ -175,7 +183,8 @@ if(MPI_CXX_FOUND)
     "ibdem: error: verify: runs on one process \\(only ibdem run runs on several; launch this without mpirun\\)\n")
   set_tests_properties(mpi.run.taylor_green mpi.run.poiseuille mpi.run.duct_poiseuille mpi.run.single_disk
     mpi.run.dkt mpi.run.many_disks_small mpi.run.settling_sphere_box mpi.run.settling_sphere mpi.run.ten_cate
-    mpi.run.sphere_array mpi.run.spherical_couette mpi.run.sphere_wall mpi.resume.in_place mpi.resume.fused mpi.refuses.bodies
+    mpi.run.sphere_array mpi.run.spherical_couette mpi.run.sphere_wall mpi.run.periodic_array
+    mpi.run.circular_couette mpi.run.disk_wall mpi.resume.in_place mpi.resume.fused mpi.refuses.bodies
     mpi.refuses.blocks mpi.refuses.verify PROPERTIES LABELS mpi ENVIRONMENT "${_mpi_env};MPIEXEC=${MPIEXEC_EXECUTABLE}"
     TIMEOUT 600)
 endif()

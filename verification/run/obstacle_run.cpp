@@ -31,8 +31,10 @@
 #include "solver/ib/direct_forcing.hpp"
 #include "solver/ib/markers.hpp"
 #include "solver/lbm/lattice.hpp"
+#include "solver/parallel/block_runs.hpp"
 #include "verification/analytic/couette.hpp"
 #include "verification/analytic/periodic_array.hpp"
+#include "verification/run/block_loop.hpp"
 #include "verification/run/control_surface.hpp"
 #include "verification/run/errors.hpp"
 #include "verification/run/fluid_setup.hpp"
@@ -183,6 +185,22 @@ FixedBody fixed_body_solver(const CaseSpec& c, const LatticeUnits& u, lbm::Latti
 // inflow ramp).
 using HeldBodiesSimulation = LatticeSimulation<coupling::CoupledSolver>;
 
+// The loop of a held-body run: on one process run_time_loop as it was; on several
+// (verification/run/block_loop.hpp) the observers on rank 0, after `gather` (the blocks into the
+// whole lattice) at the steps where they read it: every `every`-th, every health check, the last.
+void run_held_loop(Simulation& sim, long steps, long every, std::function<void()> gather,
+                   std::vector<Observer*> observers) {
+  if (parallel::size() == 1) {
+    run_time_loop(sim, 1, steps, observers);
+    return;
+  }
+  const auto gather_at = [every](long step, long last) {
+    return step == last || step % every == 0 || step % LatticeHealth::every == 0;
+  };
+  RootObservers on_root(std::move(gather), gather_at, std::move(observers));
+  run_time_loop(sim, 1, steps, {&on_root});
+}
+
 // ---------------------------------------------------------------------------------------------
 // B5: a fixed disk in a square periodic cell, the fluid driven through the array by the body
 // force fluid.body_force (x component). Steady Stokes flow: the superficial velocity U (flux
@@ -220,6 +238,8 @@ RunOutput run_periodic_array(const CaseSpec& c, Progress& progress) {
 
   RunOutput out;
   out.series.columns = {"t", "superficial_velocity", "ib_max_slip"};
+  if (parallel::size() > 1)
+    fb.solver.distribute(case_decomposition(g, c.run.decomposition), parallel::rank(), c.run.halo_overlap);
   HeldBodiesSimulation sim(fb.solver, u);
   LatticeHealth health(fb.solver.lattice(), u, c.run.mach_limit);
   Every rows(s.output_every, [&](long step) {
@@ -227,7 +247,8 @@ RunOutput run_periodic_array(const CaseSpec& c, Progress& progress) {
                                u.velocity_to_phys(fb.solver.diagnostics().max_slip)});
   });
   ProgressObserver shown(progress, sim);
-  run_time_loop(sim, 1, s.steps, {&health, &rows, &shown});
+  run_held_loop(sim, s.steps, s.output_every, [&] { fb.solver.gather_lattice(); }, {&health, &rows, &shown});
+  if (fb.solver.distributed()) add_block_performance(*fb.solver.blocks(), out.summary["performance"]);
   const double U = superficial_velocity();
   const double k_measured = 4.0 * std::numbers::pi * f.density * f.kinematic_viscosity * U / load;
   const double change = change_over_last_tenth(out.series.rows, 1);  // of U
@@ -629,6 +650,7 @@ struct HeldMarkers {
   int x0 = 0, x1 = 0, y0 = 0, y1 = 0;  // the nodes the forcing can read or write
   std::vector<double> rho, ux, uy, fx, fy;
   ib::ForcingResult last;
+  parallel::RunBuffers exchange;  // apply() on blocks
 
   HeldMarkers(const CaseSpec& c, const Grid& g) : forcing(g, forcing_options(c)) {
     const std::size_t n = g.cells();
@@ -647,18 +669,24 @@ struct HeldMarkers {
     y0 = std::max(0, static_cast<int>(std::floor(centre.y() - reach)));
     y1 = std::min(g.ny - 1, static_cast<int>(std::ceil(centre.y() + reach)));
   }
+  // rho and u^nof on the box from the blocks (apply()).
+  void read_blocks(const parallel::BlockLattice<lbm::Lattice>& blocks, const Grid& g);
 
-  void apply(lbm::Lattice& L) {
+  // The forcing, the fluid read from `L`, or on several processes from `blocks` (their own nodes
+  // of the box, gathered on every rank; collective); the force into L's force density.
+  void apply(lbm::Lattice& L, const parallel::BlockLattice<lbm::Lattice>* blocks = nullptr) {
     const Grid& g = L.grid();
     L.clear_force_density();
-    for (int y = y0; y <= y1; ++y)
-      for (int x = x0; x <= x1; ++x) {
-        const std::size_t i = g.index(x, y);
-        rho[i] = L.density(x, y);
-        const Vec2 v = L.unforced_velocity(x, y);
-        ux[i] = v.x();
-        uy[i] = v.y();
-      }
+    if (blocks) read_blocks(*blocks, g);
+    else
+      for (int y = y0; y <= y1; ++y)
+        for (int x = x0; x <= x1; ++x) {
+          const std::size_t i = g.index(x, y);
+          rho[i] = L.density(x, y);
+          const Vec2 v = L.unforced_velocity(x, y);
+          ux[i] = v.x();
+          uy[i] = v.y();
+        }
     last = forcing.apply(markers, rho, ux, uy, fx, fy);
     for (int y = y0; y <= y1; ++y)
       for (int x = x0; x <= x1; ++x) {
@@ -668,6 +696,29 @@ struct HeldMarkers {
       }
   }
 };
+
+void HeldMarkers::read_blocks(const parallel::BlockLattice<lbm::Lattice>& blocks, const Grid& g) {
+  const lbm::Lattice& b = blocks.block();
+  const auto extent = [&](std::size_t k) {
+    const int y = y0 + static_cast<int>(k);
+    return parallel::RunExtent{y, 0, x0, x1, g.index(x0, y)};
+  };
+  const auto compute = [&b](int ly, int, int lx0, int width, double* out) {
+    for (int i = 0; i < width; ++i) {
+      out[i] = b.density(lx0 + i, ly);
+      const Vec2 v = b.unforced_velocity(lx0 + i, ly);
+      out[width + i] = v.x();
+      out[2 * width + i] = v.y();
+    }
+  };
+  const auto store = [this](std::size_t e, int width, const double* m) {
+    const auto at = static_cast<std::ptrdiff_t>(e);
+    std::copy(m, m + width, rho.begin() + at);
+    std::copy(m + width, m + 2 * width, ux.begin() + at);
+    std::copy(m + 2 * width, m + 3 * width, uy.begin() + at);
+  };
+  parallel::all_gather_runs(blocks, static_cast<std::size_t>(y1 - y0 + 1), 3, extent, compute, store, exchange);
+}
 
 // The markers of both circles, forced together (so that multi-direct forcing corrects them
 // together).
@@ -692,13 +743,20 @@ struct CouetteForcing : HeldMarkers {
 };
 
 // Forcing, then the lattice step (METHOD.md §5 steps 1-3 without the particle update).
+// With `blocks` (several processes) the lattice steps in them, the force handed to each block.
 class CouetteSimulation : public Simulation {
  public:
-  CouetteSimulation(CouetteForcing& forcing, lbm::Lattice& lat, const LatticeUnits& u)
-      : forcing_(forcing), lat_(lat), u_(u) {}
+  CouetteSimulation(CouetteForcing& forcing, lbm::Lattice& lat, const LatticeUnits& u,
+                    parallel::BlockLattice<lbm::Lattice>* blocks)
+      : forcing_(forcing), lat_(lat), u_(u), blocks_(blocks) {}
   void advance(long) override {
-    forcing_.apply(lat_);
-    lat_.step();
+    forcing_.apply(lat_, blocks_);
+    if (blocks_) {
+      blocks_->copy_force_field(lat_);
+      blocks_->step();
+    } else {
+      lat_.step();
+    }
   }
   double time(long step) const override { return u_.time_to_phys(static_cast<double>(step)); }
 
@@ -706,6 +764,7 @@ class CouetteSimulation : public Simulation {
   CouetteForcing& forcing_;
   lbm::Lattice& lat_;
   const LatticeUnits& u_;
+  parallel::BlockLattice<lbm::Lattice>* blocks_;
 };
 
 // Errors of the velocity field against u_theta = A r + B / r over the nodes of the gap
@@ -851,7 +910,9 @@ RunOutput run_circular_couette(const CaseSpec& c, Progress& progress) {
     out.series.rows.push_back({u.time_to_phys(static_cast<double>(step)), e.l2, fc.last.max_slip / res.slip_scale,
                                fc.last.rms_slip / res.slip_scale, torque_on_inner()});
   };
-  CouetteSimulation sim(fc, lat, u);
+  std::optional<parallel::BlockLattice<lbm::Lattice>> blocks;
+  if (parallel::size() > 1) blocks.emplace(make_blocks(lat, c.run));
+  CouetteSimulation sim(fc, lat, u, blocks ? &*blocks : nullptr);
   LatticeHealth health(lat, u, c.run.mach_limit);
   EachStep rows([&](long step) {
     if (step % s.output_every != 0 || step == s.steps) return;
@@ -859,7 +920,8 @@ RunOutput run_circular_couette(const CaseSpec& c, Progress& progress) {
     record(step);
   });
   ProgressObserver shown(progress, sim);
-  run_time_loop(sim, 1, s.steps, {&health, &rows, &shown});
+  run_held_loop(sim, s.steps, s.output_every, [&] { blocks->gather(lat); }, {&health, &rows, &shown});
+  if (blocks) add_block_performance(*blocks, out.summary["performance"]);
   // Final state: force once more without stepping, so that the measured velocity
   // (sum e_i f_i + f / 2) / rho carries the IB force of the populations it is computed from.
   fc.apply(lat);
@@ -930,7 +992,7 @@ RunOutput run_disk_wall(const CaseSpec& c, Progress& progress) {
   auto record = [&](long step) {
     out.series.rows.push_back({u.time_to_phys(static_cast<double>(step)), resolved(), held.last.max_slip / U});
   };
-  run_lattice_loop(c, s, lat, progress, record, out, [&](long, const auto*) { held.apply(lat); });
+  run_lattice_loop(c, s, lat, progress, record, out, [&](long, const auto* blocks) { held.apply(lat, blocks); });
   json m = json::object();
   m["h_over_a"] = body.position.y() / a;
   m["gap_cells"] = gap;

@@ -225,18 +225,17 @@ std::string TimeSeries::to_csv() const {
 // The kind of run the case asks for: dry DEM, the lattice alone, bodies held in a flow (the
 // analyses cylinder_drag, periodic_array, circular_couette), or particles in a fluid.
 // Cases that run on several processes (verification/run/block_loop.hpp): fluids without bodies,
-// plane or box, disks in a fluid (the coupled runner) and every sphere run (held or settling).
+// plane or box, disks in a fluid (the coupled runner), every sphere run (held or settling) and
+// the plane's held bodies but the channel's (cylinder_drag: its inflow ramp); not dry runs.
 static bool runs_on_blocks(const CaseSpec& c) {
   if (c.dry()) return false;
-  if (c.domain.dimension == 3) return true;
-  return c.particles.empty() || supports_checkpoints(c);
+  return !c.has_analysis("cylinder_drag");
 }
 
 RunOutput run_simulation(const CaseSpec& c, Progress& progress, const Checkpointing& checkpoints) {
   if (parallel::size() > 1 && !runs_on_blocks(c))
-    throw InputError("run", "runs on " + std::to_string(parallel::size()) +
-                                " processes only for fluids without bodies, disks in a fluid and spheres so far (not "
-                                "dry or obstacle cases); run this case on one process");
+    throw InputError("run", "dry runs and cylinder_drag (its inflow ramp) run on one process only so far, not on " +
+                                std::to_string(parallel::size()) + "; launch this case without mpirun");
   if (c.dry()) return run_dry(c, progress);
   if (c.domain.dimension == 3) {
     if (c.has_analysis("sphere_array")) return run_sphere_array(c, progress);
