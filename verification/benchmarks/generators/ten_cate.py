@@ -118,7 +118,7 @@ for e, n in (("E4", 40), ("E1", 40)):
     c["description"] = f"{e} at 6 cells per diameter: the largest settling velocity [m/s] against the measured one"
     c["reason"] = ("a coarse regression bar, not the validation (acceptance judges at 15 cells per diameter within "
                    "3 %): at 6 cells per diameter the diffuse sphere acts larger (S2) and settles 15 % slower than "
-                   "measured (E4 -14.7 %, E1 -15.1 %); a coupling whose drag falls with the sphere's motion across "
+                   "measured (E4 -13.5 % with tau = 0.575's retraction at its tau 0.55, E1 -15.1 %); a coupling whose drag falls with the sphere's motion across "
                    "the lattice (as with two lattice steps per body step: E4 +35 % at 9 cells per diameter) fails it.")
     checks.append(c)
 checks.append(history_check("E4", [label("E4", 40)], ["verification"], True, "_coarse"))
@@ -167,7 +167,8 @@ bench = {
              "0.113, E4 960 and 0.058), the paper's set-up as the lethe and musubi examples also give it "
              "(reference_data/ten_cate_2002.json). 100 cells across (15 per diameter); tau 0.8 (E1, E2), 0.65 (E3), "
              "0.575 (E4), peak lattice Mach number 0.017-0.12; recommended scheme (calibrated retraction of "
-             "reference_data/ib_calibration_3d.json, tau = 0.8's value at the others), peskin4, one forcing pass, "
+             "reference_data/ib_calibration_3d.json, measured at each of these tau in S2; E4's verification tau 0.55 "
+             "takes 0.575's with a warning), peskin4, one forcing pass, "
              "kernels truncated at the walls, BGK; lubrication on (h_c = 1, h_min = 0.01 spacings); contact "
              "stiffness for 0.05 m/s, e_n = 0.5, no friction. E4 also at 60 and 80 across (GCI), without the "
              "correction and with the paper-style IB. Verification: E4 (tau = 0.55) and E1 to 1 s at 40 across "
