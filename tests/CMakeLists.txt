@@ -161,6 +161,12 @@ if(MPI_CXX_FOUND)
     ${CMAKE_BINARY_DIR}/mpi/circular_couette 2 "3:[3,1]" "4:[2,2]" -- --set run.end_time=0.1)
   add_test(NAME mpi.run.disk_wall COMMAND ${_eq} ${_cases}/disk_wall.json ${CMAKE_BINARY_DIR}/mpi/disk_wall
     2 "3:[1,3]" "4:[2,2]" -- --set run.end_time=0.1)
+  # B4's channel: the inflow ramp handed to the blocks at its inlet, the windows' pressure
+  # difference and control surfaces read from the nodes about the body gathered at every step,
+  # and the stop once steady (at t = 4.6) decided on rank 0.
+  add_test(NAME mpi.run.cylinder_drag COMMAND ${_eq} ${_cases}/cylinder_drag.json ${CMAKE_BINARY_DIR}/mpi/cylinder_drag
+    2 "3:[3,1]" "4:[2,2]" -- --set domain.cells_across_width=220 --set fluid.inlet.ramp_time=0.2
+    --set run.end_time=8 --set run.steady_tolerance=0.05)
   # Checkpointed on 4 ranks at an odd step (the in-place kernel's swapped layout), resumed on 2, 1
   # and 3; on 3 ranks at an even step with the two-lattice kernel, resumed on 4 and 1.
   set(_res ${CMAKE_CURRENT_SOURCE_DIR}/mpi/resume_across_ranks.sh $<TARGET_FILE:ibdem> ${_cases}/dkt.json)
@@ -169,10 +175,10 @@ if(MPI_CXX_FOUND)
   add_test(NAME mpi.resume.fused COMMAND ${_res} ${CMAKE_BINARY_DIR}/mpi/resume_fused 12 3 4 1 --
     ${_dkt_contact} --set run.checkpoint_interval=0.05 --set fluid.collision=fused)
   # Refused before the run, in one line from rank 0.
-  add_test(NAME mpi.refuses.bodies COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 $<TARGET_FILE:ibdem> run
-    ${_cases}/cylinder_drag.json --out ${CMAKE_BINARY_DIR}/mpi/refused --quiet)
-  set_tests_properties(mpi.refuses.bodies PROPERTIES PASS_REGULAR_EXPRESSION
-    "ibdem: error: run: dry runs and cylinder_drag \\(its inflow ramp\\) run on one process only so far, not on 2; launch this case without mpirun\n")
+  add_test(NAME mpi.refuses.dry COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 $<TARGET_FILE:ibdem> run
+    ${_cases}/dry_head_on.json --out ${CMAKE_BINARY_DIR}/mpi/refused --quiet)
+  set_tests_properties(mpi.refuses.dry PROPERTIES PASS_REGULAR_EXPRESSION
+    "ibdem: error: run: a dry run \\(no fluid\\) runs on one process only, not on 2; launch this case without mpirun\n")
   add_test(NAME mpi.refuses.blocks COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 3 $<TARGET_FILE:ibdem> run
     ${_cases}/taylor_green.json --out ${CMAKE_BINARY_DIR}/mpi/refused --quiet --set "run.decomposition=[2,2]")
   set_tests_properties(mpi.refuses.blocks PROPERTIES PASS_REGULAR_EXPRESSION
@@ -184,7 +190,7 @@ if(MPI_CXX_FOUND)
   set_tests_properties(mpi.run.taylor_green mpi.run.poiseuille mpi.run.duct_poiseuille mpi.run.single_disk
     mpi.run.dkt mpi.run.many_disks_small mpi.run.settling_sphere_box mpi.run.settling_sphere mpi.run.ten_cate
     mpi.run.sphere_array mpi.run.spherical_couette mpi.run.sphere_wall mpi.run.periodic_array
-    mpi.run.circular_couette mpi.run.disk_wall mpi.resume.in_place mpi.resume.fused mpi.refuses.bodies
+    mpi.run.circular_couette mpi.run.disk_wall mpi.run.cylinder_drag mpi.resume.in_place mpi.resume.fused mpi.refuses.dry
     mpi.refuses.blocks mpi.refuses.verify PROPERTIES LABELS mpi ENVIRONMENT "${_mpi_env};MPIEXEC=${MPIEXEC_EXECUTABLE}"
     TIMEOUT 600)
 endif()

@@ -267,6 +267,14 @@ void CoupledSolver::gather_lattice() {
   if (blocks_) blocks_->gather(lattice_);
 }
 
+void CoupledSolver::gather_lattice(const std::array<int, 2>& lo, const std::array<int, 2>& hi) {
+  if (blocks_) blocks_->gather(lattice_, {lo[0], lo[1], 0}, {hi[0], hi[1], 1});
+}
+
+void CoupledSolver::boundary_values_changed() {
+  if (blocks_) blocks_->copy_boundary_values(lattice_);
+}
+
 void CoupledSolver::mask_markers() {
   const dem::Particles& p = dem_.particles();
   std::vector<ib::Disk> disks(static_cast<std::size_t>(p.size()));

@@ -30,6 +30,7 @@
 // The IB force density of a step stays in the lattice's force field until the next step()
 // starts, so lattice().velocity() after a step includes it (the velocity the markers saw).
 
+#include <array>
 #include <chrono>
 #include <memory>
 #include <optional>
@@ -132,6 +133,11 @@ class CoupledSolver {
   bool distributed() const { return blocks_ != nullptr; }
   // The blocks' populations into lattice() on rank 0 (collective; nothing without blocks).
   void gather_lattice();
+  // The same for the nodes of the box [lo, hi) of the lattice only (x, y; z = 0).
+  void gather_lattice(const std::array<int, 2>& lo, const std::array<int, 2>& hi);
+  // After lattice()'s inlet profiles or outlet densities changed (an inflow ramp): the blocks'
+  // from them (nothing without blocks).
+  void boundary_values_changed();
   const parallel::BlockLattice<lbm::Lattice>* blocks() const { return blocks_.get(); }
 
   // Velocity of a prescribed-motion body from now on (a fixed body may be set moving too).

@@ -65,8 +65,18 @@ Grid block_grid(const Grid& whole, const Decomposition& d, int rank, std::array<
 template <class L>
 std::size_t BlockLattice<L>::Box::nodes() const {
   std::size_t n = 1;
-  for (int a = 0; a < 3; ++a) n *= static_cast<std::size_t>(hi[a] - lo[a]);
+  for (int a = 0; a < 3; ++a) n *= static_cast<std::size_t>(std::max(0, hi[a] - lo[a]));
   return n;
+}
+
+template <class L>
+typename BlockLattice<L>::Box BlockLattice<L>::Box::intersection(const Box& o) const {
+  Box b;
+  for (int a = 0; a < 3; ++a) {
+    b.lo[a] = std::max(lo[a], o.lo[a]);
+    b.hi[a] = std::max(b.lo[a], std::min(hi[a], o.hi[a]));
+  }
+  return b;
 }
 
 namespace {
@@ -95,7 +105,6 @@ BlockLattice<L>::BlockLattice(const L& whole, const Decomposition& d, int rank)
       rank_(rank),
       coords_(d.coordinates(rank)),
       block_(make_block(whole, d, rank, below_, above_)) {
-  const auto n = grid_sizes(whole.grid());
   const auto p = grid_periodic(whole.grid());
   for (int a = 0; a < 3; ++a) {
     origin_[a] = d.start(a, coords_[a]);
@@ -121,8 +130,20 @@ BlockLattice<L>::BlockLattice(const L& whole, const Decomposition& d, int rank)
         for (int q = 0; q < Q; ++q) to[block_.pop_index(q, c)] = from[whole.pop_index(q, wc)];
       }
   block_.set_stored_layout(whole.swapped());
-  // Inlet profiles and outlet densities of the sides the block shares with the whole lattice.
-  const auto local = grid_sizes(g);
+  copy_boundary_values(whole);
+  for (int a = 0; a < D; ++a)
+    for (int s = 0; s < 2; ++s) {
+      const int nb = s ? high_rank_[a] : low_rank_[a];
+      if (nb < 0) continue;
+      halo_values_ += Q * halo_box(a, s, false).nodes();
+      ++halo_messages_;
+    }
+}
+
+template <class L>
+void BlockLattice<L>::copy_boundary_values(const L& whole) {
+  const Grid& g = block_.grid();
+  const auto local = grid_sizes(g), n = whole_size_;
   for (int s = 0; s < 2 * D; ++s) {
     const auto side = static_cast<lbm::Side>(s);
     if (block_.sides().of(side) == lbm::BoundaryKind::pressure_outlet)
@@ -131,24 +152,18 @@ BlockLattice<L>::BlockLattice(const L& whole, const Decomposition& d, int rank)
     const int axis = s / 2;
     std::array<std::vector<double>, D> u;
     for (auto& c : u) c.assign(block_.inlet_velocity(side)[0].size(), 0.0);
-    for (int z = 0; z < g.nz; ++z)
-      for (int y = 0; y < g.ny; ++y)
-        for (int x = 0; x < g.nx; ++x) {
+    // One node per face position: the layer l[axis] = 0 of the block.
+    const std::array<int, 3> end{axis == 0 ? 1 : g.nx, axis == 1 ? 1 : g.ny, axis == 2 ? 1 : g.nz};
+    for (int z = 0; z < end[2]; ++z)
+      for (int y = 0; y < end[1]; ++y)
+        for (int x = 0; x < end[0]; ++x) {
           const std::array<int, 3> l{x, y, z};
-          if (l[axis] != 0) continue;  // one node per face position
           const auto w = whole_node(x, y, z);
           const std::size_t i = face_index<D>(axis, l, local), j = face_index<D>(axis, w, n);
           for (int c = 0; c < D; ++c) u[c][i] = whole.inlet_velocity(side)[c][j];
         }
     block_.set_inlet_velocity(side, u);
   }
-  for (int a = 0; a < D; ++a)
-    for (int s = 0; s < 2; ++s) {
-      const int nb = s ? high_rank_[a] : low_rank_[a];
-      if (nb < 0) continue;
-      halo_values_ += Q * halo_box(a, s, false).nodes();
-      ++halo_messages_;
-    }
 }
 
 template <class L>
@@ -324,19 +339,33 @@ typename BlockLattice<L>::Box BlockLattice<L>::own_nodes(int r) const {
 
 template <class L>
 void BlockLattice<L>::gather(L& whole) const {
+  Box all;
+  all.hi = whole_size_;
   const auto t0 = Clock::now();
-  gather_into(whole);
+  gather_into(whole, all);
   timings_.gather += seconds(t0, Clock::now());
   ++timings_.gathers;
 }
 
 template <class L>
-void BlockLattice<L>::gather_into(L& whole) const {
-  // The own nodes of this block in its lattice's coordinates.
-  Box mine = own_nodes(rank_);
+void BlockLattice<L>::gather(L& whole, const std::array<int, 3>& lo, const std::array<int, 3>& hi) const {
+  Box region;
+  region.lo = lo;
+  region.hi = hi;
+  const auto t0 = Clock::now();
+  gather_into(whole, region);
+  timings_.gather += seconds(t0, Clock::now());
+  ++timings_.gathers;
+}
+
+template <class L>
+void BlockLattice<L>::gather_into(L& whole, const Box& region) const {
+  // The own nodes of this block in the region, in its lattice's coordinates.
+  Box mine = own_nodes(rank_).intersection(region);
   for (int a = 0; a < 3; ++a) {
-    mine.hi[a] = mine.hi[a] - mine.lo[a] + below_[a];
-    mine.lo[a] = below_[a];
+    const int shift = below_[a] - origin_[a];
+    mine.lo[a] += shift;
+    mine.hi[a] += shift;
   }
   if (rank_ != 0) {
     std::vector<double>& out = gathered_[0];
@@ -350,7 +379,7 @@ void BlockLattice<L>::gather_into(L& whole) const {
   in.resize(static_cast<std::size_t>(d_.ranks()));
   Exchange ex;
   for (int r = 1; r < d_.ranks(); ++r) {
-    in[r].resize(Q * own_nodes(r).nodes());
+    in[r].resize(Q * own_nodes(r).intersection(region).nodes());
     ex.receive(r, gather_tag, in[r].data(), in[r].size());
   }
   pack(mine, in[0]);
@@ -358,7 +387,7 @@ void BlockLattice<L>::gather_into(L& whole) const {
   double* f = whole.stored_populations();
   const Grid& g = whole.grid();
   for (int r = 0; r < d_.ranks(); ++r) {
-    const Box b = own_nodes(r);
+    const Box b = own_nodes(r).intersection(region);
     std::size_t k = 0;
     for (int q = 0; q < Q; ++q)
       for (int z = b.lo[2]; z < b.hi[2]; ++z)

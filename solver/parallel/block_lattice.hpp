@@ -64,6 +64,12 @@ class BlockLattice {
   // Every block's own nodes into `whole` on rank 0, in the layout of the blocks (collective; the
   // other ranks only send).  `whole`: the lattice the blocks were made from.
   void gather(L& whole) const;
+  // The same for the nodes of the box [lo, hi) of the whole lattice only; the rest of `whole` on
+  // rank 0 keeps what it held (for observers that read near a body at every step).
+  void gather(L& whole, const std::array<int, 3>& lo, const std::array<int, 3>& hi) const;
+  // The inlet profiles and outlet densities of the sides the block shares with `whole`, from
+  // whole's (the constructor's; again after they change, as in an inflow ramp).
+  void copy_boundary_values(const L& whole);
   // The block's force density field (halo included) from `whole`'s, which every rank holds (the
   // immersed boundary's force, solver/coupling), with the whole lattice's forced ranges.
   void copy_force_field(const L& whole);
@@ -99,6 +105,7 @@ class BlockLattice {
   struct Box {
     std::array<int, 3> lo{0, 0, 0}, hi{1, 1, 1};
     std::size_t nodes() const;
+    Box intersection(const Box& o) const;
   };
   // The halo of the cut axes below `axes`, each complete before the next.
   void exchange(int axes);
@@ -107,7 +114,7 @@ class BlockLattice {
   void unpack_axis(int a);
   // The halo box of side s (0 low, 1 high) of axis a: the layers received into, or sent from.
   Box halo_box(int a, int s, bool into) const;
-  void gather_into(L& whole) const;
+  void gather_into(L& whole, const Box& region) const;
   void pack(const Box& b, std::vector<double>& out) const;
   void unpack(const Box& b, const std::vector<double>& in);
   // The own nodes of block `r`, in the whole lattice's coordinates.

@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <functional>
@@ -134,6 +135,42 @@ TEST(BlockLattice, ForceFieldOfImmersedBodies) {
   lbm::Lattice periodic(Grid{19, 14, true, true}, 0.9, lbm::BoundarySpec::from_grid(Grid{19, 14, true, true}));
   perturb(periodic);
   expect_blocks_equal_whole<lbm::Lattice>(periodic, 6, "force field periodic", force);
+}
+
+TEST(BlockLattice, InletThatChangesAndARegionGathered) {
+  // An inflow ramp: the whole lattice's inlet profile changes before every step and the blocks
+  // take it (copy_boundary_values); after every step only a box of nodes is gathered, which
+  // must hold the whole lattice's populations while every node outside it keeps what it held.
+  const std::array<int, 3> lo{0, 3, 0}, hi{15, 12, 1};
+  for (auto k : {lbm::StepKernel::in_place, lbm::StepKernel::fused})
+    for (const Decomposition& d : all_decompositions(Grid{23, 17})) {
+      lbm::Lattice whole = channel(k, lbm::Relaxation::bgk);
+      BlockLattice<lbm::Lattice> blocks(whole, d, rank());
+      lbm::Lattice gathered = whole;
+      const std::vector<double> before(gathered.stored_populations(),
+                                       gathered.stored_populations() + lbm::Lattice::Q * gathered.cells());
+      for (int s = 1; s <= 5; ++s) {
+        const double ramp = 1.0 + 0.1 * s;
+        whole.set_inlet_velocity(lbm::Side::left, [&](double y) { return Vec2(ramp * 0.04 * y * (17 - y) / 72.0, 0.0); });
+        blocks.copy_boundary_values(whole);
+        whole.step();
+        blocks.step();
+        blocks.gather(gathered, lo, hi);
+        if (!is_root()) continue;
+        int inside = 0, outside = 0;
+        for (int y = 0; y < 17; ++y)
+          for (int x = 0; x < 23; ++x) {
+            const bool in = x >= lo[0] && x < hi[0] && y >= lo[1] && y < hi[1];
+            for (int q = 0; q < lbm::Lattice::Q; ++q) {
+              const std::size_t i = gathered.pop_index(q, gathered.grid().index(x, y));
+              const double want = in ? whole.stored_populations()[whole.pop_index(q, whole.grid().index(x, y))] : before[i];
+              if (gathered.stored_populations()[i] != want) ++(in ? inside : outside);
+            }
+          }
+        EXPECT_EQ(inside, 0) << lbm::kernel_name(k) << ", blocks " << d.describe(2) << ", after step " << s;
+        EXPECT_EQ(outside, 0) << lbm::kernel_name(k) << ", blocks " << d.describe(2) << ", after step " << s;
+      }
+    }
 }
 
 TEST(BlockLattice, PlanePeriodic) {

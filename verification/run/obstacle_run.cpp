@@ -465,6 +465,35 @@ void add_final_field(const lbm::Lattice& lat, const LatticeUnits& u, double time
   out.files.emplace_back("fields/fields.pvd", vtk::collection({{im.time, "field_0000.vti"}}));
 }
 
+// The drag run's loop; on several processes the observers on rank 0 read the whole lattice where
+// it is gathered (output steps, health checks, the last step) and, after the ramp, the nodes about
+// the body that the windows' pressure difference and control surfaces read (a box of 2 radii
+// and 4 nodes about the centre), gathered at every step.
+void run_drag_loop(DragRun& run, Simulation& sim, std::vector<Observer*> observers) {
+  const long steps = run.s.steps, every = run.s.output_every;
+  if (!run.solver.distributed()) {
+    run_time_loop(sim, 1, steps, observers);
+    return;
+  }
+  const Grid& g = run.s.grid;
+  const double reach = 2.0 * run.body.radius + 4.0;
+  const std::array<int, 2> lo{std::max(0, static_cast<int>(std::floor(run.body.position.x() - reach))),
+                              std::max(0, static_cast<int>(std::floor(run.body.position.y() - reach)))};
+  const std::array<int, 2> hi{std::min(g.nx, static_cast<int>(std::ceil(run.body.position.x() + reach)) + 1),
+                              std::min(g.ny, static_cast<int>(std::ceil(run.body.position.y() + reach)) + 1)};
+  bool whole = false;
+  const auto gather_at = [&](long step, long last) {
+    whole = step == last || step % every == 0 || step % LatticeHealth::every == 0;
+    return whole || step > run.windows.ramp_steps;
+  };
+  const auto gather = [&] {
+    if (whole) run.solver.gather_lattice();
+    else run.solver.gather_lattice(lo, hi);
+  };
+  RootObservers on_root(gather, gather_at, std::move(observers));
+  run_time_loop(sim, 1, steps, {&on_root});
+}
+
 json drag_metrics(const DragRun& r, double u_max_lu) {
   const LatticeUnits& u = r.s.units;
   const DragWindows& w = r.windows;
@@ -537,9 +566,14 @@ RunOutput run_cylinder_drag(const CaseSpec& c, Progress& progress) {
                             "lift_coefficient", "pressure_difference", "ib_max_slip", "inflow_factor"};
   run.record(0);
 
+  if (parallel::size() > 1)
+    fb.solver.distribute(case_decomposition(s.grid, c.run.decomposition), parallel::rank(), c.run.halo_overlap);
   HeldBodiesSimulation sim(fb.solver, u, [&](long step) {
     const double factor = ramp(u.time_to_phys(static_cast<double>(step)), in.ramp_time);
-    if (step <= run.windows.ramp_steps + 1) set_inflow(fb.solver.lattice(), in, u_max_lu, factor);
+    if (step <= run.windows.ramp_steps + 1) {
+      set_inflow(fb.solver.lattice(), in, u_max_lu, factor);
+      fb.solver.boundary_values_changed();
+    }
   });
   EachStep loads([&](long step) { run.after_step(step); });
   LatticeHealth health(fb.solver.lattice(), u, c.run.mach_limit,
@@ -548,8 +582,10 @@ RunOutput run_cylinder_drag(const CaseSpec& c, Progress& progress) {
   DragRows rows(run, s.output_every);
   ProgressObserver shown(progress, sim);
   const auto loop_start = std::chrono::steady_clock::now();
-  run_time_loop(sim, 1, s.steps, {&loads, &health, &windows, &rows, &shown});
+  run_drag_loop(run, sim, {&loads, &health, &windows, &rows, &shown});
   const double loop_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();
+  fb.solver.gather_lattice();  // on blocks, the whole state for the final field (collective)
+  if (fb.solver.distributed()) add_block_performance(*fb.solver.blocks(), run.out.summary["performance"]);
   add_final_field(fb.solver.lattice(), u, u.time_to_phys(static_cast<double>(run.steps_done)), rho_out, run.out);
 
   json& sum = run.out.summary;

@@ -224,17 +224,13 @@ std::string TimeSeries::to_csv() const {
 
 // The kind of run the case asks for: dry DEM, the lattice alone, bodies held in a flow (the
 // analyses cylinder_drag, periodic_array, circular_couette), or particles in a fluid.
-// Cases that run on several processes (verification/run/block_loop.hpp): fluids without bodies,
-// plane or box, disks in a fluid (the coupled runner), every sphere run (held or settling) and
-// the plane's held bodies but the channel's (cylinder_drag: its inflow ramp); not dry runs.
-static bool runs_on_blocks(const CaseSpec& c) {
-  if (c.dry()) return false;
-  return !c.has_analysis("cylinder_drag");
-}
+// Cases that run on several processes (verification/run/block_loop.hpp): every run with a
+// lattice (fluids alone, bodies held or moving, plane or box); not dry runs.
+static bool runs_on_blocks(const CaseSpec& c) { return !c.dry(); }
 
 RunOutput run_simulation(const CaseSpec& c, Progress& progress, const Checkpointing& checkpoints) {
   if (parallel::size() > 1 && !runs_on_blocks(c))
-    throw InputError("run", "dry runs and cylinder_drag (its inflow ramp) run on one process only so far, not on " +
+    throw InputError("run", "a dry run (no fluid) runs on one process only, not on " +
                                 std::to_string(parallel::size()) + "; launch this case without mpirun");
   if (c.dry()) return run_dry(c, progress);
   if (c.domain.dimension == 3) {
