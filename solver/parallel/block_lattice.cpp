@@ -339,12 +339,7 @@ typename BlockLattice<L>::Box BlockLattice<L>::own_nodes(int r) const {
 
 template <class L>
 void BlockLattice<L>::gather(L& whole) const {
-  Box all;
-  all.hi = whole_size_;
-  const auto t0 = Clock::now();
-  gather_into(whole, all);
-  timings_.gather += seconds(t0, Clock::now());
-  ++timings_.gathers;
+  gather(whole, {0, 0, 0}, whole_size_);
 }
 
 template <class L>
