@@ -26,6 +26,7 @@
 #include "verification/run/errors.hpp"
 #include "verification/run/json_io.hpp"
 #include "verification/run/loop.hpp"
+#include "verification/run/observers.hpp"
 
 namespace ibdem {
 
@@ -57,6 +58,12 @@ class BlockSimulation : public Simulation {
   L& whole_;
   BeforeStep<L> before_step_;
 };
+
+// The steps at which every run's serial observers read the whole lattice: the last, each output
+// step (every `every`-th) and each health check; a run gathers the blocks at least there.
+inline bool observers_read_lattice(long step, long last, long every) {
+  return step == last || step % every == 0 || step % LatticeHealth::every == 0;
+}
 
 // The serial run's observers `inner`, on rank 0, after `gather()` (collective: the blocks into
 // the whole lattice on rank 0) at the steps where `gather_at(step, last)`; then the broadcast of

@@ -757,8 +757,8 @@ void run_on_blocks(const CaseSpec& c, const FluidSetup& s, const Checkpointing& 
   const long every_checkpoint = checkpoint_every(ckpt, s.units);
   const bool each_step = c.has_analysis("momentum_budget");
   const auto gather_at = [&](long step, long last) {
-    return each_step || step == last || step % s.output_every == 0 || step % LatticeHealth::every == 0 ||
-           loop.field_steps.count(step) || (every_checkpoint > 0 && step % every_checkpoint == 0);
+    return each_step || observers_read_lattice(step, last, s.output_every) || loop.field_steps.count(step) ||
+           (every_checkpoint > 0 && step % every_checkpoint == 0);
   };
   RootObservers on_root([&] { solver.gather_lattice(); }, gather_at, loop.observers);
   run_time_loop(loop.sim, loop.first, s.steps, {&on_root});

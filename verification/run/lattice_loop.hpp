@@ -76,7 +76,7 @@ void run_lattice_loop(const CaseSpec& c, const FluidSetup& s, L& lat, Progress& 
     ProgressObserver shown(progress, sim);
     const long every = s.output_every;
     const auto gather_at = [&](long step, long last) {
-      return step == last || step % every == 0 || step % BasicLatticeHealth<L>::every == 0 || field_steps.count(step);
+      return observers_read_lattice(step, last, every) || field_steps.count(step);
     };
     RootObservers on_root([&] { blocks.gather(lat); }, gather_at, {&health, &series, &snapshots, &shown});
     run_time_loop(sim, 1, s.steps, {&on_root});

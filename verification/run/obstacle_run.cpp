@@ -194,9 +194,7 @@ void run_held_loop(Simulation& sim, long steps, long every, std::function<void()
     run_time_loop(sim, 1, steps, observers);
     return;
   }
-  const auto gather_at = [every](long step, long last) {
-    return step == last || step % every == 0 || step % LatticeHealth::every == 0;
-  };
+  const auto gather_at = [every](long step, long last) { return observers_read_lattice(step, last, every); };
   RootObservers on_root(std::move(gather), gather_at, std::move(observers));
   run_time_loop(sim, 1, steps, {&on_root});
 }
@@ -483,7 +481,7 @@ void run_drag_loop(DragRun& run, Simulation& sim, std::vector<Observer*> observe
                               std::min(g.ny, static_cast<int>(std::ceil(run.body.position.y() + reach)) + 1)};
   bool whole = false;
   const auto gather_at = [&](long step, long last) {
-    whole = step == last || step % every == 0 || step % LatticeHealth::every == 0;
+    whole = observers_read_lattice(step, last, every);
     return whole || step > run.windows.ramp_steps;
   };
   const auto gather = [&] {
