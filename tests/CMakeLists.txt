@@ -146,6 +146,13 @@ if(MPI_CXX_FOUND)
   add_test(NAME mpi.run.ten_cate COMMAND ${_eq} ${_cases}/ten_cate.json ${CMAKE_BINARY_DIR}/mpi/ten_cate
     2 "3:[3,1,1]" "4:[2,1,2]" -- --set domain.cells_across_width=40 --set run.end_time=0.5 --set fluid.density=970
     --set fluid.kinematic_viscosity=0.0003845360824742268 --set fluid.tau=0.8)
+  # S7's two spheres thrown together across the cut along z at 3 ranks (5 contact episodes): both
+  # spheres' markers on one patch, the pair's contact in the DEM of every rank.
+  add_test(NAME mpi.run.sphere_pair COMMAND ${_eq} ${_cases}/sphere_pair.json ${CMAKE_BINARY_DIR}/mpi/sphere_pair
+    2 "3:[1,1,3]" "4:[2,1,2]" -- --set domain.cells_across_width=30 --set domain.depth=2
+    --set "particles.0.position=[0.5,0.5,1.2]" --set "particles.1.position=[0.49,0.5,1.41]"
+    --set "particles.1.velocity=[0,0,-2]" --set run.end_time=0.3 --set run.output_interval=0.005
+    --set "run.field_output=[0.1]")
   add_test(NAME mpi.run.sphere_array COMMAND ${_eq} ${_cases}/sphere_array.json ${CMAKE_BINARY_DIR}/mpi/sphere_array
     2 "3:[1,3,1]" "4:[2,2,1]" -- --set domain.cells_across_width=16 --set run.end_time=1)
   add_test(NAME mpi.run.spherical_couette COMMAND ${_eq} ${_cases}/spherical_couette.json
@@ -188,7 +195,7 @@ if(MPI_CXX_FOUND)
   set_tests_properties(mpi.refuses.verify PROPERTIES PASS_REGULAR_EXPRESSION
     "ibdem: error: verify: runs on one process \\(only ibdem run runs on several; launch this without mpirun\\)\n")
   set_tests_properties(mpi.run.taylor_green mpi.run.poiseuille mpi.run.duct_poiseuille mpi.run.single_disk
-    mpi.run.dkt mpi.run.many_disks_small mpi.run.settling_sphere_box mpi.run.settling_sphere mpi.run.ten_cate
+    mpi.run.dkt mpi.run.many_disks_small mpi.run.settling_sphere_box mpi.run.settling_sphere mpi.run.ten_cate mpi.run.sphere_pair
     mpi.run.sphere_array mpi.run.spherical_couette mpi.run.sphere_wall mpi.run.periodic_array
     mpi.run.circular_couette mpi.run.disk_wall mpi.run.cylinder_drag mpi.resume.in_place mpi.resume.fused mpi.refuses.dry
     mpi.refuses.blocks mpi.refuses.verify PROPERTIES LABELS mpi ENVIRONMENT "${_mpi_env};MPIEXEC=${MPIEXEC_EXECUTABLE}"

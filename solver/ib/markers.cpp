@@ -206,4 +206,18 @@ void mask_markers_inside_disks_reference(Markers& m, std::span<const Disk> disks
   }
 }
 
+void mask_markers_inside_spheres(Markers& m, std::span<const Sphere> spheres, const Grid& grid) {
+  for (std::size_t b = 0; b < m.size(); ++b) {
+    bool inside = false;
+    for (std::size_t k = 0; k < spheres.size() && !inside; ++k) {
+      if (static_cast<int>(k) == m.owner[b]) continue;
+      const Vec3 d(min_image(m.x[b] - spheres[k].centre.x(), grid.periodic_x, grid.nx),
+                   min_image(m.y[b] - spheres[k].centre.y(), grid.periodic_y, grid.ny),
+                   min_image(m.z[b] - spheres[k].centre.z(), grid.periodic_z, grid.nz));
+      inside = d.squaredNorm() < spheres[k].radius * spheres[k].radius;
+    }
+    m.active[b] = inside ? 0 : 1;
+  }
+}
+
 }  // namespace ibdem::ib

@@ -37,6 +37,11 @@ struct Disk {
   double radius = 0.0;
 };
 
+struct Sphere {
+  Vec3 centre = Vec3::Zero();
+  double radius = 0.0;
+};
+
 struct Markers {
   std::vector<double> x, y;                // X_b
   std::vector<double> ds;                  // arc element Delta s_b (METHOD.md §2)
@@ -86,5 +91,7 @@ void move_markers(Markers& m, std::span<const RigidMotion> bodies);
 void mask_markers_inside_disks(Markers& m, std::span<const Disk> disks, const Grid& grid);
 // Plain twin: every marker against every disk, O(markers x disks).
 void mask_markers_inside_disks_reference(Markers& m, std::span<const Disk> disks, const Grid& grid);
+// The same for markers of spheres, every marker against every sphere (the sphere runs have a few).
+void mask_markers_inside_spheres(Markers& m, std::span<const Sphere> spheres, const Grid& grid);
 
 }  // namespace ibdem::ib

@@ -118,6 +118,33 @@ TEST(Markers, MaskUsesMinimumImageAcrossPeriodicSeam) {
   EXPECT_GT(masked, 0);  // centres 14 apart through the seam, radii sum 16
 }
 
+// Spheres: the cap of each inside the other (beyond the plane halfway between equal spheres, of
+// height h = R - d / 2 and area 2 pi R h, h / 2R of the sphere) is left out, here across a
+// periodic seam; apart, every marker is active again.
+TEST(Markers, MaskLeavesOutMarkersInsideAnotherSphere) {
+  const Grid grid = Grid::box(64, 48, 48, true, false, false);
+  const double R = 8.0;
+  const std::vector<Sphere> spheres = {Sphere{Vec3(4.0, 24.0, 24.0), R}, Sphere{Vec3(62.0, 24.0, 24.0), R}};
+  Markers m;
+  for (int k = 0; k < 2; ++k) add_sphere_markers(m, k, R, 1.0, RigidMotion3{spheres[k].centre});
+  mask_markers_inside_spheres(m, spheres, grid);
+  int masked = 0;
+  for (std::size_t b = 0; b < m.size(); ++b) {
+    const Vec3& other = spheres[1 - m.owner[b]].centre;
+    double dx = m.x[b] - other.x();
+    dx -= 64.0 * std::round(dx / 64.0);
+    const bool inside = Vec3(dx, m.y[b] - other.y(), m.z[b] - other.z()).norm() < R;
+    EXPECT_EQ(m.active[b], inside ? 0 : 1) << "marker " << b;
+    masked += inside;
+  }
+  // Centres 6 apart through the seam: h = 5, 5 / 16 of each sphere's markers.
+  EXPECT_NEAR(masked, static_cast<double>(m.size()) * 5.0 / 16.0, 0.02 * static_cast<double>(m.size()));
+  move_markers(m, 1, RigidMotion3{Vec3(30.0, 24.0, 24.0)});
+  const std::vector<Sphere> apart = {spheres[0], Sphere{Vec3(30.0, 24.0, 24.0), R}};
+  mask_markers_inside_spheres(m, apart, grid);
+  for (auto a : m.active) EXPECT_EQ(a, 1);
+}
+
 // The binned mask must leave out exactly the markers its all-pairs twin leaves out (STYLE.md:
 // fast path, reference path, equivalence test): random polydisperse disks, many overlapping,
 // in walled and periodic grids, some pressed beyond a wall, with retracted markers.

@@ -86,7 +86,7 @@ TEST(CaseBox, WhatABoxDoesNotHaveYetIsRefused) {
   expect_box_error(d, "particles", "\"sphere_wall\" only so far");
   d = duct();
   d["run"]["analysis"] = "taylor_green";
-  expect_box_error(d, "run.analysis", "allowed: duct_poiseuille, sphere_array, spherical_couette, settling_sphere, sphere_wall, none");
+  expect_box_error(d, "run.analysis", "allowed: duct_poiseuille, sphere_array, spherical_couette, settling_sphere, sphere_wall, dkt, none");
   d = duct();
   d["domain"]["periodic"] = json::array();
   d["domain"]["boundaries"] = {{"back", "velocity_inlet"}, {"front", "pressure_outlet"}};
@@ -223,6 +223,27 @@ TEST(CaseBox, DiskWallNeedsAPrescribedApproachTowardsTheWall) {
   d = base;
   d["particles"][0]["prescribed"] = false;
   expect_sphere_wall_error(d, "particles", "\"prescribed\": true");
+}
+
+// S7's pair (verification/cases/sphere_pair.json): several free spheres settle in a box with
+// walls or a periodic cube (the array of the pair); spheres that overlap at the start are refused
+// (by the loader, as disks are).
+TEST(CaseBox, SettlingSpheresAreFreeAndApartAndPeriodicOnlyInACube) {
+  std::ifstream in(std::string(IBDEM_SOURCE_DIR) + "/verification/cases/sphere_pair.json");
+  const json base = json::parse(in);
+  json d = base;
+  d["particles"][1]["position"] = {0.5, 0.5, 7.15};
+  expect_sphere_wall_error(d, "particles.1.position", "overlaps particles.0");
+  d = base;
+  d["particles"][1]["fixed"] = true;
+  expect_sphere_wall_error(d, "particles.1", "no fixed or prescribed motion");
+  d = base;
+  d["particles"][1]["density"] = 1.0;
+  expect_sphere_wall_error(d, "particles.1.density", "must differ from the fluid's");
+  d = base;
+  for (const char* side : {"left", "right", "bottom", "top", "back", "front"}) d["domain"]["boundaries"][side] = "periodic";
+  d["domain"]["periodic"] = {"x", "y", "z"};
+  expect_sphere_wall_error(d, "domain", "needs a cube");
 }
 
 }  // namespace

@@ -464,12 +464,14 @@ void check_dimension(const CaseSpec& c) {
     if (*side != "wall" && *side != "periodic")
       throw InputError(std::string("domain.boundaries.") + name,
                        "is " + *side + "; a case with domain.dimension = 3 allows wall or periodic so far");
-  const std::string other =
-      c.analysis_outside({"none", "duct_poiseuille", "sphere_array", "spherical_couette", "settling_sphere", "sphere_wall"});
+  const std::string other = c.analysis_outside(
+      {"none", "duct_poiseuille", "sphere_array", "spherical_couette", "settling_sphere", "sphere_wall", "dkt"});
   if (!other.empty())
     throw InputError("run.analysis", "\"" + other +
                                          "\" is not available with domain.dimension = 3 (allowed: duct_poiseuille, "
-                                         "sphere_array, spherical_couette, settling_sphere, sphere_wall, none)");
+                                         "sphere_array, spherical_couette, settling_sphere, sphere_wall, dkt, none)");
+  if (c.has_analysis("dkt") && !c.has_analysis("settling_sphere"))
+    throw InputError("run.analysis", "\"dkt\" of two spheres goes with \"settling_sphere\": [\"settling_sphere\", \"dkt\"]");
   if (c.fluid->initial != "rest")
     throw InputError("fluid.initial", "a case with domain.dimension = 3 starts from rest so far (allowed: rest)");
   const double dx = c.domain.width / c.domain.cells_across_width;

@@ -104,8 +104,6 @@ Terminal terminal_speed(const std::vector<double>& t, const std::vector<double>&
 
 json number_or_null(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
 
-json body_id(int b) { return dem::is_wall(b) ? json(dem::body_name(b)) : json(b); }
-
 // Checkpoint file of a coupled run (OUT/checkpoint.bin, solver/core/archive.hpp): section
 // "ibdem::run_coupled", the case document after overrides (without run.checkpoint_interval,
 // which may change between the parts of a run), the last completed step, the solver
@@ -601,26 +599,6 @@ json particles_summary(const CaseSpec& c, const LatticeUnits& u, const coupling:
   return all;
 }
 
-json contacts_summary(const LatticeUnits& u, const coupling::CoupledSolver& solver) {
-  json all = json::array();
-  auto finite = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
-  for (const auto& r : solver.dem().contact_log()) {
-    json cj;
-    cj["bodies"] = {body_id(r.body_a), body_id(r.body_b)};
-    cj["first_time"] = u.time_to_phys(r.first_time);
-    cj["last_time"] = u.time_to_phys(r.last_time);
-    cj["duration"] = u.time_to_phys(r.duration);
-    cj["count"] = r.count;
-    cj["max_overlap"] = u.length_to_phys(r.max_overlap);
-    cj["max_overlap_over_radius"] = r.max_overlap_over_radius;
-    cj["normal_velocity_before"] = finite(u.velocity_to_phys(r.normal_velocity_before));
-    cj["normal_velocity_after"] = finite(u.velocity_to_phys(r.normal_velocity_after));
-    cj["restitution"] = finite(r.restitution);
-    all.push_back(cj);
-  }
-  return all;
-}
-
 // Wall-clock measurements: run_case files them under "performance", apart from the results.
 json timing_summary(const coupling::CoupledSolver& solver, const Grid& g, double loop_seconds, double output_seconds) {
   const coupling::Timings& tm = solver.timings();
@@ -835,7 +813,7 @@ RunOutput run_coupled(const CaseSpec& c, Progress& progress, const Checkpointing
   sum["lattice"]["dem_substeps"] = solver.substeps();
   sum["lattice"].update(ib_summary(c));
   sum["particles"] = particles_summary(c, u, solver, rec, markers);
-  sum["contacts"] = contacts_summary(u, solver);
+  sum["contacts"] = contacts_summary(u, solver.dem().contact_log());
   sum["timing"] = timing_summary(solver, s.grid, seconds, rec.output_seconds);
   sum["metrics"] = coupled_metrics(c, s, solver, rec, sum["particles"], u_scale, u0_phys);
   if (c.has_analysis("body_forces")) add_body_forces(out, solver.bodies(), solver.lattice(), u, sum["metrics"]);

@@ -161,6 +161,27 @@ dem::LubricationParameters lattice_lubrication(const ContactSpec& contact, const
   return p;
 }
 
+json contacts_summary(const LatticeUnits& u, const std::vector<dem::ContactRecord>& log) {
+  const auto body_id = [](int b) { return dem::is_wall(b) ? json(dem::body_name(b)) : json(b); };
+  json all = json::array();
+  auto finite = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+  for (const auto& r : log) {
+    json cj;
+    cj["bodies"] = {body_id(r.body_a), body_id(r.body_b)};
+    cj["first_time"] = u.time_to_phys(r.first_time);
+    cj["last_time"] = u.time_to_phys(r.last_time);
+    cj["duration"] = u.time_to_phys(r.duration);
+    cj["count"] = r.count;
+    cj["max_overlap"] = u.length_to_phys(r.max_overlap);
+    cj["max_overlap_over_radius"] = r.max_overlap_over_radius;
+    cj["normal_velocity_before"] = finite(u.velocity_to_phys(r.normal_velocity_before));
+    cj["normal_velocity_after"] = finite(u.velocity_to_phys(r.normal_velocity_after));
+    cj["restitution"] = finite(r.restitution);
+    all.push_back(cj);
+  }
+  return all;
+}
+
 ib::ForcingOptions forcing_options(const CaseSpec& c) {
   ib::ForcingOptions o;
   try {

@@ -9,6 +9,7 @@
 #include "solver/core/units.hpp"
 #include "solver/dem/contact_model.hpp"
 #include "solver/dem/lubrication.hpp"
+#include "solver/dem/system.hpp"
 #include "solver/ib/direct_forcing.hpp"
 #include "solver/lbm/lattice.hpp"
 #include "verification/run/case.hpp"
@@ -75,6 +76,10 @@ dem::ContactModel lattice_contact_model(const ContactSpec& contact, const Lattic
 // The lubrication correction of a fluid case in lattice units: on if contact.lubrication, h_c and
 // h_min as every case has them (solver/dem/lubrication.hpp), mu = rho_f nu with rho_f = 1.
 dem::LubricationParameters lattice_lubrication(const ContactSpec& contact, const LatticeUnits& u);
+
+// summary.json's "contacts" of a run with a fluid: the DEM's log of every pair that touched, in
+// physical units (bodies by index, walls by name; INTERFACE.md).
+json contacts_summary(const LatticeUnits& u, const std::vector<dem::ContactRecord>& log);
 // The direct forcing of the case's ib section (kernel, wall treatment, iterations); an unknown
 // kernel is an InputError naming ib.kernel.
 ib::ForcingOptions forcing_options(const CaseSpec& c);

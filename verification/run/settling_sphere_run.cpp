@@ -12,8 +12,13 @@
 // outer nodes): the sphere settles through fluid at rest, lands on the wall below it and comes to
 // rest there on the contact law; no force on the fluid.
 //
-// Each step follows METHOD.md §5 for one body: moments on a patch about the
-// sphere (its inside included), direct forcing, the hydrodynamic load -sum F ds plus the rate of
+// Several spheres (S7): in a box with walls, their drafting, kissing and tumbling (with the
+// analysis "dkt", verification/run/two_disk_metrics.hpp); in a periodic cube, the array of the
+// group, a pair in line against Stimson & Jeffery (1926).  All markers force the fluid in one pass
+// on one patch about every sphere, and the DEM carries the spheres' contacts with each other.
+//
+// Each step follows METHOD.md §5: moments on a patch about the
+// spheres (their insides included), direct forcing, the hydrodynamic load -sum F ds plus the rate of
 // the fluid momentum inside the sphere (§3, solid fractions of solver/ib/solid_fraction.hpp), the
 // sphere advanced by the DEM for spheres (dem::SphereSystem, I = 2 m R^2 / 5, velocity Verlet
 // with the load held over the fluid step, sub-cycled when a contact can start within it, METHOD.md
@@ -47,6 +52,7 @@
 #include "solver/ib/markers.hpp"
 #include "solver/ib/solid_fraction.hpp"
 #include "solver/lbm/lattice.hpp"
+#include "verification/analytic/brenner.hpp"
 #include "verification/analytic/periodic_array.hpp"
 #include "verification/analytic/terminal_velocity.hpp"
 #include "verification/run/errors.hpp"
@@ -72,14 +78,19 @@ int gravity_axis(const CaseSpec& c) {
 
 void check_settling_case(const CaseSpec& c) {
   const DomainSpec& d = c.domain;
-  if (c.particles.size() != 1 || c.particles[0].fixed || c.particles[0].prescribed)
-    throw InputError("particles", "\"settling_sphere\" needs exactly one free particle (not fixed or prescribed)");
   const bool periodic = d.periodic_x && d.periodic_y && d.periodic_z;
+  if (c.particles.empty()) throw InputError("particles", "\"settling_sphere\" needs at least one particle");
+  for (std::size_t i = 0; i < c.particles.size(); ++i) {
+    const ParticleSpec& p = c.particles[i];
+    const std::string key = "particles." + std::to_string(i);
+    if (p.fixed || p.prescribed)
+      throw InputError(key, "\"settling_sphere\" moves every particle freely: give it no fixed or prescribed motion");
+    if (p.density.value_or(c.fluid->density) == c.fluid->density)
+      throw InputError(key + ".density", "must differ from the fluid's for the sphere to settle");
+  }
   if (periodic && (d.width != d.height || d.width != d.depth))
     throw InputError("domain", "\"settling_sphere\" in a box periodic along all three axes needs a cube (the array's "
                                "cell); or give the box walls");
-  if (c.particles[0].density.value_or(c.fluid->density) == c.fluid->density)
-    throw InputError("particles.0.density", "must differ from the fluid's for the sphere to settle");
   if (c.fluid->body_force.norm() != 0.0 || c.fluid->body_force_z != 0.0)
     throw InputError("fluid.body_force", "\"settling_sphere\" sets the fluid's force itself (the balance of the "
                                          "sphere's buoyant weight); give none");
@@ -91,9 +102,9 @@ struct Sphere {
   double radius = 0.0, mass = 0.0, inertia = 0.0, volume = 0.0;
 };
 
-ib::RigidMotion3 motion_of(const dem::SphereSystem& dem) {
+ib::RigidMotion3 motion_of(const dem::SphereSystem& dem, int i) {
   const dem::Particles3& p = dem.particles();
-  return {p.position(0), p.orientation(0), p.velocity(0), p.angular_velocity(0)};
+  return {p.position(i), p.orientation(i), p.velocity(i), p.angular_velocity(i)};
 }
 
 // The fluid momentum inside the sphere on the lattice: sum alpha rho u over the cells it covers,
@@ -135,16 +146,22 @@ void add_body_timing(json& perf, const BodyClock& clock, std::size_t markers, st
   perf["timing"] = timing;
 }
 
-// One sphere moving through the lattice (METHOD.md §5 steps 1-3, 5 and 6 before the lattice's step
-// 4; contacts with the box's walls through the DEM).
-class SettlingSphere {
+// Spheres moving through the lattice (METHOD.md §5 steps 1-3, 5 and 6 before the lattice's step
+// 4; contacts with each other and with the box's walls through the DEM).  All markers force the
+// fluid in one pass on one patch about every sphere, as the disks' coupled solver does; markers
+// inside another sphere (a pair in contact) are left out (paper §2.5 step 1).
+class SettlingSpheres {
  public:
-  SettlingSphere(const Grid& g, const ib::ForcingOptions& o, dem::SphereSystem dem, Sphere s, double marker_radius,
-                 const Vec3& gravity, int steps_per_contact)
-      : dem_(std::move(dem)), sphere_(s), forcing_(g, o), patch_(g), marker_radius_(marker_radius), gravity_(gravity),
-        reach_(stencil_reach(o.transfer.kernel)),
-        substeps_(dem_.substeps(1.0, steps_per_contact)) {
-    ib::add_sphere_markers(markers_, 0, marker_radius_, 1.0, motion_of(dem_));
+  SettlingSpheres(const Grid& g, const ib::ForcingOptions& o, dem::SphereSystem dem, std::vector<Sphere> s,
+                  double retraction, const Vec3& gravity, int steps_per_contact)
+      : dem_(std::move(dem)), spheres_(std::move(s)), forcing_(g, o), patch_(g), grid_(g), gravity_(gravity),
+        reach_(stencil_reach(o.transfer.kernel)), substeps_(dem_.substeps(1.0, steps_per_contact)),
+        balls_(spheres_.size()), previous_(spheres_.size(), Vec3::Zero()), previous_omega_(spheres_.size(), Vec3::Zero()),
+        fluid_force_(spheres_.size(), Vec3::Zero()) {
+    for (std::size_t i = 0; i < spheres_.size(); ++i) {
+      balls_[i].shells = {spheres_[i].radius - retraction};
+      ib::add_sphere_markers(markers_, static_cast<int>(i), balls_[i].shells[0], 1.0, motion_of(dem_, static_cast<int>(i)));
+    }
   }
 
   // Everything of a fluid step but the lattice's own step, which follows with the force handed to
@@ -158,14 +175,23 @@ class SettlingSphere {
   std::size_t markers() const { return markers_.size(); }
   const ib::ForcingResult& last() const { return last_; }
   int last_substeps() const { return last_substeps_; }
+  // The hydrodynamic force on sphere i over the last step (lattice units).
+  const Vec3& fluid_force(int i) const { return fluid_force_[i]; }
 
  private:
-  void step_body(lbm::Lattice3& lat, const parallel::BlockLattice<lbm::Lattice3>* blocks) {
+  int count() const { return static_cast<int>(spheres_.size()); }
+
+  // The patch about every sphere, its moments and the forcing of all markers on them.
+  void force_fluid(lbm::Lattice3& lat, const parallel::BlockLattice<lbm::Lattice3>* blocks) {
     const dem::Particles3& p = dem_.particles();
     lat.clear_force_density();
-    patch_.build(p.position(0), {marker_radius_}, reach_, true);
+    for (int i = 0; i < count(); ++i) balls_[i].centre = p.position(i);
+    patch_.build(balls_, reach_, true);
     patch_.read_moments(lat, blocks);
-    if (first_) previous_ = inside_fluid(patch_, p.position(0), sphere_.radius, patch_.u), first_ = false;
+    if (first_)
+      for (int i = 0; i < count(); ++i) previous_[i] = inside_fluid(patch_, p.position(i), spheres_[i].radius, patch_.u);
+    first_ = false;
+    if (count() > 1) mask_markers();
     last_ = patch_.force(forcing_, markers_);
     // The fluid inside with the velocity the forcing leaves, u^nof + f_ib / (2 rho).
     for (int a = 0; a < 3; ++a) {
@@ -173,55 +199,85 @@ class SettlingSphere {
       for (std::size_t e = 0; e < patch_.size; ++e)
         forced_[a][e] = patch_.u[a][e] + 0.5 * patch_.f[a][e] / patch_.rho[e];
     }
-    const Vec3 now = inside_fluid(patch_, p.position(0), sphere_.radius, forced_);
+  }
+
+  void mask_markers() {
+    std::vector<ib::Sphere> bodies(spheres_.size());
+    for (int i = 0; i < count(); ++i) bodies[i] = {dem_.particles().position(i), spheres_[i].radius};
+    ib::mask_markers_inside_spheres(markers_, bodies, grid_);
+  }
+
+  void step_body(lbm::Lattice3& lat, const parallel::BlockLattice<lbm::Lattice3>* blocks) {
+    const dem::Particles3& p = dem_.particles();
+    force_fluid(lat, blocks);
+    for (int i = 0; i < count(); ++i) {
+      const Sphere& s = spheres_[i];
+      const Vec3 now = inside_fluid(patch_, p.position(i), s.radius, forced_);
+      fluid_force_[i] = -last_.force_on_fluid_3d[i] + (now - previous_[i]);
+      const double fluid_inertia = s.inertia * s.volume / s.mass;  // (rho_f / rho_p) I
+      const Vec3 torque = -last_.torque_on_fluid_3d[i] + fluid_inertia * (p.angular_velocity(i) - previous_omega_[i]);
+      previous_[i] = now;
+      previous_omega_[i] = p.angular_velocity(i);
+      // The load held over the fluid step (dt = 1); the lattice's step follows (run_lattice_loop),
+      // with the force density handed below.
+      dem_.set_external_load(i, fluid_force_[i] + (s.mass - s.volume) * gravity_, torque);
+    }
     patch_.hand_force(lat);
-    const Vec3 force = -last_.force_on_fluid_3d[0] + (now - previous_);
-    const double fluid_inertia = sphere_.inertia * sphere_.volume / sphere_.mass;  // (rho_f / rho_p) I
-    const Vec3 torque = -last_.torque_on_fluid_3d[0] + fluid_inertia * (p.angular_velocity(0) - previous_omega_);
-    previous_ = now;
-    previous_omega_ = p.angular_velocity(0);
-    // The load held over the fluid step (dt = 1), sub-steps only if a contact can start in it;
-    // the lattice's step follows (run_lattice_loop), with the force density handed above.
-    dem_.set_external_load(0, force + (sphere_.mass - sphere_.volume) * gravity_, torque);
+    // Sub-steps only if a contact can start in the fluid step.
     const bool contact =
         dem_.active_contacts() > 0 || coupling::surfaces_may_meet(p, dem_.box(), dem_.lubrication_reach());
     last_substeps_ = contact ? substeps_ : 1;
     for (int k = 0; k < last_substeps_; ++k) dem_.step(1.0 / last_substeps_);
-
-    ib::move_markers(markers_, 0, motion_of(dem_));
+    for (int i = 0; i < count(); ++i) ib::move_markers(markers_, i, motion_of(dem_, i));
   }
 
   BodyClock clock_;
   dem::SphereSystem dem_;
-  Sphere sphere_;
+  std::vector<Sphere> spheres_;
   ib::DirectForcing forcing_;
   ib::Markers markers_;
   Patch patch_;
-  double marker_radius_;
+  Grid grid_;
   Vec3 gravity_;
   double reach_;
   int substeps_ = 1, last_substeps_ = 1;
   bool first_ = true;
+  std::vector<Patch::Ball> balls_;
   std::array<std::vector<double>, 3> forced_;  // u^nof + f_ib / (2 rho) on the patch
-  Vec3 previous_ = Vec3::Zero();
-  Vec3 previous_omega_ = Vec3::Zero();
+  std::vector<Vec3> previous_, previous_omega_, fluid_force_;
   ib::ForcingResult last_;
 };
 
-// The case's sphere in the DEM of the lattice's box (walls at the faces of the outer nodes).
-dem::SphereSystem sphere_dem(const CaseSpec& c, const LatticeUnits& u, const Grid& g, const Vec3& centre,
-                             const Sphere& s, double u0_phys) {
+// The case's spheres in lattice units (particle i's density, the fluid's if it has none).
+std::vector<Sphere> lattice_spheres(const CaseSpec& c, const LatticeUnits& u) {
+  std::vector<Sphere> out;
+  for (const ParticleSpec& p : c.particles) {
+    Sphere sp;
+    sp.radius = u.length_to_lu(p.diameter / 2);
+    sp.volume = 4.0 * std::numbers::pi * sp.radius * sp.radius * sp.radius / 3.0;
+    sp.mass = p.density.value_or(c.fluid->density) / c.fluid->density * sp.volume;
+    sp.inertia = 0.4 * sp.mass * sp.radius * sp.radius;
+    out.push_back(sp);
+  }
+  return out;
+}
+
+// The case's spheres in the DEM of the lattice's box (walls at the faces of the outer nodes).
+dem::SphereSystem sphere_dem(const CaseSpec& c, const LatticeUnits& u, const Grid& g, const std::vector<Sphere>& s,
+                             double u0_phys) {
   dem::SphereSystem dem(lattice_contact_model(c.contact, u, u0_phys),
                         dem::Box3::closed(g.nx, g.ny, g.nz, g.periodic_x, g.periodic_y, g.periodic_z));
   dem.set_lubrication(lattice_lubrication(c.contact, u));
-  const ParticleSpec& p = c.particles[0];
-  dem::SphereSpec b;
-  b.position = centre;
-  b.velocity = Vec3(u.velocity_to_lu(p.velocity.x()), u.velocity_to_lu(p.velocity.y()), u.velocity_to_lu(p.velocity_z));
-  b.radius = s.radius;
-  b.mass = s.mass;
-  b.inertia = s.inertia;
-  dem.add_particle(b);
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const ParticleSpec& p = c.particles[i];
+    dem::SphereSpec b;
+    b.position = Vec3(u.length_to_lu(p.position.x()), u.length_to_lu(p.position.y()), u.length_to_lu(p.position_z));
+    b.velocity = Vec3(u.velocity_to_lu(p.velocity.x()), u.velocity_to_lu(p.velocity.y()), u.velocity_to_lu(p.velocity_z));
+    b.radius = s[i].radius;
+    b.mass = s[i].mass;
+    b.inertia = s[i].inertia;
+    dem.add_particle(b);
+  }
   return dem;
 }
 
@@ -266,10 +322,193 @@ void add_landing_metrics(const dem::SphereSystem& dem, double buoyant_weight_lu,
   m["final_speed_over_max"] = dem.particles().velocity(0).norm() / speed_max_lu;
 }
 
+// Several spheres in a box: each sphere's state and hydrodynamic force, and the overlap of every
+// contact pair (the spheres' pairs and each sphere with each wall of the box), as the plane's
+// coupled runs write them (INTERFACE.md "timeseries.csv").
+class SpheresSeries {
+ public:
+  SpheresSeries(const SettlingSpheres& body, const LatticeUnits& u) : body_(body), u_(u) {
+    const int n = body.dem().particles().size();
+    for (int a = 0; a < n; ++a) {
+      for (int b = a + 1; b < n; ++b) pairs_.emplace_back(a, b);
+      for (int w = 0; w < 6; ++w)
+        if (body.dem().box().has_wall(static_cast<dem::Wall>(w))) pairs_.emplace_back(a, dem::wall_body(static_cast<dem::Wall>(w)));
+    }
+  }
+  std::vector<std::string> columns() const {
+    std::vector<std::string> cols = {"t"};
+    for (int a = 0; a < body_.dem().particles().size(); ++a)
+      for (const char* q : {"x", "y", "z", "u", "v", "w", "omega_x", "omega_y", "omega_z", "fx", "fy", "fz"})
+        cols.push_back(std::string(q) + "_" + std::to_string(a));
+    for (const auto& [a, b] : pairs_) cols.push_back("overlap_" + std::to_string(a) + "_" + dem::body_name(b));
+    cols.insert(cols.end(), {"ib_max_slip", "dem_substeps"});
+    return cols;
+  }
+  std::vector<double> row(long step) const {
+    const dem::Particles3& p = body_.dem().particles();
+    std::vector<double> r{u_.time_to_phys(static_cast<double>(step))};
+    for (int a = 0; a < p.size(); ++a) {
+      const Vec3 x = p.position(a), v = p.velocity(a), w = p.angular_velocity(a), f = body_.fluid_force(a);
+      for (int k = 0; k < 3; ++k) r.push_back(u_.length_to_phys(x[k]));
+      for (int k = 0; k < 3; ++k) r.push_back(u_.velocity_to_phys(v[k]));
+      for (int k = 0; k < 3; ++k) r.push_back(u_.angular_velocity_to_phys(w[k]));
+      for (int k = 0; k < 3; ++k) r.push_back(u_.force_3d_to_phys(f[k]));
+    }
+    for (const auto& [a, b] : pairs_) r.push_back(u_.length_to_phys(body_.dem().overlap(a, b)));
+    r.push_back(u_.velocity_to_phys(body_.last().max_slip));
+    r.push_back(static_cast<double>(body_.last_substeps()));
+    return r;
+  }
+
+ private:
+  const SettlingSpheres& body_;
+  const LatticeUnits& u_;
+  std::vector<std::pair<int, int>> pairs_;
+};
+
+// What the steps of several spheres leave: each sphere's largest settling speed and speed.
+struct SpheresTrack {
+  std::vector<double> settling_max, speed_max;
+
+  void update(const dem::Particles3& p, int axis, double sign) {
+    settling_max.resize(p.size(), 0.0);
+    speed_max.resize(p.size(), 0.0);
+    for (int i = 0; i < p.size(); ++i) {
+      settling_max[i] = std::max(settling_max[i], sign * p.velocity(i)[axis]);
+      speed_max[i] = std::max(speed_max[i], p.velocity(i).norm());
+    }
+  }
+};
+
+// The metrics of several spheres (physical units); with the analysis "dkt" the events of the
+// pair follow from the series (verification/run/two_disk_metrics.hpp).
+json spheres_metrics(const SettlingSpheres& body, const SpheresTrack& t, const LatticeUnits& u, int axis, double sign) {
+  const dem::Particles3& p = body.dem().particles();
+  json m = json::object();
+  m["spheres"] = p.size();
+  json settling = json::array(), top = json::array();
+  for (int i = 0; i < p.size(); ++i) {
+    settling.push_back(sign * u.velocity_to_phys(p.velocity(i)[axis]));
+    top.push_back(u.velocity_to_phys(t.settling_max[i]));
+  }
+  m["settling_velocity"] = settling;
+  m["max_settling_velocity"] = top;
+  m["ib_max_slip"] = u.velocity_to_phys(body.last().max_slip);
+  m["markers"] = body.markers();
+  return m;
+}
+
+// Two equal spheres one above the other in a periodic cube, in Stokes flow (S7's array of pairs):
+// each settles relative to the fluid's mean flux at U_st (1 / lambda - 2 (1 - 1 / K(c))), with
+// U_st = (m - rho_f V) g / (6 pi mu a), lambda Stimson & Jeffery's at their separation and
+// 1 - 1 / K(c) the slowing of one sphere by its periodic images (Hasimoto's K of the fraction c of
+// one sphere, verification/analytic/periodic_array.hpp), doubled: to leading order in a / L the
+// pair's images are point forces 2F a cell apart.  mobility_over_theory is the pair's mean relative
+// velocity over that; the single sphere's (run_settling_sphere) is its own over U_st / K(c), so that
+// the two agree where the pair's interaction is Stimson & Jeffery's, whatever the scheme's
+// effective radius.  Null unless the pair is equal and aligned with gravity.
+void add_pair_array_metrics(const CaseSpec& c, const LatticeUnits& u, const lbm::Lattice3& lat,
+                            const dem::Particles3& q, int axis, double sign, json& m) {
+  const Grid& g = lat.grid();
+  Vec3 d = q.position(1) - q.position(0);
+  const int n[3] = {g.nx, g.ny, g.nz};
+  for (int k = 0; k < 3; ++k) d[k] -= n[k] * std::round(d[k] / n[k]);
+  const double flux = plane_flux(lat, axis, q.position(0) + 0.5 * d);
+  json rel = json::array();
+  double mean = 0.0;
+  for (int i = 0; i < q.size(); ++i) {
+    const double r = sign * u.velocity_to_phys(q.velocity(i)[axis] - flux);
+    rel.push_back(r);
+    mean += r / q.size();
+  }
+  m["relative_velocity"] = rel;
+  m["mobility_over_theory"] = nullptr;
+  if (q.size() != 2) return;
+  const ParticleSpec &p = c.particles[0], &o = c.particles[1];
+  const Vec3 start(o.position.x() - p.position.x(), o.position.y() - p.position.y(), o.position_z - p.position_z);
+  Vec3 lateral = start;  // released one above the other
+  lateral[axis] = 0.0;
+  const double a = p.diameter / 2, fraction = 4.0 * std::numbers::pi * a * a * a / (3.0 * std::pow(c.domain.width, 3));
+  if (p.diameter != o.diameter || p.density != o.density || lateral.norm() > 1e-12 * start.norm() || fraction > 0.25)
+    return;
+  const double image = 1.0 - 1.0 / analytic::simple_cubic_resistance(fraction);
+  const double lambda = analytic::stimson_jeffery_correction(d.norm() / q.radius[0]);
+  const FluidSpec& f = *c.fluid;
+  const double g_phys = std::abs(axis == 0 ? c.gravity.x() : (axis == 1 ? c.gravity.y() : c.gravity_z));
+  const double weight = (p.density.value_or(f.density) - f.density) * (4.0 * std::numbers::pi * a * a * a / 3.0) * g_phys;
+  const double stokes = std::abs(weight) / (6.0 * std::numbers::pi * f.density * f.kinematic_viscosity * a);
+  m["separation_over_radius"] = d.norm() / q.radius[0];
+  m["stimson_jeffery_lambda"] = lambda;
+  m["lambda_measured"] = 1.0 / (mean / stokes + 2.0 * image);
+  m["mobility_over_theory"] = mean / (stokes * (1.0 / lambda - 2.0 * image));
+}
+
+// Several free spheres in a box with walls.
+RunOutput run_settling_spheres(const CaseSpec& c, Progress& progress) {
+  const int axis = gravity_axis(c);
+  const FluidSpec& f = *c.fluid;
+  const FluidSetup s = make_fluid_setup(c);
+  const LatticeUnits& u = s.units;
+  const double g_phys = std::abs(axis == 0 ? c.gravity.x() : (axis == 1 ? c.gravity.y() : c.gravity_z));
+  const double mu = f.density * f.kinematic_viscosity;
+  double speed = 0.0, stokes = 0.0;  // the largest of the spheres' expected settling speeds
+  for (const ParticleSpec& p : c.particles) {
+    const double a = p.diameter / 2, ratio = p.density.value_or(f.density) / f.density;
+    const double weight = std::abs((ratio - 1.0) * f.density * (4.0 * std::numbers::pi * a * a * a / 3.0) * g_phys);
+    speed = std::max(speed, box_speed(weight, mu, f.kinematic_viscosity, a));
+    stokes = std::max(stokes, weight / (6.0 * std::numbers::pi * mu * a));
+  }
+  const bool periodic = periodic_box(c);  // an array of the case's group of spheres, in Stokes flow
+  check_mach(c, u, periodic ? stokes : speed, "expected settling velocity");
+  const std::vector<Sphere> spheres = lattice_spheres(c, u);
+  const Vec3 g_lu(u.acceleration_to_lu(c.gravity.x()), u.acceleration_to_lu(c.gravity.y()),
+                  u.acceleration_to_lu(c.gravity_z));
+  const Grid& g = s.grid;
+  lbm::Lattice3 lat = make_lattice<lbm::Lattice3>(s, lbm::BoundarySpec::from_grid(g));
+  if (periodic) {  // the fluid carries the spheres' buoyant weight, as for one sphere
+    double load = 0.0;
+    for (const Sphere& sp : spheres) load += sp.mass - sp.volume;
+    lat.set_body_force_density(-load * g_lu / static_cast<double>(g.cells()));
+  }
+  const double u0_phys = c.contact.impact_velocity ? *c.contact.impact_velocity : stokes;
+  SettlingSpheres body(g, forcing_options(c), sphere_dem(c, u, g, spheres, u0_phys), spheres, c.ib.retraction, g_lu,
+                       c.run.steps_per_contact);
+  const double sign = g_lu[axis] > 0.0 ? 1.0 : -1.0;  // settling speeds counted along gravity
+  const SpheresSeries series(body, u);
+  SpheresTrack track;
+  RunOutput out;
+  out.series.columns = series.columns();
+  auto record = [&](long step) { out.series.rows.push_back(series.row(step)); };
+  run_lattice_loop(c, s, lat, progress, record, out, [&](long, const auto* blocks) {
+    body.before_lattice_step(lat, blocks);
+    track.update(body.dem().particles(), axis, sign);
+  });
+  add_body_timing(out.summary["performance"], body.clock(), body.markers(), g.cells());
+  json m = spheres_metrics(body, track, u, axis, sign);
+  if (periodic) add_pair_array_metrics(c, u, lat, body.dem().particles(), axis, sign, m);
+  m["end_time"] = u.time_to_phys(static_cast<double>(s.steps));
+  out.summary["lattice"].update(ib_summary(c));
+  const dem::Particles3& q = body.dem().particles();
+  out.summary["particles"] = json::array();
+  for (int i = 0; i < q.size(); ++i) {
+    const ParticleSpec& p = c.particles[i];
+    const json at = {u.length_to_phys(q.x[i]), u.length_to_phys(q.y[i]), u.length_to_phys(q.z[i])};
+    out.summary["particles"].push_back({{"diameter", p.diameter},
+                                        {"density", p.density.value_or(f.density)},
+                                        {"position", at},
+                                        {"markers", body.markers() / q.size()},
+                                        {"max_reynolds", u.velocity_to_phys(track.speed_max[i]) * p.diameter / f.kinematic_viscosity}});
+  }
+  out.summary["contacts"] = contacts_summary(u, body.dem().contact_log());
+  out.summary["metrics"] = m;
+  return out;
+}
+
 }  // namespace
 
 RunOutput run_settling_sphere(const CaseSpec& c, Progress& progress) {
   check_settling_case(c);
+  if (c.particles.size() > 1) return run_settling_spheres(c, progress);
   const int axis = gravity_axis(c);
   const bool periodic = periodic_box(c);
   const FluidSpec& f = *c.fluid;
@@ -287,19 +526,16 @@ RunOutput run_settling_sphere(const CaseSpec& c, Progress& progress) {
   check_mach(c, u, periodic ? u_expected : box_speed(std::abs(weight), mu, f.kinematic_viscosity, a),
              "expected settling velocity");
 
-  Sphere sp;
-  sp.radius = u.length_to_lu(a);
-  sp.volume = 4.0 * std::numbers::pi * sp.radius * sp.radius * sp.radius / 3.0;
-  sp.mass = ratio * sp.volume;
-  sp.inertia = 0.4 * sp.mass * sp.radius * sp.radius;
+  const std::vector<Sphere> spheres = lattice_spheres(c, u);
+  const Sphere& sp = spheres[0];
   const Vec3 g_lu(u.acceleration_to_lu(c.gravity.x()), u.acceleration_to_lu(c.gravity.y()),
                   u.acceleration_to_lu(c.gravity_z));
   const Grid& g = s.grid;
   lbm::Lattice3 lat = make_lattice<lbm::Lattice3>(s, lbm::BoundarySpec::from_grid(g));
   if (periodic) lat.set_body_force_density(-(sp.mass - sp.volume) * g_lu / static_cast<double>(g.cells()));
   const double u0_phys = c.contact.impact_velocity ? *c.contact.impact_velocity : u_expected;
-  SettlingSphere body(g, forcing_options(c), sphere_dem(c, u, g, one.centre_lu, sp, u0_phys), sp,
-                      sp.radius - c.ib.retraction, g_lu, c.run.steps_per_contact);
+  SettlingSpheres body(g, forcing_options(c), sphere_dem(c, u, g, spheres, u0_phys), spheres, c.ib.retraction, g_lu,
+                       c.run.steps_per_contact);
   const dem::Particles3& q = body.dem().particles();
 
   const double sign = g_lu[axis] > 0.0 ? 1.0 : -1.0;  // settling speeds counted along gravity
@@ -330,7 +566,7 @@ RunOutput run_settling_sphere(const CaseSpec& c, Progress& progress) {
   json m = json::object();
   m["settling_velocity"] = sign * u.velocity_to_phys(q.velocity(0)[axis]);
   m["max_settling_velocity"] = u.velocity_to_phys(settling_max);
-  if (periodic) add_array_metrics(rel, drag(rel), fraction, k_scale, m);
+  if (periodic) add_array_metrics(rel, drag(rel), fraction, k_scale, m), m["mobility_over_theory"] = rel / u_expected;
   else add_landing_metrics(body.dem(), (sp.mass - sp.volume) * g_lu.norm(), speed_max, m);
   m["drag_change_last_tenth"] = change_over_last_tenth(out.series.rows, 8);
   m["lateral_velocity_ratio"] = lateral.norm() / std::abs(q.velocity(0)[axis]);

@@ -10,10 +10,15 @@ namespace ibdem {
 double stencil_reach(ib::Kernel kernel) { return ib::half_width(kernel) * std::sqrt(3.0) + 0.5; }
 
 void Patch::build(const Vec3& centre, const std::vector<double>& shells, double reach, bool inside) {
-  for (const Run& r : runs)
-    for (int i = 0; i < r.count; ++i) slot[grid.index(r.x0 + i, r.y, r.z)] = none;
-  runs.clear();
-  size = 0;
+  const Ball ball{centre, shells};
+  build(std::span<const Ball>(&ball, 1), reach, inside);
+}
+
+// The ball's nodes not yet taken, appended to nodes_ with the slot `taken` meanwhile.
+void Patch::add_ball(const Ball& ball, double reach, bool inside) {
+  constexpr std::uint32_t taken = none - 1;
+  const Vec3& centre = ball.centre;
+  const std::vector<double>& shells = ball.shells;
   const int n[3] = {grid.nx, grid.ny, grid.nz};
   const bool periodic[3] = {grid.periodic_x, grid.periodic_y, grid.periodic_z};
   const double largest = *std::max_element(shells.begin(), shells.end());
@@ -35,23 +40,37 @@ void Patch::build(const Vec3& centre, const std::vector<double>& shells, double 
     }
   }
   for (std::size_t k = 0; k < axis[2].size(); ++k)
-    for (std::size_t j = 0; j < axis[1].size(); ++j) {
-      bool open = false;  // the previous node of this row is in the patch
+    for (std::size_t j = 0; j < axis[1].size(); ++j)
       for (std::size_t i = 0; i < axis[0].size(); ++i) {
         const double d = Vec3(offset[0][i], offset[1][j], offset[2][k]).norm();
         const bool near = (inside && d <= largest) ||
                           std::any_of(shells.begin(), shells.end(), [&](double r) { return std::abs(d - r) <= reach; });
-        const int x = axis[0][i];
-        if (!near) {
-          open = false;
-          continue;
-        }
-        if (!open || x != axis[0][i - 1] + 1) runs.push_back({axis[1][j], axis[2][k], x, 0, size});
-        open = true;
-        ++runs.back().count;
-        slot[grid.index(x, axis[1][j], axis[2][k])] = static_cast<std::uint32_t>(size++);
+        const std::size_t node = grid.index(axis[0][i], axis[1][j], axis[2][k]);
+        if (!near || slot[node] != none) continue;
+        slot[node] = taken;
+        nodes_.push_back(node);
       }
-    }
+}
+
+void Patch::build(std::span<const Ball> balls, double reach, bool inside) {
+  for (const Run& r : runs)
+    for (int i = 0; i < r.count; ++i) slot[grid.index(r.x0 + i, r.y, r.z)] = none;
+  runs.clear();
+  nodes_.clear();
+  size = 0;
+  for (const Ball& b : balls) add_ball(b, reach, inside);
+  if (balls.size() > 1) std::sort(nodes_.begin(), nodes_.end());
+  const std::size_t nx = static_cast<std::size_t>(grid.nx), row = nx * static_cast<std::size_t>(grid.ny);
+  std::size_t previous = 0;
+  for (const std::size_t node : nodes_) {
+    const int x = static_cast<int>(node % nx), y = static_cast<int>((node / nx) % grid.ny);
+    const int z = static_cast<int>(node / row);
+    // A run goes on while the next node is the one after the last in the same row.
+    if (runs.empty() || node != previous + 1 || x == 0) runs.push_back({y, z, x, 0, size});
+    ++runs.back().count;
+    slot[node] = static_cast<std::uint32_t>(size++);
+    previous = node;
+  }
   rho.resize(size);
   for (int a = 0; a < 3; ++a) u[a].resize(size), f[a].assign(size, 0.0);
 }

@@ -7,6 +7,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "solver/core/grid.hpp"
@@ -35,9 +36,18 @@ struct Patch {
   };
   static constexpr std::uint32_t none = 0xffffffffu;
 
+  // Spheres about one centre: the shells' radii (markers within `reach` of any).
+  struct Ball {
+    Vec3 centre = Vec3::Zero();
+    std::vector<double> shells;
+  };
+
   explicit Patch(const Grid& g) : grid(g), slot(g.cells(), none) {}
   // (Re)builds the patch about `centre` (lattice coordinates); the fields are resized and f zeroed.
   void build(const Vec3& centre, const std::vector<double>& shells, double reach, bool inside);
+  // The same about several balls: the union of their nodes, each node once, runs in the grid's
+  // order (with one ball, the order of the loop above).
+  void build(std::span<const Ball> balls, double reach, bool inside);
   // rho and u^nof = (sum_i e_i f_i + f_body / 2) / rho on the patch.
   void read_moments(const lbm::Lattice3& lat);
   // The same from the blocks that step the lattice on several processes: each rank's own nodes
@@ -61,7 +71,10 @@ struct Patch {
   std::array<std::vector<double>, 3> u, f;
 
  private:
+  void add_ball(const Ball& ball, double reach, bool inside);
+
   parallel::RunBuffers buffers_;  // read_moments from blocks
+  std::vector<std::size_t> nodes_;  // build: grid indices of the patch in their order
 };
 
 // The one sphere of a case in a periodic cubic cell: its radius, the cell's side and the solid

@@ -35,23 +35,36 @@ json opt(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); 
 
 using Row = std::vector<double>;
 
-// The columns of the two disks in the time series, the upper one (at the start) first.
+// The columns of the two bodies in the time series, the upper one (at the start) first: disks in
+// a plane (x, y; gravity along -y) or spheres in a box (x, y, z; gravity along -z).  The vertical
+// is the last position column, its velocity v (disks) or w (spheres).
 struct TwoDisks {
   int it, up, lo;
-  int xu, yu, vu, xl, yl, vl;
+  bool box;
+  int xu, yu, zu, vu, xl, yl, zl, vl;  // zu, zl: the vertical position columns (y of disks)
   double r_sum;  // sum of the radii, also the mean diameter
   // Surface gap of a row.
-  double gap(const Row& r) const { return std::hypot(r[xu] - r[xl], r[yu] - r[yl]) - r_sum; }
+  double gap(const Row& r) const {
+    const double dx = r[xu] - r[xl], dy = r[yu] - r[yl];
+    return (box ? std::hypot(dx, dy, r[zu] - r[zl]) : std::hypot(dx, dy)) - r_sum;
+  }
+  // Height of the upper body over the lower one.
+  double rise(const Row& r) const { return r[zu] - r[zl]; }
 };
+
+double height(const ParticleSpec& p, bool box) { return box ? p.position_z : p.position.y(); }
 
 TwoDisks two_disks(const CaseSpec& c, const TimeSeries& s) {
   TwoDisks d;
+  d.box = c.domain.dimension == 3;
   d.it = column_index(s, "t");
-  d.up = c.particles[0].position.y() >= c.particles[1].position.y() ? 0 : 1;
+  d.up = height(c.particles[0], d.box) >= height(c.particles[1], d.box) ? 0 : 1;
   d.lo = 1 - d.up;
   const auto col = [&](const char* q, int p) { return column_index(s, std::string(q) + "_" + std::to_string(p)); };
-  d.xu = col("x", d.up), d.yu = col("y", d.up), d.vu = col("v", d.up);
-  d.xl = col("x", d.lo), d.yl = col("y", d.lo), d.vl = col("v", d.lo);
+  const char* vertical = d.box ? "z" : "y";
+  const char* speed = d.box ? "w" : "v";
+  d.xu = col("x", d.up), d.yu = col("y", d.up), d.zu = col(vertical, d.up), d.vu = col(speed, d.up);
+  d.xl = col("x", d.lo), d.yl = col("y", d.lo), d.zl = col(vertical, d.lo), d.vl = col(speed, d.lo);
   d.r_sum = 0.5 * (c.particles[0].diameter + c.particles[1].diameter);
   return d;
 }
@@ -94,10 +107,10 @@ DktEvents dkt_events(const TimeSeries& s, const TwoDisks& d, double dx, const Pa
     if (!e.kissing || t < *e.kissing) e.kissing = t;
   if (e.kissing) {
     e.kissing_end = first_crossing(s, d.it, *e.kissing, [&](const Row& r) { return dx - d.gap(r); });
-    e.tumbling = first_crossing(s, d.it, *e.kissing, [&](const Row& r) { return r[d.yu] - r[d.yl]; });
+    e.tumbling = first_crossing(s, d.it, *e.kissing, [&](const Row& r) { return d.rise(r); });
     if (e.tumbling)
       e.overtaking =
-          first_crossing(s, d.it, *e.tumbling, [&](const Row& r) { return r[d.yu] - r[d.yl] + d.r_sum; });
+          first_crossing(s, d.it, *e.tumbling, [&](const Row& r) { return d.rise(r) + d.r_sum; });
   }
   return e;
 }
@@ -152,19 +165,23 @@ double max_reynolds(const json& summary) {
 void add_two_disk_metrics(const CaseSpec& c, double dx, RunOutput& out) {
   if (c.particles.size() != 2)
     throw InputError("run.analysis", "\"dkt\" needs exactly two particles, the case has " + std::to_string(c.particles.size()));
+  if (c.domain.dimension == 3 && (c.gravity.x() != 0.0 || c.gravity.y() != 0.0 || c.gravity_z >= 0.0))
+    throw InputError("gravity", "\"dkt\" of two spheres needs gravity along -z, e.g. [0, 0, -981]");
   TimeSeries& s = out.series;
   if (s.rows.size() < 2) return;
   const TwoDisks d = two_disks(c, s);
   const PairContact pc = pair_contact(out.summary);
   const DktEvents e = dkt_events(s, d, dx, pc);
   const Kissing k = kissing_time(s, d, dx);
-  const bool sequence = e.drafting && e.kissing && e.tumbling && e.overtaking && *e.drafting < *e.kissing &&
-                        *e.kissing < *e.tumbling && *e.tumbling < *e.overtaking;
+  const bool dkt = e.drafting && e.kissing && e.tumbling && *e.drafting < *e.kissing && *e.kissing < *e.tumbling;
+  const bool sequence = dkt && e.overtaking && *e.tumbling < *e.overtaking;
   const auto [min_gap, t_min_gap] = add_gap_column(s, d);
 
   json& m = out.summary["metrics"];
   m["upper_particle"] = d.up;
-  m["initial_offset"] = std::abs(c.particles[d.up].position.x() - c.particles[d.lo].position.x());
+  const ParticleSpec &pu = c.particles[d.up], &pl = c.particles[d.lo];
+  m["initial_offset"] = d.box ? std::hypot(pu.position.x() - pl.position.x(), pu.position.y() - pl.position.y())
+                              : std::abs(pu.position.x() - pl.position.x());
   m["drafting_time"] = opt(e.drafting);
   m["kissing_time"] = opt(e.kissing);
   m["kissing_end_time"] = opt(e.kissing_end);
@@ -179,6 +196,7 @@ void add_two_disk_metrics(const CaseSpec& c, double dx, RunOutput& out) {
   m["contact_count"] = pc.count;
   m["peak_overlap_over_radius"] = pc.peak_overlap_over_radius;
   m["sequence_ok"] = sequence ? 1 : 0;
+  m["drafting_kissing_tumbling_ok"] = dkt ? 1 : 0;
   m["end_time_reached"] = s.rows.back()[d.it];
   m["max_reynolds"] = max_reynolds(out.summary);
 }

@@ -1,5 +1,7 @@
 // Brenner's (1961) series for a sphere moving towards a wall against the paper's own table and
-// against both limits: the reflection far away and the Cox-Brenner expansion near contact.
+// against both limits: the reflection far away and the Cox-Brenner expansion near contact; and
+// Stimson & Jeffery's (1926) for two spheres settling in line, against its touching value and the
+// reflection far apart.
 
 #include <gtest/gtest.h>
 
@@ -65,6 +67,31 @@ TEST(Brenner, RejectsASphereThroughTheWall) {
   EXPECT_THROW(brenner_wall_correction(1.0), std::invalid_argument);
   EXPECT_THROW(brenner_wall_correction(0.5), std::invalid_argument);
   EXPECT_THROW(brenner_wall_correction(std::nan("")), std::invalid_argument);
+}
+
+TEST(StimsonJeffery, TouchingSpheresHaveThePapersValue) {
+  std::ifstream in(std::string(IBDEM_SOURCE_DIR) + "/reference_data/stimson_jeffery_1926.json");
+  const double touching = nlohmann::json::parse(in).at("values").at("touching").at("lambda").get<double>();
+  // Three decimals: half a unit of the last; the series at a gap of 1e-6 radii is its limit to 1e-5.
+  EXPECT_NEAR(stimson_jeffery_correction(2.0 + 1e-6), touching, 0.5e-3);
+}
+
+TEST(StimsonJeffery, FarApartEachSphereFeelsTheOthersStokeslet) {
+  // U = F / (6 pi mu a) + F / (4 pi mu l): lambda = 1 - (3/2) x + (9/4) x^2 + O(x^3), x = a / l,
+  // the O(x^3) term below 3 x^3.
+  for (double l : {20.0, 40.0, 100.0}) {
+    const double x = 1.0 / l;
+    EXPECT_NEAR(stimson_jeffery_correction(l), 1.0 - 1.5 * x + 2.25 * x * x, 3.0 * x * x * x) << l;
+  }
+  // Between the limits it rises monotonically from 0.645 to 1.
+  double previous = stimson_jeffery_correction(2.001);
+  for (double l = 2.1; l < 30.0; l += 0.5) {
+    const double lambda = stimson_jeffery_correction(l);
+    EXPECT_GT(lambda, previous) << l;
+    EXPECT_LT(lambda, 1.0) << l;
+    previous = lambda;
+  }
+  EXPECT_THROW(stimson_jeffery_correction(2.0), std::invalid_argument);
 }
 
 }  // namespace
