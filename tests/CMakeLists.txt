@@ -148,11 +148,11 @@ if(MPI_CXX_FOUND)
     --set fluid.kinematic_viscosity=0.0003845360824742268 --set fluid.tau=0.8)
   # S7's two spheres thrown together across the cut along z at 3 ranks (5 contact episodes): both
   # spheres' markers on one patch, the pair's contact in the DEM of every rank.
+  set(_pair_contact --set domain.cells_across_width=30 --set domain.depth=2
+      --set "particles.0.position=[0.5,0.5,1.2]" --set "particles.1.position=[0.49,0.5,1.41]"
+      --set "particles.1.velocity=[0,0,-2]" --set run.end_time=0.3 --set run.output_interval=0.005)
   add_test(NAME mpi.run.sphere_pair COMMAND ${_eq} ${_cases}/sphere_pair.json ${CMAKE_BINARY_DIR}/mpi/sphere_pair
-    2 "3:[1,1,3]" "4:[2,1,2]" -- --set domain.cells_across_width=30 --set domain.depth=2
-    --set "particles.0.position=[0.5,0.5,1.2]" --set "particles.1.position=[0.49,0.5,1.41]"
-    --set "particles.1.velocity=[0,0,-2]" --set run.end_time=0.3 --set run.output_interval=0.005
-    --set "run.field_output=[0.1]")
+    2 "3:[1,1,3]" "4:[2,1,2]" -- ${_pair_contact} --set "run.field_output=[0.1]")
   add_test(NAME mpi.run.sphere_array COMMAND ${_eq} ${_cases}/sphere_array.json ${CMAKE_BINARY_DIR}/mpi/sphere_array
     2 "3:[1,3,1]" "4:[2,2,1]" -- --set domain.cells_across_width=16 --set run.end_time=1)
   add_test(NAME mpi.run.spherical_couette COMMAND ${_eq} ${_cases}/spherical_couette.json
@@ -181,6 +181,11 @@ if(MPI_CXX_FOUND)
     ${_dkt_contact} --set run.checkpoint_interval=0.05)
   add_test(NAME mpi.resume.fused COMMAND ${_res} ${CMAKE_BINARY_DIR}/mpi/resume_fused 12 3 4 1 --
     ${_dkt_contact} --set run.checkpoint_interval=0.05 --set fluid.collision=fused)
+  # S7's pair thrown together (the sphere run's loop, verification/run/lattice_loop.hpp): stopped
+  # on 3 ranks at step 9, inside the pair's contact, resumed on 2, 1 and 4.
+  add_test(NAME mpi.resume.sphere_pair COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi/resume_across_ranks.sh
+    $<TARGET_FILE:ibdem> ${_cases}/sphere_pair.json ${CMAKE_BINARY_DIR}/mpi/resume_sphere_pair 9 3 2 1 4 --
+    ${_pair_contact} --set "run.field_output=[0.02,0.25]" --set run.checkpoint_interval=0.0139)
   # Refused before the run, in one line from rank 0.
   add_test(NAME mpi.refuses.dry COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 $<TARGET_FILE:ibdem> run
     ${_cases}/dry_head_on.json --out ${CMAKE_BINARY_DIR}/mpi/refused --quiet)
@@ -197,7 +202,7 @@ if(MPI_CXX_FOUND)
   set_tests_properties(mpi.run.taylor_green mpi.run.poiseuille mpi.run.duct_poiseuille mpi.run.single_disk
     mpi.run.dkt mpi.run.many_disks_small mpi.run.settling_sphere_box mpi.run.settling_sphere mpi.run.ten_cate mpi.run.sphere_pair
     mpi.run.sphere_array mpi.run.spherical_couette mpi.run.sphere_wall mpi.run.periodic_array
-    mpi.run.circular_couette mpi.run.disk_wall mpi.run.cylinder_drag mpi.resume.in_place mpi.resume.fused mpi.refuses.dry
+    mpi.run.circular_couette mpi.run.disk_wall mpi.run.cylinder_drag mpi.resume.in_place mpi.resume.fused mpi.resume.sphere_pair mpi.refuses.dry
     mpi.refuses.blocks mpi.refuses.verify PROPERTIES LABELS mpi ENVIRONMENT "${_mpi_env};MPIEXEC=${MPIEXEC_EXECUTABLE}"
     TIMEOUT 600)
 endif()

@@ -1,6 +1,7 @@
-// Restart of a run (run.checkpoint_interval, ibdem run --resume; verification/run/coupled_run.cpp):
-// a coupled two-disk run stopped part-way and resumed writes the same timeseries.csv, field
-// snapshots and summary.json (apart from wall-clock timings) as one that ran straight through,
+// Restart of a run (run.checkpoint_interval, ibdem run --resume; verification/run/coupled_run.cpp,
+// and lattice_loop.hpp for spheres): a coupled two-disk run, or settling spheres, stopped part-way
+// and resumed writes the same timeseries.csv, field snapshots and summary.json (apart from
+// wall-clock timings) as one that ran straight through,
 // stopped during an active contact and after it; SIGTERM keeps a checkpoint to resume from; a
 // changed case, a corrupt or missing checkpoint and unsupported cases are refused with exit 2.
 //
@@ -215,6 +216,66 @@ TEST(Resume, CorruptTruncatedOrMissingCheckpointIsRefused) {
                  "--resume: no checkpoint in elsewhere");
 }
 
+// Runs tmp/case.json straight through and in parts: stopped at each of `stops` (the first
+// afresh, the others resumed; each ends with exit 4, the checkpoint of its step and no summary),
+// then resumed to the end with a stop requested at `never`, a step before the last stop that a
+// resumed run does not pass again; the parts must repeat the straight run.
+void expect_parts_repeat_straight(const TempDir& tmp, const std::vector<long>& stops, long never) {
+  const RunResult straight = run_ibdem(run_args("straight"), tmp.path());
+  ASSERT_EQ(straight.status.code, 0) << straight.err;
+  for (std::size_t k = 0; k < stops.size(); ++k) {
+    const RunResult part = run_stopping_at(stops[k], run_args("parts", k == 0 ? std::vector<std::string>{}
+                                                                                : std::vector<std::string>{"--resume"}),
+                                           tmp.path());
+    ASSERT_EQ(part.status.code, 4) << part.err;
+    EXPECT_NE(part.err.find("checkpoint of step " + std::to_string(stops[k])), std::string::npos) << part.err;
+    EXPECT_FALSE(fs::exists(tmp / "parts" / "summary.json"));
+  }
+  const RunResult last = run_stopping_at(never, run_args("parts", {"--resume"}), tmp.path());
+  ASSERT_EQ(last.status.code, 0) << last.err;
+  expect_same_outputs(tmp / "straight", tmp / "parts");
+}
+
+// Spheres (verification/run/lattice_loop.hpp's checkpoints, the settling runner's state): S7's
+// pair thrown together, stopped during the pair's contact (step 9) and after it and the first
+// snapshot (step 40); one sphere falling in S6's box.
+json sphere_pair_case() {
+  json c = json::parse(read_text(fs::path(IBDEM_SOURCE_DIR) / "verification/cases/sphere_pair.json"));
+  c["domain"]["cells_across_width"] = 30;
+  c["domain"]["depth"] = 2.0;
+  c["particles"][0]["position"] = {0.5, 0.5, 1.2};
+  c["particles"][1]["position"] = {0.49, 0.5, 1.41};
+  c["particles"][1]["velocity"] = {0.0, 0.0, -2.0};
+  c["run"]["end_time"] = 0.15;
+  c["run"]["output_interval"] = 0.005;
+  c["run"]["field_output"] = {0.02, 0.12};
+  c["run"]["checkpoint_interval"] = 0.0139;  // every 5 steps of 2.78e-3 s
+  return c;
+}
+
+TEST(Resume, SpheresStoppedDuringAndAfterTheirContactResumeToTheStraightRun) {
+  TempDir tmp;
+  write_text(tmp / "case.json", sphere_pair_case().dump(1));
+  expect_parts_repeat_straight(tmp, {9, 40}, 20);
+  // The premise: the pair is in contact at step 9 (t = 0.025) and apart again at step 40.
+  const json contact = json::parse(read_text(tmp / "straight" / "summary.json"))["contacts"].at(0);
+  EXPECT_EQ(contact["bodies"], json::array({0, 1}));
+  EXPECT_LT(contact["first_time"].get<double>(), 0.025);
+  EXPECT_GT(contact["last_time"].get<double>(), 0.025);
+  EXPECT_LT(contact["last_time"].get<double>(), 0.111);
+}
+
+TEST(Resume, OneSettlingSphereResumesToTheStraightRun) {
+  TempDir tmp;
+  json c = json::parse(read_text(fs::path(IBDEM_SOURCE_DIR) / "verification/cases/settling_sphere_box.json"));
+  c["domain"]["cells_across_width"] = 16;
+  c["run"]["end_time"] = 0.5;
+  c["run"]["field_output"] = {0.4};
+  c["run"]["checkpoint_interval"] = 0.1;
+  write_text(tmp / "case.json", c.dump(1));
+  expect_parts_repeat_straight(tmp, {30}, 10);
+}
+
 TEST(Resume, CasesWithoutParticlesInAFluidAreRefused) {
   TempDir tmp;
   write_text(tmp / "case.json", source_case("poiseuille.json").dump());
@@ -225,6 +286,9 @@ TEST(Resume, CasesWithoutParticlesInAFluidAreRefused) {
   write_text(tmp / "case.json", source_case("dry_head_on.json").dump());
   expect_refused(run_ibdem(run_args("out", {"--resume"}), tmp.path()), tmp / "out",
                  "--resume: checkpoints are supported for cases with particles in a fluid");
+  write_text(tmp / "case.json", source_case("sphere_array.json").dump());  // a held sphere
+  expect_refused(run_ibdem(run_args("out", {"--set", "run.checkpoint_interval=0.5"}), tmp.path()), tmp / "out",
+                 "run.checkpoint_interval: checkpoints are supported for cases with particles in a fluid");
   // Out of range.
   write_text(tmp / "case.json", two_disk_case(0.2, 0.05).dump(1));
   expect_refused(run_ibdem(run_args("out", {"--set", "run.checkpoint_interval=-1"}), tmp.path()), tmp / "out",

@@ -23,6 +23,7 @@
 #include "solver/lbm/lattice.hpp"
 #include "solver/parallel/communicator.hpp"
 #include "verification/run/block_loop.hpp"
+#include "verification/run/checkpoint.hpp"
 #include "verification/run/errors.hpp"
 #include "verification/run/fluid_setup.hpp"
 #include "verification/run/loop.hpp"
@@ -112,70 +113,6 @@ json number_or_null(const std::optional<double>& v) { return v ? json(*v) : json
 constexpr const char* run_section = "ibdem::run_coupled";
 constexpr int run_section_version = 1;
 
-json checkpointed_case(const CaseSpec& c) {
-  json doc = c.raw;
-  if (doc.contains("run") && doc["run"].is_object()) doc["run"].erase("checkpoint_interval");
-  return doc;
-}
-
-std::string short_dump(const json& v) {
-  std::string s = v.dump();
-  if (s.size() > 60) s = s.substr(0, 57) + "...";
-  return s;
-}
-
-// Dotted path of the first place where two case documents differ ("" if equal).
-std::string first_difference(const json& a, const json& b, const std::string& path) {
-  const auto join = [&](const std::string& k) { return path.empty() ? k : path + "." + k; };
-  if (a.is_object() && b.is_object()) {
-    std::set<std::string> keys;
-    for (auto it = a.begin(); it != a.end(); ++it) keys.insert(it.key());
-    for (auto it = b.begin(); it != b.end(); ++it) keys.insert(it.key());
-    for (const auto& k : keys) {
-      if (!a.contains(k) || !b.contains(k)) return join(k);
-      const std::string d = first_difference(a[k], b[k], join(k));
-      if (!d.empty()) return d;
-    }
-    return "";
-  }
-  if (a.is_array() && b.is_array()) {
-    for (std::size_t i = 0; i < std::min(a.size(), b.size()); ++i) {
-      const std::string d = first_difference(a[i], b[i], join(std::to_string(i)));
-      if (!d.empty()) return d;
-    }
-    return a.size() == b.size() ? "" : join(std::to_string(std::min(a.size(), b.size())));
-  }
-  return a == b ? "" : (path.empty() ? "case" : path);
-}
-
-// The value at a dotted path, or null.
-json at_path(const json& doc, const std::string& path) {
-  const json* v = &doc;
-  std::stringstream ss(path);
-  for (std::string k; std::getline(ss, k, '.');) {
-    if (v->is_object() && v->contains(k)) v = &(*v)[k];
-    else if (v->is_array() && !k.empty() && k.find_first_not_of("0123456789") == std::string::npos &&
-             std::stoul(k) < v->size())
-      v = &(*v)[std::stoul(k)];
-    else return json("(absent)");
-  }
-  return *v;
-}
-
-std::string read_checkpoint_file(const std::filesystem::path& file) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(file, ec)) {
-    const std::string dir = file.parent_path().empty() ? std::string(".") : file.parent_path().string();
-    throw InputError("--resume", "no checkpoint in " + dir + " (expected " + file.string() +
-                                     "; run with run.checkpoint_interval > 0 first)");
-  }
-  std::ifstream in(file, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  if (!in && !in.eof()) throw InputError(file.string(), "cannot be read");
-  return ss.str();
-}
-
 
 void check_coupled_case(const CaseSpec& c) {
   const FluidSpec& f = *c.fluid;
@@ -183,43 +120,6 @@ void check_coupled_case(const CaseSpec& c) {
   if (f.initial != "rest") throw InputError("fluid.initial", "must be \"rest\" for cases with particles");
   require_analyses(c, {"dkt", "body_forces", "momentum_budget", "suspension"}, "a case with particles in a fluid");
   check_suspension_analyses(c);
-}
-
-// Where a resumed run starts: the checkpoint, its case compared with this one, and its step.
-// A checkpoint that does not read (ArchiveError) is bad input, named by its file.
-struct ResumePoint {
-  std::string bytes;
-  std::optional<Reader> in;
-  long step = 0;
-};
-
-InputError archive_failure(const Checkpointing& ckpt, const ArchiveError& e) {
-  return InputError(ckpt.file.string(), e.what());
-}
-
-void open_checkpoint(const CaseSpec& c, const Checkpointing& ckpt, long steps, ResumePoint& r) {
-  r.bytes = read_checkpoint_file(ckpt.file);
-  try {
-    r.in.emplace(r.bytes);
-    r.in->section(run_section, run_section_version);
-    const std::string doc = r.in->get_string();
-    json saved;
-    try {
-      saved = json::parse(doc);
-    } catch (const json::exception&) {
-      r.in->fail("the stored case document is not JSON");
-    }
-    const json now = checkpointed_case(c);
-    if (const std::string key = first_difference(saved, now, ""); !key.empty())
-      throw InputError(key, "the case differs from the checkpointed one in " + ckpt.file.string() +
-                                " (checkpoint: " + short_dump(at_path(saved, key)) + ", now: " +
-                                short_dump(at_path(now, key)) + "); resume with the same case and --set overrides");
-    r.step = static_cast<long>(r.in->get_int64());
-    if (r.step < 0 || r.step > steps)
-      r.in->fail("step " + std::to_string(r.step) + " outside the run's [0, " + std::to_string(steps) + "]");
-  } catch (const ArchiveError& e) {
-    throw archive_failure(ckpt, e);
-  }
 }
 
 // Velocity scale for the Mach check: settling estimate plus any initial motion.
@@ -531,32 +431,6 @@ void CoupledRun::load_checkpoint(Reader& in, long resume_step) {
   out_.files = std::move(files);
 }
 
-// Checkpoints every `every` steps (0: none) before the last, and at a stop request.
-class Checkpointer : public Observer {
- public:
-  Checkpointer(const CoupledRun& run, const Checkpointing& ckpt, long every, const LatticeUnits& u,
-               std::function<double()> loop_seconds)
-      : run_(run), ckpt_(ckpt), every_(every), u_(u), loop_seconds_(std::move(loop_seconds)) {}
-  void after_step(long step, long last) override {
-    // A checkpoint holds the state after this step and everything recorded up to it.
-    saved_ = every_ > 0 && step % every_ == 0 && step < last;
-    if (saved_) run_.save_checkpoint(ckpt_.file, step, loop_seconds_());
-  }
-  void interrupted(long step) override {
-    if (every_ <= 0) return;
-    if (!saved_) run_.save_checkpoint(ckpt_.file, step, loop_seconds_());
-    std::cerr << "ibdem: checkpoint of step " << step << " (t = " << u_.time_to_phys(static_cast<double>(step))
-              << ") written to " << ckpt_.file.string() << "; continue with ibdem run ... --resume\n";
-  }
-
- private:
-  const CoupledRun& run_;
-  const Checkpointing& ckpt_;
-  long every_;
-  const LatticeUnits& u_;
-  std::function<double()> loop_seconds_;
-  bool saved_ = false;
-};
 
 // Wall time of the output observers (health check, rows, fields): the "output" share.
 class TimedGroup : public Observer {
@@ -696,27 +570,6 @@ void add_body_forces(const RunOutput& out, int bodies, const lbm::Lattice& lat, 
   m["force_averaging_time"] = rows.back()[0] - t_from;
 }
 
-// Steps between checkpoints (0: none).
-long checkpoint_every(const Checkpointing& ckpt, const LatticeUnits& u) {
-  return ckpt.interval > 0 && !ckpt.file.empty() ? std::max(1L, static_cast<long>(std::llround(ckpt.interval / u.dt())))
-                                                 : 0;
-}
-
-// Test hook (tests/verification/resume_test.cpp): IBDEM_STOP_AT_STEP=K acts as if SIGTERM
-// arrived during step K, so that a test can stop a run at a chosen step.
-class StopAtStep : public Observer {
- public:
-  StopAtStep() {
-    if (const char* e = std::getenv("IBDEM_STOP_AT_STEP")) step_ = std::atol(e);
-  }
-  void after_step(long step, long) override {
-    if (step == step_) request_stop(SIGTERM);
-  }
-
- private:
-  long step_ = -1;
-};
-
 // The time loop of a run from `first` to its end, with the observers of one process.
 struct LoopOf {
   Simulation& sim;
@@ -755,7 +608,7 @@ RunOutput run_coupled(const CaseSpec& c, Progress& progress, const Checkpointing
   // Resume: the checkpoint's case is compared with this one before anything is built; the
   // solver and the accumulators are read once they exist (below).
   ResumePoint resume;
-  if (ckpt.resume) open_checkpoint(c, ckpt, s.steps, resume);
+  if (ckpt.resume) open_checkpoint(c, ckpt, s.steps, run_section, run_section_version, resume);
   const double u_scale = particle_velocity_scale(c);
   check_mach(c, u, u_scale, "particle velocity scale (settling estimate or initial motion)");
   const std::vector<int> markers = marker_counts(c, u, warnings);
@@ -795,7 +648,8 @@ RunOutput run_coupled(const CaseSpec& c, Progress& progress, const Checkpointing
   AtSteps fields(field_steps, [&](long step) { run.write_fields(step); });
   TimedGroup output({&health, &rows, &fields}, rec.output_seconds);
   StopAtStep stop_hook;
-  Checkpointer checkpoints(run, ckpt, checkpoint_every(ckpt, u), u, loop_seconds);
+  Checkpointer checkpoints([&](long step) { run.save_checkpoint(ckpt.file, step, loop_seconds()); }, ckpt.file,
+                           checkpoint_every(ckpt, u), u);
   ProgressObserver shown(progress, sim);
   // The analyses see each step before the rows that read them.
   std::vector<Observer*> observers{&stats};

@@ -66,7 +66,7 @@ RunOutput run_spherical_couette(const CaseSpec& c, class Progress& progress);
 // A sphere held near a wall, its surface moving towards it (S3, verification/run/held_spheres_run.cpp).
 RunOutput run_sphere_wall(const CaseSpec& c, class Progress& progress);
 // A sphere settling through a periodic box (verification/run/settling_sphere_run.cpp).
-RunOutput run_settling_sphere(const CaseSpec& c, class Progress& progress);
+RunOutput run_settling_sphere(const CaseSpec& c, class Progress& progress, const Checkpointing& checkpoints = {});
 // Particles in a fluid (verification/run/coupled_run.cpp), with checkpoints.
 RunOutput run_coupled(const CaseSpec& c, class Progress& progress, const Checkpointing& checkpoints);
 

@@ -119,6 +119,19 @@ Vec3 inside_fluid(const Patch& p, const Vec3& centre, double radius, const std::
   return momentum;
 }
 
+// Vectors of three in a checkpoint.
+void put_vectors(Archive& ar, const std::vector<Vec3>& v) {
+  std::vector<double> flat;
+  for (const Vec3& x : v) flat.insert(flat.end(), {x.x(), x.y(), x.z()});
+  ar.put(flat);
+}
+std::vector<Vec3> get_vectors(Reader& in, std::size_t n) {
+  const std::vector<double> flat = in.get_doubles(3 * n);
+  std::vector<Vec3> v(n);
+  for (std::size_t i = 0; i < n; ++i) v[i] = Vec3(flat[3 * i], flat[3 * i + 1], flat[3 * i + 2]);
+  return v;
+}
+
 // Wall time of the body's part of the steps.
 struct BodyClock {
   double seconds = 0.0;
@@ -177,6 +190,23 @@ class SettlingSpheres {
   int last_substeps() const { return last_substeps_; }
   // The hydrodynamic force on sphere i over the last step (lattice units).
   const Vec3& fluid_force(int i) const { return fluid_force_[i]; }
+
+  // What a checkpoint keeps: the DEM, the fluid momentum inside each sphere and its angular
+  // velocity at the last step (the internal-fluid terms' previous values) and the loads; the
+  // markers follow the DEM as at the end of a step.
+  void save(Archive& ar) const {
+    ar.section("ibdem::settling_spheres", 1);
+    dem_.save(ar);
+    ar.put(first_);
+    for (const auto* v : {&previous_, &previous_omega_, &fluid_force_}) put_vectors(ar, *v);
+  }
+  void load(Reader& in) {
+    in.section("ibdem::settling_spheres", 1);
+    dem_.load(in);
+    first_ = in.get_bool();
+    for (auto* v : {&previous_, &previous_omega_, &fluid_force_}) *v = get_vectors(in, spheres_.size());
+    for (int i = 0; i < count(); ++i) ib::move_markers(markers_, i, motion_of(dem_, i));
+  }
 
  private:
   int count() const { return static_cast<int>(spheres_.size()); }
@@ -370,6 +400,9 @@ class SpheresSeries {
 struct SpheresTrack {
   std::vector<double> settling_max, speed_max;
 
+  void save(Archive& ar) const { ar.put(settling_max), ar.put(speed_max); }
+  void load(Reader& in, std::size_t n) { settling_max = in.get_doubles(n), speed_max = in.get_doubles(n); }
+
   void update(const dem::Particles3& p, int axis, double sign) {
     settling_max.resize(p.size(), 0.0);
     speed_max.resize(p.size(), 0.0);
@@ -444,7 +477,7 @@ void add_pair_array_metrics(const CaseSpec& c, const LatticeUnits& u, const lbm:
 }
 
 // Several free spheres in a box with walls.
-RunOutput run_settling_spheres(const CaseSpec& c, Progress& progress) {
+RunOutput run_settling_spheres(const CaseSpec& c, Progress& progress, const Checkpointing& checkpoints) {
   const int axis = gravity_axis(c);
   const FluidSpec& f = *c.fluid;
   const FluidSetup s = make_fluid_setup(c);
@@ -479,10 +512,16 @@ RunOutput run_settling_spheres(const CaseSpec& c, Progress& progress) {
   RunOutput out;
   out.series.columns = series.columns();
   auto record = [&](long step) { out.series.rows.push_back(series.row(step)); };
-  run_lattice_loop(c, s, lat, progress, record, out, [&](long, const auto* blocks) {
-    body.before_lattice_step(lat, blocks);
-    track.update(body.dem().particles(), axis, sign);
-  });
+  const std::size_t n = spheres.size();
+  const LoopState state{&checkpoints, [&](Archive& ar) { body.save(ar), track.save(ar); },
+                        [&](Reader& in) { body.load(in), track.load(in, n); }};
+  run_lattice_loop(
+      c, s, lat, progress, record, out,
+      [&](long, const auto* blocks) {
+        body.before_lattice_step(lat, blocks);
+        track.update(body.dem().particles(), axis, sign);
+      },
+      state);
   add_body_timing(out.summary["performance"], body.clock(), body.markers(), g.cells());
   json m = spheres_metrics(body, track, u, axis, sign);
   if (periodic) add_pair_array_metrics(c, u, lat, body.dem().particles(), axis, sign, m);
@@ -504,11 +543,15 @@ RunOutput run_settling_spheres(const CaseSpec& c, Progress& progress) {
   return out;
 }
 
-}  // namespace
+// |v| across `axis` over |v| along it.
+double lateral_ratio(Vec3 v, int axis) {
+  const double along = std::abs(v[axis]);
+  v[axis] = 0.0;
+  return v.norm() / along;
+}
 
-RunOutput run_settling_sphere(const CaseSpec& c, Progress& progress) {
-  check_settling_case(c);
-  if (c.particles.size() > 1) return run_settling_spheres(c, progress);
+// One free sphere: the settling array (periodic cube) or the landing (walls).
+RunOutput run_one_settling_sphere(const CaseSpec& c, Progress& progress, const Checkpointing& checkpoints) {
   const int axis = gravity_axis(c);
   const bool periodic = periodic_box(c);
   const FluidSpec& f = *c.fluid;
@@ -553,23 +596,26 @@ RunOutput run_settling_sphere(const CaseSpec& c, Progress& progress) {
                                u.velocity_to_phys(q.v[0]), u.velocity_to_phys(q.w[0]), rel, rel > 0.0 ? drag(rel) : NAN,
                                u.velocity_to_phys(body.last().max_slip), static_cast<double>(body.last_substeps())});
   };
-  run_lattice_loop(c, s, lat, progress, record, out, [&](long, const auto* blocks) {
-    body.before_lattice_step(lat, blocks);
-    speed_max = std::max(speed_max, q.velocity(0).norm());
-    settling_max = std::max(settling_max, sign * q.velocity(0)[axis]);
-  });
+  const LoopState state{&checkpoints, [&](Archive& ar) { body.save(ar), ar.put(speed_max), ar.put(settling_max); },
+                        [&](Reader& in) { body.load(in), speed_max = in.get_double(), settling_max = in.get_double(); }};
+  run_lattice_loop(
+      c, s, lat, progress, record, out,
+      [&](long, const auto* blocks) {
+        body.before_lattice_step(lat, blocks);
+        speed_max = std::max(speed_max, q.velocity(0).norm());
+        settling_max = std::max(settling_max, sign * q.velocity(0)[axis]);
+      },
+      state);
   add_body_timing(out.summary["performance"], body.clock(), body.markers(), g.cells());
 
   const double rel = relative();
-  Vec3 lateral = q.velocity(0);
-  lateral[axis] = 0.0;
   json m = json::object();
   m["settling_velocity"] = sign * u.velocity_to_phys(q.velocity(0)[axis]);
   m["max_settling_velocity"] = u.velocity_to_phys(settling_max);
   if (periodic) add_array_metrics(rel, drag(rel), fraction, k_scale, m), m["mobility_over_theory"] = rel / u_expected;
   else add_landing_metrics(body.dem(), (sp.mass - sp.volume) * g_lu.norm(), speed_max, m);
   m["drag_change_last_tenth"] = change_over_last_tenth(out.series.rows, 8);
-  m["lateral_velocity_ratio"] = lateral.norm() / std::abs(q.velocity(0)[axis]);
+  m["lateral_velocity_ratio"] = lateral_ratio(q.velocity(0), axis);
   m["angular_velocity"] = u.angular_velocity_to_phys(q.angular_velocity(0).norm());
   m["radius_cells"] = sp.radius;
   m["markers"] = body.markers();
@@ -583,6 +629,14 @@ RunOutput run_settling_sphere(const CaseSpec& c, Progress& progress) {
       {{{"diameter", p.diameter}, {"density", ratio * f.density}, {"position", at}, {"markers", body.markers()}}});
   out.summary["metrics"] = m;
   return out;
+}
+
+}  // namespace
+
+RunOutput run_settling_sphere(const CaseSpec& c, Progress& progress, const Checkpointing& checkpoints) {
+  check_settling_case(c);
+  if (c.particles.size() > 1) return run_settling_spheres(c, progress, checkpoints);
+  return run_one_settling_sphere(c, progress, checkpoints);
 }
 
 }  // namespace ibdem
