@@ -276,9 +276,33 @@ TEST(Resume, OneSettlingSphereResumesToTheStraightRun) {
   expect_parts_repeat_straight(tmp, {30}, 10);
 }
 
-TEST(Resume, CasesWithoutParticlesInAFluidAreRefused) {
+// Fluids alone (the same loop, no state beyond the lattice): B2's Taylor-Green vortex in the plane
+// with its field snapshots, and S1's duct in a box.
+TEST(Resume, FluidsAloneResumeToTheStraightRun) {
+  {
+    TempDir tmp;
+    json c = source_case("taylor_green.json");  // 32 across: 103 steps of 9.77e-3 s
+    c["run"]["field_output"] = {0.0, 0.5};
+    c["run"]["checkpoint_interval"] = 0.1;
+    write_text(tmp / "case.json", c.dump());
+    expect_parts_repeat_straight(tmp, {5, 60}, 3);
+  }
+  {
+    TempDir tmp;
+    json c = source_case("duct_poiseuille.json");
+    c["domain"]["cells_across_width"] = 13;
+    c["domain"]["depth"] = 0.46153846153846156;
+    c["run"]["end_time"] = 1.0;
+    c["run"]["field_output"] = {0.5};
+    c["run"]["checkpoint_interval"] = 0.1;  // 169 steps of 5.9e-3 s
+    write_text(tmp / "case.json", c.dump());
+    expect_parts_repeat_straight(tmp, {7}, 2);
+  }
+}
+
+TEST(Resume, CasesWithoutCheckpointsAreRefused) {
   TempDir tmp;
-  write_text(tmp / "case.json", source_case("poiseuille.json").dump());
+  write_text(tmp / "case.json", source_case("cylinder_drag.json").dump());  // a body held in a channel
   expect_refused(run_ibdem(run_args("out", {"--resume"}), tmp.path()), tmp / "out",
                  "--resume: checkpoints are supported for cases with particles in a fluid");
   expect_refused(run_ibdem(run_args("out", {"--set", "run.checkpoint_interval=0.5"}), tmp.path()), tmp / "out",

@@ -499,7 +499,8 @@ void check_combinations(const CaseSpec& c, std::vector<std::string>* warnings) {
   if (obstacle_run && c.dry()) throw InputError("run.analysis", "\"" + c.analysis.front() + "\" needs a fluid");
   if (c.run.checkpoint_interval > 0 && !supports_checkpoints(c))
     throw InputError("run.checkpoint_interval", "checkpoints are supported for cases with particles in a fluid "
-                                                "(moving disks, settling spheres; not fluid-only, dry, held-body or obstacle runs); allowed here: 0");
+                                                "(moving disks, settling spheres) and fluids alone; not dry, held-body or obstacle runs; allowed "
+                                                "here: 0");
   if (c.has_analysis("dkt") && (c.dry() || c.particles.size() != 2))
     throw InputError("run.analysis", "\"dkt\" needs a fluid case with exactly two particles");
   if (c.dry() && c.particles.empty()) throw InputError("particles", "a dry case needs at least one particle");
@@ -563,7 +564,8 @@ void check_particle(const CaseSpec& c, std::size_t i) {
 }  // namespace
 
 bool supports_checkpoints(const CaseSpec& c) {
-  if (c.dry() || c.particles.empty()) return false;
+  if (c.dry()) return false;
+  if (c.particles.empty()) return true;  // fluids alone, plane or box
   if (c.domain.dimension == 3) return c.has_analysis("settling_sphere");
   return std::none_of(c.analysis.begin(), c.analysis.end(), is_obstacle_analysis);
 }

@@ -86,7 +86,7 @@ void add_duct_errors(const CaseSpec& c, const FluidSetup& s, const Grid& g,
 
 }  // namespace
 
-RunOutput run_fluid_box(const CaseSpec& c, Progress& progress) {
+RunOutput run_fluid_box(const CaseSpec& c, Progress& progress, const Checkpointing& checkpoints) {
   require_analyses(c, {"duct_poiseuille"}, "a three-dimensional case");
   require_one_of(c, {"duct_poiseuille"});
   const FluidSetup s = make_fluid_setup(c);
@@ -121,7 +121,7 @@ RunOutput run_fluid_box(const CaseSpec& c, Progress& progress) {
                                u.velocity_to_phys(m[0] / n), u.velocity_to_phys(m[1] / n),
                                u.velocity_to_phys(m[2] / n)});
   };
-  run_lattice_loop(c, s, lat, progress, record, out);
+  run_lattice_loop(c, s, lat, progress, record, out, {}, LoopState{&checkpoints, {}, {}});
 
   json& sum = out.summary;
   json metrics = json::object();

@@ -122,7 +122,7 @@ void add_field_errors(const CaseSpec& c, const FluidSetup& s, const FieldState& 
 
 }  // namespace
 
-RunOutput run_fluid_only(const CaseSpec& c, Progress& progress) {
+RunOutput run_fluid_only(const CaseSpec& c, Progress& progress, const Checkpointing& checkpoints) {
   require_analyses(c, {"poiseuille", "taylor_green"}, "a case without bodies");
   require_one_of(c, {"poiseuille", "taylor_green"});
   const FluidSetup s = make_fluid_setup(c);
@@ -141,7 +141,7 @@ RunOutput run_fluid_only(const CaseSpec& c, Progress& progress) {
     lat.velocity_field(ux, uy);
     out.series.rows.push_back({u.time_to_phys(static_cast<double>(step)), kinetic_energy_lu(rho, ux, uy) * energy_to_phys});
   };
-  run_lattice_loop(c, s, lat, progress, record, out);
+  run_lattice_loop(c, s, lat, progress, record, out, {}, LoopState{&checkpoints, {}, {}});
 
   json& sum = out.summary;
   json metrics = json::object();

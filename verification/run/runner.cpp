@@ -238,9 +238,9 @@ RunOutput run_simulation(const CaseSpec& c, Progress& progress, const Checkpoint
     if (c.has_analysis("spherical_couette")) return run_spherical_couette(c, progress);
     if (c.has_analysis("sphere_wall")) return run_sphere_wall(c, progress);
     if (c.has_analysis("settling_sphere")) return run_settling_sphere(c, progress, checkpoints);
-    return run_fluid_box(c, progress);
+    return run_fluid_box(c, progress, checkpoints);
   }
-  if (c.particles.empty()) return run_fluid_only(c, progress);
+  if (c.particles.empty()) return run_fluid_only(c, progress, checkpoints);
   if (!supports_checkpoints(c)) return run_obstacle(c, progress);
   return run_coupled(c, progress, checkpoints);
 }
@@ -255,7 +255,7 @@ json run_case(const CaseSpec& c, const RunOptions& opt) {
   const auto start = std::chrono::steady_clock::now();
   if (opt.resume && !supports_checkpoints(c))
     throw InputError("--resume", "checkpoints are supported for cases with particles in a fluid (moving disks, "
-                                 "settling spheres; not fluid-only, dry, held-body or obstacle runs)");
+                                 "settling spheres) and fluids alone; not dry, held-body or obstacle runs");
   RunOutput out = run_simulation(c, progress, {opt.out_dir / "checkpoint.bin", c.run.checkpoint_interval, opt.resume});
   // Analyses that read the whole time series once the run is over.
   if (c.has_analysis("dkt")) add_two_disk_metrics(c, out.summary.at("lattice").at("dx").get<double>(), out);

@@ -55,10 +55,10 @@ struct RunOutput {
 
 // The simulation kinds; each fills summary (without "performance") and series.
 RunOutput run_dry(const CaseSpec& c, class Progress& progress);
-RunOutput run_fluid_only(const CaseSpec& c, class Progress& progress);
+RunOutput run_fluid_only(const CaseSpec& c, class Progress& progress, const Checkpointing& checkpoints = {});
 // A three-dimensional (domain.dimension 3) fluid without bodies: the D3Q19 lattice, run.analysis
 // duct_poiseuille (verification/run/fluid_box_run.cpp).
-RunOutput run_fluid_box(const CaseSpec& c, class Progress& progress);
+RunOutput run_fluid_box(const CaseSpec& c, class Progress& progress, const Checkpointing& checkpoints = {});
 // Spheres held in a box (verification/run/held_spheres_run.cpp): a fixed sphere in a periodic
 // cubic cell (run.analysis sphere_array), two concentric spheres (spherical_couette).
 RunOutput run_sphere_array(const CaseSpec& c, class Progress& progress);
