@@ -237,9 +237,12 @@ vtk::Image fluid_image(const lbm::Lattice3& lat, const LatticeUnits& u, double t
   vtk::Field density{"density", 1, std::vector<double>(n)}, velocity{"velocity", 3, std::vector<double>(3 * n)};
   for (std::size_t i = 0; i < n; ++i) {
     density.values[i] = u.density_to_phys(rho[i]);
-    for (int a = 0; a < 3; ++a) velocity.values[3 * i + a] = u.velocity_to_phys(v[a][i]);
+    for (int a = 0; a < 3; ++a) velocity.values[3 * i + a] = v[a][i] = u.velocity_to_phys(v[a][i]);
   }
-  im.fields = {std::move(density), std::move(velocity)};
+  const int nodes[3] = {g.nx, g.ny, g.nz};
+  const bool periodic[3] = {g.periodic_x, g.periodic_y, g.periodic_z};
+  vtk::Field vort{"vorticity", 3, vtk::vorticity(nodes, u.dx(), v, periodic)};
+  im.fields = {std::move(density), std::move(velocity), std::move(vort)};
   return im;
 }
 

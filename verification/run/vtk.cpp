@@ -1,5 +1,6 @@
 #include "verification/run/vtk.hpp"
 
+#include <array>
 #include <cstdio>
 #include <sstream>
 #include <stdexcept>
@@ -64,26 +65,57 @@ std::string collection(const std::vector<std::pair<double, std::string>>& snapsh
   return s.str();
 }
 
+namespace {
+
+// Derivative along one axis at index i of n_axis nodes: central, one-sided at an edge, wrapped if
+// periodic; value(k) is the field at index k along the axis.
+template <class Value>
+double derivative(double h, int i, int n_axis, bool periodic, Value&& value) {
+  if (n_axis < 2) return 0.0;
+  if (periodic) return (value((i + 1) % n_axis) - value((i - 1 + n_axis) % n_axis)) / (2 * h);
+  if (i == 0) return (value(1) - value(0)) / h;
+  if (i == n_axis - 1) return (value(n_axis - 1) - value(n_axis - 2)) / h;
+  return (value(i + 1) - value(i - 1)) / (2 * h);
+}
+
+}  // namespace
+
 std::vector<double> vorticity(int nx, int ny, double h, const std::vector<double>& ux,
                               const std::vector<double>& uy, bool periodic_x, bool periodic_y) {
   const std::size_t n = static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny);
   if (ux.size() != n || uy.size() != n) throw std::invalid_argument("vorticity: field size mismatch");
   std::vector<double> w(n, 0.0);
   auto at = [&](const std::vector<double>& f, int x, int y) { return f[static_cast<std::size_t>(y) * nx + x]; };
-  // Derivative along one axis at index i of n: central, one-sided at an edge, wrapped if periodic.
-  auto derivative = [h](int i, int n_axis, bool periodic, auto&& value) {
-    if (n_axis < 2) return 0.0;
-    if (periodic) return (value((i + 1) % n_axis) - value((i - 1 + n_axis) % n_axis)) / (2 * h);
-    if (i == 0) return (value(1) - value(0)) / h;
-    if (i == n_axis - 1) return (value(n_axis - 1) - value(n_axis - 2)) / h;
-    return (value(i + 1) - value(i - 1)) / (2 * h);
-  };
   for (int y = 0; y < ny; ++y)
     for (int x = 0; x < nx; ++x) {
-      const double dvdx = derivative(x, nx, periodic_x, [&](int k) { return at(uy, k, y); });
-      const double dudy = derivative(y, ny, periodic_y, [&](int k) { return at(ux, x, k); });
+      const double dvdx = derivative(h, x, nx, periodic_x, [&](int k) { return at(uy, k, y); });
+      const double dudy = derivative(h, y, ny, periodic_y, [&](int k) { return at(ux, x, k); });
       w[static_cast<std::size_t>(y) * nx + x] = dvdx - dudy;
     }
+  return w;
+}
+
+std::vector<double> vorticity(const int n[3], double h, const std::array<std::vector<double>, 3>& v,
+                              const bool periodic[3]) {
+  const std::size_t cells = static_cast<std::size_t>(n[0]) * static_cast<std::size_t>(n[1]) * static_cast<std::size_t>(n[2]);
+  for (const auto& c : v)
+    if (c.size() != cells) throw std::invalid_argument("vorticity: field size mismatch");
+  std::vector<double> w(3 * cells, 0.0);
+  const std::size_t stride[3] = {1, static_cast<std::size_t>(n[0]), static_cast<std::size_t>(n[0]) * n[1]};
+  for (int z = 0; z < n[2]; ++z)
+    for (int y = 0; y < n[1]; ++y)
+      for (int x = 0; x < n[0]; ++x) {
+        const int at[3] = {x, y, z};
+        const std::size_t i = x + stride[1] * y + stride[2] * z;
+        // d v[c] / d x_axis at this node.
+        const auto d = [&](int c, int axis) {
+          const std::size_t base = i - stride[axis] * at[axis];
+          return derivative(h, at[axis], n[axis], periodic[axis], [&](int k) { return v[c][base + stride[axis] * k]; });
+        };
+        w[3 * i] = d(2, 1) - d(1, 2);
+        w[3 * i + 1] = d(0, 2) - d(2, 0);
+        w[3 * i + 2] = d(1, 0) - d(0, 1);
+      }
   return w;
 }
 

@@ -4,6 +4,7 @@
 // Points are the lattice nodes at cell centres, so the origin is (dx/2, dx/2) (and dx/2 in z in a
 // box) and the spacing dx; every value is in the case's physical units.  A plane image has nz = 1.
 
+#include <array>
 #include <string>
 #include <utility>
 #include <vector>
@@ -38,5 +39,10 @@ std::string collection(const std::vector<std::pair<double, std::string>>& snapsh
 // differences inside, one-sided at the edges (or wrapped along a periodic axis).
 std::vector<double> vorticity(int nx, int ny, double h, const std::vector<double>& ux,
                               const std::vector<double>& uy, bool periodic_x, bool periodic_y);
+
+// The vorticity vector curl u of a box's velocity field (components v, x fastest, n nodes along
+// each axis), the same differences along each axis: three values per node, interleaved.
+std::vector<double> vorticity(const int n[3], double h, const std::array<std::vector<double>, 3>& v,
+                              const bool periodic[3]);
 
 }  // namespace ibdem::vtk
