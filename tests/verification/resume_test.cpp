@@ -300,6 +300,30 @@ TEST(Resume, FluidsAloneResumeToTheStraightRun) {
   }
 }
 
+// Bodies held near a wall (S3, the same loop with the forcing of markers that do not move): the
+// sphere in a box and the disk in the plane.
+TEST(Resume, BodiesHeldNearAWallResumeToTheStraightRun) {
+  {
+    TempDir tmp;
+    json c = source_case("sphere_wall.json");
+    c["domain"]["cells_across_width"] = 24;
+    c["run"]["end_time"] = 0.3;
+    c["run"]["field_output"] = {0.2};
+    c["run"]["checkpoint_interval"] = 0.05;
+    write_text(tmp / "case.json", c.dump());
+    expect_parts_repeat_straight(tmp, {11}, 4);
+  }
+  {
+    TempDir tmp;
+    json c = source_case("disk_wall.json");
+    c["run"]["end_time"] = 0.02;
+    c["run"]["field_output"] = {0.01};
+    c["run"]["checkpoint_interval"] = 0.005;
+    write_text(tmp / "case.json", c.dump());
+    expect_parts_repeat_straight(tmp, {9}, 3);
+  }
+}
+
 TEST(Resume, CasesWithoutCheckpointsAreRefused) {
   TempDir tmp;
   write_text(tmp / "case.json", source_case("cylinder_drag.json").dump());  // a body held in a channel
@@ -310,7 +334,7 @@ TEST(Resume, CasesWithoutCheckpointsAreRefused) {
   write_text(tmp / "case.json", source_case("dry_head_on.json").dump());
   expect_refused(run_ibdem(run_args("out", {"--resume"}), tmp.path()), tmp / "out",
                  "--resume: checkpoints are supported for cases with particles in a fluid");
-  write_text(tmp / "case.json", source_case("sphere_array.json").dump());  // a held sphere
+  write_text(tmp / "case.json", source_case("periodic_array.json").dump());  // B5's disk held in its array
   expect_refused(run_ibdem(run_args("out", {"--set", "run.checkpoint_interval=0.5"}), tmp.path()), tmp / "out",
                  "run.checkpoint_interval: checkpoints are supported for cases with particles in a fluid");
   // Out of range.

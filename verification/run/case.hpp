@@ -158,8 +158,12 @@ struct CaseSpec {
 };
 
 // True if the case's runner writes checkpoints and resumes from them (run.checkpoint_interval,
-// ibdem run --resume): particles in a fluid, outside the obstacle runner.
+// ibdem run --resume): fluids alone, particles in a fluid (disks moving or held near a wall, every
+// sphere run); not dry runs or the plane's bodies held in a channel or an array (B3-B5).
 bool supports_checkpoints(const CaseSpec& c);
+// Whether the case runs on the obstacle runner (bodies held in a flow of the plane:
+// cylinder_drag, circular_couette, periodic_array, disk_wall).
+bool runs_as_obstacle(const CaseSpec& c);
 
 // Validates a case document (after any --set overrides). Throws InputError naming the first bad
 // key and its allowed range; collects non-fatal remarks in `warnings`.

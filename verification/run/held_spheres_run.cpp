@@ -91,7 +91,7 @@ class HeldSpheres {
 
 }  // namespace
 
-RunOutput run_sphere_array(const CaseSpec& c, Progress& progress) {
+RunOutput run_sphere_array(const CaseSpec& c, Progress& progress, const Checkpointing& checkpoints) {
   check_sphere_array_case(c);
   const FluidSpec& f = *c.fluid;
   const FluidSetup s = make_fluid_setup(c);
@@ -125,7 +125,9 @@ RunOutput run_sphere_array(const CaseSpec& c, Progress& progress) {
     out.series.rows.push_back({u.time_to_phys(static_cast<double>(step)), U, drag(U),
                                u.velocity_to_phys(sphere.last().max_slip)});
   };
-  run_lattice_loop(c, s, lat, progress, record, out, [&](long, const auto* blocks) { sphere.apply(lat, blocks); });
+  run_lattice_loop(
+      c, s, lat, progress, record, out, [&](long, const auto* blocks) { sphere.apply(lat, blocks); },
+      LoopState{&checkpoints, {}, {}});
 
   const double U = superficial();
   json m = json::object();
@@ -231,7 +233,7 @@ ProfileFit fit_profile(const lbm::Lattice3& lat, const LatticeUnits& u, const Sh
 
 }  // namespace
 
-RunOutput run_spherical_couette(const CaseSpec& c, Progress& progress) {
+RunOutput run_spherical_couette(const CaseSpec& c, Progress& progress, const Checkpointing& checkpoints) {
   const Shells sh = check_spherical_couette_case(c);
   const FluidSpec& f = *c.fluid;
   const FluidSetup s = make_fluid_setup(c);
@@ -261,7 +263,9 @@ RunOutput run_spherical_couette(const CaseSpec& c, Progress& progress) {
     out.series.rows.push_back({u.time_to_phys(static_cast<double>(step)), torque(),
                                u.velocity_to_phys(spheres.last().max_slip)});
   };
-  run_lattice_loop(c, s, lat, progress, record, out, [&](long, const auto* blocks) { spheres.apply(lat, blocks); });
+  run_lattice_loop(
+      c, s, lat, progress, record, out, [&](long, const auto* blocks) { spheres.apply(lat, blocks); },
+      LoopState{&checkpoints, {}, {}});
 
   // Beyond the kernel's reach (plus one spacing) from both spheres the flow is the exact one.
   const double margin = (ib::half_width(forcing_options(c).transfer.kernel) + 1.0) * u.dx();
@@ -328,7 +332,7 @@ double check_sphere_wall_case(const CaseSpec& c) {
 // lambda = F / (6 pi mu a U) against Brenner's (1961) series at h / a; with contact.lubrication
 // the correction's force (solver/dem/lubrication.hpp, the DEM's h_c and h_min) is added to the
 // resolved one, as the DEM adds it to a moving sphere's load.
-RunOutput run_sphere_wall(const CaseSpec& c, Progress& progress) {
+RunOutput run_sphere_wall(const CaseSpec& c, Progress& progress, const Checkpointing& checkpoints) {
   const double speed = check_sphere_wall_case(c);
   const FluidSetup s = make_fluid_setup(c);
   const LatticeUnits& u = s.units;
@@ -360,7 +364,9 @@ RunOutput run_sphere_wall(const CaseSpec& c, Progress& progress) {
     out.series.rows.push_back(
         {u.time_to_phys(static_cast<double>(step)), resolved(), u.velocity_to_phys(sphere.last().max_slip)});
   };
-  run_lattice_loop(c, s, lat, progress, record, out, [&](long, const auto* blocks) { sphere.apply(lat, blocks); });
+  run_lattice_loop(
+      c, s, lat, progress, record, out, [&](long, const auto* blocks) { sphere.apply(lat, blocks); },
+      LoopState{&checkpoints, {}, {}});
 
   const double h_over_a = body.position.z() / a;
   const double brenner = analytic::brenner_wall_correction(h_over_a);

@@ -1000,7 +1000,7 @@ double check_disk_wall_case(const CaseSpec& c) {
   return -p.velocity.y();
 }
 
-RunOutput run_disk_wall(const CaseSpec& c, Progress& progress) {
+RunOutput run_disk_wall(const CaseSpec& c, Progress& progress, const Checkpointing& checkpoints) {
   const double speed = check_disk_wall_case(c);
   const ParticleSpec& p = c.particles[0];
   const FluidSetup s = make_fluid_setup(c);
@@ -1026,7 +1026,9 @@ RunOutput run_disk_wall(const CaseSpec& c, Progress& progress) {
   auto record = [&](long step) {
     out.series.rows.push_back({u.time_to_phys(static_cast<double>(step)), resolved(), held.last.max_slip / U});
   };
-  run_lattice_loop(c, s, lat, progress, record, out, [&](long, const auto* blocks) { held.apply(lat, blocks); });
+  run_lattice_loop(
+      c, s, lat, progress, record, out, [&](long, const auto* blocks) { held.apply(lat, blocks); },
+      LoopState{&checkpoints, {}, {}});
   json m = json::object();
   m["h_over_a"] = body.position.y() / a;
   m["gap_cells"] = gap;
@@ -1048,11 +1050,11 @@ RunOutput run_disk_wall(const CaseSpec& c, Progress& progress) {
 
 }  // namespace
 
-RunOutput run_obstacle(const CaseSpec& c, Progress& progress) {
+RunOutput run_obstacle(const CaseSpec& c, Progress& progress, const Checkpointing& checkpoints) {
   if (c.has_analysis("cylinder_drag")) return run_cylinder_drag(c, progress);
   if (c.has_analysis("circular_couette")) return run_circular_couette(c, progress);
   if (c.has_analysis("periodic_array")) return run_periodic_array(c, progress);
-  if (c.has_analysis("disk_wall")) return run_disk_wall(c, progress);
+  if (c.has_analysis("disk_wall")) return run_disk_wall(c, progress, checkpoints);
   throw InputError("run.analysis", "\"" + (c.analysis.empty() ? std::string("none") : c.analysis.front()) + "\" is not a fixed-body flow");
 }
 

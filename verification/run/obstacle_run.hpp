@@ -12,6 +12,6 @@
 
 namespace ibdem {
 
-RunOutput run_obstacle(const CaseSpec& c, class Progress& progress);
+RunOutput run_obstacle(const CaseSpec& c, class Progress& progress, const Checkpointing& checkpoints = {});
 
 }  // namespace ibdem

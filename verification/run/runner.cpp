@@ -234,14 +234,14 @@ RunOutput run_simulation(const CaseSpec& c, Progress& progress, const Checkpoint
                                 std::to_string(parallel::size()) + "; launch this case without mpirun");
   if (c.dry()) return run_dry(c, progress);
   if (c.domain.dimension == 3) {
-    if (c.has_analysis("sphere_array")) return run_sphere_array(c, progress);
-    if (c.has_analysis("spherical_couette")) return run_spherical_couette(c, progress);
-    if (c.has_analysis("sphere_wall")) return run_sphere_wall(c, progress);
+    if (c.has_analysis("sphere_array")) return run_sphere_array(c, progress, checkpoints);
+    if (c.has_analysis("spherical_couette")) return run_spherical_couette(c, progress, checkpoints);
+    if (c.has_analysis("sphere_wall")) return run_sphere_wall(c, progress, checkpoints);
     if (c.has_analysis("settling_sphere")) return run_settling_sphere(c, progress, checkpoints);
     return run_fluid_box(c, progress, checkpoints);
   }
   if (c.particles.empty()) return run_fluid_only(c, progress, checkpoints);
-  if (!supports_checkpoints(c)) return run_obstacle(c, progress);
+  if (runs_as_obstacle(c)) return run_obstacle(c, progress, checkpoints);
   return run_coupled(c, progress, checkpoints);
 }
 
@@ -254,8 +254,9 @@ json run_case(const CaseSpec& c, const RunOptions& opt) {
   progress.follow_threads(&threads);
   const auto start = std::chrono::steady_clock::now();
   if (opt.resume && !supports_checkpoints(c))
-    throw InputError("--resume", "checkpoints are supported for cases with particles in a fluid (moving disks, "
-                                 "settling spheres) and fluids alone; not dry, held-body or obstacle runs");
+    throw InputError("--resume", "checkpoints are supported for cases with particles in a fluid (disks moving or "
+                                 "held near a wall, spheres) and fluids alone; not dry runs or bodies held in a channel "
+                                 "or an array (B3-B5)");
   RunOutput out = run_simulation(c, progress, {opt.out_dir / "checkpoint.bin", c.run.checkpoint_interval, opt.resume});
   // Analyses that read the whole time series once the run is over.
   if (c.has_analysis("dkt")) add_two_disk_metrics(c, out.summary.at("lattice").at("dx").get<double>(), out);

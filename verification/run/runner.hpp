@@ -61,10 +61,10 @@ RunOutput run_fluid_only(const CaseSpec& c, class Progress& progress, const Chec
 RunOutput run_fluid_box(const CaseSpec& c, class Progress& progress, const Checkpointing& checkpoints = {});
 // Spheres held in a box (verification/run/held_spheres_run.cpp): a fixed sphere in a periodic
 // cubic cell (run.analysis sphere_array), two concentric spheres (spherical_couette).
-RunOutput run_sphere_array(const CaseSpec& c, class Progress& progress);
-RunOutput run_spherical_couette(const CaseSpec& c, class Progress& progress);
+RunOutput run_sphere_array(const CaseSpec& c, class Progress& progress, const Checkpointing& checkpoints = {});
+RunOutput run_spherical_couette(const CaseSpec& c, class Progress& progress, const Checkpointing& checkpoints = {});
 // A sphere held near a wall, its surface moving towards it (S3, verification/run/held_spheres_run.cpp).
-RunOutput run_sphere_wall(const CaseSpec& c, class Progress& progress);
+RunOutput run_sphere_wall(const CaseSpec& c, class Progress& progress, const Checkpointing& checkpoints = {});
 // A sphere settling through a periodic box (verification/run/settling_sphere_run.cpp).
 RunOutput run_settling_sphere(const CaseSpec& c, class Progress& progress, const Checkpointing& checkpoints = {});
 // Particles in a fluid (verification/run/coupled_run.cpp), with checkpoints.
