@@ -324,9 +324,25 @@ TEST(Resume, BodiesHeldNearAWallResumeToTheStraightRun) {
   }
 }
 
+// B4's channel (its own loop: the inflow ramp, the averaging windows, the steady stop): stopped
+// during the ramp (step 100 of 208) and after it, inside the first window (step 1500).
+TEST(Resume, CylinderDragStoppedDuringAndAfterTheRampResumesToTheStraightRun) {
+  TempDir tmp;
+  json c = source_case("cylinder_drag.json");
+  c["domain"]["cells_across_width"] = 220;  // 3114 steps of 9.6e-4 s
+  c["fluid"]["inlet"]["ramp_time"] = 0.2;
+  c["run"]["end_time"] = 3.0;
+  c["run"]["steady_tolerance"] = 0.05;
+  c["run"]["checkpoint_interval"] = 0.1;
+  write_text(tmp / "case.json", c.dump());
+  expect_parts_repeat_straight(tmp, {100, 1500}, 50);
+  const json m = json::parse(read_text(tmp / "straight" / "summary.json"))["metrics"];
+  EXPECT_TRUE(m["drag_coefficient"].is_number()) << "no averaging window completed: the premise fails";
+}
+
 TEST(Resume, CasesWithoutCheckpointsAreRefused) {
   TempDir tmp;
-  write_text(tmp / "case.json", source_case("cylinder_drag.json").dump());  // a body held in a channel
+  write_text(tmp / "case.json", source_case("circular_couette.json").dump());  // B3's circles
   expect_refused(run_ibdem(run_args("out", {"--resume"}), tmp.path()), tmp / "out",
                  "--resume: checkpoints are supported for cases with particles in a fluid");
   expect_refused(run_ibdem(run_args("out", {"--set", "run.checkpoint_interval=0.5"}), tmp.path()), tmp / "out",

@@ -71,8 +71,12 @@ inline bool observers_read_lattice(long step, long last, long every) {
 // state when a run is interrupted (checkpoints).
 class RootObservers : public Observer {
  public:
-  RootObservers(std::function<void()> gather, std::function<bool(long, long)> gather_at, std::vector<Observer*> inner)
-      : gather_(std::move(gather)), gather_at_(std::move(gather_at)), inner_(std::move(inner)) {}
+  // gather_all, if given, gathers the whole lattice where gather may take a part of it: at an
+  // interruption, for the checkpoint, whatever gather_at said.
+  RootObservers(std::function<void()> gather, std::function<bool(long, long)> gather_at, std::vector<Observer*> inner,
+                std::function<void()> gather_all = {})
+      : gather_(std::move(gather)), gather_at_(std::move(gather_at)), inner_(std::move(inner)),
+        gather_all_(std::move(gather_all)) {}
 
   void after_step(long step, long last) override {
     const bool gathered = gather_at_(step, last);
@@ -99,7 +103,8 @@ class RootObservers : public Observer {
       }
     }
     verdict = parallel::broadcast_from_root(verdict);
-    if (verdict == exit_code::interrupted && !gathered) gather_();
+    if (verdict == exit_code::interrupted && gather_all_) gather_all_();
+    else if (verdict == exit_code::interrupted && !gathered) gather_();
     if (failure) std::rethrow_exception(failure);
     if (verdict != go_on && verdict != stop) throw RankStopped(verdict);
     stop_ = verdict == stop;
@@ -115,6 +120,7 @@ class RootObservers : public Observer {
   std::function<void()> gather_;
   std::function<bool(long, long)> gather_at_;
   std::vector<Observer*> inner_;
+  std::function<void()> gather_all_;
   bool stop_ = false;
 };
 

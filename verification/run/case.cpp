@@ -499,8 +499,8 @@ void check_combinations(const CaseSpec& c, std::vector<std::string>* warnings) {
   if (obstacle_run && c.dry()) throw InputError("run.analysis", "\"" + c.analysis.front() + "\" needs a fluid");
   if (c.run.checkpoint_interval > 0 && !supports_checkpoints(c))
     throw InputError("run.checkpoint_interval", "checkpoints are supported for cases with particles in a fluid "
-                                                "(disks moving or held near a wall, spheres) and fluids alone; not dry runs or bodies held in a "
-                                                "channel or an array (B3-B5); allowed here: 0");
+                                                "(disks moving, held in a channel or near a wall, spheres) and fluids alone; not dry runs, B3's "
+                                                "circles or B5's array; allowed here: 0");
   if (c.has_analysis("dkt") && (c.dry() || c.particles.size() != 2))
     throw InputError("run.analysis", "\"dkt\" needs a fluid case with exactly two particles");
   if (c.dry() && c.particles.empty()) throw InputError("particles", "a dry case needs at least one particle");
@@ -571,7 +571,8 @@ bool supports_checkpoints(const CaseSpec& c) {
   if (c.dry()) return false;
   if (c.particles.empty()) return true;      // fluids alone, plane or box
   if (c.domain.dimension == 3) return true;  // spheres settling or held (the lattice loop)
-  return c.has_analysis("disk_wall") || std::none_of(c.analysis.begin(), c.analysis.end(), is_obstacle_analysis);
+  return c.has_analysis("disk_wall") || c.has_analysis("cylinder_drag") ||
+         std::none_of(c.analysis.begin(), c.analysis.end(), is_obstacle_analysis);
 }
 
 CaseSpec parse_case(const json& doc, std::vector<std::string>* warnings) {

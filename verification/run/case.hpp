@@ -158,8 +158,8 @@ struct CaseSpec {
 };
 
 // True if the case's runner writes checkpoints and resumes from them (run.checkpoint_interval,
-// ibdem run --resume): fluids alone, particles in a fluid (disks moving or held near a wall, every
-// sphere run); not dry runs or the plane's bodies held in a channel or an array (B3-B5).
+// ibdem run --resume): fluids alone, particles in a fluid (disks moving, held in a channel or near a
+// wall, every sphere run); not dry runs, B3's circles or B5's array.
 bool supports_checkpoints(const CaseSpec& c);
 // Whether the case runs on the obstacle runner (bodies held in a flow of the plane:
 // cylinder_drag, circular_couette, periodic_array, disk_wall).

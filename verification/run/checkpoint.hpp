@@ -37,6 +37,22 @@ InputError archive_failure(const Checkpointing& ckpt, const ArchiveError& e);
 void open_checkpoint(const CaseSpec& c, const Checkpointing& ckpt, long steps, const char* section, int version,
                      ResumePoint& r);
 
+// The runner's state from the checkpoint of a resumed run (load(reader), r.in set by
+// open_checkpoint), or a fresh start (start()); a checkpoint that does not read is bad input
+// naming its file.
+template <class Load, class Start>
+void resume_or_start(const Checkpointing& ckpt, ResumePoint& r, Load&& load, Start&& start) {
+  if (!r.in) {
+    start();
+    return;
+  }
+  try {
+    load(*r.in);
+  } catch (const ArchiveError& e) {
+    throw archive_failure(ckpt, e);
+  }
+}
+
 // Steps between checkpoints (0: none).
 long checkpoint_every(const Checkpointing& ckpt, const LatticeUnits& u);
 

@@ -630,17 +630,11 @@ RunOutput run_coupled(const CaseSpec& c, Progress& progress, const Checkpointing
   const auto loop_seconds = [&] {
     return rec.loop_seconds_before + std::chrono::duration<double>(Clock::now() - loop_start).count();
   };
-  if (resume.in) {
-    try {
-      run.load_checkpoint(*resume.in, resume.step);
-    } catch (const ArchiveError& e) {
-      throw archive_failure(ckpt, e);
-    }
-  } else {
+  resume_or_start(ckpt, resume, [&](Reader& in) { run.load_checkpoint(in, resume.step); }, [&] {
     run.track(0);
     run.add_row(0);
     if (field_steps.count(0)) run.write_fields(0);
-  }
+  });
   CoupledSimulation sim(solver, u);
   EachStep stats([&](long step) { run.after_step(step); });
   LatticeHealth health(solver.lattice(), u, c.run.mach_limit, [&] { run.health_checked(); });

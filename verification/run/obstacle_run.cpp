@@ -35,9 +35,11 @@
 #include "verification/analytic/couette.hpp"
 #include "verification/analytic/periodic_array.hpp"
 #include "verification/run/block_loop.hpp"
+#include "verification/run/checkpoint.hpp"
 #include "verification/run/control_surface.hpp"
 #include "verification/run/errors.hpp"
 #include "verification/run/fluid_setup.hpp"
+#include "verification/run/json_io.hpp"
 #include "verification/run/lattice_loop.hpp"
 #include "verification/run/loop.hpp"
 #include "verification/run/observers.hpp"
@@ -359,6 +361,23 @@ struct DragWindows {
   int calm = 0;
 
   bool steady() const { return calm >= 2; }
+  // The sums and means so far (a checkpoint); the window and tolerance come from the case.
+  std::vector<double> state() const {
+    return {sum_cd, sum_cl, prev_mean, last_change, sum_dp.extrapolated, sum_dp.alternative, sum_dp.at_surface_nodes,
+            sum_cs.near.x(), sum_cs.near.y(), sum_cs.far.x(), sum_cs.far.y(), mean_cd, mean_cl, mean_dp.extrapolated,
+            mean_dp.alternative, mean_dp.at_surface_nodes, mean_cs.near.x(), mean_cs.near.y(), mean_cs.far.x(),
+            mean_cs.far.y(), static_cast<double>(in_window), static_cast<double>(calm)};
+  }
+  void set_state(const std::vector<double>& v) {
+    sum_cd = v[0], sum_cl = v[1], prev_mean = v[2], last_change = v[3];
+    sum_dp = {v[4], v[5], v[6]};
+    sum_cs = {Vec2(v[7], v[8]), Vec2(v[9], v[10])};
+    mean_cd = v[11], mean_cl = v[12];
+    mean_dp = {v[13], v[14], v[15]};
+    mean_cs = {Vec2(v[16], v[17]), Vec2(v[18], v[19])};
+    in_window = static_cast<long>(v[20]), calm = static_cast<int>(v[21]);
+  }
+  static constexpr std::size_t state_size = 22;
   void add(double cd, double cl, const PressureDifferences& dp, const ControlSurfaceLoads& cs) {
     sum_cd += cd;
     sum_cl += cl;
@@ -424,6 +443,35 @@ struct DragRun {
       windows.add(cd, cl, pressure_difference(solver.lattice(), s.units, body, band),
                   control_surface_loads(solver.lattice(), body, c.fluid->tau));
   }
+  // Checkpoint (OUT/checkpoint.bin): section "ibdem::run_cylinder_drag", the case, the step, the
+  // solver (lattice and body), the last coefficients and slip statistics, the windows, the rows.
+  static constexpr const char* section = "ibdem::run_cylinder_drag";
+  static constexpr int version = 1;
+  void save(const std::filesystem::path& file, long step) const {
+    Archive ar;
+    ar.section(section, version);
+    ar.put(checkpointed_case(c).dump());
+    ar.put(static_cast<std::int64_t>(step));
+    solver.save(ar);
+    ar.put(std::vector<double>{cd, cl, max_mach, max_slip, rms_slip_sum});
+    ar.put(static_cast<std::int64_t>(steps_done));
+    ar.put(windows.state());
+    ar.put(static_cast<std::uint64_t>(out.series.rows.size()));
+    for (const auto& row : out.series.rows) ar.put(row);
+    write_file_atomic(file, ar.finish());
+  }
+  void load(Reader& in, long steps) {
+    solver.load(in);
+    const std::vector<double> v = in.get_doubles(5);
+    cd = v[0], cl = v[1], max_mach = v[2], max_slip = v[3], rms_slip_sum = v[4];
+    steps_done = static_cast<long>(in.get_int64());
+    windows.set_state(in.get_doubles(DragWindows::state_size));
+    const std::uint64_t rows = in.get_uint64();
+    if (rows > static_cast<std::uint64_t>(steps) + 1) in.fail(std::to_string(rows) + " time-series rows");
+    out.series.rows.resize(static_cast<std::size_t>(rows));
+    for (auto& row : out.series.rows) row = in.get_doubles(out.series.columns.size());
+    in.expect_end();
+  }
   void record(long step) {
     const LatticeUnits& u = s.units;
     const double t = u.time_to_phys(static_cast<double>(step));
@@ -467,10 +515,10 @@ void add_final_field(const lbm::Lattice& lat, const LatticeUnits& u, double time
 // it is gathered (output steps, health checks, the last step) and, after the ramp, the nodes about
 // the body that the windows' pressure difference and control surfaces read (a box of 2 radii
 // and 4 nodes about the centre), gathered at every step.
-void run_drag_loop(DragRun& run, Simulation& sim, std::vector<Observer*> observers) {
+void run_drag_loop(DragRun& run, Simulation& sim, std::vector<Observer*> observers, long first, long every_checkpoint) {
   const long steps = run.s.steps, every = run.s.output_every;
   if (!run.solver.distributed()) {
-    run_time_loop(sim, 1, steps, observers);
+    run_time_loop(sim, first, steps, observers);
     return;
   }
   const Grid& g = run.s.grid;
@@ -481,15 +529,15 @@ void run_drag_loop(DragRun& run, Simulation& sim, std::vector<Observer*> observe
                               std::min(g.ny, static_cast<int>(std::ceil(run.body.position.y() + reach)) + 1)};
   bool whole = false;
   const auto gather_at = [&](long step, long last) {
-    whole = observers_read_lattice(step, last, every);
+    whole = observers_read_lattice(step, last, every) || (every_checkpoint > 0 && step % every_checkpoint == 0);
     return whole || step > run.windows.ramp_steps;
   };
   const auto gather = [&] {
     if (whole) run.solver.gather_lattice();
     else run.solver.gather_lattice(lo, hi);
   };
-  RootObservers on_root(gather, gather_at, std::move(observers));
-  run_time_loop(sim, 1, steps, {&on_root});
+  RootObservers on_root(gather, gather_at, std::move(observers), [&] { run.solver.gather_lattice(); });
+  run_time_loop(sim, first, steps, {&on_root});
 }
 
 json drag_metrics(const DragRun& r, double u_max_lu) {
@@ -538,12 +586,14 @@ void check_drag_case(const CaseSpec& c) {
   if (!c.fluid->inlet) throw InputError("fluid.inlet", "\"cylinder_drag\" needs a velocity_inlet side and fluid.inlet");
 }
 
-RunOutput run_cylinder_drag(const CaseSpec& c, Progress& progress) {
+RunOutput run_cylinder_drag(const CaseSpec& c, Progress& progress, const Checkpointing& ckpt) {
   check_drag_case(c);
   const FluidSpec& f = *c.fluid;
   const InletSpec& in = *f.inlet;
   const FluidSetup s = make_fluid_setup(c);
   const LatticeUnits& u = s.units;
+  ResumePoint resume;  // the case compared with the checkpoint's before anything is built
+  if (ckpt.resume) open_checkpoint(c, ckpt, s.steps, DragRun::section, DragRun::version, resume);
   check_mach(c, u, in.max_velocity, "inlet peak velocity");
   const double u_mean = mean_over_max(in) * in.max_velocity;
   const double t_conv = c.particles[0].diameter / u_mean;  // convective time D / U_mean
@@ -562,7 +612,7 @@ RunOutput run_cylinder_drag(const CaseSpec& c, Progress& progress) {
   DragRun run{c, s, fb.solver, fb.spec, coef, band, u_mean, t_conv, drag_windows(c, s, t_conv)};
   run.out.series.columns = {"t",    "x_0",  "y_0", "u_0", "v_0", "omega_0", "fx_0", "fy_0", "drag_coefficient",
                             "lift_coefficient", "pressure_difference", "ib_max_slip", "inflow_factor"};
-  run.record(0);
+  resume_or_start(ckpt, resume, [&](Reader& in) { run.load(in, s.steps); }, [&] { run.record(0); });
 
   if (parallel::size() > 1)
     fb.solver.distribute(case_decomposition(s.grid, c.run.decomposition), parallel::rank(), c.run.halo_overlap);
@@ -578,9 +628,13 @@ RunOutput run_cylinder_drag(const CaseSpec& c, Progress& progress) {
                        [&] { run.max_mach = std::max(run.max_mach, lattice_mach(fb.solver.lattice())); });
   EachStep windows([&](long step) { run.average(step); });
   DragRows rows(run, s.output_every);
+  StopAtStep stop_hook;
+  const long every_checkpoint = checkpoint_every(ckpt, u);
+  Checkpointer checkpoints([&](long step) { run.save(ckpt.file, step); }, ckpt.file, every_checkpoint, u);
   ProgressObserver shown(progress, sim);
   const auto loop_start = std::chrono::steady_clock::now();
-  run_drag_loop(run, sim, {&loads, &health, &windows, &rows, &shown});
+  run_drag_loop(run, sim, {&loads, &health, &windows, &rows, &stop_hook, &checkpoints, &shown}, resume.step + 1,
+                every_checkpoint);
   const double loop_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();
   fb.solver.gather_lattice();  // on blocks, the whole state for the final field (collective)
   if (fb.solver.distributed()) add_block_performance(*fb.solver.blocks(), run.out.summary["performance"]);
@@ -1051,7 +1105,7 @@ RunOutput run_disk_wall(const CaseSpec& c, Progress& progress, const Checkpointi
 }  // namespace
 
 RunOutput run_obstacle(const CaseSpec& c, Progress& progress, const Checkpointing& checkpoints) {
-  if (c.has_analysis("cylinder_drag")) return run_cylinder_drag(c, progress);
+  if (c.has_analysis("cylinder_drag")) return run_cylinder_drag(c, progress, checkpoints);
   if (c.has_analysis("circular_couette")) return run_circular_couette(c, progress);
   if (c.has_analysis("periodic_array")) return run_periodic_array(c, progress);
   if (c.has_analysis("disk_wall")) return run_disk_wall(c, progress, checkpoints);
