@@ -76,6 +76,21 @@ int gravity_axis(const CaseSpec& c) {
   return axis;
 }
 
+// The buoyant weight (m - rho_f V) |g| of particle p (physical; negative if it is lighter than the
+// fluid), gravity along `axis`.
+double buoyant_weight(const CaseSpec& c, const ParticleSpec& p, int axis) {
+  const FluidSpec& f = *c.fluid;
+  const double a = p.diameter / 2, ratio = p.density.value_or(f.density) / f.density;
+  const double g_phys = std::abs(axis == 0 ? c.gravity.x() : (axis == 1 ? c.gravity.y() : c.gravity_z));
+  return (ratio - 1.0) * f.density * (4.0 * std::numbers::pi * a * a * a / 3.0) * g_phys;
+}
+
+// The Stokes settling velocity |buoyant weight| / (6 pi mu a) of particle p (physical).
+double stokes_velocity(const CaseSpec& c, const ParticleSpec& p, int axis) {
+  const double mu = c.fluid->density * c.fluid->kinematic_viscosity;
+  return std::abs(buoyant_weight(c, p, axis)) / (6.0 * std::numbers::pi * mu * (p.diameter / 2));
+}
+
 void check_settling_case(const CaseSpec& c) {
   const DomainSpec& d = c.domain;
   const bool periodic = d.periodic_x && d.periodic_y && d.periodic_z;
@@ -466,10 +481,7 @@ void add_pair_array_metrics(const CaseSpec& c, const LatticeUnits& u, const lbm:
     return;
   const double image = 1.0 - 1.0 / analytic::simple_cubic_resistance(fraction);
   const double lambda = analytic::stimson_jeffery_correction(d.norm() / q.radius[0]);
-  const FluidSpec& f = *c.fluid;
-  const double g_phys = std::abs(axis == 0 ? c.gravity.x() : (axis == 1 ? c.gravity.y() : c.gravity_z));
-  const double weight = (p.density.value_or(f.density) - f.density) * (4.0 * std::numbers::pi * a * a * a / 3.0) * g_phys;
-  const double stokes = std::abs(weight) / (6.0 * std::numbers::pi * f.density * f.kinematic_viscosity * a);
+  const double stokes = stokes_velocity(c, p, axis);
   m["separation_over_radius"] = d.norm() / q.radius[0];
   m["stimson_jeffery_lambda"] = lambda;
   m["lambda_measured"] = 1.0 / (mean / stokes + 2.0 * image);
@@ -482,14 +494,11 @@ RunOutput run_settling_spheres(const CaseSpec& c, Progress& progress, const Chec
   const FluidSpec& f = *c.fluid;
   const FluidSetup s = make_fluid_setup(c);
   const LatticeUnits& u = s.units;
-  const double g_phys = std::abs(axis == 0 ? c.gravity.x() : (axis == 1 ? c.gravity.y() : c.gravity_z));
   const double mu = f.density * f.kinematic_viscosity;
   double speed = 0.0, stokes = 0.0;  // the largest of the spheres' expected settling speeds
   for (const ParticleSpec& p : c.particles) {
-    const double a = p.diameter / 2, ratio = p.density.value_or(f.density) / f.density;
-    const double weight = std::abs((ratio - 1.0) * f.density * (4.0 * std::numbers::pi * a * a * a / 3.0) * g_phys);
-    speed = std::max(speed, box_speed(weight, mu, f.kinematic_viscosity, a));
-    stokes = std::max(stokes, weight / (6.0 * std::numbers::pi * mu * a));
+    speed = std::max(speed, box_speed(std::abs(buoyant_weight(c, p, axis)), mu, f.kinematic_viscosity, p.diameter / 2));
+    stokes = std::max(stokes, stokes_velocity(c, p, axis));
   }
   const bool periodic = periodic_box(c);  // an array of the case's group of spheres, in Stokes flow
   check_mach(c, u, periodic ? stokes : speed, "expected settling velocity");
@@ -561,8 +570,7 @@ RunOutput run_one_settling_sphere(const CaseSpec& c, Progress& progress, const C
   const ParticleSpec& p = *one.particle;
   const double a = one.radius, fraction = periodic ? one.fraction : NAN;
   const double ratio = p.density.value_or(f.density) / f.density;
-  const double g_phys = std::abs(axis == 0 ? c.gravity.x() : (axis == 1 ? c.gravity.y() : c.gravity_z));
-  const double weight = (ratio - 1.0) * f.density * (4.0 * std::numbers::pi * a * a * a / 3.0) * g_phys;  // buoyant
+  const double weight = buoyant_weight(c, p, axis);
   const double mu = f.density * f.kinematic_viscosity;
   const double k_scale = periodic && fraction <= 0.25 ? analytic::simple_cubic_resistance(fraction) : 1.0;
   const double u_expected = std::abs(weight) / (6.0 * std::numbers::pi * mu * a * k_scale);
