@@ -54,6 +54,7 @@
 #include "solver/lbm/lattice.hpp"
 #include "verification/analytic/brenner.hpp"
 #include "verification/analytic/periodic_array.hpp"
+#include "verification/analytic/periodic_stokeslet.hpp"
 #include "verification/analytic/terminal_velocity.hpp"
 #include "verification/run/errors.hpp"
 #include "verification/run/fluid_setup.hpp"
@@ -447,14 +448,14 @@ json spheres_metrics(const SettlingSpheres& body, const SpheresTrack& t, const L
 }
 
 // Two equal spheres one above the other in a periodic cube, in Stokes flow (S7's array of pairs):
-// each settles relative to the fluid's mean flux at U_st (1 / lambda - 2 (1 - 1 / K(c))), with
-// U_st = (m - rho_f V) g / (6 pi mu a), lambda Stimson & Jeffery's at their separation and
-// 1 - 1 / K(c) the slowing of one sphere by its periodic images (Hasimoto's K of the fraction c of
-// one sphere, verification/analytic/periodic_array.hpp), doubled: to leading order in a / L the
-// pair's images are point forces 2F a cell apart.  mobility_over_theory is the pair's mean relative
-// velocity over that; the single sphere's (run_settling_sphere) is its own over U_st / K(c), so that
-// the two agree where the pair's interaction is Stimson & Jeffery's, whatever the scheme's
-// effective radius.  Null unless the pair is equal and aligned with gravity.
+// each settles relative to the fluid's mean flux at U_st times periodic_pair_mobility (Stimson &
+// Jeffery's pair, its own images as one sphere's, the other's images by Hasimoto's periodic
+// Stokeslet; verification/analytic/periodic_stokeslet.hpp), U_st = (m - rho_f V) g / (6 pi mu a).
+// mobility_over_theory is the pair's mean relative velocity over that; hydrodynamic_radius the
+// radius for which the same theory gives the measured velocity, to be compared with the single
+// sphere's (run_one_settling_sphere): the scheme's sphere settles as a larger one, and the pair's
+// interaction is right where both runs give it the same radius.  Null unless the pair is equal,
+// aligned with gravity and the cell a cube.
 void add_pair_array_metrics(const CaseSpec& c, const LatticeUnits& u, const lbm::Lattice3& lat,
                             const dem::Particles3& q, int axis, double sign, json& m) {
   const Grid& g = lat.grid();
@@ -471,21 +472,27 @@ void add_pair_array_metrics(const CaseSpec& c, const LatticeUnits& u, const lbm:
   }
   m["relative_velocity"] = rel;
   m["mobility_over_theory"] = nullptr;
+  m["hydrodynamic_radius"] = nullptr;
   if (q.size() != 2) return;
   const ParticleSpec &p = c.particles[0], &o = c.particles[1];
   const Vec3 start(o.position.x() - p.position.x(), o.position.y() - p.position.y(), o.position_z - p.position_z);
   Vec3 lateral = start;  // released one above the other
   lateral[axis] = 0.0;
-  const double a = p.diameter / 2, fraction = 4.0 * std::numbers::pi * a * a * a / (3.0 * std::pow(c.domain.width, 3));
-  if (p.diameter != o.diameter || p.density != o.density || lateral.norm() > 1e-12 * start.norm() || fraction > 0.25)
+  const double a = p.diameter / 2, cell = c.domain.width, l = u.length_to_phys(d.norm());
+  const double fraction = 4.0 * std::numbers::pi * a * a * a / (3.0 * std::pow(cell, 3));
+  if (p.diameter != o.diameter || p.density != o.density || lateral.norm() > 1e-12 * start.norm() || fraction > 0.25 ||
+      g.nx != g.ny || g.ny != g.nz || !(l > 2.0 * a))
     return;
-  const double image = 1.0 - 1.0 / analytic::simple_cubic_resistance(fraction);
-  const double lambda = analytic::stimson_jeffery_correction(d.norm() / q.radius[0]);
-  const double stokes = stokes_velocity(c, p, axis);
-  m["separation_over_radius"] = d.norm() / q.radius[0];
+  const double stokes = stokes_velocity(c, p, axis), theory = analytic::periodic_pair_mobility(a, l, cell);
+  const double lambda = analytic::stimson_jeffery_correction(l / a);
+  m["separation_over_radius"] = l / a;
   m["stimson_jeffery_lambda"] = lambda;
-  m["lambda_measured"] = 1.0 / (mean / stokes + 2.0 * image);
-  m["mobility_over_theory"] = mean / (stokes * (1.0 / lambda - 2.0 * image));
+  m["lambda_measured"] = 1.0 / (mean / stokes + 1.0 / lambda - theory);
+  m["mobility_over_theory"] = mean / (stokes * theory);
+  try {
+    m["hydrodynamic_radius"] = analytic::periodic_pair_hydrodynamic_radius(mean / stokes, a, l, cell) / a;
+  } catch (const std::domain_error&) {
+  }
 }
 
 // Several free spheres in a box with walls.
@@ -550,6 +557,20 @@ RunOutput run_settling_spheres(const CaseSpec& c, Progress& progress, const Chec
   out.summary["contacts"] = contacts_summary(u, body.dem().contact_log());
   out.summary["metrics"] = m;
   return out;
+}
+
+// One sphere a cell of the periodic cube settling at `over_theory` times U_st / K(c) (k_scale =
+// K(c)): that ratio, and the radius over a for which the lattice of such spheres settles so
+// (periodic_stokeslet.hpp), null if the cell is not a cube or no radius gives it.
+void add_mobility(double over_theory, double k_scale, const CellSphere& one, const Grid& g, json& m) {
+  m["mobility_over_theory"] = over_theory;
+  m["hydrodynamic_radius"] = nullptr;
+  if (g.nx != g.ny || g.ny != g.nz) return;
+  try {
+    m["hydrodynamic_radius"] =
+        analytic::periodic_sphere_hydrodynamic_radius(over_theory / k_scale, one.radius, one.cell) / one.radius;
+  } catch (const std::domain_error&) {
+  }
 }
 
 // |v| across `axis` over |v| along it.
@@ -620,7 +641,7 @@ RunOutput run_one_settling_sphere(const CaseSpec& c, Progress& progress, const C
   json m = json::object();
   m["settling_velocity"] = sign * u.velocity_to_phys(q.velocity(0)[axis]);
   m["max_settling_velocity"] = u.velocity_to_phys(settling_max);
-  if (periodic) add_array_metrics(rel, drag(rel), fraction, k_scale, m), m["mobility_over_theory"] = rel / u_expected;
+  if (periodic) add_array_metrics(rel, drag(rel), fraction, k_scale, m), add_mobility(rel / u_expected, k_scale, one, g, m);
   else add_landing_metrics(body.dem(), (sp.mass - sp.volume) * g_lu.norm(), speed_max, m);
   m["drag_change_last_tenth"] = change_over_last_tenth(out.series.rows, 8);
   m["lateral_velocity_ratio"] = lateral_ratio(q.velocity(0), axis);
