@@ -97,6 +97,38 @@ TEST(CalibratedRetraction, IsTheDefaultOfEveryKernelInTheShippedTable) {
     }
 }
 
+json sphere_case() {
+  return json::parse(R"({
+    "name": "sphere",
+    "domain": { "dimension": 3, "width": 1.0, "height": 1.0, "depth": 1.0, "cells_across_width": 20,
+                "periodic": ["x", "y", "z"] },
+    "fluid": { "kinematic_viscosity": 0.1, "tau": 0.8, "body_force": [0.02, 0.0, 0.0] },
+    "particles": [ { "diameter": 0.5, "density": 2.0, "fixed": true, "position": [0.5, 0.5, 0.5] } ],
+    "run": { "end_time": 0.1, "analysis": "sphere_array" }
+  })");
+}
+
+// Spheres: S2, S8 and S9 calibrate every kernel at the three tau of the suite, with BGK and TRT.
+TEST(CalibratedRetraction, SpheresHaveEveryKernelWithBgkAndTrtAtTheSuitesTau) {
+  for (const char* kernel : {"peskin4", "roma3", "hat2"})
+    for (double tau : {0.575, 0.65, 0.8}) {
+      json doc = sphere_case();
+      doc["fluid"]["tau"] = tau;
+      doc["ib"] = {{"kernel", kernel}};
+      std::vector<std::string> w;
+      const CaseSpec c = parse_case(doc, &w);
+      EXPECT_DOUBLE_EQ(c.ib.retraction, calibrated_retraction(kernel, tau, 1, nullptr, "bgk", 3)) << kernel << " " << tau;
+      EXPECT_NE(c.ib.retraction, calibrated_retraction(kernel, tau)) << "the 3D table, not the plane's";
+      for (const auto& m : w) EXPECT_EQ(m.find("ib.retraction"), std::string::npos) << kernel << " " << tau << ": " << m;
+      doc["fluid"]["relaxation"] = "trt";
+      w.clear();
+      const double trt = parse_case(doc, &w).ib.retraction;
+      EXPECT_DOUBLE_EQ(trt, calibrated_retraction(kernel, tau, 1, nullptr, "trt", 3)) << kernel << " " << tau << ", TRT";
+      EXPECT_NE(trt, c.ib.retraction) << kernel << " " << tau << ": TRT's own value";
+      for (const auto& m : w) EXPECT_EQ(m.find("calibrated for BGK only"), std::string::npos) << m;
+    }
+}
+
 TEST(CalibratedRetraction, ANumberIsTakenAsGivenAndZeroIsThePaperScheme) {
   json doc = disk_case();
   doc["ib"] = {{"retraction", 0}};
