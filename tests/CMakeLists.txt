@@ -198,6 +198,15 @@ if(MPI_CXX_FOUND)
     $<TARGET_FILE:ibdem> ${_cases}/cylinder_drag.json ${CMAKE_BINARY_DIR}/mpi/resume_cylinder_drag 1500 3 2 1 4 --
     --set domain.cells_across_width=220 --set fluid.inlet.ramp_time=0.2 --set run.end_time=3
     --set run.steady_tolerance=0.05 --set run.checkpoint_interval=0.1)
+  # B3's circles (the lattice loop) and B5's disk held in its array (the coupled solver's own loop):
+  # stopped on 3 ranks after the first row, resumed on 2, 1 and 4.
+  add_test(NAME mpi.resume.circular_couette COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi/resume_across_ranks.sh
+    $<TARGET_FILE:ibdem> ${_cases}/circular_couette.json ${CMAKE_BINARY_DIR}/mpi/resume_circular_couette 150 3 2 1 4 --
+    --set run.end_time=0.5 --set run.output_interval=0.1 --set "run.field_output=[0.2]"
+    --set run.checkpoint_interval=0.05)
+  add_test(NAME mpi.resume.periodic_array COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi/resume_across_ranks.sh
+    $<TARGET_FILE:ibdem> ${_cases}/periodic_array.json ${CMAKE_BINARY_DIR}/mpi/resume_periodic_array 600 3 2 1 4 --
+    --set run.end_time=0.5 --set run.output_interval=0.1 --set run.checkpoint_interval=0.05)
   # Refused before the run, in one line from rank 0.
   add_test(NAME mpi.refuses.dry COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 $<TARGET_FILE:ibdem> run
     ${_cases}/dry_head_on.json --out ${CMAKE_BINARY_DIR}/mpi/refused --quiet)
@@ -214,7 +223,8 @@ if(MPI_CXX_FOUND)
   set_tests_properties(mpi.run.taylor_green mpi.run.poiseuille mpi.run.duct_poiseuille mpi.run.single_disk
     mpi.run.dkt mpi.run.many_disks_small mpi.run.settling_sphere_box mpi.run.settling_sphere mpi.run.ten_cate mpi.run.sphere_pair
     mpi.run.sphere_array mpi.run.spherical_couette mpi.run.sphere_wall mpi.run.periodic_array
-    mpi.run.circular_couette mpi.run.disk_wall mpi.run.cylinder_drag mpi.resume.in_place mpi.resume.fused mpi.resume.sphere_pair mpi.resume.duct mpi.resume.cylinder_drag mpi.refuses.dry
+    mpi.run.circular_couette mpi.run.disk_wall mpi.run.cylinder_drag mpi.resume.in_place mpi.resume.fused mpi.resume.sphere_pair mpi.resume.duct mpi.resume.cylinder_drag mpi.resume.circular_couette
+    mpi.resume.periodic_array mpi.refuses.dry
     mpi.refuses.blocks mpi.refuses.verify PROPERTIES LABELS mpi ENVIRONMENT "${_mpi_env};MPIEXEC=${MPIEXEC_EXECUTABLE}"
     TIMEOUT 600)
 endif()

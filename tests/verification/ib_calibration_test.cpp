@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include "verification/run/case.hpp"
 #include "verification/run/errors.hpp"
 
@@ -97,15 +99,11 @@ TEST(CalibratedRetraction, IsTheDefaultOfEveryKernelInTheShippedTable) {
     }
 }
 
+// S2's case (verification/cases/sphere_array.json): a sphere held in its periodic cell.
 json sphere_case() {
-  return json::parse(R"({
-    "name": "sphere",
-    "domain": { "dimension": 3, "width": 1.0, "height": 1.0, "depth": 1.0, "cells_across_width": 20,
-                "periodic": ["x", "y", "z"] },
-    "fluid": { "kinematic_viscosity": 0.1, "tau": 0.8, "body_force": [0.02, 0.0, 0.0] },
-    "particles": [ { "diameter": 0.5, "density": 2.0, "fixed": true, "position": [0.5, 0.5, 0.5] } ],
-    "run": { "end_time": 0.1, "analysis": "sphere_array" }
-  })");
+  std::ifstream in(std::string(IBDEM_SOURCE_DIR) + "/verification/cases/sphere_array.json");
+  json doc = json::parse(in);
+  return doc;
 }
 
 // Spheres: S2, S8 and S9 calibrate every kernel at the three tau of the suite, with BGK and TRT.

@@ -11,6 +11,8 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <string>
+#include <utility>
 
 #include "tests/verification/cli_process.hpp"
 #include "tests/verification/scoped_env.hpp"
@@ -57,6 +59,8 @@ RunResult run_stopping_at(long step, const std::vector<std::string>& args, const
 void expect_same_outputs(const fs::path& straight, const fs::path& resumed) {
   EXPECT_EQ(read_text(resumed / "timeseries.csv"), read_text(straight / "timeseries.csv"));
   EXPECT_EQ(deterministic_summary(resumed / "summary.json"), deterministic_summary(straight / "summary.json"));
+  ASSERT_EQ(fs::exists(resumed / "fields"), fs::exists(straight / "fields"));
+  if (!fs::exists(straight / "fields")) return;  // a runner without field output (B5's array)
   for (const auto& e : fs::directory_iterator(straight / "fields")) {
     const fs::path other = resumed / "fields" / e.path().filename();
     ASSERT_TRUE(fs::exists(other)) << other;
@@ -324,6 +328,21 @@ TEST(Resume, BodiesHeldNearAWallResumeToTheStraightRun) {
   }
 }
 
+// B3's circles (the lattice loop, the rows with their own forcing) and B5's disk held in its array
+// (the coupled solver, its own loop), stopped twice each, the second time after a row.
+TEST(Resume, HeldCirclesAndTheArraysDiskResumeToTheStraightRun) {
+  // 512 and 2048 steps, a row every 102 and 410: the second stop after the first row.
+  for (const auto& [name, stop] : {std::pair<std::string, long>{"circular_couette.json", 150},
+                                   std::pair<std::string, long>{"periodic_array.json", 600}}) {
+    TempDir tmp;
+    json c = source_case(name);
+    c["run"].update({{"end_time", 0.5}, {"output_interval", 0.1}, {"checkpoint_interval", 0.05}});
+    if (name == "circular_couette.json") c["run"]["field_output"] = {0.2};  // B5's runner writes no fields
+    write_text(tmp / "case.json", c.dump());
+    expect_parts_repeat_straight(tmp, {7, stop}, 3);
+  }
+}
+
 // B4's channel (its own loop: the inflow ramp, the averaging windows, the steady stop): stopped
 // during the ramp (step 100 of 208) and after it, inside the first window (step 1500).
 TEST(Resume, CylinderDragStoppedDuringAndAfterTheRampResumesToTheStraightRun) {
@@ -342,17 +361,11 @@ TEST(Resume, CylinderDragStoppedDuringAndAfterTheRampResumesToTheStraightRun) {
 
 TEST(Resume, CasesWithoutCheckpointsAreRefused) {
   TempDir tmp;
-  write_text(tmp / "case.json", source_case("circular_couette.json").dump());  // B3's circles
+  write_text(tmp / "case.json", source_case("dry_head_on.json").dump());  // no fluid
   expect_refused(run_ibdem(run_args("out", {"--resume"}), tmp.path()), tmp / "out",
-                 "--resume: checkpoints are supported for cases with particles in a fluid");
+                 "--resume: checkpoints are supported for every case with a fluid");
   expect_refused(run_ibdem(run_args("out", {"--set", "run.checkpoint_interval=0.5"}), tmp.path()), tmp / "out",
-                 "run.checkpoint_interval: checkpoints are supported for cases with particles in a fluid");
-  write_text(tmp / "case.json", source_case("dry_head_on.json").dump());
-  expect_refused(run_ibdem(run_args("out", {"--resume"}), tmp.path()), tmp / "out",
-                 "--resume: checkpoints are supported for cases with particles in a fluid");
-  write_text(tmp / "case.json", source_case("periodic_array.json").dump());  // B5's disk held in its array
-  expect_refused(run_ibdem(run_args("out", {"--set", "run.checkpoint_interval=0.5"}), tmp.path()), tmp / "out",
-                 "run.checkpoint_interval: checkpoints are supported for cases with particles in a fluid");
+                 "run.checkpoint_interval: checkpoints are supported for every case with a fluid");
   // Out of range.
   write_text(tmp / "case.json", two_disk_case(0.2, 0.05).dump(1));
   expect_refused(run_ibdem(run_args("out", {"--set", "run.checkpoint_interval=-1"}), tmp.path()), tmp / "out",

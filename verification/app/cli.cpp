@@ -97,7 +97,7 @@ const char* kUsage =
     "                  of simulated time (case key, 0 or absent: no checkpoints) and when SIGINT or\n"
     "                  SIGTERM stops the run; give the same CASE and --set overrides (another case is\n"
     "                  refused, exit 2); the outputs equal those of a run straight through (cases\n"
-    "                  with particles in a fluid only)\n"
+    "                  with a fluid only, not dry runs)\n"
     "\n"
     "exit codes: 0 success, 1 a check failed (collect: or a job has no result; compare: a verdict\n"
     "            got worse), 2 bad input,\n"

@@ -498,9 +498,8 @@ void check_combinations(const CaseSpec& c, std::vector<std::string>* warnings) {
                                     "({\"type\": \"parabolic\" or \"uniform\", \"max_velocity\": > 0})");
   if (obstacle_run && c.dry()) throw InputError("run.analysis", "\"" + c.analysis.front() + "\" needs a fluid");
   if (c.run.checkpoint_interval > 0 && !supports_checkpoints(c))
-    throw InputError("run.checkpoint_interval", "checkpoints are supported for cases with particles in a fluid "
-                                                "(disks moving, held in a channel or near a wall, spheres) and fluids alone; not dry runs, B3's "
-                                                "circles or B5's array; allowed here: 0");
+    throw InputError("run.checkpoint_interval", "checkpoints are supported for every case with a fluid (particles "
+                                                "in it or not); not for dry runs; allowed here: 0");
   if (c.has_analysis("dkt") && (c.dry() || c.particles.size() != 2))
     throw InputError("run.analysis", "\"dkt\" needs a fluid case with exactly two particles");
   if (c.dry() && c.particles.empty()) throw InputError("particles", "a dry case needs at least one particle");
@@ -567,13 +566,7 @@ bool runs_as_obstacle(const CaseSpec& c) {
   return std::any_of(c.analysis.begin(), c.analysis.end(), is_obstacle_analysis);
 }
 
-bool supports_checkpoints(const CaseSpec& c) {
-  if (c.dry()) return false;
-  if (c.particles.empty()) return true;      // fluids alone, plane or box
-  if (c.domain.dimension == 3) return true;  // spheres settling or held (the lattice loop)
-  return c.has_analysis("disk_wall") || c.has_analysis("cylinder_drag") ||
-         std::none_of(c.analysis.begin(), c.analysis.end(), is_obstacle_analysis);
-}
+bool supports_checkpoints(const CaseSpec& c) { return !c.dry(); }
 
 CaseSpec parse_case(const json& doc, std::vector<std::string>* warnings) {
   if (!doc.is_object()) throw InputError("case", "must be a JSON object");

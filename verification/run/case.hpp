@@ -105,7 +105,7 @@ struct RunSpec {
   // coefficient over one convective time D / U_mean stays below this; nullopt: run to end_time.
   std::optional<double> steady_tolerance;
   // Simulated time between checkpoints (OUT/checkpoint.bin, for ibdem run --resume); 0: none.
-  // Cases with particles in a fluid only (verification/run/coupled_run.cpp).
+  // Cases with a fluid only (supports_checkpoints).
   double checkpoint_interval = 0.0;
   // Blocks along x, y (and z) of a run on several processes (mpirun -n N, solver/parallel), one
   // a rank; all zero: chosen from N and the lattice (the least cut area).
@@ -158,8 +158,7 @@ struct CaseSpec {
 };
 
 // True if the case's runner writes checkpoints and resumes from them (run.checkpoint_interval,
-// ibdem run --resume): fluids alone, particles in a fluid (disks moving, held in a channel or near a
-// wall, every sphere run); not dry runs, B3's circles or B5's array.
+// ibdem run --resume): every case with a fluid, particles in it or not; not dry runs.
 bool supports_checkpoints(const CaseSpec& c);
 // Whether the case runs on the obstacle runner (bodies held in a flow of the plane:
 // cylinder_drag, circular_couette, periodic_array, disk_wall).

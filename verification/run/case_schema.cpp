@@ -209,7 +209,7 @@ void add_run(std::vector<CaseKey>& t) {
   t.push_back(integer("run.ranks", 1, 65536, "Processes a planned job of this case runs on (Slurm --ntasks, srun); "
                                              "local runs use the processes they were started with.", r.ranks));
   t.push_back(num("run.checkpoint_interval", kNonNegative, "Simulated time between checkpoints (0: none; "
-                                                           "particles in a fluid only).", r.checkpoint_interval));
+                                                           "cases with a fluid only).", r.checkpoint_interval));
 }
 
 void add_ib(std::vector<CaseKey>& t) {

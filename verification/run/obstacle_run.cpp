@@ -187,18 +187,47 @@ FixedBody fixed_body_solver(const CaseSpec& c, const LatticeUnits& u, lbm::Latti
 // inflow ramp).
 using HeldBodiesSimulation = LatticeSimulation<coupling::CoupledSolver>;
 
-// The loop of a held-body run: on one process run_time_loop as it was; on several
+// The loop of a held-body run from step `first`: on one process run_time_loop as it was; on several
 // (verification/run/block_loop.hpp) the observers on rank 0, after `gather` (the blocks into the
-// whole lattice) at the steps where they read it: every `every`-th, every health check, the last.
-void run_held_loop(Simulation& sim, long steps, long every, std::function<void()> gather,
-                   std::vector<Observer*> observers) {
+// whole lattice) at the steps where they read it: every `every`-th, every health check, every
+// checkpoint (every `every_checkpoint`-th, 0: none), the last.
+void run_held_loop(Simulation& sim, long first, long steps, long every, long every_checkpoint,
+                   std::function<void()> gather, std::vector<Observer*> observers) {
   if (parallel::size() == 1) {
-    run_time_loop(sim, 1, steps, observers);
+    run_time_loop(sim, first, steps, observers);
     return;
   }
-  const auto gather_at = [every](long step, long last) { return observers_read_lattice(step, last, every); };
+  const auto gather_at = [every, every_checkpoint](long step, long last) {
+    return observers_read_lattice(step, last, every) || (every_checkpoint > 0 && step % every_checkpoint == 0);
+  };
   RootObservers on_root(std::move(gather), gather_at, std::move(observers));
-  run_time_loop(sim, 1, steps, {&on_root});
+  run_time_loop(sim, first, steps, {&on_root});
+}
+
+// Checkpoint of a held-body run on the coupled solver (B5's array): section "ibdem::run_held",
+// the case, the last completed step, the solver (lattice, DEM, coupling state) and the series rows.
+constexpr const char* held_run_section = "ibdem::run_held";
+constexpr int held_run_version = 1;
+
+void save_held_run(const CaseSpec& c, const coupling::CoupledSolver& solver, const RunOutput& out,
+                   const std::filesystem::path& file, long step) {
+  Archive ar;
+  ar.section(held_run_section, held_run_version);
+  ar.put(checkpointed_case(c).dump());
+  ar.put(static_cast<std::int64_t>(step));
+  solver.save(ar);
+  ar.put(static_cast<std::uint64_t>(out.series.rows.size()));
+  for (const auto& row : out.series.rows) ar.put(row);
+  write_file_atomic(file, ar.finish());
+}
+
+void load_held_run(Reader& in, long steps, coupling::CoupledSolver& solver, RunOutput& out) {
+  solver.load(in);
+  const std::uint64_t rows = in.get_uint64();
+  if (rows > static_cast<std::uint64_t>(steps) + 1) in.fail(std::to_string(rows) + " time-series rows");
+  out.series.rows.resize(static_cast<std::size_t>(rows));
+  for (auto& row : out.series.rows) row = in.get_doubles(out.series.columns.size());
+  in.expect_end();
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -207,7 +236,7 @@ void run_held_loop(Simulation& sim, long steps, long every, std::function<void()
 // per unit width through the cell's edge, the column of nodes farthest from the disk) against
 // Sangani & Acrivos's drag law gives the radius at which the disk acts hydrodynamically.
 
-RunOutput run_periodic_array(const CaseSpec& c, Progress& progress) {
+RunOutput run_periodic_array(const CaseSpec& c, Progress& progress, const Checkpointing& ckpt) {
   const FluidSpec& f = *c.fluid;
   check_tau(f);
   if (c.particles.size() != 1 || !c.particles[0].fixed)
@@ -219,6 +248,8 @@ RunOutput run_periodic_array(const CaseSpec& c, Progress& progress) {
   const FluidSetup s = make_fluid_setup(c);
   const LatticeUnits& u = s.units;
   const Grid& g = s.grid;
+  ResumePoint resume;  // the case compared with the checkpoint's before anything is built
+  if (ckpt.resume) open_checkpoint(c, ckpt, s.steps, held_run_section, held_run_version, resume);
   const double cell = c.domain.width, a = c.particles[0].diameter / 2;
   const double load = f.density * f.body_force.x() * cell * cell;  // per cell and unit depth
   const double k_exact = analytic::square_array_resistance(std::numbers::pi * a * a / (cell * cell));
@@ -238,6 +269,7 @@ RunOutput run_periodic_array(const CaseSpec& c, Progress& progress) {
 
   RunOutput out;
   out.series.columns = {"t", "superficial_velocity", "ib_max_slip"};
+  resume_or_start(ckpt, resume, [&](Reader& in) { load_held_run(in, s.steps, fb.solver, out); }, [] {});
   if (parallel::size() > 1)
     fb.solver.distribute(case_decomposition(g, c.run.decomposition), parallel::rank(), c.run.halo_overlap);
   HeldBodiesSimulation sim(fb.solver, u);
@@ -246,8 +278,13 @@ RunOutput run_periodic_array(const CaseSpec& c, Progress& progress) {
     out.series.rows.push_back({u.time_to_phys(static_cast<double>(step)), superficial_velocity(),
                                u.velocity_to_phys(fb.solver.diagnostics().max_slip)});
   });
+  StopAtStep stop_hook;
+  const long every_checkpoint = checkpoint_every(ckpt, u);
+  Checkpointer checkpoints([&](long step) { save_held_run(c, fb.solver, out, ckpt.file, step); }, ckpt.file,
+                           every_checkpoint, u);
   ProgressObserver shown(progress, sim);
-  run_held_loop(sim, s.steps, s.output_every, [&] { fb.solver.gather_lattice(); }, {&health, &rows, &shown});
+  run_held_loop(sim, resume.step + 1, s.steps, s.output_every, every_checkpoint, [&] { fb.solver.gather_lattice(); },
+                {&health, &rows, &stop_hook, &checkpoints, &shown});
   if (fb.solver.distributed()) add_block_performance(*fb.solver.blocks(), out.summary["performance"]);
   const double U = superficial_velocity();
   const double k_measured = 4.0 * std::numbers::pi * f.density * f.kinematic_viscosity * U / load;
@@ -830,31 +867,6 @@ struct CouetteForcing : HeldMarkers {
   }
 };
 
-// Forcing, then the lattice step (METHOD.md §5 steps 1-3 without the particle update).
-// With `blocks` (several processes) the lattice steps in them, the force handed to each block.
-class CouetteSimulation : public Simulation {
- public:
-  CouetteSimulation(CouetteForcing& forcing, lbm::Lattice& lat, const LatticeUnits& u,
-                    parallel::BlockLattice<lbm::Lattice>* blocks)
-      : forcing_(forcing), lat_(lat), u_(u), blocks_(blocks) {}
-  void advance(long) override {
-    forcing_.apply(lat_, blocks_);
-    if (blocks_) {
-      blocks_->copy_force_field(lat_);
-      blocks_->step();
-    } else {
-      lat_.step();
-    }
-  }
-  double time(long step) const override { return u_.time_to_phys(static_cast<double>(step)); }
-
- private:
-  CouetteForcing& forcing_;
-  lbm::Lattice& lat_;
-  const LatticeUnits& u_;
-  parallel::BlockLattice<lbm::Lattice>* blocks_;
-};
-
 // Errors of the velocity field against u_theta = A r + B / r over the nodes of the gap
 // r1 <= r <= r2 ("gap"), and over the nodes more than the kernel's reach from either circle
 // ("core", where the diffuse interface does not act directly).
@@ -960,7 +972,7 @@ json couette_metrics(const CaseSpec& c, const lbm::Lattice& lat, const LatticeUn
   return m;
 }
 
-RunOutput run_circular_couette(const CaseSpec& c, Progress& progress) {
+RunOutput run_circular_couette(const CaseSpec& c, Progress& progress, const Checkpointing& checkpoints) {
   const CouetteCircles cc = check_couette_case(c);
   const ParticleSpec& inner = cc.inner;
   const ParticleSpec& outer = cc.outer;
@@ -998,18 +1010,16 @@ RunOutput run_circular_couette(const CaseSpec& c, Progress& progress) {
     out.series.rows.push_back({u.time_to_phys(static_cast<double>(step)), e.l2, fc.last.max_slip / res.slip_scale,
                                fc.last.rms_slip / res.slip_scale, torque_on_inner()});
   };
-  std::optional<parallel::BlockLattice<lbm::Lattice>> blocks;
-  if (parallel::size() > 1) blocks.emplace(make_blocks(lat, c.run));
-  CouetteSimulation sim(fc, lat, u, blocks ? &*blocks : nullptr);
-  LatticeHealth health(lat, u, c.run.mach_limit);
-  EachStep rows([&](long step) {
-    if (step % s.output_every != 0 || step == s.steps) return;
-    fc.apply(lat);  // the velocity with this state's own IB force, as the markers see it
+  // The rows of the output steps but the first and the last, each with the velocity of its state's
+  // own IB force, as the markers see it; the last one after the loop.
+  auto row = [&](long step) {
+    if (step == 0 || step == s.steps) return;
+    fc.apply(lat);
     record(step);
-  });
-  ProgressObserver shown(progress, sim);
-  run_held_loop(sim, s.steps, s.output_every, [&] { blocks->gather(lat); }, {&health, &rows, &shown});
-  if (blocks) add_block_performance(*blocks, out.summary["performance"]);
+  };
+  run_lattice_loop(
+      c, s, lat, progress, row, out, [&](long, const auto* blocks) { fc.apply(lat, blocks); },
+      LoopState{&checkpoints, {}, {}});
   // Final state: force once more without stepping, so that the measured velocity
   // (sum e_i f_i + f / 2) / rho carries the IB force of the populations it is computed from.
   fc.apply(lat);
@@ -1106,8 +1116,8 @@ RunOutput run_disk_wall(const CaseSpec& c, Progress& progress, const Checkpointi
 
 RunOutput run_obstacle(const CaseSpec& c, Progress& progress, const Checkpointing& checkpoints) {
   if (c.has_analysis("cylinder_drag")) return run_cylinder_drag(c, progress, checkpoints);
-  if (c.has_analysis("circular_couette")) return run_circular_couette(c, progress);
-  if (c.has_analysis("periodic_array")) return run_periodic_array(c, progress);
+  if (c.has_analysis("circular_couette")) return run_circular_couette(c, progress, checkpoints);
+  if (c.has_analysis("periodic_array")) return run_periodic_array(c, progress, checkpoints);
   if (c.has_analysis("disk_wall")) return run_disk_wall(c, progress, checkpoints);
   throw InputError("run.analysis", "\"" + (c.analysis.empty() ? std::string("none") : c.analysis.front()) + "\" is not a fixed-body flow");
 }

@@ -254,9 +254,8 @@ json run_case(const CaseSpec& c, const RunOptions& opt) {
   progress.follow_threads(&threads);
   const auto start = std::chrono::steady_clock::now();
   if (opt.resume && !supports_checkpoints(c))
-    throw InputError("--resume", "checkpoints are supported for cases with particles in a fluid (disks moving, "
-                                 "held in a channel or near a wall, spheres) and fluids alone; not dry runs, B3's "
-                                 "circles or B5's array");
+    throw InputError("--resume", "checkpoints are supported for every case with a fluid (particles in it or not); "
+                                 "not for dry runs");
   RunOutput out = run_simulation(c, progress, {opt.out_dir / "checkpoint.bin", c.run.checkpoint_interval, opt.resume});
   // Analyses that read the whole time series once the run is over.
   if (c.has_analysis("dkt")) add_two_disk_metrics(c, out.summary.at("lattice").at("dx").get<double>(), out);
