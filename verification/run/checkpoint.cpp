@@ -13,6 +13,26 @@
 
 namespace ibdem {
 
+Archive checkpoint_start(const CaseSpec& c, const char* section, int version, long step) {
+  Archive ar;
+  ar.section(section, version);
+  ar.put(checkpointed_case(c).dump());
+  ar.put(static_cast<std::int64_t>(step));
+  return ar;
+}
+
+void put_rows(Archive& ar, const TimeSeries& series) {
+  ar.put(static_cast<std::uint64_t>(series.rows.size()));
+  for (const auto& row : series.rows) ar.put(row);
+}
+
+void get_rows(Reader& in, long steps, TimeSeries& series) {
+  const std::uint64_t rows = in.get_uint64();
+  if (rows > static_cast<std::uint64_t>(steps) + 1) in.fail(std::to_string(rows) + " time-series rows");
+  series.rows.resize(static_cast<std::size_t>(rows));
+  for (auto& row : series.rows) row = in.get_doubles(series.columns.size());
+}
+
 namespace {
 
 std::string short_dump(const json& v) {

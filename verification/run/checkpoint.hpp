@@ -22,6 +22,14 @@ namespace ibdem {
 // The case document a checkpoint stores.
 json checkpointed_case(const CaseSpec& c);
 
+// A checkpoint's start: the runner's section, the case document and the last completed step.
+Archive checkpoint_start(const CaseSpec& c, const char* section, int version, long step);
+
+// The series rows so far (their count, then each row), and back; more rows than a run of `steps`
+// steps can write is a damaged checkpoint.
+void put_rows(Archive& ar, const TimeSeries& series);
+void get_rows(Reader& in, long steps, TimeSeries& series);
+
 // Where a resumed run starts: the checkpoint, its case compared with this one, and its step.
 // A checkpoint that does not read (ArchiveError) is bad input, named by its file.
 struct ResumePoint {

@@ -349,10 +349,7 @@ constexpr const char* accumulators_section = "ibdem::run_coupled::accumulators";
 constexpr int accumulators_version = 2;  // 2: tracked steps counted, contacts.csv, the analyses' state
 
 void CoupledRun::save_checkpoint(const std::filesystem::path& file, long step, double loop_seconds) const {
-  Archive ar;
-  ar.section(run_section, run_section_version);
-  ar.put(checkpointed_case(c_).dump());
-  ar.put(static_cast<std::int64_t>(step));
+  Archive ar = checkpoint_start(c_, run_section, run_section_version, step);
   solver_.save(ar);
   ar.section(accumulators_section, accumulators_version);
   std::vector<double> flat;

@@ -60,13 +60,9 @@ inline constexpr int lattice_run_version = 1;
 template <class L>
 void save_lattice_loop(const CaseSpec& c, const L& lat, const RunOutput& out, const FieldSnapshots& fields,
                        const LoopState& state, long step) {
-  Archive ar;
-  ar.section(lattice_run_section, lattice_run_version);
-  ar.put(checkpointed_case(c).dump());
-  ar.put(static_cast<std::int64_t>(step));
+  Archive ar = checkpoint_start(c, lattice_run_section, lattice_run_version, step);
   lat.save(ar);
-  ar.put(static_cast<std::uint64_t>(out.series.rows.size()));
-  for (const auto& row : out.series.rows) ar.put(row);
+  put_rows(ar, out.series);
   ar.put(static_cast<std::uint64_t>(fields.written().size()));
   for (const auto& [t, name] : fields.written()) ar.put(t), ar.put(name);
   ar.put(static_cast<std::uint64_t>(out.files.size()));
@@ -84,10 +80,7 @@ long resume_lattice_loop(const CaseSpec& c, long steps, L& lat, RunOutput& out, 
   try {
     Reader& in = *r.in;
     lat.load(in);
-    const std::uint64_t rows = in.get_uint64();
-    if (rows > static_cast<std::uint64_t>(steps) + 1) in.fail(std::to_string(rows) + " time-series rows");
-    out.series.rows.resize(static_cast<std::size_t>(rows));
-    for (auto& row : out.series.rows) row = in.get_doubles(out.series.columns.size());
+    get_rows(in, steps, out.series);
     fields.written().resize(static_cast<std::size_t>(in.get_uint64()));
     for (auto& [t, name] : fields.written()) t = in.get_double(), name = in.get_string();
     const std::uint64_t files = in.get_uint64();

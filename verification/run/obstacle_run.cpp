@@ -211,22 +211,15 @@ constexpr int held_run_version = 1;
 
 void save_held_run(const CaseSpec& c, const coupling::CoupledSolver& solver, const RunOutput& out,
                    const std::filesystem::path& file, long step) {
-  Archive ar;
-  ar.section(held_run_section, held_run_version);
-  ar.put(checkpointed_case(c).dump());
-  ar.put(static_cast<std::int64_t>(step));
+  Archive ar = checkpoint_start(c, held_run_section, held_run_version, step);
   solver.save(ar);
-  ar.put(static_cast<std::uint64_t>(out.series.rows.size()));
-  for (const auto& row : out.series.rows) ar.put(row);
+  put_rows(ar, out.series);
   write_file_atomic(file, ar.finish());
 }
 
 void load_held_run(Reader& in, long steps, coupling::CoupledSolver& solver, RunOutput& out) {
   solver.load(in);
-  const std::uint64_t rows = in.get_uint64();
-  if (rows > static_cast<std::uint64_t>(steps) + 1) in.fail(std::to_string(rows) + " time-series rows");
-  out.series.rows.resize(static_cast<std::size_t>(rows));
-  for (auto& row : out.series.rows) row = in.get_doubles(out.series.columns.size());
+  get_rows(in, steps, out.series);
   in.expect_end();
 }
 
@@ -485,16 +478,12 @@ struct DragRun {
   static constexpr const char* section = "ibdem::run_cylinder_drag";
   static constexpr int version = 1;
   void save(const std::filesystem::path& file, long step) const {
-    Archive ar;
-    ar.section(section, version);
-    ar.put(checkpointed_case(c).dump());
-    ar.put(static_cast<std::int64_t>(step));
+    Archive ar = checkpoint_start(c, section, version, step);
     solver.save(ar);
     ar.put(std::vector<double>{cd, cl, max_mach, max_slip, rms_slip_sum});
     ar.put(static_cast<std::int64_t>(steps_done));
     ar.put(windows.state());
-    ar.put(static_cast<std::uint64_t>(out.series.rows.size()));
-    for (const auto& row : out.series.rows) ar.put(row);
+    put_rows(ar, out.series);
     write_file_atomic(file, ar.finish());
   }
   void load(Reader& in, long steps) {
@@ -503,10 +492,7 @@ struct DragRun {
     cd = v[0], cl = v[1], max_mach = v[2], max_slip = v[3], rms_slip_sum = v[4];
     steps_done = static_cast<long>(in.get_int64());
     windows.set_state(in.get_doubles(DragWindows::state_size));
-    const std::uint64_t rows = in.get_uint64();
-    if (rows > static_cast<std::uint64_t>(steps) + 1) in.fail(std::to_string(rows) + " time-series rows");
-    out.series.rows.resize(static_cast<std::size_t>(rows));
-    for (auto& row : out.series.rows) row = in.get_doubles(out.series.columns.size());
+    get_rows(in, steps, out.series);
     in.expect_end();
   }
   void record(long step) {
