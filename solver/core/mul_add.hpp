@@ -17,18 +17,20 @@ inline double mul_add(double a, double b, double c) {
 #endif
 }
 
-// a * b + c rounded twice, never fused: the product is hidden from the compiler's contraction
+// a * b rounded on its own, and a * b + c rounded twice, never fused: the product is hidden from the compiler's contraction
 // (an empty asm statement that may change it) at no cost.  For sums whose bits were those of an
 // unfused loop (GCC does not contract a tight accumulation chain on some targets' tuning, e.g.
 // interpolate() on AMD Zen), so that they do not hang on the compiler's choice either.
-inline double mul_then_add(double a, double b, double c) {
+inline double rounded_product(double a, double b) {
   double p = a * b;
 #if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
   asm("" : "+x"(p));
 #elif defined(__GNUC__)
   asm("" : "+w"(p));
 #endif
-  return p + c;
+  return p;
 }
+
+inline double mul_then_add(double a, double b, double c) { return rounded_product(a, b) + c; }
 
 }  // namespace ibdem

@@ -206,11 +206,30 @@ void mask_markers_inside_disks_reference(Markers& m, std::span<const Disk> disks
   }
 }
 
+// A pair of spheres is tested marker by marker only where a marker of the one can reach into the
+// other: the centres closer than the other's radius plus the farthest marker's arm (the
+// minimum-image distance is a metric, so no marker of a farther pair is inside); the markers'
+// verdicts are those of testing every pair.
 void mask_markers_inside_spheres(Markers& m, std::span<const Sphere> spheres, const Grid& grid) {
+  const std::size_t ns = spheres.size();
+  std::vector<double> arm(ns, 0.0);
+  for (std::size_t b = 0; b < m.size(); ++b) {
+    const auto o = static_cast<std::size_t>(m.owner[b]);
+    if (o < ns) arm[o] = std::max(arm[o], Vec3(m.arm_x[b], m.arm_y[b], m.arm_z[b]).norm());
+  }
+  std::vector<char> may_reach(ns * ns, 0);
+  for (std::size_t o = 0; o < ns; ++o)
+    for (std::size_t k = 0; k < ns; ++k) {
+      const Vec3 d(min_image(spheres[o].centre.x() - spheres[k].centre.x(), grid.periodic_x, grid.nx),
+                   min_image(spheres[o].centre.y() - spheres[k].centre.y(), grid.periodic_y, grid.ny),
+                   min_image(spheres[o].centre.z() - spheres[k].centre.z(), grid.periodic_z, grid.nz));
+      may_reach[o * ns + k] = k != o && d.norm() < spheres[k].radius + arm[o] + 1e-6;
+    }
   for (std::size_t b = 0; b < m.size(); ++b) {
     bool inside = false;
-    for (std::size_t k = 0; k < spheres.size() && !inside; ++k) {
-      if (static_cast<int>(k) == m.owner[b]) continue;
+    const auto o = static_cast<std::size_t>(m.owner[b]);
+    for (std::size_t k = 0; k < ns && !inside; ++k) {
+      if (static_cast<int>(k) == m.owner[b] || (o < ns && !may_reach[o * ns + k])) continue;
       const Vec3 d(min_image(m.x[b] - spheres[k].centre.x(), grid.periodic_x, grid.nx),
                    min_image(m.y[b] - spheres[k].centre.y(), grid.periodic_y, grid.ny),
                    min_image(m.z[b] - spheres[k].centre.z(), grid.periodic_z, grid.nz));

@@ -91,7 +91,8 @@ void move_markers(Markers& m, std::span<const RigidMotion> bodies);
 void mask_markers_inside_disks(Markers& m, std::span<const Disk> disks, const Grid& grid);
 // Plain twin: every marker against every disk, O(markers x disks).
 void mask_markers_inside_disks_reference(Markers& m, std::span<const Disk> disks, const Grid& grid);
-// The same for markers of spheres, every marker against every sphere (the sphere runs have a few).
+// The same for markers of spheres: every marker against every sphere that a marker of its own
+// sphere can reach (the centres closer than the other's radius and the farthest marker's arm).
 void mask_markers_inside_spheres(Markers& m, std::span<const Sphere> spheres, const Grid& grid);
 
 }  // namespace ibdem::ib

@@ -32,15 +32,12 @@ double cell_solid_fraction_sampled(const Vec2& centre, double radius, int i, int
 }
 
 double cell_solid_fraction(const Vec3& centre, double radius, int i, int j, int k) {
-  double inside = 0.0, total = 0.0;
+  double phi[8];
   for (int cz = 0; cz < 2; ++cz)
     for (int cy = 0; cy < 2; ++cy)
-      for (int cx = 0; cx < 2; ++cx) {
-        const double phi = (Vec3(i + cx, j + cy, k + cz) - centre).norm() - radius;
-        if (phi < 0.0) inside -= phi;
-        total += std::abs(phi);
-      }
-  return total > 0.0 ? inside / total : 0.0;
+      for (int cx = 0; cx < 2; ++cx)
+        phi[4 * cz + 2 * cy + cx] = detail::corner_phi(centre, radius, i + cx, j + cy, k + cz);
+  return detail::fraction_of_corners(phi);
 }
 
 double cell_solid_fraction_sampled(const Vec3& centre, double radius, int i, int j, int k, int n) {
@@ -54,33 +51,6 @@ double cell_solid_fraction_sampled(const Vec3& centre, double radius, int i, int
         if ((p - centre).squaredNorm() < r2) ++count;
       }
   return static_cast<double>(count) / (static_cast<double>(n) * n * n);
-}
-
-void for_each_sphere_cell(const Grid& grid, const Vec3& c, double radius,
-                          const std::function<void(std::size_t, double, const Vec3&)>& visit) {
-  const int n[3] = {grid.nx, grid.ny, grid.nz};
-  const bool periodic[3] = {grid.periodic_x, grid.periodic_y, grid.periodic_z};
-  int lo[3], hi[3];
-  for (int a = 0; a < 3; ++a) {
-    lo[a] = static_cast<int>(std::floor(c[a] - radius));
-    hi[a] = static_cast<int>(std::floor(c[a] + radius));
-  }
-  auto wrap = [](int v, int m) { return ((v % m) + m) % m; };
-  auto outside = [&](int v, int a) { return !periodic[a] && (v < 0 || v >= n[a]); };
-  for (int k = lo[2]; k <= hi[2]; ++k) {
-    if (outside(k, 2)) continue;
-    for (int j = lo[1]; j <= hi[1]; ++j) {
-      if (outside(j, 1)) continue;
-      for (int i = lo[0]; i <= hi[0]; ++i) {
-        if (outside(i, 0)) continue;
-        const double alpha = cell_solid_fraction(c, radius, i, j, k);
-        if (alpha <= 0.0) continue;
-        const int iw = periodic[0] ? wrap(i, n[0]) : i, jw = periodic[1] ? wrap(j, n[1]) : j,
-                  kw = periodic[2] ? wrap(k, n[2]) : k;
-        visit(grid.index(iw, jw, kw), alpha, Vec3(i + 0.5, j + 0.5, k + 0.5) - c);
-      }
-    }
-  }
 }
 
 namespace {

@@ -154,5 +154,36 @@ TEST(SphereSolidFraction, CellsSumToTheVolumeOfTheSphere) {
   EXPECT_DOUBLE_EQ(cell_solid_fraction(Vec3(12.0, 12.0, 12.0), 3.0, 20, 20, 20), 0.0);
 }
 
+// The sweep over a sphere's cells takes each corner's distance once for the eight cubes that
+// share it: its fractions are cell_solid_fraction's to the bit, each cell visited once and none
+// with alpha > 0 left out, also where a wall cuts the sphere and where it wraps.
+TEST(SphereSolidFraction, SweepGivesTheCellFormulasBitsForEveryCoveredCell) {
+  for (const bool periodic : {true, false}) {
+    const Grid g = Grid::box(20, 22, 24, periodic, periodic, periodic);
+    for (const Vec3& c : {Vec3(11.37, 12.81, 12.05), Vec3(0.4, 21.7, 5.2)}) {
+      const double R = 6.3;
+      std::vector<int> visits(g.cells(), 0);
+      std::size_t seen = 0;
+      for_each_sphere_cell(g, c, R, [&](std::size_t n, double a, const Vec3& arm) {
+        const Vec3 corner = c + arm - Vec3(0.5, 0.5, 0.5);
+        const int i = static_cast<int>(std::lround(corner.x())), j = static_cast<int>(std::lround(corner.y())),
+                  k = static_cast<int>(std::lround(corner.z()));
+        EXPECT_EQ(a, cell_solid_fraction(c, R, i, j, k)) << i << " " << j << " " << k;
+        ++visits[n];
+        ++seen;
+      });
+      std::size_t covered = 0;
+      for (int k = -8; k < 32; ++k)
+        for (int j = -8; j < 30; ++j)
+          for (int i = -8; i < 28; ++i) {
+            const bool in = i >= 0 && i < g.nx && j >= 0 && j < g.ny && k >= 0 && k < g.nz;
+            if ((periodic || in) && cell_solid_fraction(c, R, i, j, k) > 0.0) ++covered;
+          }
+      EXPECT_EQ(seen, covered) << "periodic " << periodic;
+      EXPECT_LE(*std::max_element(visits.begin(), visits.end()), 1);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace ibdem::ib

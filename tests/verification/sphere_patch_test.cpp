@@ -1,6 +1,7 @@
-// The patch of nodes about spheres (verification/run/sphere_patch.hpp): about several balls it
-// holds every node near any of them once, in runs of consecutive x that the slots agree with; about
-// one ball it is the one-centre patch; rebuilt elsewhere it forgets the old nodes.
+// The patch of nodes about spheres (verification/run/sphere_patch.hpp): it holds every node that
+// a stencil of a marker on the balls' shells reaches and every cell a sphere covers, each once,
+// in runs of consecutive x in the grid's order that the slots agree with, and hardly more; rebuilt
+// elsewhere it forgets the old nodes.
 
 #include "verification/run/sphere_patch.hpp"
 
@@ -9,81 +10,86 @@
 #include <set>
 #include <vector>
 
+#include "solver/ib/solid_fraction.hpp"
+#include "solver/ib/transfer.hpp"
+
 namespace ibdem {
 namespace {
 
-// Whether node (x, y, z) is within `reach` of a shell of `b` or, with `inside`, inside its largest
-// (the minimum image along periodic axes).
-bool near_ball(const Grid& g, const Patch::Ball& b, double reach, bool inside, int x, int y, int z) {
-  const int n[3] = {g.nx, g.ny, g.nz};
-  const bool periodic[3] = {g.periodic_x, g.periodic_y, g.periodic_z};
-  const int at[3] = {x, y, z};
-  Vec3 d;
-  for (int a = 0; a < 3; ++a) {
-    d[a] = Grid::node_position(at[a]) - b.centre[a];
-    if (periodic[a]) d[a] -= n[a] * std::round(d[a] / n[a]);
-  }
-  double largest = 0.0;
-  bool near = false;
-  for (double r : b.shells) largest = std::max(largest, r), near = near || std::abs(d.norm() - r) <= reach;
-  return near || (inside && d.norm() <= largest);
+// The nodes the patch must hold: the stencils of markers on every shell (spacing 1, the runs'
+// spacing; the stencils as the forcing builds them) and the cells of a sphere of radius
+// cover - sqrt(3) / 2 (the cells the fluid inside a sphere is summed over).
+std::set<std::size_t> needed(const Grid& g, const std::vector<Patch::Ball>& balls, ib::Kernel kernel) {
+  ib::Markers m;
+  for (std::size_t k = 0; k < balls.size(); ++k)
+    for (const double r : balls[k].shells)
+      ib::add_sphere_markers(m, static_cast<int>(k), r, 1.0, ib::RigidMotion3{balls[k].centre});
+  ib::Stencils st;
+  ib::build_stencils(g, ib::TransferOptions{kernel}, m.x, m.y, m.z, st);
+  std::set<std::size_t> nodes(st.node.begin(), st.node.end());
+  for (const Patch::Ball& b : balls)
+    if (b.cover > 0.0)
+      ib::for_each_sphere_cell(g, b.centre, b.cover - 0.5 * std::sqrt(3.0),
+                               [&](std::size_t n, double, const Vec3&) { nodes.insert(n); });
+  return nodes;
 }
 
-// Every node of the grid is in the patch exactly when it is near a ball, each once, and the runs
-// cover the slots entry by entry.
-void expect_patch_is_the_union(const Patch& p, const std::vector<Patch::Ball>& balls, double reach, bool inside) {
+// Every needed node has its slot, the patch is at most `slack` larger than that, each node is one
+// entry, and the runs cover the slots entry by entry in the grid's order.
+void expect_patch_holds(const Patch& p, const std::vector<Patch::Ball>& balls, ib::Kernel kernel, double slack) {
   const Grid& g = p.grid;
-  std::size_t count = 0;
-  for (int z = 0; z < g.nz; ++z)
-    for (int y = 0; y < g.ny; ++y)
-      for (int x = 0; x < g.nx; ++x) {
-        bool near = false;
-        for (const auto& b : balls) near = near || near_ball(g, b, reach, inside, x, y, z);
-        EXPECT_EQ(p.slot[g.index(x, y, z)] != Patch::none, near) << x << " " << y << " " << z;
-        count += near;
-      }
-  EXPECT_EQ(p.size, count);
-  std::set<std::size_t> entries;
-  for (const Patch::Run& r : p.runs)
+  const std::set<std::size_t> nodes = needed(g, balls, kernel);
+  for (const std::size_t n : nodes) EXPECT_NE(p.slot[n], Patch::none) << "node " << n;
+  EXPECT_LE(static_cast<double>(p.size), (1.0 + slack) * static_cast<double>(nodes.size()));
+  std::size_t taken = 0;
+  for (const std::uint32_t s : p.slot) taken += s != Patch::none;
+  EXPECT_EQ(taken, p.size);
+  std::size_t next = 0, previous = 0;
+  for (const Patch::Run& r : p.runs) {
+    EXPECT_EQ(r.first, next);
     for (int i = 0; i < r.count; ++i) {
-      EXPECT_EQ(p.slot[g.index(r.x0 + i, r.y, r.z)], r.first + i);
-      entries.insert(r.first + i);
+      const std::size_t n = g.index(r.x0 + i, r.y, r.z);
+      EXPECT_EQ(p.slot[n], r.first + i);
+      if (next > 0) EXPECT_GT(n, previous);
+      previous = n;
     }
-  EXPECT_EQ(entries.size(), p.size);
+    next += static_cast<std::size_t>(r.count);
+  }
+  EXPECT_EQ(next, p.size);
   EXPECT_EQ(p.rho.size(), p.size);
 }
 
-TEST(SpherePatch, SeveralBallsGiveTheUnionOfTheirNodesOnce) {
+// The patch takes a node where the cube of half side n/2 about it meets a shell: on the sphere
+// runs' spheres (16 cells across, markers one spacing apart) the few nodes between the markers'
+// stencils are extra; on small shells with few markers, more (up to a fifth here).
+TEST(SpherePatch, HoldsEveryStencilNodeAndCoveredCellOnceAndLittleElse) {
   const Grid g = Grid::box(40, 30, 36, true, false, false);
   Patch p(g);
-  const double reach = stencil_reach(ib::Kernel::Peskin4);
   // Two overlapping balls, one across the periodic seam in x, one against the wall z = 0.
-  const std::vector<Patch::Ball> balls = {{Vec3(2.0, 15.0, 18.0), {5.0}}, {Vec3(37.0, 13.0, 20.0), {4.5}},
-                                          {Vec3(20.0, 15.0, 2.5), {4.0}}};
-  p.build(balls, reach, true);
-  expect_patch_is_the_union(p, balls, reach, true);
-  // Rebuilt about one ball elsewhere (two shells, not the inside): the old nodes are gone.
+  const std::vector<Patch::Ball> balls = {{Vec3(2.0, 15.0, 18.0), {5.0}, 5.4 + 0.87},
+                                          {Vec3(37.0, 13.0, 20.0), {4.5}, 4.8 + 0.87},
+                                          {Vec3(20.0, 15.0, 2.5), {4.0}, 4.3 + 0.87}};
+  p.build(balls, ib::Kernel::Peskin4);
+  expect_patch_holds(p, balls, ib::Kernel::Peskin4, 0.2);
+  // Rebuilt about one ball elsewhere (two shells, no cover, the 3-point kernel): the old nodes
+  // are gone.
   const std::vector<Patch::Ball> one = {{Vec3(20.0, 15.0, 18.0), {3.0, 9.0}}};
-  p.build(one, reach, false);
-  expect_patch_is_the_union(p, one, reach, false);
+  p.build(one, ib::Kernel::Roma3);
+  expect_patch_holds(p, one, ib::Kernel::Roma3, 0.2);
+  // A sphere of the runs' size, retracted as the calibration does, with its cover: the patch is
+  // the needed nodes and 6 % more (every node within 2 sqrt(3) + 1/2 of the shell and all inside,
+  // the patch before, is 4/3 pi 11.6^3, 1.4 times them).
+  const std::vector<Patch::Ball> runs_size = {{Vec3(20.3, 15.2, 18.1), {7.62}, 8.0 + 0.87}};
+  p.build(runs_size, ib::Kernel::Peskin4);
+  expect_patch_holds(p, runs_size, ib::Kernel::Peskin4, 0.1);
 }
 
-TEST(SpherePatch, OneBallIsTheOneCentrePatch) {
+TEST(SpherePatch, OneBallWrappingThroughEverySeam) {
   const Grid g = Grid::box(24, 24, 24, true, true, true);
-  const double reach = stencil_reach(ib::Kernel::Peskin4);
-  // The ball wraps through every seam.
-  const Patch::Ball ball{Vec3(1.0, 23.0, 12.0), {6.0}};
-  Patch a(g), b(g);
-  a.build(ball.centre, ball.shells, reach, true);
-  b.build(std::vector<Patch::Ball>{ball}, reach, true);
-  expect_patch_is_the_union(a, {ball}, reach, true);
-  ASSERT_EQ(a.runs.size(), b.runs.size());
-  for (std::size_t k = 0; k < a.runs.size(); ++k) {
-    EXPECT_EQ(a.runs[k].x0, b.runs[k].x0);
-    EXPECT_EQ(a.runs[k].y, b.runs[k].y);
-    EXPECT_EQ(a.runs[k].z, b.runs[k].z);
-    EXPECT_EQ(a.runs[k].count, b.runs[k].count);
-  }
+  const Patch::Ball ball{Vec3(1.0, 23.0, 12.0), {6.0}, 6.4 + 0.87};
+  Patch p(g);
+  p.build(ball, ib::Kernel::Peskin4);
+  expect_patch_holds(p, {ball}, ib::Kernel::Peskin4, 0.2);
 }
 
 }  // namespace

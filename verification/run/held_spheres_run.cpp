@@ -69,7 +69,7 @@ class HeldSpheres {
               const std::vector<double>& shells)
       : forcing_(g, options), markers_(std::move(markers)),
         patch_(g) {
-    patch_.build(centre, shells, stencil_reach(options.transfer.kernel), false);
+    patch_.build(Patch::Ball{centre, shells}, options.transfer.kernel);
   }
 
   // The fluid from `blocks` on several processes (verification/run/lattice_loop.hpp).

@@ -184,11 +184,12 @@ class SettlingSpheres {
   SettlingSpheres(const Grid& g, const ib::ForcingOptions& o, dem::SphereSystem dem, std::vector<Sphere> s,
                   double retraction, const Vec3& gravity, int steps_per_contact)
       : dem_(std::move(dem)), spheres_(std::move(s)), forcing_(g, o), patch_(g), grid_(g), gravity_(gravity),
-        reach_(stencil_reach(o.transfer.kernel)), substeps_(dem_.substeps(1.0, steps_per_contact)),
+        kernel_(o.transfer.kernel), substeps_(dem_.substeps(1.0, steps_per_contact)),
         balls_(spheres_.size()), previous_(spheres_.size(), Vec3::Zero()), previous_omega_(spheres_.size(), Vec3::Zero()),
         fluid_force_(spheres_.size(), Vec3::Zero()) {
     for (std::size_t i = 0; i < spheres_.size(); ++i) {
       balls_[i].shells = {spheres_[i].radius - retraction};
+      balls_[i].cover = spheres_[i].radius + 0.5 * std::sqrt(3.0);  // the cells inside_fluid reads
       ib::add_sphere_markers(markers_, static_cast<int>(i), balls_[i].shells[0], 1.0, motion_of(dem_, static_cast<int>(i)));
     }
   }
@@ -232,7 +233,7 @@ class SettlingSpheres {
     const dem::Particles3& p = dem_.particles();
     lat.clear_force_density();
     for (int i = 0; i < count(); ++i) balls_[i].centre = p.position(i);
-    patch_.build(balls_, reach_, true);
+    patch_.build(balls_, kernel_);
     patch_.read_moments(lat, blocks);
     if (first_)
       for (int i = 0; i < count(); ++i) previous_[i] = inside_fluid(patch_, p.position(i), spheres_[i].radius, patch_.u);
@@ -285,7 +286,7 @@ class SettlingSpheres {
   Patch patch_;
   Grid grid_;
   Vec3 gravity_;
-  double reach_;
+  ib::Kernel kernel_;
   int substeps_ = 1, last_substeps_ = 1;
   bool first_ = true;
   std::vector<Patch::Ball> balls_;

@@ -7,24 +7,22 @@
 
 namespace ibdem {
 
-double stencil_reach(ib::Kernel kernel) { return ib::half_width(kernel) * std::sqrt(3.0) + 0.5; }
+void Patch::build(const Ball& ball, ib::Kernel kernel) { build(std::span<const Ball>(&ball, 1), kernel); }
 
-void Patch::build(const Vec3& centre, const std::vector<double>& shells, double reach, bool inside) {
-  const Ball ball{centre, shells};
-  build(std::span<const Ball>(&ball, 1), reach, inside);
-}
-
-// The ball's nodes not yet taken, appended to nodes_ with the slot `taken` meanwhile.
-void Patch::add_ball(const Ball& ball, double reach, bool inside) {
+// Marks the ball's nodes `taken` in slot and widens the x span of every row it takes a node of.
+// A node at v from the centre is in the stencil of a marker on the shell of radius r only if the
+// cube of half side n/2 about it meets that sphere: |v - n/2| <= r <= |v + n/2| with the
+// components' magnitudes moved towards and away from the centre (clipped at 0), compared squared.
+void Patch::add_ball(const Ball& ball, double half_side) {
   constexpr std::uint32_t taken = none - 1;
   const Vec3& centre = ball.centre;
-  const std::vector<double>& shells = ball.shells;
   const int n[3] = {grid.nx, grid.ny, grid.nz};
   const bool periodic[3] = {grid.periodic_x, grid.periodic_y, grid.periodic_z};
-  const double largest = *std::max_element(shells.begin(), shells.end());
-  const double outer = largest + reach;
+  double largest = 0.0;
+  for (const double r : ball.shells) largest = std::max(largest, r);
+  const double outer = std::max(largest + half_side * std::sqrt(3.0), ball.cover) + 1.0;
   std::array<std::vector<int>, 3> axis;
-  std::array<std::vector<double>, 3> offset;  // node position - centre, the minimum image
+  std::array<std::vector<double>, 3> offset;  // |node position - centre|, the minimum image
   for (int a = 0; a < 3; ++a) {
     int lo = static_cast<int>(std::floor(centre[a] - outer)), hi = static_cast<int>(std::ceil(centre[a] + outer));
     if (!periodic[a]) lo = std::max(lo, 0), hi = std::min(hi, n[a] - 1);  // walls: no nodes beyond them
@@ -36,40 +34,69 @@ void Patch::add_ball(const Ball& ball, double reach, bool inside) {
       axis[a].push_back(w);
       double d = Grid::node_position(w) - centre[a];
       if (periodic[a]) d -= n[a] * std::round(d / n[a]);
-      offset[a].push_back(d);
+      offset[a].push_back(std::abs(d));
     }
   }
+  const auto sq = [](double v) { return v * v; };
+  const double cover2 = sq(ball.cover);
   for (std::size_t k = 0; k < axis[2].size(); ++k)
-    for (std::size_t j = 0; j < axis[1].size(); ++j)
+    for (std::size_t j = 0; j < axis[1].size(); ++j) {
+      const std::size_t row = static_cast<std::size_t>(axis[1][j]) + static_cast<std::size_t>(grid.ny) * axis[2][k];
+      const double oy = offset[1][j], oz = offset[2][k];
+      const double near_yz = sq(std::max(oy - half_side, 0.0)) + sq(std::max(oz - half_side, 0.0));
+      const double far_yz = sq(oy + half_side) + sq(oz + half_side), d_yz = oy * oy + oz * oz;
+      // A row whose nearest point to the centre is beyond every shell and the cover has none.
+      if (near_yz > sq(largest) && d_yz > cover2) continue;
+      RowSpan& span = spans_[row];
       for (std::size_t i = 0; i < axis[0].size(); ++i) {
-        const double d = Vec3(offset[0][i], offset[1][j], offset[2][k]).norm();
-        const bool near = (inside && d <= largest) ||
-                          std::any_of(shells.begin(), shells.end(), [&](double r) { return std::abs(d - r) <= reach; });
+        const double ox = offset[0][i];
+        const double nearest = near_yz + sq(std::max(ox - half_side, 0.0)), farthest = far_yz + sq(ox + half_side);
+        bool take = d_yz + ox * ox <= cover2;
+        for (const double r : ball.shells) take = take || (nearest <= r * r && r * r <= farthest);
         const std::size_t node = grid.index(axis[0][i], axis[1][j], axis[2][k]);
-        if (!near || slot[node] != none) continue;
+        if (!take || slot[node] != none) continue;
         slot[node] = taken;
-        nodes_.push_back(node);
+        if (span.lo > span.hi) rows_.push_back(row);
+        span.lo = std::min(span.lo, axis[0][i]), span.hi = std::max(span.hi, axis[0][i]);
       }
+    }
 }
 
-void Patch::build(std::span<const Ball> balls, double reach, bool inside) {
+void Patch::build(std::span<const Ball> balls, ib::Kernel kernel) {
   for (const Run& r : runs)
     for (int i = 0; i < r.count; ++i) slot[grid.index(r.x0 + i, r.y, r.z)] = none;
   runs.clear();
-  nodes_.clear();
+  rows_.clear();
+  spans_.resize(static_cast<std::size_t>(grid.ny) * grid.nz);
   size = 0;
-  for (const Ball& b : balls) add_ball(b, reach, inside);
-  if (balls.size() > 1) std::sort(nodes_.begin(), nodes_.end());
-  const std::size_t nx = static_cast<std::size_t>(grid.nx), row = nx * static_cast<std::size_t>(grid.ny);
-  std::size_t previous = 0;
-  for (const std::size_t node : nodes_) {
-    const int x = static_cast<int>(node % nx), y = static_cast<int>((node / nx) % grid.ny);
-    const int z = static_cast<int>(node / row);
-    // A run goes on while the next node is the one after the last in the same row.
-    if (runs.empty() || node != previous + 1 || x == 0) runs.push_back({y, z, x, 0, size});
-    ++runs.back().count;
-    slot[node] = static_cast<std::uint32_t>(size++);
-    previous = node;
+  // A stencil node is within n/2 of its marker along every axis; the markers lie on their shells
+  // to rounding, which the margin takes.
+  const double half_side = ib::half_width(kernel) + 1e-6;
+  for (const Ball& b : balls) add_ball(b, half_side);
+  runs_from_spans();
+}
+
+// The nodes row by row in the grid's order (rows ascending, x ascending in each), so the patch's
+// entries are in lattice order however the balls overlap or wrap.
+void Patch::runs_from_spans() {
+  std::sort(rows_.begin(), rows_.end());
+  for (const std::size_t row : rows_) {
+    RowSpan& span = spans_[row];
+    const int y = static_cast<int>(row % grid.ny), z = static_cast<int>(row / grid.ny);
+    const std::size_t first = grid.index(0, y, z);
+    bool open = false;  // a run goes on while the next node of the row is taken too
+    for (int x = span.lo; x <= span.hi; ++x) {
+      std::uint32_t& s = slot[first + x];
+      if (s == none) {
+        open = false;
+        continue;
+      }
+      if (!open) runs.push_back({y, z, x, 0, size});
+      open = true;
+      ++runs.back().count;
+      s = static_cast<std::uint32_t>(size++);
+    }
+    span = RowSpan{};
   }
   rho.resize(size);
   for (int a = 0; a < 3; ++a) u[a].resize(size), f[a].assign(size, 0.0);

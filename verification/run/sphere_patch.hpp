@@ -7,6 +7,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -22,13 +23,9 @@
 
 namespace ibdem {
 
-// Every node of a marker's stencil lies within half_width sqrt(3) of it (plus a margin).
-double stencil_reach(ib::Kernel kernel);
-
-// The nodes within `reach` of spheres about one centre (radii `shells`, minimum image across the
-// periodic sides, none beyond a wall; with `inside` also every node inside the largest), as runs of consecutive x
-// along the lattice's rows.  A node that is not in the patch has the slot `none`, which the
-// forcing refuses.
+// The nodes of a box lattice that the stencils of markers on spheres reach, and those inside
+// them that the fluid inside a sphere reads, as runs of consecutive x along the lattice's rows.
+// A node that is not in the patch has the slot `none`, which the forcing refuses.
 struct Patch {
   struct Run {
     int y, z, x0, count;
@@ -36,18 +33,22 @@ struct Patch {
   };
   static constexpr std::uint32_t none = 0xffffffffu;
 
-  // Spheres about one centre: the shells' radii (markers within `reach` of any).
+  // Markers on spheres of radii `shells` about `centre`, and the nodes within `cover` of it (0:
+  // none; for_each_sphere_cell's cells of a sphere of radius R have their nodes within
+  // R + sqrt(3) / 2).
   struct Ball {
     Vec3 centre = Vec3::Zero();
     std::vector<double> shells;
+    double cover = 0.0;
   };
 
   explicit Patch(const Grid& g) : grid(g), slot(g.cells(), none) {}
-  // (Re)builds the patch about `centre` (lattice coordinates); the fields are resized and f zeroed.
-  void build(const Vec3& centre, const std::vector<double>& shells, double reach, bool inside);
-  // The same about several balls: the union of their nodes, each node once, runs in the grid's
-  // order (with one ball, the order of the loop above).
-  void build(std::span<const Ball> balls, double reach, bool inside);
+  // (Re)builds the patch: every node that a stencil of `kernel` about a marker on a ball's shells
+  // can reach (minimum image across the periodic sides, none beyond a wall) and every node within
+  // a ball's cover, each node once, runs and entries in the grid's order; the fields resized and
+  // f zeroed.
+  void build(std::span<const Ball> balls, ib::Kernel kernel);
+  void build(const Ball& ball, ib::Kernel kernel);
   // rho and u^nof = (sum_i e_i f_i + f_body / 2) / rho on the patch.
   void read_moments(const lbm::Lattice3& lat);
   // The same from the blocks that step the lattice on several processes: each rank's own nodes
@@ -71,10 +72,17 @@ struct Patch {
   std::array<std::vector<double>, 3> u, f;
 
  private:
-  void add_ball(const Ball& ball, double reach, bool inside);
+  void add_ball(const Ball& ball, double half_side);
+  void runs_from_spans();
 
+  // build: the x range of the taken nodes per row (y + ny z; empty between builds) and the rows
+  // with any.
+  struct RowSpan {
+    int lo = std::numeric_limits<int>::max(), hi = -1;
+  };
   parallel::RunBuffers buffers_;  // read_moments from blocks
-  std::vector<std::size_t> nodes_;  // build: grid indices of the patch in their order
+  std::vector<RowSpan> spans_;
+  std::vector<std::size_t> rows_;
 };
 
 // The one sphere of a case in a periodic cubic cell: its radius, the cell's side and the solid
