@@ -5,7 +5,9 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
+#include <omp.h>
 
 #include "solver/core/mul_add.hpp"
 #include "solver/core/parallel.hpp"
@@ -286,7 +288,9 @@ void spread_components(const Stencils& s, const std::span<const double>* value, 
   const int nn = s.nodes_per_marker;
   double* f[C];
   for (int c = 0; c < C; ++c) f[c] = field[c].data();
-  for (std::size_t b = 0; b < s.markers(); ++b) {
+  const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(s.markers());
+  // Marker b's sums into the nodes n with in(n), in the markers' order.
+  const auto marker = [&](std::size_t b, auto in) {
     double a[C];
     bool all = true, any = false;
     for (int c = 0; c < C; ++c) {
@@ -294,17 +298,48 @@ void spread_components(const Stencils& s, const std::span<const double>* value, 
       all = all && a[c] != 0.0;
       any = any || a[c] != 0.0;
     }
-    if (!any) continue;
+    if (!any) return;
     const std::uint32_t* node = s.node.data() + b * nn;
     const double* weight = s.weight.data() + b * nn;
     if (all) {
       for (int k = 0; k < nn; ++k)
-        for (int c = 0; c < C; ++c) f[c][node[k]] = mul_add(a[c], weight[k], f[c][node[k]]);
-      continue;
+        if (in(node[k]))
+          for (int c = 0; c < C; ++c) f[c][node[k]] = mul_add(a[c], weight[k], f[c][node[k]]);
+      return;
     }
     for (int c = 0; c < C; ++c)
       if (a[c] != 0.0)
-        for (int k = 0; k < nn; ++k) f[c][node[k]] = mul_add(a[c], weight[k], f[c][node[k]]);
+        for (int k = 0; k < nn; ++k)
+          if (in(node[k])) f[c][node[k]] = mul_add(a[c], weight[k], f[c][node[k]]);
+  };
+  const auto everywhere = [](std::uint32_t) { return true; };
+  if (count < parallel_min_markers || omp_get_max_threads() < 2 || omp_in_parallel()) {
+    for (std::size_t b = 0; b < s.markers(); ++b) marker(b, everywhere);
+    return;
+  }
+  // Each thread its own range of the field's entries, every marker in order but only those whose
+  // nodes reach into it (each node gets the sums of the one-thread loop, in its order).
+  thread_local std::vector<std::uint32_t> lowest, highest;
+  lowest.resize(s.markers()), highest.resize(s.markers());
+  std::uint32_t* lo = lowest.data();
+  std::uint32_t* hi = highest.data();
+  const std::ptrdiff_t entries = static_cast<std::ptrdiff_t>(field[0].size());
+#pragma omp parallel
+  {
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t b = 0; b < count; ++b) {
+      const auto [mn, mx] = std::minmax_element(s.node.begin() + b * nn, s.node.begin() + (b + 1) * nn);
+      lo[b] = *mn, hi[b] = *mx;
+    }
+    const auto [e0, e1] = thread_share(entries);
+    const auto band = [e0, e1](std::uint32_t n) { return n >= e0 && n < e1; };
+    for (std::ptrdiff_t b = 0; b < count; ++b) {
+      if (hi[b] < e0 || lo[b] >= e1) continue;
+      if (lo[b] >= e0 && hi[b] < e1)
+        marker(static_cast<std::size_t>(b), everywhere);
+      else
+        marker(static_cast<std::size_t>(b), band);
+    }
   }
 }
 

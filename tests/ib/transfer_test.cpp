@@ -9,6 +9,10 @@
 #include <set>
 #include <vector>
 
+#include <omp.h>
+
+#include "solver/core/parallel.hpp"
+
 namespace ibdem::ib {
 namespace {
 
@@ -454,6 +458,31 @@ TEST(Transfer3, SpreadingThreeComponentsInOnePassGivesTheBitsOfThreePasses) {
   const std::span<double> fields[3] = {all[0], all[1], all[2]};
   spread(st, values, ds, fields);
   for (int c = 0; c < 3; ++c) EXPECT_EQ(one[c], all[c]) << "component " << c;
+}
+
+// Enough markers for the threaded spreading (each thread a range of the field's entries, every
+// marker's sums into it in the markers' order): one and two threads give the same bits, with
+// markers across the seams and walls (stencils whose entries are not in order) and some
+// components zero.
+TEST(Transfer3, SpreadingOnTwoThreadsGivesTheBitsOfOne) {
+  const int count = 3000;
+  ASSERT_GE(count, parallel_min_markers);
+  const BoxMarkers s = box_markers(count, 21);
+  std::vector<double> v[3] = {random_field(count, 22), random_field(count, 23), random_field(count, 24)};
+  for (int b = 0; b < count; b += 7) v[b % 3][b] = 0.0;
+  const std::vector<double> ds(count, 0.9);
+  Stencils st;
+  build_stencils(s.grid, {Kernel::Peskin4, WallTreatment::Renormalise}, s.x, s.y, s.z, st);
+  const std::span<const double> values[3] = {v[0], v[1], v[2]};
+  std::vector<double> out[2][3];
+  for (int threads : {1, 2}) {
+    omp_set_num_threads(threads);
+    for (auto& f : out[threads - 1]) f.assign(s.grid.cells(), 0.0);
+    const std::span<double> fields[3] = {out[threads - 1][0], out[threads - 1][1], out[threads - 1][2]};
+    spread(st, values, ds, fields);
+  }
+  omp_set_num_threads(1);
+  for (int c = 0; c < 3; ++c) EXPECT_EQ(out[0][c], out[1][c]) << "component " << c;
 }
 
 TEST(Transfer3, MarkersAndGridMustAgreeOnTheDimension) {

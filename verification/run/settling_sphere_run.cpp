@@ -45,6 +45,7 @@
 #include <string>
 #include <vector>
 
+#include "solver/core/parallel.hpp"
 #include "solver/core/units.hpp"
 #include "solver/coupling/contact_watch.hpp"
 #include "solver/dem/system.hpp"
@@ -241,11 +242,11 @@ class SettlingSpheres {
     if (count() > 1) mask_markers();
     last_ = patch_.force(forcing_, markers_);
     // The fluid inside with the velocity the forcing leaves, u^nof + f_ib / (2 rho).
-    for (int a = 0; a < 3; ++a) {
-      forced_[a].resize(patch_.size);
-      for (std::size_t e = 0; e < patch_.size; ++e)
-        forced_[a][e] = patch_.u[a][e] + 0.5 * patch_.f[a][e] / patch_.rho[e];
-    }
+    for (auto& v : forced_) v.resize(patch_.size);
+    const std::ptrdiff_t entries = static_cast<std::ptrdiff_t>(patch_.size);
+#pragma omp parallel for schedule(static) if (entries >= parallel_min_nodes)
+    for (std::ptrdiff_t e = 0; e < entries; ++e)
+      for (int a = 0; a < 3; ++a) forced_[a][e] = patch_.u[a][e] + 0.5 * patch_.f[a][e] / patch_.rho[e];
   }
 
   void mask_markers() {
@@ -257,9 +258,13 @@ class SettlingSpheres {
   void step_body(lbm::Lattice3& lat, const parallel::BlockLattice<lbm::Lattice3>* blocks) {
     const dem::Particles3& p = dem_.particles();
     force_fluid(lat, blocks);
+    // The fluid inside each sphere, spheres independent (the threads change no bit).
+    now_.resize(spheres_.size());
+#pragma omp parallel for schedule(static) if (count() > 1)
+    for (int i = 0; i < count(); ++i) now_[i] = inside_fluid(patch_, p.position(i), spheres_[i].radius, forced_);
     for (int i = 0; i < count(); ++i) {
       const Sphere& s = spheres_[i];
-      const Vec3 now = inside_fluid(patch_, p.position(i), s.radius, forced_);
+      const Vec3& now = now_[i];
       fluid_force_[i] = -last_.force_on_fluid_3d[i] + (now - previous_[i]);
       const double fluid_inertia = s.inertia * s.volume / s.mass;  // (rho_f / rho_p) I
       const Vec3 torque = -last_.torque_on_fluid_3d[i] + fluid_inertia * (p.angular_velocity(i) - previous_omega_[i]);
@@ -292,6 +297,7 @@ class SettlingSpheres {
   std::vector<Patch::Ball> balls_;
   std::array<std::vector<double>, 3> forced_;  // u^nof + f_ib / (2 rho) on the patch
   std::vector<Vec3> previous_, previous_omega_, fluid_force_;
+  std::vector<Vec3> now_;  // the fluid momentum inside each sphere this step
   ib::ForcingResult last_;
 };
 

@@ -5,6 +5,8 @@
 #include <numbers>
 #include <span>
 
+#include "solver/core/parallel.hpp"
+
 namespace ibdem {
 
 void Patch::build(const Ball& ball, ib::Kernel kernel) { build(std::span<const Ball>(&ball, 1), kernel); }
@@ -179,12 +181,25 @@ ib::ForcingResult Patch::force(ib::DirectForcing& forcing, const ib::Markers& ma
   return forcing.apply(markers, slot, rho, uu, ff);
 }
 
+// Each thread whole rows (a row's force and forced range are its own), each run zeroed after it
+// is handed over.
 void Patch::hand_force(lbm::Lattice3& lat) {
-  for (const Run& r : runs) {
-    const std::array<const double*, 3> fr = {&f[0][r.first], &f[1][r.first], &f[2][r.first]};
-    lat.add_force_density_run(r.y + grid.ny * r.z, r.x0, r.count, fr);
+  const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(runs.size());
+  const auto hand = [&](std::ptrdiff_t k0, std::ptrdiff_t k1) {
+    for (std::ptrdiff_t k = k0; k < k1; ++k) {
+      const Run& r = runs[k];
+      const std::array<const double*, 3> fr = {&f[0][r.first], &f[1][r.first], &f[2][r.first]};
+      lat.add_force_density_run(r.y + grid.ny * r.z, r.x0, r.count, fr);
+      for (auto& fa : f) std::fill_n(fa.begin() + static_cast<std::ptrdiff_t>(r.first), r.count, 0.0);
+    }
+  };
+  if (size < static_cast<std::size_t>(parallel_min_nodes)) return hand(0, count);
+#pragma omp parallel
+  {
+    const auto [k0, k1] = thread_share_of_groups(
+        count, [this](std::ptrdiff_t k) { return runs[k].y == runs[k - 1].y && runs[k].z == runs[k - 1].z; });
+    hand(k0, k1);
   }
-  for (auto& fa : f) std::fill(fa.begin(), fa.end(), 0.0);
 }
 
 CellSphere cell_sphere(const CaseSpec& c, const LatticeUnits& u) {
