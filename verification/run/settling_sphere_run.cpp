@@ -149,27 +149,45 @@ std::vector<Vec3> get_vectors(Reader& in, std::size_t n) {
   return v;
 }
 
-// Wall time of the body's part of the steps.
+// Wall time of the body's part of the steps, and of its parts (the names of the coupled runs of
+// disks: patch, moments, forcing with the mask, loads with the fluid inside, hand-over; the DEM).
 struct BodyClock {
+  enum Part { patch, moments, forcing, loads, hand_over, dem, parts };
   double seconds = 0.0;
   long steps = 0;
-  template <class Part>
-  void time(Part&& part) {
+  std::array<double, parts> part_seconds{};
+  template <class Step>
+  void time(Step&& step) {
     const auto t0 = std::chrono::steady_clock::now();
-    part();
+    step();
     seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     ++steps;
+  }
+  template <class Work>
+  void time(Part p, Work&& work) {
+    const auto t0 = std::chrono::steady_clock::now();
+    work();
+    part_seconds[p] += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
 };
 
 // performance.timing of a run with one body: the body's part of a step (IB and DEM) and the
 // lattice's (the rest of performance.step_seconds), and what one marker costs in lattice node
-// updates, (body / markers) over (lattice / nodes), as the coupled runs of disks report it.
+// updates, (body / markers) over (lattice / nodes), as the coupled runs of disks report it; the
+// IB's parts and the DEM's share of the body's part.
 void add_body_timing(json& perf, const BodyClock& clock, std::size_t markers, std::size_t nodes) {
-  const double body = clock.steps > 0 ? clock.seconds / static_cast<double>(clock.steps) : 0.0;
+  const double per_step = clock.steps > 0 ? 1.0 / static_cast<double>(clock.steps) : 0.0;
+  const double body = clock.seconds * per_step;
   const double lattice = perf.value("step_seconds", 0.0) - body;
+  const auto part = [&](BodyClock::Part p) { return clock.part_seconds[p] * per_step; };
   json timing;
-  timing["per_step_seconds"] = {{"ib_dem", body}, {"lattice", lattice}};
+  timing["per_step_seconds"] = {{"ib_dem", body}, {"ib", body - part(BodyClock::dem)}, {"dem", part(BodyClock::dem)},
+                                {"lattice", lattice}};
+  timing["ib_parts_per_step_seconds"] = {{"patch", part(BodyClock::patch)},
+                                         {"moments", part(BodyClock::moments)},
+                                         {"forcing", part(BodyClock::forcing)},
+                                         {"loads", part(BodyClock::loads)},
+                                         {"hand_over", part(BodyClock::hand_over)}};
   timing["markers"] = markers;
   timing["node_updates_per_marker"] =
       markers > 0 && lattice > 0.0 ? (body / static_cast<double>(markers)) / (lattice / static_cast<double>(nodes)) : 0.0;
@@ -232,15 +250,19 @@ class SettlingSpheres {
   // The patch about every sphere, its moments and the forcing of all markers on them.
   void force_fluid(lbm::Lattice3& lat, const parallel::BlockLattice<lbm::Lattice3>* blocks) {
     const dem::Particles3& p = dem_.particles();
-    lat.clear_force_density();
-    for (int i = 0; i < count(); ++i) balls_[i].centre = p.position(i);
-    patch_.build(balls_, kernel_);
-    patch_.read_moments(lat, blocks);
+    clock_.time(BodyClock::patch, [&] {
+      lat.clear_force_density();
+      for (int i = 0; i < count(); ++i) balls_[i].centre = p.position(i);
+      patch_.build(balls_, kernel_);
+    });
+    clock_.time(BodyClock::moments, [&] { patch_.read_moments(lat, blocks); });
     if (first_)
       for (int i = 0; i < count(); ++i) previous_[i] = inside_fluid(patch_, p.position(i), spheres_[i].radius, patch_.u);
     first_ = false;
-    if (count() > 1) mask_markers();
-    last_ = patch_.force(forcing_, markers_);
+    clock_.time(BodyClock::forcing, [&] {
+      if (count() > 1) mask_markers();
+      last_ = patch_.force(forcing_, markers_);
+    });
     // The fluid inside with the velocity the forcing leaves, u^nof + f_ib / (2 rho).
     for (auto& v : forced_) v.resize(patch_.size);
     const std::ptrdiff_t entries = static_cast<std::ptrdiff_t>(patch_.size);
@@ -255,9 +277,16 @@ class SettlingSpheres {
     ib::mask_markers_inside_spheres(markers_, bodies, grid_);
   }
 
-  void step_body(lbm::Lattice3& lat, const parallel::BlockLattice<lbm::Lattice3>* blocks) {
+  // Each sphere's load from its markers and the fluid inside it (with the velocity the forcing
+  // leaves, u^nof + f_ib / (2 rho)), held over the fluid step (dt = 1); the lattice's step follows
+  // (run_lattice_loop), with the force density handed over after this.
+  void set_loads() {
     const dem::Particles3& p = dem_.particles();
-    force_fluid(lat, blocks);
+    for (auto& v : forced_) v.resize(patch_.size);
+    const std::ptrdiff_t entries = static_cast<std::ptrdiff_t>(patch_.size);
+#pragma omp parallel for schedule(static) if (entries >= parallel_min_nodes)
+    for (std::ptrdiff_t e = 0; e < entries; ++e)
+      for (int a = 0; a < 3; ++a) forced_[a][e] = patch_.u[a][e] + 0.5 * patch_.f[a][e] / patch_.rho[e];
     // The fluid inside each sphere, spheres independent (the threads change no bit).
     now_.resize(spheres_.size());
 #pragma omp parallel for schedule(static) if (count() > 1)
@@ -270,17 +299,23 @@ class SettlingSpheres {
       const Vec3 torque = -last_.torque_on_fluid_3d[i] + fluid_inertia * (p.angular_velocity(i) - previous_omega_[i]);
       previous_[i] = now;
       previous_omega_[i] = p.angular_velocity(i);
-      // The load held over the fluid step (dt = 1); the lattice's step follows (run_lattice_loop),
-      // with the force density handed below.
       dem_.set_external_load(i, fluid_force_[i] + (s.mass - s.volume) * gravity_, torque);
     }
-    patch_.hand_force(lat);
-    // Sub-steps only if a contact can start in the fluid step.
-    const bool contact =
-        dem_.active_contacts() > 0 || coupling::surfaces_may_meet(p, dem_.box(), dem_.lubrication_reach());
-    last_substeps_ = contact ? substeps_ : 1;
-    for (int k = 0; k < last_substeps_; ++k) dem_.step(1.0 / last_substeps_);
-    for (int i = 0; i < count(); ++i) ib::move_markers(markers_, i, motion_of(dem_, i));
+  }
+
+  void step_body(lbm::Lattice3& lat, const parallel::BlockLattice<lbm::Lattice3>* blocks) {
+    force_fluid(lat, blocks);
+    clock_.time(BodyClock::loads, [&] { set_loads(); });
+    clock_.time(BodyClock::hand_over, [&] { patch_.hand_force(lat); });
+    clock_.time(BodyClock::dem, [&] {
+      // Sub-steps only if a contact can start in the fluid step.
+      const dem::Particles3& p = dem_.particles();
+      const bool contact =
+          dem_.active_contacts() > 0 || coupling::surfaces_may_meet(p, dem_.box(), dem_.lubrication_reach());
+      last_substeps_ = contact ? substeps_ : 1;
+      for (int k = 0; k < last_substeps_; ++k) dem_.step(1.0 / last_substeps_);
+      for (int i = 0; i < count(); ++i) ib::move_markers(markers_, i, motion_of(dem_, i));
+    });
   }
 
   BodyClock clock_;
