@@ -11,21 +11,18 @@ namespace ibdem {
 
 void Patch::build(const Ball& ball, ib::Kernel kernel) { build(std::span<const Ball>(&ball, 1), kernel); }
 
-// Marks the ball's nodes `taken` in slot and widens the x span of every row it takes a node of.
-// A node at v from the centre is in the stencil of a marker on the shell of radius r only if the
-// cube of half side n/2 about it meets that sphere: |v - n/2| <= r <= |v + n/2| with the
-// components' magnitudes moved towards and away from the centre (clipped at 0), compared squared.
-void Patch::add_ball(const Ball& ball, double half_side) {
-  constexpr std::uint32_t taken = none - 1;
+// The nodes along each axis that the ball's patch can reach (wrapped, none beyond a wall) and
+// their distances |node position - centre| (the minimum image); plane_of[z] the entry of plane
+// z in axis[2], or -1.
+void Patch::axes_of(const Ball& ball, double half_side, BallAxes& ax) const {
   const Vec3& centre = ball.centre;
   const int n[3] = {grid.nx, grid.ny, grid.nz};
   const bool periodic[3] = {grid.periodic_x, grid.periodic_y, grid.periodic_z};
-  double largest = 0.0;
-  for (const double r : ball.shells) largest = std::max(largest, r);
-  const double outer = std::max(largest + half_side * std::sqrt(3.0), ball.cover) + 1.0;
-  std::array<std::vector<int>, 3> axis;
-  std::array<std::vector<double>, 3> offset;  // |node position - centre|, the minimum image
+  ax.largest = 0.0;
+  for (const double r : ball.shells) ax.largest = std::max(ax.largest, r);
+  const double outer = std::max(ax.largest + half_side * std::sqrt(3.0), ball.cover) + 1.0;
   for (int a = 0; a < 3; ++a) {
+    ax.axis[a].clear(), ax.offset[a].clear();
     int lo = static_cast<int>(std::floor(centre[a] - outer)), hi = static_cast<int>(std::ceil(centre[a] + outer));
     if (!periodic[a]) lo = std::max(lo, 0), hi = std::min(hi, n[a] - 1);  // walls: no nodes beyond them
     std::vector<char> seen(n[a], 0);
@@ -33,35 +30,46 @@ void Patch::add_ball(const Ball& ball, double half_side) {
       const int w = ((j % n[a]) + n[a]) % n[a];
       if (seen[w]) continue;
       seen[w] = 1;
-      axis[a].push_back(w);
+      ax.axis[a].push_back(w);
       double d = Grid::node_position(w) - centre[a];
       if (periodic[a]) d -= n[a] * std::round(d / n[a]);
-      offset[a].push_back(std::abs(d));
+      ax.offset[a].push_back(std::abs(d));
     }
   }
+  ax.plane_of.assign(n[2], -1);
+  for (std::size_t k = 0; k < ax.axis[2].size(); ++k) ax.plane_of[ax.axis[2][k]] = static_cast<int>(k);
+}
+
+// Marks the ball's nodes of plane k of its axes `taken` in slot and widens the x span of every
+// row it takes a node of (new rows appended to `rows`).  A node at v from the centre is in the
+// stencil of a marker on the shell of radius r only if the cube of half side n/2 about it meets
+// that sphere: |v - n/2| <= r <= |v + n/2| with the components' magnitudes moved towards and away
+// from the centre (clipped at 0), compared squared.
+void Patch::add_plane(const Ball& ball, const BallAxes& ax, std::size_t k, double half_side,
+                      std::vector<std::size_t>& rows) {
+  constexpr std::uint32_t taken = none - 1;
   const auto sq = [](double v) { return v * v; };
   const double cover2 = sq(ball.cover);
-  for (std::size_t k = 0; k < axis[2].size(); ++k)
-    for (std::size_t j = 0; j < axis[1].size(); ++j) {
-      const std::size_t row = static_cast<std::size_t>(axis[1][j]) + static_cast<std::size_t>(grid.ny) * axis[2][k];
-      const double oy = offset[1][j], oz = offset[2][k];
-      const double near_yz = sq(std::max(oy - half_side, 0.0)) + sq(std::max(oz - half_side, 0.0));
-      const double far_yz = sq(oy + half_side) + sq(oz + half_side), d_yz = oy * oy + oz * oz;
-      // A row whose nearest point to the centre is beyond every shell and the cover has none.
-      if (near_yz > sq(largest) && d_yz > cover2) continue;
-      RowSpan& span = spans_[row];
-      for (std::size_t i = 0; i < axis[0].size(); ++i) {
-        const double ox = offset[0][i];
-        const double nearest = near_yz + sq(std::max(ox - half_side, 0.0)), farthest = far_yz + sq(ox + half_side);
-        bool take = d_yz + ox * ox <= cover2;
-        for (const double r : ball.shells) take = take || (nearest <= r * r && r * r <= farthest);
-        const std::size_t node = grid.index(axis[0][i], axis[1][j], axis[2][k]);
-        if (!take || slot[node] != none) continue;
-        slot[node] = taken;
-        if (span.lo > span.hi) rows_.push_back(row);
-        span.lo = std::min(span.lo, axis[0][i]), span.hi = std::max(span.hi, axis[0][i]);
-      }
+  for (std::size_t j = 0; j < ax.axis[1].size(); ++j) {
+    const std::size_t row = static_cast<std::size_t>(ax.axis[1][j]) + static_cast<std::size_t>(grid.ny) * ax.axis[2][k];
+    const double oy = ax.offset[1][j], oz = ax.offset[2][k];
+    const double near_yz = sq(std::max(oy - half_side, 0.0)) + sq(std::max(oz - half_side, 0.0));
+    const double far_yz = sq(oy + half_side) + sq(oz + half_side), d_yz = oy * oy + oz * oz;
+    // A row whose nearest point to the centre is beyond every shell and the cover has none.
+    if (near_yz > sq(ax.largest) && d_yz > cover2) continue;
+    RowSpan& span = spans_[row];
+    for (std::size_t i = 0; i < ax.axis[0].size(); ++i) {
+      const double ox = ax.offset[0][i];
+      const double nearest = near_yz + sq(std::max(ox - half_side, 0.0)), farthest = far_yz + sq(ox + half_side);
+      bool take = d_yz + ox * ox <= cover2;
+      for (const double r : ball.shells) take = take || (nearest <= r * r && r * r <= farthest);
+      const std::size_t node = row * static_cast<std::size_t>(grid.nx) + static_cast<std::size_t>(ax.axis[0][i]);
+      if (!take || slot[node] != none) continue;
+      slot[node] = taken;
+      if (span.lo > span.hi) rows.push_back(row);
+      span.lo = std::min(span.lo, ax.axis[0][i]), span.hi = std::max(span.hi, ax.axis[0][i]);
     }
+  }
 }
 
 void Patch::build(std::span<const Ball> balls, ib::Kernel kernel) {
@@ -74,7 +82,24 @@ void Patch::build(std::span<const Ball> balls, ib::Kernel kernel) {
   // A stencil node is within n/2 of its marker along every axis; the markers lie on their shells
   // to rounding, which the margin takes.
   const double half_side = ib::half_width(kernel) + 1e-6;
-  for (const Ball& b : balls) add_ball(b, half_side);
+  axes_.resize(balls.size());
+  std::size_t work = 0;
+  for (std::size_t b = 0; b < balls.size(); ++b) {
+    axes_of(balls[b], half_side, axes_[b]);
+    work += axes_[b].axis[0].size() * axes_[b].axis[1].size() * axes_[b].axis[2].size();
+  }
+  // Plane by plane, each plane's rows (slots and spans) by one thread: the union of the balls'
+  // nodes whichever thread takes them.
+#pragma omp parallel if (work >= static_cast<std::size_t>(parallel_min_nodes))
+  {
+    std::vector<std::size_t> mine;
+#pragma omp for schedule(static)
+    for (int z = 0; z < grid.nz; ++z)
+      for (std::size_t b = 0; b < balls.size(); ++b)
+        if (const int k = axes_[b].plane_of[z]; k >= 0) add_plane(balls[b], axes_[b], k, half_side, mine);
+#pragma omp critical(ibdem_patch_rows)
+    rows_.insert(rows_.end(), mine.begin(), mine.end());
+  }
   runs_from_spans();
 }
 

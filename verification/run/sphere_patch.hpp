@@ -72,7 +72,15 @@ struct Patch {
   std::array<std::vector<double>, 3> u, f;
 
  private:
-  void add_ball(const Ball& ball, double half_side);
+  // build()'s parts: a ball's nodes along each axis, and its nodes of one plane.
+  struct BallAxes {
+    std::array<std::vector<int>, 3> axis;
+    std::array<std::vector<double>, 3> offset;
+    std::vector<int> plane_of;
+    double largest = 0.0;  // the largest shell
+  };
+  void axes_of(const Ball& ball, double half_side, BallAxes& ax) const;
+  void add_plane(const Ball& ball, const BallAxes& ax, std::size_t k, double half_side, std::vector<std::size_t>& rows);
   void runs_from_spans();
 
   // build: the x range of the taken nodes per row (y + ny z; empty between builds) and the rows
@@ -83,6 +91,7 @@ struct Patch {
   parallel::RunBuffers buffers_;  // read_moments from blocks
   std::vector<RowSpan> spans_;
   std::vector<std::size_t> rows_;
+  std::vector<BallAxes> axes_;
 };
 
 // The one sphere of a case in a periodic cubic cell: its radius, the cell's side and the solid
