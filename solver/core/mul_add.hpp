@@ -17,8 +17,8 @@ inline double mul_add(double a, double b, double c) {
 #endif
 }
 
-// a * b rounded on its own, and a * b + c rounded twice, never fused: the product is hidden from the compiler's contraction
-// (an empty asm statement that may change it) at no cost.  For sums whose bits were those of an
+// a * b rounded on its own, and a * b + c rounded twice, never fused: the product is hidden from
+// the compiler's contraction (an empty asm statement that may change it) at no cost.  For sums whose bits were those of an
 // unfused loop (GCC does not contract a tight accumulation chain on some targets' tuning, e.g.
 // interpolate() on AMD Zen), so that they do not hang on the compiler's choice either.
 inline double rounded_product(double a, double b) {

@@ -263,12 +263,6 @@ class SettlingSpheres {
       if (count() > 1) mask_markers();
       last_ = patch_.force(forcing_, markers_);
     });
-    // The fluid inside with the velocity the forcing leaves, u^nof + f_ib / (2 rho).
-    for (auto& v : forced_) v.resize(patch_.size);
-    const std::ptrdiff_t entries = static_cast<std::ptrdiff_t>(patch_.size);
-#pragma omp parallel for schedule(static) if (entries >= parallel_min_nodes)
-    for (std::ptrdiff_t e = 0; e < entries; ++e)
-      for (int a = 0; a < 3; ++a) forced_[a][e] = patch_.u[a][e] + 0.5 * patch_.f[a][e] / patch_.rho[e];
   }
 
   void mask_markers() {
