@@ -207,6 +207,14 @@ if(MPI_CXX_FOUND)
   add_test(NAME mpi.resume.periodic_array COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi/resume_across_ranks.sh
     $<TARGET_FILE:ibdem> ${_cases}/periodic_array.json ${CMAKE_BINARY_DIR}/mpi/resume_periodic_array 600 3 2 1 4 --
     --set run.end_time=0.5 --set run.output_interval=0.1 --set run.checkpoint_interval=0.05)
+  # A rank killed with SIGKILL once the first checkpoint is on disk (C1's disk): rank 1 of 3 (rank
+  # 0 names it and the checkpoint's step) and rank 0 of 2 (rank 1 names it); one line, no outputs,
+  # the checkpoint resumed on one process to the straight run's bytes.
+  set(_lost ${CMAKE_CURRENT_SOURCE_DIR}/mpi/rank_lost.sh $<TARGET_FILE:ibdem> ${_cases}/single_disk.json)
+  add_test(NAME mpi.lost.rank1_of_3 COMMAND ${_lost} ${CMAKE_BINARY_DIR}/mpi/lost_rank1 3 1 --
+    --set run.end_time=0.5 --set run.checkpoint_interval=0.05)
+  add_test(NAME mpi.lost.rank0_of_2 COMMAND ${_lost} ${CMAKE_BINARY_DIR}/mpi/lost_rank0 2 0 --
+    --set run.end_time=0.5 --set run.checkpoint_interval=0.05)
   # Refused before the run, in one line from rank 0.
   add_test(NAME mpi.refuses.dry COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 $<TARGET_FILE:ibdem> run
     ${_cases}/dry_head_on.json --out ${CMAKE_BINARY_DIR}/mpi/refused --quiet)
@@ -224,7 +232,7 @@ if(MPI_CXX_FOUND)
     mpi.run.dkt mpi.run.many_disks_small mpi.run.settling_sphere_box mpi.run.settling_sphere mpi.run.ten_cate mpi.run.sphere_pair
     mpi.run.sphere_array mpi.run.spherical_couette mpi.run.sphere_wall mpi.run.periodic_array
     mpi.run.circular_couette mpi.run.disk_wall mpi.run.cylinder_drag mpi.resume.in_place mpi.resume.fused mpi.resume.sphere_pair mpi.resume.duct mpi.resume.cylinder_drag mpi.resume.circular_couette
-    mpi.resume.periodic_array mpi.refuses.dry
+    mpi.resume.periodic_array mpi.lost.rank1_of_3 mpi.lost.rank0_of_2 mpi.refuses.dry
     mpi.refuses.blocks mpi.refuses.verify PROPERTIES LABELS mpi ENVIRONMENT "${_mpi_env};MPIEXEC=${MPIEXEC_EXECUTABLE}"
     TIMEOUT 600)
 endif()

@@ -63,4 +63,18 @@ void all_gather(const std::vector<double>& mine, std::vector<std::vector<double>
 // Ends every process of the job with `code` (MPI_Abort); std::exit(code) without MPI.
 [[noreturn]] void abort_all(int code);
 
+// A rank that ends while the others run (killed, or crashed) leaves them waiting in MPI until
+// the launcher ends the job (mpirun sends them SIGTERM, then SIGKILL). learn_peers() records every
+// rank's process id and host (collective: every rank calls it once, after the Session started
+// MPI; on one process it records nothing). Then, async-signal-safely (from a signal handler),
+// lost_rank() is the lowest rank on this rank's host whose process is gone (no such process, or
+// a zombie), -1 if none is or the peers are not known; and reports_loss() says whether this rank
+// is the one to report it: the lowest rank on its host still alive, so that the job says it once
+// (ranks on other hosts cannot be seen from here).
+void learn_peers();
+int lost_rank();
+bool reports_loss();
+// The number of ranks learn_peers() recorded (async-signal-safe; 0 before it).
+int known_peers();
+
 }  // namespace ibdem::parallel

@@ -102,7 +102,8 @@ const char* kUsage =
     "exit codes: 0 success, 1 a check failed (collect: or a job has no result; compare: a verdict\n"
     "            got worse), 2 bad input,\n"
     "            3 the run diverged, 4 interrupted (SIGINT or SIGTERM; a second signal kills at\n"
-    "            once; no summary is written)\n"
+    "            once; no summary is written), 5 a rank of a run on several processes ended (killed,\n"
+    "            crashed): the rank and step in one line, no summary, the last checkpoint intact\n"
     "environment: IBDEM_SOURCE_DIR (cases, benchmarks, reference data; default: the source tree of\n"
     "             this build), IBDEM_PYTHON (interpreter with matplotlib for report figures)\n";
 
@@ -484,6 +485,8 @@ int main(int argc, char** argv) {
   install_stop_handlers();
   // Under mpirun or srun every rank runs main(); MPI runs for the life of the session.
   parallel::Session mpi(argc, argv);
+  // Every rank's process and host, so that the ranks left can name one that is lost (runner.cpp).
+  if (parallel::size() > 1) parallel::learn_peers();
   try {
     if (argc < 2) {
       std::cerr << kUsage;

@@ -148,7 +148,10 @@ void StopAtStep::after_step(long step, long) {
 void Checkpointer::after_step(long step, long last) {
   // A checkpoint holds the state after this step and everything recorded up to it.
   saved_ = every_ > 0 && step % every_ == 0 && step < last;
-  if (saved_) save_(step);
+  if (saved_) {
+    save_(step);
+    note_checkpoint(step);
+  }
 }
 
 void Checkpointer::interrupted(long step) {

@@ -85,6 +85,7 @@ inline constexpr int check_failed = 1;
 inline constexpr int bad_input = 2;
 inline constexpr int diverged = 3;
 inline constexpr int interrupted = 4;
+inline constexpr int rank_lost = 5;  // a run on several processes lost one (runner.cpp)
 }  // namespace exit_code
 
 }  // namespace ibdem

@@ -6,12 +6,14 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <climits>
 #include <cmath>
 #include <csignal>
 #include <cstdint>
 #include <cstdio>
+#include <ctime>
 #include <exception>
 #include <sstream>
 #include <thread>
@@ -31,8 +33,67 @@ namespace {
 // Lock-free, so that the signal handler may store to it (async-signal-safe).
 std::atomic<int> g_stop_signal{0};
 static_assert(std::atomic<int>::is_always_lock_free);
+// The last step the time loop stepped (note_step) and the last checkpoint's step (-1:
+// none), for the line that reports a lost rank from the signal handler.
+std::atomic<long> g_step{0};
+std::atomic<long> g_checkpoint_step{-1};
+static_assert(std::atomic<long>::is_always_lock_free);
+
+// A fixed buffer filled without allocating (async-signal-safe).
+struct SignalLine {
+  char text[256] = {};
+  std::size_t n = 0;
+  void add(const char* s) {
+    while (*s != '\0' && n + 1 < sizeof text) text[n++] = *s++;
+  }
+  void add(long v) {
+    char d[24];
+    int k = 0;
+    if (v < 0) add("-");
+    unsigned long u = v < 0 ? 0UL - static_cast<unsigned long>(v) : static_cast<unsigned long>(v);
+    do d[k++] = static_cast<char>('0' + u % 10); while ((u /= 10) > 0 && k < 23);
+    while (k > 0 && n + 1 < sizeof text) text[n++] = d[--k];
+  }
+};
+
+// Under a launcher, the signal that ends the ranks left when one has gone (mpirun's SIGTERM):
+// the lowest live rank on the lost one's host says so in one line, and every rank that sees the
+// loss exits at once instead of waiting in MPI for its peer (or trying a checkpoint it cannot
+// gather), so that the last checkpoint stays the one on disk and nothing else is written.
+void exit_if_a_rank_is_lost() {
+  if (parallel::known_peers() < 2) return;
+  const int lost = parallel::lost_rank();
+  if (lost < 0) return;
+  if (parallel::reports_loss()) {
+    SignalLine l;
+    l.add("ibdem: rank ");
+    l.add(static_cast<long>(lost));
+    l.add(" of ");
+    l.add(static_cast<long>(parallel::known_peers()));
+    l.add(" ended during the run (its process is gone) after step ");
+    l.add(g_step.load(std::memory_order_relaxed));
+    const long ckpt = g_checkpoint_step.load(std::memory_order_relaxed);
+    if (ckpt >= 0) {
+      l.add("; the run stops, nothing written since the checkpoint of step ");
+      l.add(ckpt);
+    } else {
+      l.add("; the run stops, nothing written (a checkpoint on disk stays as it was)");
+    }
+    l.add("\n");
+    [[maybe_unused]] const ssize_t w = ::write(STDERR_FILENO, l.text, l.n);
+  }
+  // Gone too soon, this rank would be one more lost rank to a peer whose handler runs later:
+  // the launcher ends it first (mpirun's SIGKILL follows its SIGTERM), else it leaves after 10 s.
+  timespec wait{10, 0};
+  while (::nanosleep(&wait, &wait) == -1 && errno == EINTR) {
+  }
+  ::_exit(exit_code::rank_lost);
+}
 
 extern "C" void on_stop_signal(int sig) {
+  const int saved_errno = errno;
+  exit_if_a_rank_is_lost();
+  errno = saved_errno;
   if (g_stop_signal.load(std::memory_order_relaxed) != 0) {
     // Second request: the user insists; die by the signal at once.
     std::signal(sig, SIG_DFL);
@@ -97,6 +158,10 @@ bool stop_requested() { return g_stop_signal.load(std::memory_order_relaxed) != 
 int stop_signal() { return g_stop_signal.load(std::memory_order_relaxed); }
 void request_stop(int signal) { g_stop_signal.store(signal, std::memory_order_relaxed); }
 void clear_stop_request() { g_stop_signal.store(0, std::memory_order_relaxed); }
+
+void note_checkpoint(long step) { g_checkpoint_step.store(step, std::memory_order_relaxed); }
+
+void note_step(long step) { g_step.store(step, std::memory_order_relaxed); }
 
 void throw_if_stop_requested(long step, double time) {
   if (const int sig = stop_signal()) throw Interrupted(sig, step, time);

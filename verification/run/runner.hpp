@@ -81,6 +81,12 @@ void request_stop(int signal);  // what the handler does; also for tests
 void clear_stop_request();
 // Throws Interrupted(step, time) if a stop was requested.
 void throw_if_stop_requested(long step, double time);
+// Under a launcher, a peer gone when a stop signal comes (mpirun's SIGTERM after a rank died)
+// ends this rank with exit 5 instead, and the lowest live rank of the lost one's host says so in
+// one line naming the lost rank, the last step the time loop stepped (note_step, every rank) and
+// the last checkpoint written (note_checkpoint, the rank that writes it).
+void note_step(long step);
+void note_checkpoint(long step);
 
 // Refuses (InputError naming run.analysis) an analysis the kind of run cannot do: `kind` says
 // which ("a case without bodies"), `allowed` lists what it can.
