@@ -217,7 +217,7 @@ void first_sums_rows(const RowStencils& s, std::size_t b0, const double* rho, co
 
 // Markers are independent: the threads do not change a bit.
 template <int DIM>
-void DirectForcing::corrected_velocity(const Markers& m, Fields u, [[maybe_unused]] bool unforced) {
+void DirectForcing::corrected_velocity(const Markers& m, Fields u, bool unforced) {
   if constexpr (DIM == 2) {
     if (by_rows_) return corrected_velocity_by_rows(m, u, unforced);
   }
@@ -227,7 +227,7 @@ void DirectForcing::corrected_velocity(const Markers& m, Fields u, [[maybe_unuse
   std::array<const double*, DIM> pu{}, pf{};
   std::array<double*, DIM> ub{};
   for (int c = 0; c < DIM; ++c) pu[c] = u[c].data(), pf[c] = spread_to_[c], ub[c] = u_b_[c].data();
-  if (compact_) {
+  if (compact_ && !unforced) {
     // Fields of the nodes near the markers only: the terms once per entry, along memory.
     const std::ptrdiff_t nodes = static_cast<std::ptrdiff_t>(u[0].size());
     node_terms_.resize(DIM * u[0].size());
@@ -243,7 +243,14 @@ void DirectForcing::corrected_velocity(const Markers& m, Fields u, [[maybe_unuse
     for (std::ptrdiff_t blk = 0; blk < blocks; ++blk) {
       const std::size_t b0 = static_cast<std::size_t>(4 * blk);
       const int lanes = static_cast<int>(std::min<std::ptrdiff_t>(4, count - 4 * blk));
-      if (compact_) {
+      if (unforced) {
+        // Before the first spreading f_ib is zero: u + 0 / (2 rho) is u to the bit (a zero's sign
+        // cannot reach a sum that starts from +0), so the sums read u and no terms are formed.
+        const auto from_u = [pu](std::size_t, std::uint32_t n, double* out) {
+          for (int c = 0; c < DIM; ++c) out[c] = pu[c][n];
+        };
+        corrected_block<NN, DIM>(stencils_, nn, m.active.data(), b0, lanes, from_u, ub);
+      } else if (compact_) {
         // The terms per field entry, interleaved, taken beforehand: one array read instead of five.
         const double* t = node_terms_.data();
         const auto from_terms = [t](std::size_t, std::uint32_t n, double* out) {

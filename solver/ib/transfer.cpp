@@ -114,6 +114,34 @@ void build_stencils(const Grid& grid, const TransferOptions& options, std::span<
   build_stencils(grid, options, x, y, {}, out, slot);
 }
 
+namespace {
+
+// The N^3 nodes and weights of one marker in a box, node k = (kz N + ky) N + kx, as the generic loop
+// of build_stencils makes them (the weight wx wy wz multiplied left to right, so wx wy is formed
+// once per (kx, ky) and the bits are the same): each row's grid index once, the slots looked up
+// along it.
+template <int N>
+void box_stencil(const Grid& grid, const std::array<int, max_stencil_size>& ix, const std::array<int, max_stencil_size>& iy,
+                 const std::array<int, max_stencil_size>& iz, const std::array<double, max_stencil_size>& wx,
+                 const std::array<double, max_stencil_size>& wy, const std::array<double, max_stencil_size>& wz,
+                 const std::uint32_t* to_field, std::uint32_t* node, double* weight) {
+  double wxy[N][N];  // [ky][kx]
+  for (int j = 0; j < N; ++j)
+    for (int i = 0; i < N; ++i) wxy[j][i] = wx[i] * wy[j];
+  for (int k = 0; k < N; ++k)
+    for (int j = 0; j < N; ++j) {
+      const std::size_t row = grid.index(0, iy[j], iz[k]);
+      const int e = (k * N + j) * N;
+      for (int i = 0; i < N; ++i) {
+        const std::size_t g = row + static_cast<std::size_t>(ix[i]);
+        node[e + i] = to_field ? to_field[g] : static_cast<std::uint32_t>(g);
+        weight[e + i] = wxy[j][i] * wz[k];
+      }
+    }
+}
+
+}  // namespace
+
 void build_stencils(const Grid& grid, const TransferOptions& options, std::span<const double> x,
                     std::span<const double> y, std::span<const double> z, Stencils& out,
                     std::span<const std::uint32_t> slot) {
@@ -154,6 +182,10 @@ void build_stencils(const Grid& grid, const TransferOptions& options, std::span<
     if (box) axis_entry(options, z[b], grid.nz, grid.periodic_z, jz0[b], wz0 + b * n, iz, wz);
     std::uint32_t* node = out.node.data() + b * nn;
     double* weight = out.weight.data() + b * nn;
+    if (box && n == 4) {
+      box_stencil<4>(grid, ix, iy, iz, wx, wy, wz, to_field, node, weight);
+      continue;
+    }
     for (int k = 0; k < layers; ++k)
       for (int j = 0; j < n; ++j)
         for (int i = 0; i < n; ++i) {

@@ -1,6 +1,7 @@
 #include "verification/run/sphere_patch.hpp"
 
 #include <algorithm>
+#include <cstdlib>
 #include <cmath>
 #include <numbers>
 #include <span>
@@ -167,14 +168,34 @@ void row_moments(const lbm::Lattice3& lat, int x0, int y, int z, int count, cons
   run_moments(a1, count, by_node, body, rho, u);
 }
 
+// Asks the caches for the populations of nodes x0 .. x0 + count - 1 of row (y, z): the runs are
+// short rows scattered over a lattice far larger than the caches, so each of a run's 19 rows of
+// populations is a few lines fetched from memory; asked for a few runs ahead, they come in
+// together instead of one after the other.
+void prefetch_row(const lbm::Lattice3& lat, int x0, int y, int z, int count) {
+  using S = lbm::D3Q19;
+  const double* src[S::Q];
+  const auto [lo, hi] = lat.row_sources(y + lat.grid().ny * z, src);
+  const int a = std::max(x0, lo), b = std::min(x0 + count - 1, hi);
+  if (a > b) return;
+  constexpr int per_line = 64 / sizeof(double);
+  for (int q = 0; q < S::Q; ++q)
+    for (int x = a; x <= b + per_line - 1; x += per_line) __builtin_prefetch(src[q] + std::min(x, b), 0, 3);
+}
+
 }  // namespace
 
 // Run by run (runs are independent: the threads change no bit).
 void Patch::read_moments(const lbm::Lattice3& lat) {
   const Vec3 body = lat.body_force_density();
   const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(runs.size());
+  constexpr std::ptrdiff_t ahead = 2;  // runs (1 to 16 measured the same)
 #pragma omp parallel for schedule(static) if (size >= 4096)
   for (std::ptrdiff_t k = 0; k < count; ++k) {
+    if (k + ahead < count) {
+      const Run& n = runs[k + ahead];
+      prefetch_row(lat, n.x0, n.y, n.z, n.count);
+    }
     const Run& r = runs[k];
     double* uu[3] = {&u[0][r.first], &u[1][r.first], &u[2][r.first]};
     row_moments(lat, r.x0, r.y, r.z, r.count, body, &rho[r.first], uu);
