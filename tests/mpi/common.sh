@@ -2,7 +2,8 @@
 # positional arguments, the list up to "--" goes to `counts`, what follows it to `sets`
 # (--set KEY=VALUE ... for every run); `same_outputs REF DIR` requires DIR's timeseries.csv,
 # every file under REF/fields and summary.json outside "performance" (wall time, ranks and
-# threads differ by design) to equal REF's byte for byte.
+# threads differ by design) to equal REF's byte for byte; `straight_run` makes OUT afresh and
+# runs CASE in OUT/straight on one process, the run the others are held to.
 mpirun=${MPIEXEC:-mpiexec}
 py=/usr/bin/python3
 [ -x "$py" ] || py=python3
@@ -25,4 +26,10 @@ same_outputs() {
   fi
   [ "$(strip_performance "$2/summary.json")" = "$(strip_performance "$1/summary.json")" ] ||
     { echo "$2/summary.json differs from $1/summary.json outside performance"; exit 1; }
+}
+
+straight_run() {
+  rm -rf "$out"
+  mkdir -p "$out"
+  "$ibdem" run "$case" --out "$out/straight" --quiet --threads 1 "${sets[@]}"
 }

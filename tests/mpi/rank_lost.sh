@@ -7,15 +7,13 @@
 # write it, the last checkpoint's step), no summary.json or timeseries.csv, and a checkpoint that
 # a resumed run on one process finishes from with the straight run's bytes.
 set -euo pipefail
-ibdem=$1 case=$2 out=$3 ranks=$4 victim=$5
-shift 5
 # shellcheck source=common.sh
 source "$(dirname "$0")/common.sh"
+ibdem=$1 case=$2 out=$3 ranks=$4 victim=$5
+shift 5
 split_arguments "$@"
 
-rm -rf "$out"
-mkdir -p "$out"
-"$ibdem" run "$case" --out "$out/straight" --quiet --threads 1 "${sets[@]}"
+straight_run
 
 # The process of rank $1 of the run writing to $out/killed (by its command line and environment).
 pid_of_rank() {

@@ -13,9 +13,7 @@ shift 5
 source "$(dirname "$0")/common.sh"
 split_arguments "$@"
 
-rm -rf "$out"
-mkdir -p "$out"
-"$ibdem" run "$case" --out "$out/straight" --quiet --threads 1 "${sets[@]}"
+straight_run
 rc=0
 IBDEM_STOP_AT_STEP=$stop "$mpirun" -n "$stopped" "$ibdem" run "$case" --out "$out/stopped" --quiet --threads 1 \
   "${sets[@]}" 2> "$out/stopped.err" || rc=$?
