@@ -107,7 +107,45 @@ void BasicCellList<D>::pairs(const typename D::Particles& p, const typename D::B
   out.erase(std::unique(out.begin(), out.end()), out.end());
 }
 
+template <class D>
+bool BasicVerletPairs<D>::stale(const typename D::Particles& p, double margin) const {
+  if (builds_ == 0 || margin != margin0_ || p.prescribed != prescribed0_) return true;
+  const auto x = D::position(p);
+  const double limit = 0.45 * skin_, limit2 = limit * limit;
+  for (int i = 0; i < p.size(); ++i) {
+    double d2 = 0.0;
+    for (int k = 0; k < D::dim; ++k) {
+      const double d = (*x[k])[i] - x0_[k][i];
+      d2 += d * d;
+    }
+    if (!(d2 < limit2)) return true;
+  }
+  return false;
+}
+
+template <class D>
+void BasicVerletPairs<D>::pairs(const typename D::Particles& p, const typename D::Box& box, double margin,
+                                PairList& out) {
+  if (stale(p, margin)) {
+    double r_max = 0.0;
+    for (double r : p.radius) r_max = std::max(r_max, r);
+    skin_ = skin_over_radius_ * r_max;
+    cells_.build(p, box, margin + skin_);
+    cells_.pairs(p, box, near_);
+    const auto x = D::position(p);
+    for (int k = 0; k < D::dim; ++k) x0_[k] = *x[k];
+    prescribed0_ = p.prescribed;
+    margin0_ = margin;
+    ++builds_;
+  }
+  out.clear();
+  for (const auto& [i, j] : near_)
+    if (overlapping<D>(p, box, i, j, margin)) out.emplace_back(i, j);
+}
+
 template class BasicCellList<Disks>;
 template class BasicCellList<Spheres>;
+template class BasicVerletPairs<Disks>;
+template class BasicVerletPairs<Spheres>;
 
 }  // namespace ibdem::dem

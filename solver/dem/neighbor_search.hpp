@@ -7,6 +7,7 @@
 // motion.
 
 #include <array>
+#include <cstdint>
 #include <utility>
 #include <vector>
 
@@ -43,10 +44,38 @@ class BasicCellList {
   std::vector<int> next_;  // next particle in the same cell
 };
 
+// The pairs of BasicCellList::pairs (the same list, in the same order) from a list of the pairs
+// closer than the margin plus a skin, built by the cell list and kept while no body has moved by
+// 0.45 skin since: two bodies then come at most 0.9 skin closer, so every pair now within the
+// margin is on the list, and the list is filtered with the cell list's own test.  Rebuilt when a
+// body moved further (a wrap across a periodic side counts as a long move), the bodies, their
+// prescribed flags or the margin changed.  The DEM's sub-steps move bodies by small fractions of
+// a radius, so most of them filter a short list instead of binning every body again.
+template <class D>
+class BasicVerletPairs {
+ public:
+  // skin as a fraction of the largest radius.
+  explicit BasicVerletPairs(double skin_over_radius = 0.25) : skin_over_radius_(skin_over_radius) {}
+  void pairs(const typename D::Particles& p, const typename D::Box& box, double margin, PairList& out);
+  long builds() const { return builds_; }
+
+ private:
+  bool stale(const typename D::Particles& p, double margin) const;
+  double skin_over_radius_;
+  BasicCellList<D> cells_;
+  PairList near_;                                // pairs closer than margin + skin at the build
+  std::array<std::vector<double>, D::dim> x0_;   // positions at the build
+  std::vector<std::uint8_t> prescribed0_;
+  double margin0_ = -1.0, skin_ = 0.0;
+  long builds_ = 0;
+};
+
 using CellList = BasicCellList<Disks>;
 using SphereCellList = BasicCellList<Spheres>;
 
 extern template class BasicCellList<Disks>;
 extern template class BasicCellList<Spheres>;
+extern template class BasicVerletPairs<Disks>;
+extern template class BasicVerletPairs<Spheres>;
 
 }  // namespace ibdem::dem

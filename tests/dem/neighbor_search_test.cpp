@@ -81,6 +81,42 @@ TEST(NeighborSearch, CellListFindsExactlyTheBruteForcePairs) {
   EXPECT_GT(seam_pairs, 20);
 }
 
+// The list kept over sub-steps: bodies wandering in small random steps (across periodic seams
+// and into walls), with and without a margin, and the prescribed flag of one body switched on
+// the way; at every step the list equals the brute force's pairs, and it is rebuilt on far fewer
+// steps than it is asked (and on every step where a body moved far).
+TEST(NeighborSearch, KeptListFindsExactlyTheBruteForcePairsAsBodiesMove) {
+  std::mt19937_64 rng(777);
+  std::normal_distribution<double> step(0.0, 0.02);
+  for (const bool periodic : {false, true})
+    for (const double margin : {0.0, 0.3}) {
+      SCOPED_TRACE(std::string(periodic ? "periodic" : "walled") + " margin " + std::to_string(margin));
+      Box box{40.0, 30.0, periodic, periodic, !periodic, !periodic, !periodic, !periodic};
+      Particles p = random_particles(rng, box, 150, 0.8, 2.0, periodic ? 0.0 : 1.0);
+      BasicVerletPairs<Disks> kept;
+      PairList brute, fast;
+      int found = 0;
+      const int steps = 400;
+      for (int n = 0; n < steps; ++n) {
+        for (int i = 0; i < p.size(); ++i) {
+          p.x[i] += step(rng);
+          p.y[i] += step(rng);
+          if (periodic) p.x[i] = std::fmod(p.x[i] + box.width, box.width), p.y[i] = std::fmod(p.y[i] + box.height, box.height);
+        }
+        if (n == 200) p.prescribed[3] = p.prescribed[3] ? 0 : 1;
+        if (n == 300) p.x[7] += 0.5;  // one long move
+        const long before = kept.builds();
+        brute_force_pairs(p, box, brute, margin);
+        kept.pairs(p, box, margin, fast);
+        ASSERT_EQ(fast, brute) << "step " << n;
+        if (n == 200 || n == 300) EXPECT_EQ(kept.builds(), before + 1) << "step " << n;
+        found += static_cast<int>(brute.size());
+      }
+      EXPECT_GT(found, 10 * steps);
+      EXPECT_LT(kept.builds(), steps / 4) << "the list is rebuilt at almost every step";
+    }
+}
+
 // The brute force itself against the definition, on a hand-made set: overlapping across the
 // x seam, touching exactly (δ = 0, no contact), and a pair of prescribed bodies (left out).
 TEST(NeighborSearch, BruteForceFollowsTheDefinition) {
