@@ -120,10 +120,12 @@ namespace {
 // of build_stencils makes them (the weight wx wy wz multiplied left to right, so wx wy is formed
 // once per (kx, ky) and the bits are the same): each row's grid index once, the slots looked up
 // along it.
+using AxisNodes = std::array<int, max_stencil_size>;
+using AxisWeights = std::array<double, max_stencil_size>;
+
 template <int N>
-void box_stencil(const Grid& grid, const std::array<int, max_stencil_size>& ix, const std::array<int, max_stencil_size>& iy,
-                 const std::array<int, max_stencil_size>& iz, const std::array<double, max_stencil_size>& wx,
-                 const std::array<double, max_stencil_size>& wy, const std::array<double, max_stencil_size>& wz,
+void box_stencil(const Grid& grid, const AxisNodes& ix, const AxisNodes& iy, const AxisNodes& iz,
+                 const AxisWeights& wx, const AxisWeights& wy, const AxisWeights& wz,
                  const std::uint32_t* to_field, std::uint32_t* node, double* weight) {
   double wxy[N][N];  // [ky][kx]
   for (int j = 0; j < N; ++j)

@@ -101,7 +101,9 @@ TEST(NeighborSearch, KeptListFindsExactlyTheBruteForcePairsAsBodiesMove) {
         for (int i = 0; i < p.size(); ++i) {
           p.x[i] += step(rng);
           p.y[i] += step(rng);
-          if (periodic) p.x[i] = std::fmod(p.x[i] + box.width, box.width), p.y[i] = std::fmod(p.y[i] + box.height, box.height);
+          if (!periodic) continue;
+          p.x[i] = std::fmod(p.x[i] + box.width, box.width);
+          p.y[i] = std::fmod(p.y[i] + box.height, box.height);
         }
         if (n == 200) p.prescribed[3] = p.prescribed[3] ? 0 : 1;
         if (n == 300) p.x[7] += 0.5;  // one long move
