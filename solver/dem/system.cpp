@@ -152,7 +152,7 @@ void BasicSystem<D>::candidates(std::vector<std::uint64_t>& keys) {
   near_.clear();
   const double margin = lubrication_reach();
   if (search_ == SearchMethod::cell_list) {
-    cells_.pairs(p_, box_, margin, pairs_);
+    pair_search_.pairs(p_, box_, margin, pairs_);
   } else {
     brute_force_pairs(p_, box_, pairs_, margin);
   }

@@ -245,7 +245,7 @@ class BasicSystem {
   double time_ = 0.0;
   bool dirty_ = true;
   SearchMethod search_ = SearchMethod::cell_list;
-  BasicVerletPairs<D> cells_;  // the cell list behind a list of near pairs kept over sub-steps
+  BasicVerletPairs<D> pair_search_;  // the cell list behind a list of near pairs kept over sub-steps
 
   Vec wall_force_ = Vec::Zero();    // walls' part of the contact forces
   Vec wall_kick_ = Vec::Zero();     // walls' part of the second half-kick forces (k_)

@@ -1,7 +1,6 @@
 #include "verification/run/sphere_patch.hpp"
 
 #include <algorithm>
-#include <cstdlib>
 #include <cmath>
 #include <numbers>
 #include <span>
