@@ -32,3 +32,5 @@ if(MPI_CXX_FOUND)
   target_compile_definitions(ibdem_parallel PUBLIC IBDEM_HAVE_MPI=1)
 endif()
 ibdem_module(coupling ibdem_lbm ibdem_ib ibdem_dem ibdem_parallel)
+# The same for the cut cells' level set of the internal-fluid sums (coupling/internal_momentum.cpp).
+set_source_files_properties(coupling/internal_momentum.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)

@@ -1,10 +1,13 @@
 #pragma once
 // Fluid momentum inside a disk on the lattice: the internal-fluid terms of the hydrodynamic
-// force and torque (METHOD.md §3; Kempe & Fröhlich 2012).  Same sums as
-// ib::disk_fluid_moments, evaluated faster for the per-step use of the coupled solver: the
-// solid fraction alpha of ib::cell_solid_fraction is exactly 1 for a cell whose four corners are
-// inside the disk and exactly 0 for one whose corners are all outside, so its square roots are
-// needed only for the cells with corners on both sides of the interface.
+// force and torque (METHOD.md §3; Kempe & Fröhlich 2012).  The sums of
+// ib::disk_fluid_moments (the reference, cell by cell), evaluated faster for the per-step use of
+// the coupled solver: the solid fraction alpha of ib::cell_solid_fraction is exactly 1 for a cell
+// whose four corners are inside the disk and exactly 0 for one whose corners are all outside, so
+// its square roots are needed only for the cells with corners on both sides of the interface, and
+// the whole cells of a row are summed in partial sums.  They agree with the reference to rounding
+// (regrouped sums, |corner - centre| as a square root of a fused sum of squares instead of
+// std::hypot), not bit for bit.
 
 #include <cstdint>
 #include <span>

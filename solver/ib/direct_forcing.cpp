@@ -9,6 +9,10 @@
 
 #include <omp.h>
 
+#if defined(__AVX2__) && defined(__FMA__)
+#include <immintrin.h>
+#endif
+
 #include "solver/core/mul_add.hpp"
 #include "solver/core/parallel.hpp"
 
@@ -66,60 +70,100 @@ void corrected_block(const Stencils& s, int nn, const std::uint8_t* active, std:
   }
 }
 
-// The same sums on stencils by rows (ib::RowStencils), for plane markers: term(n, t) gives the
-// two components at field entry n.  Four regular markers side by side as corrected_block does;
-// the others one by one.  The same products, nodes and order, so the same bits.
-template <int N, class Term>
-void corrected_rows(const RowStencils& s, const std::uint8_t* active, std::size_t b0, int lanes, Term term,
-                    double* ub_x, double* ub_y) {
-  constexpr int block = 4;
-  bool regular = lanes == block;
-  for (int l = 0; l < lanes && regular; ++l) regular = s.regular(b0 + l);
-  if (regular) {
-    const std::uint32_t* row = s.row.data() + b0 * N;
-    const double* wx = s.wx.data() + b0 * N;
-    const double* wy = s.wy.data() + b0 * N;
-    double u[2][block] = {};
-    for (int j = 0; j < N; ++j)
-      for (int i = 0; i < N; ++i)
-        for (int l = 0; l < block; ++l) {
-          double t[2];
-          term(row[l * N + j] + static_cast<std::uint32_t>(i), t);
-          const double w = wx[l * N + i] * wy[l * N + j];
-          u[0][l] = mul_add(w, t[0], u[0][l]);
-          u[1][l] = mul_add(w, t[1], u[1][l]);
-        }
-    for (int l = 0; l < block; ++l)
-      if (active[b0 + l]) ub_x[b0 + l] = u[0][l], ub_y[b0 + l] = u[1][l];
-    return;
+// The values that the sums on stencils by rows read: component c at field entry n (at), and for
+// rows of four nodes the entries n .. n + 3 at once (at4), the same bits lane by lane.
+#if defined(__AVX2__) && defined(__FMA__)
+#define IBDEM_ROWS_OF_FOUR 1
+using Four = __m256d;
+#endif
+template <int K>
+struct FieldValues {  // the fields themselves
+  const double* field[K];
+  double at(int c, std::uint32_t n) const { return field[c][n]; }
+#ifdef IBDEM_ROWS_OF_FOUR
+  Four at4(int c, std::uint32_t n) const { return _mm256_loadu_pd(field[c] + n); }
+#endif
+};
+struct CorrectedValues {  // u + f_ib h, h = 1 / (2 rho), fused
+  const double *u[2], *f[2], *h;
+  double at(int c, std::uint32_t n) const { return mul_add(f[c][n], h[n], u[c][n]); }
+#ifdef IBDEM_ROWS_OF_FOUR
+  Four at4(int c, std::uint32_t n) const {
+    return _mm256_fmadd_pd(_mm256_loadu_pd(f[c] + n), _mm256_loadu_pd(h + n), _mm256_loadu_pd(u[c] + n));
   }
+#endif
+};
+
+// The sums over the stencil of a regular marker b on stencils by rows (ib::RowStencils) of
+// w value_c(n), w = wx_i wy_j, for K components at once: as sum_i wx_i (sum_j wy_j
+// value_c(row_j + i)), each column's sum over the rows in order, fused, then the columns' in
+// order, fused.  The N nodes of a row are consecutive field entries, so a row of four goes in one
+// vector operation per component.  This is the fast form of the node-by-node sums of the grid's
+// stencils (interpolate(), corrected_block): the same products regrouped, so the same sums to
+// rounding, not bit for bit.
+template <int N, int K, class Values>
+void separable_sums(const RowStencils& s, std::size_t b, const Values& v, double (&out)[K]) {
+  const std::uint32_t* row = s.row.data() + b * N;
+  const double* wx = s.wx.data() + b * N;
+  const double* wy = s.wy.data() + b * N;
+  double column[K][N] = {};
+#ifdef IBDEM_ROWS_OF_FOUR
+  if constexpr (N == 4) {
+    Four col[K];
+    for (int c = 0; c < K; ++c) col[c] = _mm256_setzero_pd();
+    for (int j = 0; j < N; ++j) {
+      const Four w = _mm256_set1_pd(wy[j]);
+      for (int c = 0; c < K; ++c) col[c] = _mm256_fmadd_pd(w, v.at4(c, row[j]), col[c]);
+    }
+    for (int c = 0; c < K; ++c) _mm256_storeu_pd(column[c], col[c]);
+  } else
+#endif
+  {
+    for (int j = 0; j < N; ++j)
+      for (int c = 0; c < K; ++c)
+        for (int i = 0; i < N; ++i)
+          column[c][i] = mul_add(wy[j], v.at(c, row[j] + static_cast<std::uint32_t>(i)), column[c][i]);
+  }
+  for (int c = 0; c < K; ++c) {
+    double acc = 0.0;
+    for (int i = 0; i < N; ++i) acc = mul_add(wx[i], column[c][i], acc);
+    out[c] = acc;
+  }
+}
+
+// u_b of corrected_block on stencils by rows, for plane markers (v: the velocity's two
+// components): regular markers by separable_sums, the others (a wall or a seam within the
+// stencil) node by node in stencil order.
+template <int N, class Values>
+void corrected_rows(const RowStencils& s, const std::uint8_t* active, std::size_t b0, int lanes, const Values& v,
+                    double* ub_x, double* ub_y) {
   for (int l = 0; l < lanes; ++l) {
     const std::size_t b = b0 + l;
     if (!active[b]) continue;
     double u[2] = {};
-    s.for_each_node(b, [&](int, std::uint32_t n, double w) {
-      double t[2];
-      term(n, t);
-      u[0] = mul_add(w, t[0], u[0]);
-      u[1] = mul_add(w, t[1], u[1]);
-    });
+    if (s.regular(b)) {
+      separable_sums<N>(s, b, v, u);
+    } else {
+      s.for_each_node(b, [&](int, std::uint32_t n, double w) {
+        u[0] = mul_add(w, v.at(0, n), u[0]);
+        u[1] = mul_add(w, v.at(1, n), u[1]);
+      });
+    }
     ub_x[b] = u[0], ub_y[b] = u[1];
   }
 }
 
-// interpolate() of one marker on stencils by rows (its sums unfused, as there).
+// interpolate() of one marker on stencils by rows: separable_sums for a regular marker, else
+// node by node (unfused, as there).
 template <int N>
 double interpolate_row_marker(const RowStencils& s, std::size_t b, const double* field) {
-  double acc = 0.0;
   if (s.regular(b)) {
-    const std::uint32_t* row = s.row.data() + b * N;
-    const double* wx = s.wx.data() + b * N;
-    const double* wy = s.wy.data() + b * N;
-    for (int j = 0; j < N; ++j)
-      for (int k = 0; k < N; ++k) acc = mul_then_add(wx[k] * wy[j], field[row[j] + k], acc);
-  } else {
-    s.for_each_node(b, [&](int, std::uint32_t n, double w) { acc = mul_then_add(w, field[n], acc); });
+    double v[1];
+    separable_sums<N>(s, b, FieldValues<1>{{field}}, v);
+    return v[0];
   }
+  double acc = 0.0;
+  s.for_each_node(b, [&](int, std::uint32_t n, double w) { acc = mul_then_add(w, field[n], acc); });
   return acc;
 }
 
@@ -191,26 +235,6 @@ void spread_rows(const RowStencils& s, std::size_t b0, std::size_t b1, const dou
     case 3: spread_rows<3>(s, b0, b1, value_x, value_y, ds, fx, fy); break;
     default: spread_rows<2>(s, b0, b1, value_x, value_y, ds, fx, fy); break;
   }
-}
-
-// The first sums of the single pass for four regular markers side by side: rho_b (unfused, as
-// interpolate()) and u_b (fused, as corrected_block), the same nodes, weights and order.
-template <int N>
-void first_sums_rows(const RowStencils& s, std::size_t b0, const double* rho, const double* ux, const double* uy,
-                     double (&r)[4], double (&u)[4], double (&v)[4]) {
-  const std::uint32_t* row = s.row.data() + b0 * N;
-  const double* wx = s.wx.data() + b0 * N;
-  const double* wy = s.wy.data() + b0 * N;
-  for (int l = 0; l < 4; ++l) r[l] = u[l] = v[l] = 0.0;
-  for (int j = 0; j < N; ++j)
-    for (int i = 0; i < N; ++i)
-      for (int l = 0; l < 4; ++l) {
-        const std::uint32_t n = row[l * N + j] + static_cast<std::uint32_t>(i);
-        const double w = wx[l * N + i] * wy[l * N + j];
-        r[l] = mul_then_add(w, rho[n], r[l]);
-        u[l] = mul_add(w, ux[n], u[l]);
-        v[l] = mul_add(w, uy[n], v[l]);
-      }
 }
 
 }  // namespace
@@ -291,32 +315,16 @@ void DirectForcing::corrected_velocity_by_rows(const Markers& m, Fields u, bool 
   const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(m.size());
   const std::ptrdiff_t blocks = (count + 3) / 4;
   const double *ux = u[0].data(), *uy = u[1].data();
-  if (!unforced) {
-    const std::ptrdiff_t nodes = static_cast<std::ptrdiff_t>(u[0].size());
-    node_terms_.resize(2 * u[0].size());
-    double* t = node_terms_.data();
-    const double* h = node_half_over_rho_.data();
-    const double *fx = spread_to_[0], *fy = spread_to_[1];
-#pragma omp simd
-    for (std::ptrdiff_t n = 0; n < nodes; ++n) {
-      t[2 * n] = mul_add(fx[n], h[n], ux[n]);
-      t[2 * n + 1] = mul_add(fy[n], h[n], uy[n]);
-    }
-  }
-  const double* terms = node_terms_.data();
+  const FieldValues<2> from_u{{ux, uy}};
+  const CorrectedValues corrected{{ux, uy}, {spread_to_[0], spread_to_[1]}, node_half_over_rho_.data()};
   auto run = [&](auto size) {
     constexpr int N = decltype(size)::value;
 #pragma omp parallel for schedule(static) if (count >= parallel_min_markers)
     for (std::ptrdiff_t blk = 0; blk < blocks; ++blk) {
       const std::size_t b0 = static_cast<std::size_t>(4 * blk);
       const int lanes = static_cast<int>(std::min<std::ptrdiff_t>(4, count - 4 * blk));
-      if (unforced) {
-        const auto from_u = [ux, uy](std::uint32_t n, double* t) { t[0] = ux[n], t[1] = uy[n]; };
-        corrected_rows<N>(rows_, m.active.data(), b0, lanes, from_u, u_b_[0].data(), u_b_[1].data());
-      } else {
-        const auto from_terms = [terms](std::uint32_t n, double* t) { t[0] = terms[2 * n], t[1] = terms[2 * n + 1]; };
-        corrected_rows<N>(rows_, m.active.data(), b0, lanes, from_terms, u_b_[0].data(), u_b_[1].data());
-      }
+      if (unforced) corrected_rows<N>(rows_, m.active.data(), b0, lanes, from_u, u_b_[0].data(), u_b_[1].data());
+      else corrected_rows<N>(rows_, m.active.data(), b0, lanes, corrected, u_b_[0].data(), u_b_[1].data());
     }
   };
   switch (rows_.n) {
@@ -339,26 +347,22 @@ void DirectForcing::single_pass_by_rows(const Markers& m, const double* rho, con
   double* ub[2] = {u_b_[0].data(), u_b_[1].data()};
   double* mf[2] = {r.marker_fx.data(), r.marker_fy.data()};
   const std::vector<double>* target[2] = {&m.u_target, &m.v_target};
-  const auto from_u = [ux, uy](std::uint32_t n, double* t) { t[0] = ux[n], t[1] = uy[n]; };
-  const double *fx = spread_to_[0], *fy = spread_to_[1], *h = node_half_over_rho_.data();
-  const auto corrected = [=](std::uint32_t n, double* t) {
-    t[0] = mul_add(fx[n], h[n], ux[n]);
-    t[1] = mul_add(fy[n], h[n], uy[n]);
-  };
+  const FieldValues<2> from_u{{ux, uy}};
+  const FieldValues<3> first{{rho, ux, uy}};
+  const CorrectedValues corrected{{ux, uy}, {spread_to_[0], spread_to_[1]}, node_half_over_rho_.data()};
   // Markers b0 .. b0 + 3: rho_b, u_b (f_ib is still zero: u^nof itself), dF_b and F_b (zero for
   // inactive markers, as their ds_active); returns how many are active.
   const auto first_sums = [&](std::size_t b0, int lanes) {
-    bool regular = lanes == 4;
-    for (int l = 0; l < lanes && regular; ++l) regular = rows_.regular(b0 + l);
-    if (regular) {
-      double r4[4], u4[4], v4[4];
-      first_sums_rows<N>(rows_, b0, rho, ux, uy, r4, u4, v4);
-      for (int l = 0; l < 4; ++l)
-        if (active[b0 + l]) rho_b_[b0 + l] = r4[l], ub[0][b0 + l] = u4[l], ub[1][b0 + l] = v4[l];
-    } else {
-      corrected_rows<N>(rows_, active, b0, lanes, from_u, ub[0], ub[1]);
-      for (std::size_t b = b0; b < b0 + lanes; ++b)
-        if (active[b]) rho_b_[b] = interpolate_row_marker<N>(rows_, b, rho);
+    for (std::size_t b = b0; b < b0 + lanes; ++b) {
+      if (!active[b]) continue;
+      if (rows_.regular(b)) {
+        double v[3];
+        separable_sums<N>(rows_, b, first, v);
+        rho_b_[b] = v[0], ub[0][b] = v[1], ub[1][b] = v[2];
+      } else {
+        corrected_rows<N>(rows_, active, b, 1, from_u, ub[0], ub[1]);
+        rho_b_[b] = interpolate_row_marker<N>(rows_, b, rho);
+      }
     }
     int on = 0;
     for (std::size_t b = b0; b < b0 + lanes; ++b) {
@@ -577,22 +581,39 @@ void DirectForcing::hand_over(OutFields f, bool compact) {
   }
 }
 
+namespace {
+
+// |(x, y)| as the square root of a fused sum of squares: inline, where std::hypot is a library
+// call that guards against overflow that slips of lattice velocities (|u| < 1) cannot reach.
+double norm2(double x, double y) { return std::sqrt(mul_add(x, x, y * y)); }
+
+}  // namespace
+
 // |U_b - u_b| over the active markers, u_b the corrected velocity of the last pass.
 void DirectForcing::slip(const Markers& m, ForcingResult& r) {
   const std::vector<double>* target[max_dim] = {&m.u_target, &m.v_target, &m.w_target};
   double sum_sq = 0.0;
   if (dim_ == 2 && m.size() >= static_cast<std::size_t>(parallel_min_markers)) {
-    // |U_b - u_b| of every marker at once (markers independent), then the maximum and the sum
-    // of squares in the markers' order, unfused as the loop of both that this replaces.
-    const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(m.size());
-    slip_.resize(m.size());
-#pragma omp parallel for schedule(static) if (count >= parallel_min_markers)
-    for (std::ptrdiff_t b = 0; b < count; ++b)
-      if (m.active[b]) slip_[b] = std::hypot((*target[0])[b] - u_b_[0][b], (*target[1])[b] - u_b_[1][b]);
-    for (std::ptrdiff_t b = 0; b < count; ++b) {
-      if (!m.active[b]) continue;
-      r.max_slip = std::max(r.max_slip, slip_[b]);
-      sum_sq = mul_then_add(slip_[b], slip_[b], sum_sq);
+    // Blocks of markers at once (markers independent): in each, |U_b - u_b|, their maximum and
+    // their sum of squares in the markers' order, unfused; then the blocks' in their order.  The
+    // blocks are fixed, so the bits do not depend on the number of threads.
+    constexpr std::ptrdiff_t block = 512;
+    const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(m.size()), blocks = (count + block - 1) / block;
+    slip_.resize(2 * static_cast<std::size_t>(blocks));
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t k = 0; k < blocks; ++k) {
+      double top = 0.0, sq = 0.0;
+      for (std::ptrdiff_t b = k * block; b < std::min(count, (k + 1) * block); ++b) {
+        if (!m.active[b]) continue;
+        const double s = norm2((*target[0])[b] - u_b_[0][b], (*target[1])[b] - u_b_[1][b]);
+        top = std::max(top, s);
+        sq = mul_then_add(s, s, sq);
+      }
+      slip_[2 * k] = top, slip_[2 * k + 1] = sq;
+    }
+    for (std::ptrdiff_t k = 0; k < blocks; ++k) {
+      r.max_slip = std::max(r.max_slip, slip_[2 * k]);
+      sum_sq += slip_[2 * k + 1];
     }
     if (r.active_markers) r.rms_slip = std::sqrt(sum_sq / r.active_markers);
     return;
@@ -601,7 +622,7 @@ void DirectForcing::slip(const Markers& m, ForcingResult& r) {
     if (!m.active[b]) continue;
     double s = 0.0;
     if (dim_ == 2) {
-      s = std::hypot((*target[0])[b] - u_b_[0][b], (*target[1])[b] - u_b_[1][b]);
+      s = norm2((*target[0])[b] - u_b_[0][b], (*target[1])[b] - u_b_[1][b]);
     } else {
       for (int c = 0; c < dim_; ++c) s += ((*target[c])[b] - u_b_[c][b]) * ((*target[c])[b] - u_b_[c][b]);
       s = std::sqrt(s);

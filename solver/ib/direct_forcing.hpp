@@ -134,7 +134,8 @@ class DirectForcing {
   std::array<std::vector<double>, max_dim> ib_f_;  // f_ib of this pass, as large as the largest fields; zero between calls
   std::array<std::vector<double>, max_dim> u_b_, df_;
   std::array<double*, max_dim> spread_to_{};       // where this pass spreads f_ib: ib_f_ or the caller's f
-  std::vector<double> rho_b_, ds_active_, slip_;
+  std::vector<double> rho_b_, ds_active_;
+  std::vector<double> slip_;  // slip(): per block of markers, the largest slip and the sum of squares
   std::vector<double> half_over_rho_;  // 1 / (2 rho) per stencil entry of this pass
   std::vector<double> node_half_over_rho_;  // the same per field entry (compact fields)
   std::vector<double> node_terms_;  // u + f_ib / (2 rho), v + ... per field entry, interleaved

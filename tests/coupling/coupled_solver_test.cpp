@@ -4,6 +4,7 @@
 #include <omp.h>
 
 #include <cmath>
+#include <iostream>
 #include <numbers>
 #include <random>
 #include <vector>
@@ -160,23 +161,33 @@ Fields random_fields(const Grid& g, std::mt19937& rng) {
 }
 
 // The fast internal-momentum sums agree with the plain ones of ib::disk_fluid_moments on random
-// fields, for disks inside, across a periodic seam and cut by a wall.
+// fields to rounding (regrouped sums, another square root: within 1e-14 of the disk's area times
+// the largest |rho u|), for disks inside, across a periodic seam, cut by a wall, large and small
+// (down to radii under one spacing), and at centres on nodes and on cell corners.
 TEST(InternalMomentum, MatchesTheSolidFractionReferenceSums) {
   std::mt19937 rng(7);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  double worst = 0.0;
   for (bool periodic : {false, true}) {
     const Grid g{40, 30, periodic, periodic};
     const auto [rho, ux, uy] = random_fields(g, rng);
-    for (const Vec2 c : {Vec2(20.3, 14.8), Vec2(1.7, 15.2), Vec2(38.9, 0.6)}) {
-      for (double r : {3.3, 7.9}) {
-        const auto ref = ib::disk_fluid_moments(g, c, r, rho, ux, uy);
-        const auto fast = fluid_moments_in_disk(g, c, r, rho, ux, uy);
-        EXPECT_NEAR(fast.volume, ref.volume, 1e-12 * ref.volume);
-        EXPECT_NEAR(fast.momentum.x(), ref.momentum.x(), 1e-12 * ref.volume);
-        EXPECT_NEAR(fast.momentum.y(), ref.momentum.y(), 1e-12 * ref.volume);
-        EXPECT_NEAR(fast.angular_momentum, ref.angular_momentum, 1e-12 * ref.volume * r);
-      }
+    std::vector<std::pair<Vec2, double>> disks;
+    for (const Vec2& c : {Vec2(20.3, 14.8), Vec2(1.7, 15.2), Vec2(38.9, 0.6), Vec2(20.0, 15.0), Vec2(20.5, 15.5)})
+      for (double r : {0.6, 3.3, 5.0, 7.9, 12.0}) disks.emplace_back(c, r);
+    for (int k = 0; k < 300; ++k) disks.emplace_back(Vec2(40.0 * uni(rng), 30.0 * uni(rng)), 0.5 + 12.0 * uni(rng));
+    for (const auto& [c, r] : disks) {
+      const auto ref = ib::disk_fluid_moments(g, c, r, rho, ux, uy);
+      const auto fast = fluid_moments_in_disk(g, c, r, rho, ux, uy);
+      // |rho u| < 1.02 on these fields; the sums are over the disk's area.
+      const double scale = 1.02 * std::max(ref.volume, 1.0);
+      const double err = std::max({std::abs(fast.volume - ref.volume), std::abs(fast.momentum.x() - ref.momentum.x()),
+                                   std::abs(fast.momentum.y() - ref.momentum.y()),
+                                   std::abs(fast.angular_momentum - ref.angular_momentum) / (r + 1.0)});
+      worst = std::max(worst, err / scale);
+      EXPECT_LE(err, 1e-14 * scale) << "disk at (" << c.x() << ", " << c.y() << "), radius " << r;
     }
   }
+  std::cout << "largest difference from the reference over the disk's area: " << worst << "\n";
 }
 
 // On fields of the nodes near the disk only (the patch), the same sums bit for bit.

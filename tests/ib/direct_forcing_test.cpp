@@ -276,6 +276,20 @@ TEST(DirectForcing, OnePassOverAllBodiesEqualsOnePassPerBody) {
   }
 }
 
+// The largest |a - b| over the largest |a| (0 for fields of zeros).
+double relative_difference(const std::vector<double>& a, const std::vector<double>& b) {
+  EXPECT_EQ(a.size(), b.size());
+  double scale = 0.0, diff = 0.0;
+  for (std::size_t k = 0; k < a.size() && k < b.size(); ++k)
+    scale = std::max(scale, std::abs(a[k])), diff = std::max(diff, std::abs(a[k] - b[k]));
+  return scale > 0.0 ? diff / scale : diff;
+}
+
+// The stencils by rows sum a regular marker's 16 products column by column (separable), the
+// grid's stencils node by node: the same products regrouped, a few roundings of the largest term
+// apart.  The bound of the comparisons below, in units of the largest value compared.
+constexpr double regrouped = 16.0 * std::numeric_limits<double>::epsilon();
+
 // 441 disks of 40 markers on random fields: enough markers for the threaded loops.
 struct Threaded {
   Grid g;
@@ -314,9 +328,10 @@ TEST(DirectForcing, ResultDoesNotDependOnTheThreadCount) {
 
 // The slot-map forcing into zero fields (the coupled solver's: stencils by rows, the single pass,
 // the spreading split over two threads by ranges of entries) gives the grid-field forcing's
-// marker forces, slips, loads and force density bit for bit, on one thread and on two, with the
-// markers many enough for the threaded loops and disks that share stencil nodes.
-TEST(DirectForcing, ForcingIntoZeroFieldsGivesTheBitsOfTheGridForcingOnAnyThreadCount) {
+// marker forces, slips, loads and force density to rounding (the sums regrouped), and the same
+// bits on one thread and on two, with the markers many enough for the threaded loops and disks
+// that share stencil nodes.
+TEST(DirectForcing, ForcingIntoZeroFieldsAgreesWithTheGridForcingAndNotWithTheThreadCount) {
   const auto [g, base, m] = threaded_case(23);
   ASSERT_GE(static_cast<std::ptrdiff_t>(m.size()), parallel_min_markers);
   Fluid reference = base;
@@ -324,29 +339,49 @@ TEST(DirectForcing, ForcingIntoZeroFieldsGivesTheBitsOfTheGridForcingOnAnyThread
   const ForcingResult r = on_grid.apply(m, reference.rho, reference.ux, reference.uy, reference.fx, reference.fy);
   std::vector<std::uint32_t> slot(g.cells());
   for (std::size_t n = 0; n < slot.size(); ++n) slot[n] = static_cast<std::uint32_t>(n);
+  std::vector<ForcingResult> results;
+  std::vector<Fluid> fluids;
   for (int threads : {1, 2}) {
     omp_set_num_threads(threads);
-    Fluid a = base;
+    fluids.push_back(base);
+    Fluid& a = fluids.back();
     DirectForcing ib(g, {});
-    const ForcingResult c = ib.apply_into_zero(m, slot, a.rho, a.ux, a.uy, a.fx, a.fy);
+    results.push_back(ib.apply_into_zero(m, slot, a.rho, a.ux, a.uy, a.fx, a.fy));
     omp_set_num_threads(1);
-    EXPECT_EQ(r.marker_fx, c.marker_fx) << threads << " threads";
-    EXPECT_EQ(r.marker_fy, c.marker_fy) << threads << " threads";
-    EXPECT_EQ(r.max_slip, c.max_slip) << threads << " threads";
-    EXPECT_EQ(r.rms_slip, c.rms_slip) << threads << " threads";
-    EXPECT_EQ(r.active_markers, c.active_markers);
-    EXPECT_EQ(r.torque_on_fluid, c.torque_on_fluid) << threads << " threads";
-    ASSERT_EQ(r.force_on_fluid.size(), c.force_on_fluid.size());
-    for (std::size_t o = 0; o < r.force_on_fluid.size(); ++o) EXPECT_EQ(r.force_on_fluid[o], c.force_on_fluid[o]);
-    EXPECT_EQ(reference.fx, a.fx) << threads << " threads";
-    EXPECT_EQ(reference.fy, a.fy) << threads << " threads";
   }
+  const ForcingResult& c = results[0];
+  double worst = 0.0;
+  for (const double d : {relative_difference(r.marker_fx, c.marker_fx), relative_difference(r.marker_fy, c.marker_fy),
+                         relative_difference(reference.fx, fluids[0].fx), relative_difference(reference.fy, fluids[0].fy),
+                         relative_difference(r.torque_on_fluid, c.torque_on_fluid)}) {
+    EXPECT_LE(d, regrouped);
+    worst = std::max(worst, d);
+  }
+  EXPECT_NEAR(c.max_slip, r.max_slip, regrouped * r.max_slip);
+  EXPECT_NEAR(c.rms_slip, r.rms_slip, regrouped * r.max_slip);
+  EXPECT_EQ(r.active_markers, c.active_markers);
+  ASSERT_EQ(r.force_on_fluid.size(), c.force_on_fluid.size());
+  for (std::size_t o = 0; o < r.force_on_fluid.size(); ++o)
+    EXPECT_LE((c.force_on_fluid[o] - r.force_on_fluid[o]).norm(), regrouped * r.force_on_fluid[o].norm());
+  std::cout << "rows against the grid's stencils: largest difference " << worst / std::numeric_limits<double>::epsilon()
+            << " eps of the largest value\n";
+  // The same bits on two threads.
+  EXPECT_EQ(results[0].marker_fx, results[1].marker_fx);
+  EXPECT_EQ(results[0].marker_fy, results[1].marker_fy);
+  EXPECT_EQ(results[0].max_slip, results[1].max_slip);
+  EXPECT_EQ(results[0].rms_slip, results[1].rms_slip);
+  EXPECT_EQ(results[0].torque_on_fluid, results[1].torque_on_fluid);
+  for (std::size_t o = 0; o < r.force_on_fluid.size(); ++o)
+    EXPECT_EQ(results[0].force_on_fluid[o], results[1].force_on_fluid[o]);
+  EXPECT_EQ(fluids[0].fx, fluids[1].fx);
+  EXPECT_EQ(fluids[0].fy, fluids[1].fy);
 }
 
 // Fields that hold only the nodes near the markers (the coupled solver's patch), in another
-// order than the grid's: the same marker forces, slips and force density, bit for bit, with one
-// and with two forcing iterations, near a wall and across a periodic seam.
-TEST(DirectForcing, CompactFieldsGiveTheBitsOfGridFields) {
+// order than the grid's: the same marker forces, slips and force density to rounding (stencils by
+// rows, the sums regrouped), with one and with two forcing iterations, near a wall and across a
+// periodic seam; nothing written off the patch.
+TEST(DirectForcing, CompactFieldsAgreeWithGridFields) {
   const Grid g{75, 80, true, false};
   std::mt19937_64 rng(21);
   Fluid grid_fl(g);
@@ -378,19 +413,23 @@ TEST(DirectForcing, CompactFieldsGiveTheBitsOfGridFields) {
     DirectForcing on_grid(g, {TransferOptions{}, iterations}), on_patch(g, {TransferOptions{}, iterations});
     const ForcingResult r = on_grid.apply(m, a.rho, a.ux, a.uy, a.fx, a.fy);
     const ForcingResult c = on_patch.apply(m, slot, rho, ux, uy, fx, fy);
-    EXPECT_EQ(r.marker_fx, c.marker_fx);
-    EXPECT_EQ(r.marker_fy, c.marker_fy);
-    EXPECT_EQ(r.max_slip, c.max_slip);
-    EXPECT_EQ(r.rms_slip, c.rms_slip);
-    EXPECT_EQ(r.torque_on_fluid, c.torque_on_fluid);
+    EXPECT_LE(relative_difference(r.marker_fx, c.marker_fx), regrouped) << iterations << " iterations";
+    EXPECT_LE(relative_difference(r.marker_fy, c.marker_fy), regrouped) << iterations << " iterations";
+    EXPECT_NEAR(c.max_slip, r.max_slip, regrouped * r.max_slip);
+    EXPECT_NEAR(c.rms_slip, r.rms_slip, regrouped * r.max_slip);
+    EXPECT_LE(relative_difference(r.torque_on_fluid, c.torque_on_fluid), regrouped);
     ASSERT_EQ(r.force_on_fluid.size(), c.force_on_fluid.size());
-    for (std::size_t o = 0; o < r.force_on_fluid.size(); ++o) EXPECT_EQ(r.force_on_fluid[o], c.force_on_fluid[o]);
+    for (std::size_t o = 0; o < r.force_on_fluid.size(); ++o)
+      EXPECT_LE((c.force_on_fluid[o] - r.force_on_fluid[o]).norm(), regrouped * r.force_on_fluid[o].norm());
     std::vector<char> on_patch_node(g.cells(), 0);
+    std::vector<double> grid_at_patch(nodes.size());
     for (std::size_t k = 0; k < nodes.size(); ++k) {
-      ASSERT_EQ(a.fx[nodes[k]], fx[k]) << "node " << nodes[k];
-      ASSERT_EQ(a.fy[nodes[k]], fy[k]) << "node " << nodes[k];
+      grid_at_patch[k] = a.fx[nodes[k]];
       on_patch_node[nodes[k]] = 1;
     }
+    EXPECT_LE(relative_difference(grid_at_patch, fx), regrouped) << iterations << " iterations";
+    for (std::size_t k = 0; k < nodes.size(); ++k) grid_at_patch[k] = a.fy[nodes[k]];
+    EXPECT_LE(relative_difference(grid_at_patch, fy), regrouped) << iterations << " iterations";
     for (std::size_t n = 0; n < g.cells(); ++n)  // the grid pass wrote nothing off the patch
       if (!on_patch_node[n]) ASSERT_TRUE(a.fx[n] == 0.0 && a.fy[n] == 0.0) << "node " << n;
   }
