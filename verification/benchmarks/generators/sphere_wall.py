@@ -27,8 +27,13 @@ def run(r, lub, coarse):
                   "run.end_time": 5.0})
     elif r <= 1.25:
         s["run.end_time"] = 4.0  # the film's flow is steady to 1e-4 by t = 4; the wider gaps need longer
+    elif r >= 3.0:
+        # The far wall: at h/a = 3 the sphere is 2.5 diameters below the box's top wall z = 4, which adds
+        # about 3 % to the drag of Brenner's single wall (measured: lambda +7.3 % in the 4-diameter box,
+        # +4.5 % in one of 8); the taller box decays more slowly (its slowest mode as its depth squared).
+        s.update({"domain.depth": 8.0, "run.end_time": 24.0})
     elif r >= 2.0:
-        s["run.end_time"] = 8.0  # at h/a = 3 the drag still swings by 0.14 % over the last tenth to t = 6
+        s["run.end_time"] = 8.0  # the wider gaps settle more slowly (at h/a = 3 the drag swung by 0.14 % over the last tenth to t = 6)
     return {"label": label(r, lub), "set": s}
 
 
@@ -188,7 +193,8 @@ doc = {
              "the wall z = 0 while its surface moves towards the wall at U = 0.01 (Re = 0.01), in a box 6 x 6 x 4 "
              "diameters periodic across (x, y), walls at z = 0 and z = 4; nu = 1, tau = 0.8, to t = 6 (the drag steady "
              "to 1e-4). Recommended scheme (calibrated retraction), peskin4, one forcing pass, kernels truncated at the "
-             "walls (t = 4 at h/a <= 1.25, 8 at h/a >= 2). In the plane, verification/cases/disk_wall.json: a disk of diameter 1 (16 "
+             "walls (t = 4 at h/a <= 1.25, 8 at h/a = 2; at h/a = 3 the box is 8 diameters deep, to t = 24, so that its "
+             "far wall stays 6.5 diameters away). In the plane, verification/cases/disk_wall.json: a disk of diameter 1 (16 "
              "cells) at gaps of 0.25, 0.5 and 0.75 spacings from the wall y = 0 of a channel 4 wide (periodic) and 2 "
              "high, its surface moving towards the wall at U = 0.01, nu = 1, tau = 0.8, to t = 2.5; the same at 64 cells "
              "per diameter without the correction as the reference. Verification: 8 cells per diameter in a 4 x 4 x 4 "
@@ -200,8 +206,9 @@ doc = {
              "drag as the DEM adds it to a moving sphere's load. Brenner's lambda is computed from his series "
              "(verification/analytic/brenner.hpp, checked against his table, reference_data/brenner_1961.json). The "
              "box's lateral periodic images raise the drag: at 8 cells per diameter and h/a = 3, widening the box "
-             "from 6 to 9 diameters lowered lambda by 1.4 %, deepening it from 6 to 9 by 0.04 %. Measured at 16 cells per diameter (box 6 x 6 x 4): the resolved drag "
-             "is 7.3 % above Brenner at h/a = 3, 4.5 % at 2, 5.1 % at 1.5 and 6.1 % at 1.25 (not the box's: a box 9 "
+             "from 6 to 9 diameters lowered lambda by 1.4 %, deepening it from 6 to 9 by 0.04 %. Measured at 16 cells per diameter (box 6 x 6 x 4, 6 x 6 x 8 at h/a = 3): "
+             "the resolved drag is 4.5 % above Brenner at h/a = 3 (7.3 % in the box 4 diameters deep, whose top wall "
+             "is 2.5 diameters above the sphere), 4.5 % at 2, 5.1 % at 1.5 and 6.1 % at 1.25 (not the box's: a box 9 "
              "diameters wide changes lambda by -0.27 % at h/a = 3 and -0.02 % at 1.5), and 10.1 % below at 1.1 (a gap of 0.8 spacings: the "
              "shortfall); with the correction 7.4 % above at 1.1. The resolved drag keeps growing below h_c (5.63 at a "
              "gap of 2 spacings, 10.31 at 0.8), so R(h) - R(h_c) adds more (2.00) than the lattice misses (1.15): the "
