@@ -2,6 +2,8 @@
 
 #include "solver/parallel/communicator.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -106,7 +108,7 @@ void CoupledSolver::set_prescribed_motion(int i, const Vec2& velocity, double an
   ib::move_markers(markers_, i, rigid_motion(i));
 }
 
-void CoupledSolver::add_patch_rows(int b) {
+void CoupledSolver::add_patch_rows(int b, std::vector<Span>& spans) const {
   const Grid& g = lattice_.grid();
   const dem::Particles& p = dem_.particles();
   const double reach =
@@ -125,13 +127,13 @@ void CoupledSolver::add_patch_rows(int b) {
     const int yw = wrap(y, g.ny);
     if (!g.periodic_x) {
       x0 = std::max(x0, 0), x1 = std::min(x1, g.nx - 1);
-      if (x0 <= x1) spans_.push_back({yw, x0, x1, 0});
+      if (x0 <= x1) spans.push_back({yw, x0, x1, 0});
     } else if (x1 - x0 + 1 >= g.nx) {
-      spans_.push_back({yw, 0, g.nx - 1, 0});
+      spans.push_back({yw, 0, g.nx - 1, 0});
     } else {
       const int a = wrap(x0, g.nx), e = a + (x1 - x0);
-      if (e < g.nx) spans_.push_back({yw, a, e, 0});
-      else spans_.push_back({yw, a, g.nx - 1, 0}), spans_.push_back({yw, 0, e - g.nx, 0});
+      if (e < g.nx) spans.push_back({yw, a, e, 0});
+      else spans.push_back({yw, a, g.nx - 1, 0}), spans.push_back({yw, 0, e - g.nx, 0});
     }
   }
 }
@@ -139,8 +141,23 @@ void CoupledSolver::add_patch_rows(int b) {
 void CoupledSolver::build_patch() {
   // Rows of nodes near every body, merged where bodies share them and in lattice order, so that
   // the passes over the patch run along memory.
+  // On several threads each takes a share of the bodies; the order in which the spans arrive does
+  // not matter, the sort and the merge below give the same spans whatever it is.
   spans_.clear();
-  for (int b = 0; b < bodies(); ++b) add_patch_rows(b);
+  const int threads = bodies() >= parallel_min_bodies ? omp_get_max_threads() : 1;
+  if (threads > 1) {
+    thread_spans_.resize(static_cast<std::size_t>(threads));
+    for (std::vector<Span>& part : thread_spans_) part.clear();
+#pragma omp parallel num_threads(threads)
+    {
+      std::vector<Span>& mine = thread_spans_[static_cast<std::size_t>(omp_get_thread_num())];
+#pragma omp for schedule(static)
+      for (int b = 0; b < bodies(); ++b) add_patch_rows(b, mine);
+    }
+    for (const std::vector<Span>& part : thread_spans_) spans_.insert(spans_.end(), part.begin(), part.end());
+  } else {
+    for (int b = 0; b < bodies(); ++b) add_patch_rows(b, spans_);
+  }
   // Into lattice order: by row (counting sort), then by x0 within a row (a few spans each).
   const int ny = lattice_.grid().ny;
   row_start_.assign(static_cast<std::size_t>(ny) + 1, 0);

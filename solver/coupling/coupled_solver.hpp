@@ -191,8 +191,6 @@ class CoupledSolver {
   void block_moments();
   // spans_, patch_size_ and slot_ for the bodies where they are now; the patch arrays sized.
   void build_patch();
-  // Appends the rows of nodes near body b to spans_.
-  void add_patch_rows(int b);
   // True if a contact is active or two surfaces (or a surface and a wall) could meet within
   // the coming step.
   bool contact_possible() const;
@@ -222,7 +220,10 @@ class CoupledSolver {
     int y, x0, x1;         // nodes x0 .. x1 of row y
     std::uint32_t first;   // patch entry of node x0
   };
+  // Appends the rows of nodes near body b to `spans`.
+  void add_patch_rows(int b, std::vector<Span>& spans) const;
   std::vector<Span> spans_, sorted_spans_;
+  std::vector<std::vector<Span>> thread_spans_;  // build_patch on several threads: each thread's bodies' spans
   std::vector<int> row_start_;  // counting sort of the spans by row
   std::size_t patch_size_ = 0;
   std::vector<std::uint32_t> slot_;

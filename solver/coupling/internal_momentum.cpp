@@ -79,7 +79,8 @@ void DiskCells::list(const Grid& g, const Vec2& c, double radius) {
   CornerRun below = corners(0);
   for (int k = 0; k < nrows; ++k) {
     const CornerRun above = corners(k + 1);
-    const CornerRun inner = below.empty() || above.empty() ? CornerRun{} : (below.size() < above.size() ? below : above);
+    const bool either_empty = below.empty() || above.empty();
+    const CornerRun inner = either_empty ? CornerRun{} : (below.size() < above.size() ? below : above);
     const CornerRun outer = below.size() >= above.size() ? below : above;
     below = above;
     Row& row = rows[k];

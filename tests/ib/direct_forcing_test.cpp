@@ -351,9 +351,10 @@ TEST(DirectForcing, ForcingIntoZeroFieldsAgreesWithTheGridForcingAndNotWithTheTh
   }
   const ForcingResult& c = results[0];
   double worst = 0.0;
-  for (const double d : {relative_difference(r.marker_fx, c.marker_fx), relative_difference(r.marker_fy, c.marker_fy),
-                         relative_difference(reference.fx, fluids[0].fx), relative_difference(reference.fy, fluids[0].fy),
-                         relative_difference(r.torque_on_fluid, c.torque_on_fluid)}) {
+  for (const double d :
+       {relative_difference(r.marker_fx, c.marker_fx), relative_difference(r.marker_fy, c.marker_fy),
+        relative_difference(reference.fx, fluids[0].fx), relative_difference(reference.fy, fluids[0].fy),
+        relative_difference(r.torque_on_fluid, c.torque_on_fluid)}) {
     EXPECT_LE(d, regrouped);
     worst = std::max(worst, d);
   }

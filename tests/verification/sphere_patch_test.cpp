@@ -92,5 +92,37 @@ TEST(SpherePatch, OneBallWrappingThroughEverySeam) {
   expect_patch_holds(p, {ball}, ib::Kernel::Peskin4, 0.2);
 }
 
+// The force density left in f is zero after every build: handed over (hand_force zeroes it) or
+// not (a force computed and dropped), and as the patch grows.
+TEST(SpherePatch, ForceFieldIsZeroAfterEveryBuild) {
+  const Grid g = Grid::box(32, 32, 32, true, true, false);
+  lbm::Lattice3 lat(g, 0.8, lbm::BoundarySpec::from_grid(g));
+  lat.initialise_uniform(1.0, Vec3(0.0, 0.0, 0.0));
+  ib::DirectForcing forcing(g, ib::ForcingOptions{});
+  const auto all_zero = [](const Patch& p) {
+    for (const auto& fa : p.f)
+      for (std::size_t e = 0; e < p.size; ++e)
+        if (fa[e] != 0.0) return false;
+    return true;
+  };
+  Patch p(g);
+  double radius = 4.0;
+  for (const bool hand_over : {true, false, false, true}) {
+    const Patch::Ball ball{Vec3(16.2, 15.7, 16.1), {radius}, radius + 0.87};
+    p.build(ball, ib::Kernel::Peskin4);
+    EXPECT_TRUE(all_zero(p)) << "radius " << radius;
+    ib::Markers m;
+    ib::add_sphere_markers(m, 0, radius, 1.0, ib::RigidMotion3{ball.centre, Eigen::Quaterniond::Identity(),
+                                                              Vec3(0.0, 0.0, 0.01), Vec3::Zero()});
+    p.read_moments(lat);
+    p.force(forcing, m);
+    EXPECT_FALSE(all_zero(p));  // the markers' force is in f
+    if (hand_over) p.hand_force(lat);
+    radius += 1.0;  // the next patch is larger
+  }
+  p.build(Patch::Ball{Vec3(16.2, 15.7, 16.1), {radius}, radius + 0.87}, ib::Kernel::Peskin4);
+  EXPECT_TRUE(all_zero(p));
+}
+
 }  // namespace
 }  // namespace ibdem

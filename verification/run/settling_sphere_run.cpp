@@ -125,15 +125,22 @@ ib::RigidMotion3 motion_of(const dem::SphereSystem& dem, int i) {
 }
 
 // The fluid momentum inside the sphere on the lattice: sum alpha rho u over the cells it covers,
-// with u the velocity of the patch fields given.
-Vec3 inside_fluid(const Patch& p, const Vec3& centre, double radius, const std::array<std::vector<double>, 3>& u) {
+// with u of patch entry e velocity(e).
+template <class Velocity>
+Vec3 inside_fluid(const Patch& p, const Vec3& centre, double radius, Velocity&& velocity) {
   Vec3 momentum = Vec3::Zero();
   ib::for_each_sphere_cell(p.grid, centre, radius, [&](std::size_t n, double alpha, const Vec3&) {
     const std::uint32_t e = p.slot[n];
     if (e == Patch::none) throw std::logic_error("settling sphere: a covered cell lies outside the patch");
-    momentum += alpha * p.rho[e] * Vec3(u[0][e], u[1][e], u[2][e]);
+    momentum += alpha * p.rho[e] * velocity(e);
   });
   return momentum;
+}
+// The unforced velocity u^nof of the patch, and the velocity the forcing leaves, u^nof + f_ib / (2 rho).
+Vec3 unforced(const Patch& p, std::uint32_t e) { return Vec3(p.u[0][e], p.u[1][e], p.u[2][e]); }
+Vec3 forced(const Patch& p, std::uint32_t e) {
+  return Vec3(p.u[0][e] + 0.5 * p.f[0][e] / p.rho[e], p.u[1][e] + 0.5 * p.f[1][e] / p.rho[e],
+              p.u[2][e] + 0.5 * p.f[2][e] / p.rho[e]);
 }
 
 // Vectors of three in a checkpoint.
@@ -257,7 +264,9 @@ class SettlingSpheres {
     });
     clock_.time(BodyClock::moments, [&] { patch_.read_moments(lat, blocks); });
     if (first_)
-      for (int i = 0; i < count(); ++i) previous_[i] = inside_fluid(patch_, p.position(i), spheres_[i].radius, patch_.u);
+      for (int i = 0; i < count(); ++i)
+        previous_[i] = inside_fluid(patch_, p.position(i), spheres_[i].radius,
+                                    [this](std::uint32_t e) { return unforced(patch_, e); });
     first_ = false;
     clock_.time(BodyClock::forcing, [&] {
       if (count() > 1) mask_markers();
@@ -276,15 +285,13 @@ class SettlingSpheres {
   // (run_lattice_loop), with the force density handed over after this.
   void set_loads() {
     const dem::Particles3& p = dem_.particles();
-    for (auto& v : forced_) v.resize(patch_.size);
-    const std::ptrdiff_t entries = static_cast<std::ptrdiff_t>(patch_.size);
-#pragma omp parallel for schedule(static) if (entries >= parallel_min_nodes)
-    for (std::ptrdiff_t e = 0; e < entries; ++e)
-      for (int a = 0; a < 3; ++a) forced_[a][e] = patch_.u[a][e] + 0.5 * patch_.f[a][e] / patch_.rho[e];
-    // The fluid inside each sphere, spheres independent (the threads change no bit).
+    // The fluid inside each sphere with the velocity formed at its cells, spheres independent
+    // (the threads change no bit).
     now_.resize(spheres_.size());
 #pragma omp parallel for schedule(static) if (count() > 1)
-    for (int i = 0; i < count(); ++i) now_[i] = inside_fluid(patch_, p.position(i), spheres_[i].radius, forced_);
+    for (int i = 0; i < count(); ++i)
+      now_[i] = inside_fluid(patch_, p.position(i), spheres_[i].radius,
+                             [this](std::uint32_t e) { return forced(patch_, e); });
     for (int i = 0; i < count(); ++i) {
       const Sphere& s = spheres_[i];
       const Vec3& now = now_[i];
@@ -324,7 +331,6 @@ class SettlingSpheres {
   int substeps_ = 1, last_substeps_ = 1;
   bool first_ = true;
   std::vector<Patch::Ball> balls_;
-  std::array<std::vector<double>, 3> forced_;  // u^nof + f_ib / (2 rho) on the patch
   std::vector<Vec3> previous_, previous_omega_, fluid_force_;
   std::vector<Vec3> now_;  // the fluid momentum inside each sphere this step
   ib::ForcingResult last_;

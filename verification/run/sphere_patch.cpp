@@ -126,7 +126,13 @@ void Patch::runs_from_spans() {
     span = RowSpan{};
   }
   rho.resize(size);
-  for (int a = 0; a < 3; ++a) u[a].resize(size), f[a].assign(size, 0.0);
+  // hand_force leaves f zero; only a force not handed over needs clearing.
+  for (int a = 0; a < 3; ++a) {
+    u[a].resize(size);
+    if (f_zero_) f[a].resize(size, 0.0);
+    else f[a].assign(size, 0.0);
+  }
+  f_zero_ = true;
 }
 
 namespace {
@@ -221,6 +227,7 @@ void Patch::read_moments(const parallel::BlockLattice<lbm::Lattice3>& blocks) {
 }
 
 ib::ForcingResult Patch::force(ib::DirectForcing& forcing, const ib::Markers& markers) {
+  f_zero_ = false;
   const std::span<const double> uu[3] = {u[0], u[1], u[2]};
   const std::span<double> ff[3] = {f[0], f[1], f[2]};
   return forcing.apply(markers, slot, rho, uu, ff);
@@ -238,6 +245,7 @@ void Patch::hand_force(lbm::Lattice3& lat) {
       for (auto& fa : f) std::fill_n(fa.begin() + static_cast<std::ptrdiff_t>(r.first), r.count, 0.0);
     }
   };
+  f_zero_ = true;
   if (size < static_cast<std::size_t>(parallel_min_nodes)) return hand(0, count);
 #pragma omp parallel
   {

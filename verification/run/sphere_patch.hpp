@@ -89,6 +89,7 @@ struct Patch {
     int lo = std::numeric_limits<int>::max(), hi = -1;
   };
   parallel::RunBuffers buffers_;  // read_moments from blocks
+  bool f_zero_ = true;            // f is zero at every entry (no force() since the last hand_force)
   std::vector<RowSpan> spans_;
   std::vector<std::size_t> rows_;
   std::vector<BallAxes> axes_;
