@@ -505,17 +505,12 @@ void BasicLattice<S>::fused_row(const double* in, double* out, int row, Sweep ho
   if (nx > 1) node(nx - 1, 2);
 }
 
-// Rows dealt to the threads in turns of this many: the rows with a force density (bodies) cost
-// more than the others and lie together, so halves of the lattice would load one thread with
-// them; rows are independent, so the deal changes no bit.
-constexpr int rows_a_chunk = 8;
-
 template <class S>
 void BasicLattice<S>::step_fused() {
   double* out = second_buffer();
   const double* in = cur_.get();
   const int rows = static_cast<int>(grid_.rows());
-#pragma omp parallel for schedule(static, rows_a_chunk)
+#pragma omp parallel for schedule(static)
   for (int r = 0; r < rows; ++r) fused_row(in, out, r, Sweep::two_lattice);
   std::swap(cur_, next_);
 }
@@ -527,7 +522,7 @@ void BasicLattice<S>::step_in_place() {
   const Sweep how = swapped_ ? Sweep::in_place_swapped : Sweep::in_place_natural;
   const int rows = static_cast<int>(grid_.rows());
   // Each node reads and writes only its own Q slots (lattice.hpp), so rows are independent.
-#pragma omp parallel for schedule(static, rows_a_chunk)
+#pragma omp parallel for schedule(static)
   for (int r = 0; r < rows; ++r) fused_row(a, a, r, how);
   swapped_ = !swapped_;
 }
