@@ -308,9 +308,9 @@ void DirectForcing::corrected_velocity(const Markers& m, Fields u, bool unforced
   }
 }
 
-// corrected_velocity on stencils by rows.  Before the first spreading f_ib is zero, and
-// u + 0 / (2 rho) is u to the bit (a zero's sign cannot reach a sum that starts from +0), so the
-// first pass reads u itself and skips the terms' pass over the fields.
+// corrected_velocity on stencils by rows, u + f_ib / (2 rho) formed at the stencils' nodes.
+// Before the first spreading f_ib is zero, and u + 0 / (2 rho) is u to the bit (a zero's sign
+// cannot reach a sum that starts from +0), so the first pass reads u itself.
 void DirectForcing::corrected_velocity_by_rows(const Markers& m, Fields u, bool unforced) {
   const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(m.size());
   const std::ptrdiff_t blocks = (count + 3) / 4;
