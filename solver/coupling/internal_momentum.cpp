@@ -40,8 +40,8 @@ CornerRun inside_corners(int i0, double cx, double dy2, double r2, int w) {
 }
 
 // A disk's cells row by row: per row of cells, its run of whole cells [r0, r1) and its cut cells
-// cut[c0 .. c1) (those left of the run first); per cut cell its column a, the offsets of its
-// corners from the centre and, once computed, its fraction.  Kept per thread, so that a step
+// cut[c0 .. c1) (those left of the run first); per cut cell its column a, the squared offsets
+// of its two rows of corners from the centre and, once computed, its fraction.  Kept per thread, so that a step
 // allocates nothing.
 struct DiskCells {
   struct Row {
@@ -50,7 +50,7 @@ struct DiskCells {
   int i0 = 0, j0 = 0;  // cell (i0 + a, j0 + k) is column a of row k
   std::vector<Row> rows;
   std::vector<int> a;
-  std::vector<double> dx_left, dy2_low, dy2_high, alpha;
+  std::vector<double> dy2_low, dy2_high, alpha;
 
   // The rows of the disk's bounding box: the corners inside the disk on a row's two rows of
   // corners are runs (inside_corners); the cells with four corners inside (alpha = 1) are those
@@ -75,7 +75,7 @@ void DiskCells::list(const Grid& g, const Vec2& c, double radius) {
     return inside_corners(i0, cx, dy * dy, r2, w);
   };
   rows.resize(static_cast<std::size_t>(nrows));
-  a.clear(), dx_left.clear(), dy2_low.clear(), dy2_high.clear();
+  a.clear(), dy2_low.clear(), dy2_high.clear();
   CornerRun below = corners(0);
   for (int k = 0; k < nrows; ++k) {
     const CornerRun above = corners(k + 1);
@@ -92,7 +92,6 @@ void DiskCells::list(const Grid& g, const Vec2& c, double radius) {
     const auto cut = [&](int p, int q) {
       for (int col = std::max(p, a0); col <= std::min(q, a1 - 1); ++col) {
         a.push_back(col);
-        dx_left.push_back((i0 + col) - cx);
         dy2_low.push_back(dy_lo * dy_lo);
         dy2_high.push_back(dy_hi * dy_hi);
       }
@@ -115,17 +114,17 @@ void DiskCells::list(const Grid& g, const Vec2& c, double radius) {
 void DiskCells::fractions(const Vec2& c, double radius) {
   const int count = static_cast<int>(a.size());
   alpha.resize(static_cast<std::size_t>(count));
-  const double *dxl = dx_left.data(), *lo = dy2_low.data(), *hi = dy2_high.data();
+  const double *lo = dy2_low.data(), *hi = dy2_high.data();
   const int* col = a.data();
   double* out = alpha.data();
   const double cx = c.x();
   const int first = i0;
 #pragma omp simd
   for (int q = 0; q < count; ++q) {
-    const double dxr = (first + col[q] + 1) - cx;
-    const double phi[4] = {std::sqrt(mul_add(dxl[q], dxl[q], lo[q])) - radius,
+    const double dxl = (first + col[q]) - cx, dxr = (first + col[q] + 1) - cx;
+    const double phi[4] = {std::sqrt(mul_add(dxl, dxl, lo[q])) - radius,
                            std::sqrt(mul_add(dxr, dxr, lo[q])) - radius,
-                           std::sqrt(mul_add(dxl[q], dxl[q], hi[q])) - radius,
+                           std::sqrt(mul_add(dxl, dxl, hi[q])) - radius,
                            std::sqrt(mul_add(dxr, dxr, hi[q])) - radius};
     double inside = 0.0, total = 0.0;
     for (int k = 0; k < 4; ++k) {
@@ -150,7 +149,6 @@ ib::DiskFluidMoments moments(const Grid& g, const Vec2& c, double radius, Entry&
   d.fractions(c, radius);
   const double cx = c.x(), cy = c.y();
   const int i0 = d.i0, j0 = d.j0, rows = static_cast<int>(d.rows.size());
-  // 3. The sums, row by row.
   // Sum wr u, wr v and wr v arm_x of cells (arm_y taken out of the row), wr = alpha rho.
   struct Sums {
     double u = 0.0, v = 0.0, l = 0.0;

@@ -334,8 +334,8 @@ void DirectForcing::corrected_velocity_by_rows(const Markers& m, Fields u, bool 
   }
 }
 
-// The single forcing pass (iterations = 1) on stencils by rows, four markers at a time along the
-// markers: rho_b and u_b (f_ib is still zero, so u^nof itself), dF_b, and its spreading, while
+// The single forcing pass (iterations = 1) on stencils by rows, in blocks of four markers along
+// the markers: rho_b and u_b (f_ib is still zero, so u^nof itself), dF_b, and its spreading, while
 // the markers' fields are in cache; then, once every marker has spread, u_b corrected with the
 // whole f_ib for the slip.  The spreading keeps the markers' order and the first sums read
 // nothing that spreading writes, so the bits are those of the passes one after the other.
